@@ -1,0 +1,435 @@
+//! The `lightlab` command line (SPEC section 4): argument parsing and the
+//! headless commands. `main.rs` only calls [`run`].
+
+use crate::io::{self, LoadError};
+use crate::overlay::{self, OverlayOptions};
+use crate::probe;
+use crate::render::Renderer;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Light Lab: an interactive laboratory for light sources and the Phong model.
+#[derive(Parser, Debug)]
+#[command(name = "lightlab", version, about)]
+pub struct Cli {
+    /// What to do; without a command the app opens with the default scene.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// A `WxH` image size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size(pub u32, pub u32);
+
+fn parse_size(s: &str) -> Result<Size, String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("'{s}' is not a size; write WIDTHxHEIGHT, e.g. 640x480"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{w}' is not a width in pixels"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{h}' is not a height in pixels"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!(
+            "size {w}x{h} is out of range; each side must be 1 to 16384 pixels"
+        ));
+    }
+    Ok(Size(w, h))
+}
+
+fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("'{s}' is not a pixel; write X,Y, e.g. 320,200"))?;
+    let x: u32 = x
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{x}' is not a pixel column"))?;
+    let y: u32 = y
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{y}' is not a pixel row"))?;
+    Ok((x, y))
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Open the app with a scene file.
+    Open {
+        /// A scene (.toml).
+        file: PathBuf,
+    },
+    /// Render a scene to a PNG file.
+    Render {
+        /// The scene file.
+        scene: PathBuf,
+        /// Output PNG.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+        /// Image size.
+        #[arg(long, value_parser = parse_size, default_value = "640x480")]
+        size: Size,
+        /// Draw N, V, L, R at this pixel.
+        #[arg(long, value_parser = parse_pixel)]
+        probe: Option<(u32, u32)>,
+        /// Print what the frame computed as JSON on stdout.
+        #[arg(long)]
+        stats: bool,
+        /// Render threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+    /// Print every intermediate value of the lighting at one pixel.
+    Probe {
+        /// The scene file.
+        scene: PathBuf,
+        /// The pixel X,Y (from the top-left corner).
+        #[arg(long, value_parser = parse_pixel)]
+        pixel: (u32, u32),
+        /// Image size.
+        #[arg(long, value_parser = parse_size, default_value = "640x480")]
+        size: Size,
+        /// Print JSON instead of the step-by-step text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate scene files (and directories of them); exit 1 on any error.
+    Check {
+        /// Files or directories.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Measure speed (and, later, what accuracy costs in time).
+    Bench {
+        /// What to measure.
+        #[command(subcommand)]
+        what: Option<BenchWhat>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Benchmarks.
+#[derive(Subcommand, Debug)]
+pub enum BenchWhat {
+    /// Median time of a full frame and of a lighting-only re-shade.
+    Speed {
+        /// The scene (default: assets/scenes/default.toml, built in).
+        scene: Option<PathBuf>,
+        /// Image size.
+        #[arg(long, value_parser = parse_size, default_value = "1920x1080")]
+        size: Size,
+        /// Timed runs of each (after one warm-up).
+        #[arg(long, default_value_t = 15)]
+        runs: usize,
+        /// Render threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// The built-in default scene (also `assets/scenes/default.toml`).
+pub const DEFAULT_SCENE: &str = include_str!("../assets/scenes/default.toml");
+
+/// Prints to stdout; a closed pipe (`lightlab probe ... | head`) is not an error.
+fn say(s: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{s}");
+}
+
+fn report(e: &LoadError) {
+    eprintln!("{e}");
+}
+
+fn load(path: &Path) -> Result<crate::scene::Scene, ExitCode> {
+    match io::load_scene(path) {
+        Ok(l) => {
+            for w in &l.warnings {
+                eprintln!("{w}");
+            }
+            Ok(l.scene)
+        }
+        Err(e) => {
+            report(&e);
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
+/// Runs a parsed command line. `open_app` opens the GUI (None when built
+/// without it).
+pub fn run(cli: Cli, open_app: Option<&dyn Fn(Option<PathBuf>) -> ExitCode>) -> ExitCode {
+    match cli.command {
+        None => match open_app {
+            Some(f) => f(None),
+            None => no_gui(),
+        },
+        Some(Command::Open { file }) => match open_app {
+            Some(f) => f(Some(file)),
+            None => no_gui(),
+        },
+        Some(Command::Render {
+            scene,
+            output,
+            size,
+            probe,
+            stats,
+            threads,
+        }) => render(&scene, &output, size, probe, stats, threads),
+        Some(Command::Probe {
+            scene,
+            pixel,
+            size,
+            json,
+        }) => probe_cmd(&scene, pixel, size, json),
+        Some(Command::Check { files }) => check(&files),
+        Some(Command::Bench { what, json }) => match what {
+            Some(BenchWhat::Speed {
+                scene,
+                size,
+                runs,
+                threads,
+                json: j,
+            }) => bench_speed(scene.as_deref(), size, runs, threads, json || j),
+            None => bench_speed(None, Size(1920, 1080), 15, 0, json),
+        },
+    }
+}
+
+fn no_gui() -> ExitCode {
+    eprintln!(
+        "lightlab: this build has no app (built without the `gui` feature); \
+         use `lightlab render`, `probe` or `check`, or rebuild with default features"
+    );
+    ExitCode::from(2)
+}
+
+fn in_bounds(pixel: (u32, u32), size: Size) -> Result<(), ExitCode> {
+    if pixel.0 >= size.0 || pixel.1 >= size.1 {
+        eprintln!(
+            "lightlab: pixel {},{} is outside the {}x{} image; x must be < {} and y < {}",
+            pixel.0, pixel.1, size.0, size.1, size.0, size.1
+        );
+        return Err(ExitCode::from(2));
+    }
+    Ok(())
+}
+
+fn render(
+    scene: &Path,
+    output: &Path,
+    size: Size,
+    probe_px: Option<(u32, u32)>,
+    stats: bool,
+    threads: usize,
+) -> ExitCode {
+    let scene = match load(scene) {
+        Ok(s) => s,
+        Err(c) => return c,
+    };
+    if let Some(p) = probe_px {
+        if let Err(c) = in_bounds(p, size) {
+            return c;
+        }
+    }
+    let mut r = Renderer::new(threads);
+    let frame = r.render(&scene, size.0, size.1);
+    let mut rgba = frame.rgba.clone();
+    if let Some((x, y)) = probe_px {
+        let p = probe::probe(&scene, size.0, size.1, x, y);
+        overlay::draw_probe(
+            &mut rgba,
+            size.0,
+            size.1,
+            &scene,
+            &p,
+            &OverlayOptions::default(),
+        );
+    }
+    if let Err(e) = io::write_png(output, size.0, size.1, &rgba) {
+        eprintln!("lightlab: {e}");
+        return ExitCode::from(1);
+    }
+    if stats {
+        match serde_json::to_string_pretty(&frame.stats) {
+            Ok(s) => say(&s),
+            Err(e) => {
+                eprintln!("lightlab: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+fn probe_cmd(scene: &Path, pixel: (u32, u32), size: Size, json: bool) -> ExitCode {
+    let scene = match load(scene) {
+        Ok(s) => s,
+        Err(c) => return c,
+    };
+    if let Err(c) = in_bounds(pixel, size) {
+        return c;
+    }
+    let p = probe::probe(&scene, size.0, size.1, pixel.0, pixel.1);
+    if json {
+        match serde_json::to_string_pretty(&p) {
+            Ok(s) => say(&s),
+            Err(e) => {
+                eprintln!("lightlab: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        say(p.explain().trim_end());
+    }
+    ExitCode::SUCCESS
+}
+
+/// Every `.toml` file named, or inside a directory named (sorted).
+fn collect(files: &[PathBuf]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for f in files {
+        if f.is_dir() {
+            let mut inner: Vec<PathBuf> = std::fs::read_dir(f)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.is_dir() || p.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            inner.sort();
+            out.extend(collect(&inner));
+        } else {
+            out.push(f.clone());
+        }
+    }
+    out
+}
+
+fn check(files: &[PathBuf]) -> ExitCode {
+    let mut bad = 0usize;
+    let files = collect(files);
+    for f in &files {
+        match io::load_scene(f) {
+            Ok(l) => {
+                for w in &l.warnings {
+                    say(&w.to_string());
+                }
+                say(&format!("{}: ok", f.display()));
+            }
+            Err(e) => {
+                bad += 1;
+                report(&e);
+            }
+        }
+    }
+    if bad > 0 {
+        eprintln!("{bad} of {} files have errors", files.len());
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// min, median, max of a set of timings in ms.
+fn summary(mut v: Vec<f64>) -> serde_json::Value {
+    v.sort_by(f64::total_cmp);
+    let median = if v.is_empty() {
+        0.0
+    } else if v.len() % 2 == 1 {
+        v[v.len() / 2]
+    } else {
+        (v[v.len() / 2 - 1] + v[v.len() / 2]) / 2.0
+    };
+    serde_json::json!({
+        "median": median,
+        "min": v.first().copied().unwrap_or(0.0),
+        "max": v.last().copied().unwrap_or(0.0),
+    })
+}
+
+fn bench_speed(
+    scene: Option<&Path>,
+    size: Size,
+    runs: usize,
+    threads: usize,
+    json: bool,
+) -> ExitCode {
+    let scene = match scene {
+        Some(p) => match load(p) {
+            Ok(s) => s,
+            Err(c) => return c,
+        },
+        None => match io::parse_scene(DEFAULT_SCENE, "assets/scenes/default.toml") {
+            Ok(l) => l.scene,
+            Err(e) => {
+                report(&e);
+                return ExitCode::from(1);
+            }
+        },
+    };
+    let runs = runs.max(1);
+    let mut r = Renderer::new(threads);
+    let mut full = Vec::with_capacity(runs);
+    let mut reshade = Vec::with_capacity(runs);
+    // Warm-up: allocates the buffers once.
+    r.render(&scene, size.0, size.1);
+    let mut edited = scene.clone();
+    for i in 0..runs {
+        r.invalidate();
+        let t0 = Instant::now();
+        r.render(&scene, size.0, size.1);
+        full.push(t0.elapsed().as_secs_f64() * 1e3);
+        // A material edit: only the shade pass reruns.
+        if let Some(m) = edited.materials.first_mut() {
+            m.ks = if i % 2 == 0 { 0.31 } else { 0.29 };
+        }
+        let t0 = Instant::now();
+        r.render(&edited, size.0, size.1);
+        reshade.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let out = serde_json::json!({
+        "size": [size.0, size.1],
+        "threads": r.threads(),
+        "runs": runs,
+        "full_frame_ms": summary(full),
+        "reshade_ms": summary(reshade),
+    });
+    if json {
+        say(&out.to_string());
+    } else {
+        let f = &out["full_frame_ms"];
+        let s = &out["reshade_ms"];
+        say(&format!(
+            "{}x{} on {} threads, {runs} runs",
+            size.0,
+            size.1,
+            r.threads()
+        ));
+        say(&format!(
+            "full frame      median {:8.2} ms   (min {:.2}, max {:.2})",
+            f["median"].as_f64().unwrap_or(0.0),
+            f["min"].as_f64().unwrap_or(0.0),
+            f["max"].as_f64().unwrap_or(0.0)
+        ));
+        say(&format!(
+            "re-shade only   median {:8.2} ms   (min {:.2}, max {:.2})",
+            s["median"].as_f64().unwrap_or(0.0),
+            s["min"].as_f64().unwrap_or(0.0),
+            s["max"].as_f64().unwrap_or(0.0)
+        ));
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,174 @@
+//! Messages about a file, with file:line:col and a hint.
+//!
+//! Every problem in a scene or lesson file is reported as
+//!
+//! ```text
+//! scenes/demo.toml:14:16: error: ka = 1.4 is out of range; ka must be in [0, 1]
+//!   hint: a reflection coefficient is a fraction of the incoming light; try 1
+//! ```
+//!
+//! so that an editor can jump to it and a teacher knows what to type instead.
+
+use std::fmt;
+use std::ops::Range;
+
+/// Error or warning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Severity {
+    /// The file is rejected.
+    Error,
+    /// The file loads, but the teacher should look.
+    Warning,
+}
+
+/// One message about a place in a file.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// The file's name as given by the user.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub col: usize,
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it.
+    pub hint: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sev = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        write!(
+            f,
+            "{}:{}:{}: {sev}: {}",
+            self.file, self.line, self.col, self.message
+        )?;
+        if !self.hint.is_empty() {
+            write!(f, "\n  hint: {}", self.hint)?;
+        }
+        Ok(())
+    }
+}
+
+/// Maps byte offsets of a text to line and column.
+#[derive(Clone, Debug)]
+pub struct Source<'a> {
+    /// The file's name as given by the user.
+    pub file: &'a str,
+    /// Its text.
+    pub text: &'a str,
+}
+
+impl<'a> Source<'a> {
+    /// A source named `file` with contents `text`.
+    #[must_use]
+    pub fn new(file: &'a str, text: &'a str) -> Self {
+        Self { file, text }
+    }
+
+    /// 1-based (line, column) of byte `offset` (clamped into the text).
+    #[must_use]
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let mut offset = offset.min(self.text.len());
+        while !self.text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let col = before[line_start..].chars().count() + 1;
+        (line, col)
+    }
+
+    /// A diagnostic at the start of `span`.
+    #[must_use]
+    pub fn at(
+        &self,
+        severity: Severity,
+        span: Range<usize>,
+        message: String,
+        hint: String,
+    ) -> Diagnostic {
+        let (line, col) = self.line_col(span.start);
+        Diagnostic {
+            severity,
+            file: self.file.to_string(),
+            line,
+            col,
+            message,
+            hint,
+        }
+    }
+}
+
+/// A file that could not be loaded: at least one error, plus any warnings.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadError {
+    /// Every message, errors first, in file order.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl LoadError {
+    /// A single error not tied to a place (an unreadable file).
+    #[must_use]
+    pub fn whole_file(file: &str, message: String, hint: &str) -> Self {
+        Self {
+            diagnostics: vec![Diagnostic {
+                severity: Severity::Error,
+                file: file.to_string(),
+                line: 1,
+                col: 1,
+                message,
+                hint: hint.to_string(),
+            }],
+        }
+    }
+
+    /// The errors (not the warnings).
+    pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+    }
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.diagnostics.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{d}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// A hint for a message from the TOML parser or serde.
+#[must_use]
+pub fn hint_for_parse_error(message: &str) -> String {
+    if message.contains("unknown field") {
+        "check the spelling of the key; the keys allowed here are listed above".into()
+    } else if message.contains("missing field") {
+        "add the missing key to this table (see assets/scenes/example.toml for every key)".into()
+    } else if message.contains("invalid length") {
+        "points, directions and colours take exactly 3 numbers, e.g. [0.0, 1.0, 0.0]; plane coefficients take 4".into()
+    } else if message.contains("invalid type") {
+        "numbers are written like 0.5, lists like [1.0, 2.0, 3.0], names in quotes like \"red\""
+            .into()
+    } else if message.contains("duplicate key") {
+        "each key may appear once per table; remove or rename the second one".into()
+    } else {
+        "check the TOML syntax at this point (quotes, brackets, commas, one key = value per line)"
+            .into()
+    }
+}

@@ -1,0 +1,824 @@
+//! Scene files (SPEC section 1): TOML text to a validated [`Scene`], and back.
+//!
+//! Loading happens in two stages. First the TOML is parsed into *raw*
+//! structs that mirror the file exactly and remember where every value
+//! stood (`toml::Spanned`); serde rejects unknown keys, wrong types and
+//! wrong array lengths here, pointing at the offending key or value. Then
+//! every value is checked against the rules in [`crate::scene::rules`];
+//! this stage collects *all* problems of the file instead of stopping at
+//! the first. Only a file without errors becomes a `Scene`, so a scene is
+//! never half-loaded.
+
+use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
+use crate::scene::rules::{self, Problem};
+use crate::scene::{
+    Camera, Effects, Light, LightKind, Material, Model, Object, RenderSettings, Scene, Shape,
+    Terms, Transfer,
+};
+use glam::Vec3;
+use indexmap::IndexMap;
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::ops::Range;
+use toml::Spanned;
+
+type Num = Spanned<f64>;
+type V3 = Spanned<[Num; 3]>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    camera: Spanned<RawCamera>,
+    #[serde(default)]
+    render: Option<RawRender>,
+    #[serde(default)]
+    effects: Option<RawEffects>,
+    #[serde(default)]
+    materials: IndexMap<String, Spanned<RawMaterial>>,
+    #[serde(default)]
+    lights: Vec<Spanned<RawLightEntry>>,
+    #[serde(default)]
+    objects: Vec<Spanned<RawObjectEntry>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCamera {
+    eye: V3,
+    target: V3,
+    #[serde(default)]
+    up: Option<V3>,
+    #[serde(default)]
+    fov_y: Option<Num>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRender {
+    #[serde(default)]
+    background: Option<V3>,
+    #[serde(default)]
+    model: Option<Spanned<String>>,
+    #[serde(default)]
+    transfer: Option<Spanned<String>>,
+    #[serde(default)]
+    terms: Option<Spanned<Vec<Spanned<String>>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEffects {
+    #[serde(default)]
+    shadows: Option<bool>,
+    #[serde(default)]
+    max_depth: Option<Spanned<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMaterial {
+    color: V3,
+    #[serde(default)]
+    specular: Option<V3>,
+    ka: Num,
+    kd: Num,
+    ks: Num,
+    n: Num,
+    #[serde(default)]
+    kr: Option<Num>,
+    #[serde(default)]
+    kt: Option<Num>,
+    #[serde(default)]
+    ior: Option<Num>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLightEntry {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    ambient: Option<Spanned<RawLight>>,
+    #[serde(default)]
+    directional: Option<Spanned<RawLight>>,
+    #[serde(default)]
+    point: Option<Spanned<RawLight>>,
+}
+
+/// The keys of all three light kinds; which are allowed is checked per kind,
+/// so that a misplaced key gets a message that names the light kind.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLight {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    color: Option<V3>,
+    intensity: Num,
+    #[serde(default)]
+    direction: Option<V3>,
+    #[serde(default)]
+    position: Option<V3>,
+    #[serde(default)]
+    attenuation: Option<V3>,
+    #[serde(default)]
+    enabled: Option<bool>,
+    #[serde(default)]
+    shadows: Option<Spanned<bool>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObjectEntry {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    sphere: Option<Spanned<RawSphere>>,
+    #[serde(default)]
+    plane: Option<Spanned<RawPlane>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSphere {
+    #[serde(default)]
+    name: Option<String>,
+    center: V3,
+    radius: Num,
+    material: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlane {
+    #[serde(default)]
+    name: Option<String>,
+    coefficients: Spanned<[Num; 4]>,
+    material: Spanned<String>,
+}
+
+/// A loaded scene and the warnings about it.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The validated scene.
+    pub scene: Scene,
+    /// Things that render but that a teacher should look at.
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Collects diagnostics while converting raw values.
+struct Checker<'a> {
+    src: Source<'a>,
+    out: Vec<Diagnostic>,
+}
+
+impl Checker<'_> {
+    fn error(&mut self, span: Range<usize>, p: Problem) {
+        self.out
+            .push(self.src.at(Severity::Error, span, p.message, p.hint));
+    }
+    fn warn(&mut self, span: Range<usize>, message: String, hint: &str) {
+        self.out.push(
+            self.src
+                .at(Severity::Warning, span, message, hint.to_string()),
+        );
+    }
+    fn check(&mut self, span: Range<usize>, r: Result<(), Problem>) -> bool {
+        match r {
+            Ok(()) => true,
+            Err(p) => {
+                self.error(span, p);
+                false
+            }
+        }
+    }
+    /// A number that must be finite; returns it as f32 (0 when invalid).
+    fn num(&mut self, name: &str, v: &Num) -> f32 {
+        let x = *v.get_ref();
+        if self.check(v.span(), rules::finite(name, x)) {
+            x as f32
+        } else {
+            0.0
+        }
+    }
+    fn num_rule(&mut self, v: &Num, rule: impl FnOnce(f64) -> Result<(), Problem>) -> f32 {
+        let x = *v.get_ref();
+        if self.check(v.span(), rule(x)) {
+            x as f32
+        } else {
+            0.0
+        }
+    }
+    fn vec3(&mut self, name: &str, v: &V3) -> Vec3 {
+        let a = v.get_ref();
+        Vec3::new(
+            self.num(&format!("{name}[0]"), &a[0]),
+            self.num(&format!("{name}[1]"), &a[1]),
+            self.num(&format!("{name}[2]"), &a[2]),
+        )
+    }
+    fn raw3(v: &V3) -> [f64; 3] {
+        let a = v.get_ref();
+        [*a[0].get_ref(), *a[1].get_ref(), *a[2].get_ref()]
+    }
+    fn colour(&mut self, name: &str, v: &V3) -> Vec3 {
+        let a = v.get_ref();
+        let mut out = [0.0f32; 3];
+        for (i, c) in a.iter().enumerate() {
+            out[i] = self.num_rule(c, |x| rules::non_negative(&format!("{name}[{i}]"), x));
+        }
+        Vec3::from_array(out)
+    }
+    fn direction(&mut self, name: &str, v: &V3) -> Vec3 {
+        let d = self.vec3(name, v);
+        let raw = Self::raw3(v);
+        if raw.iter().all(|x| x.is_finite()) {
+            self.check(v.span(), rules::non_zero(name, raw));
+        }
+        d
+    }
+}
+
+/// Parses and validates a scene. `file` names the file in messages.
+///
+/// # Errors
+/// Every syntax error (the first one; TOML cannot be read past it) or every
+/// rule broken (all of them), each with file:line:col and a hint.
+pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
+    let src = Source::new(file, text);
+    let raw: RawScene = match toml::from_str(text) {
+        Ok(r) => r,
+        Err(e) => {
+            let span = e.span().unwrap_or(0..0);
+            let message = e.message().trim().to_string();
+            let hint = hint_for_parse_error(&message);
+            return Err(LoadError {
+                diagnostics: vec![src.at(Severity::Error, span, message, hint)],
+            });
+        }
+    };
+    let mut ck = Checker {
+        src,
+        out: Vec::new(),
+    };
+    let scene = convert(&raw, &mut ck);
+    let errors: Vec<Diagnostic> = ck
+        .out
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .cloned()
+        .collect();
+    if errors.is_empty() {
+        let warnings = ck.out;
+        Ok(Loaded { scene, warnings })
+    } else {
+        Err(LoadError {
+            diagnostics: ck.out,
+        })
+    }
+}
+
+fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
+    // Camera.
+    let cam = raw.camera.get_ref();
+    let eye = ck.vec3("eye", &cam.eye);
+    let target = ck.vec3("target", &cam.target);
+    let up = cam.up.as_ref().map_or(Vec3::Y, |u| ck.vec3("up", u));
+    let fov_y = cam
+        .fov_y
+        .as_ref()
+        .map_or(40.0, |f| ck.num_rule(f, rules::fov));
+    let (eye_raw, target_raw) = (Checker::raw3(&cam.eye), Checker::raw3(&cam.target));
+    let up_raw = cam.up.as_ref().map_or([0.0, 1.0, 0.0], Checker::raw3);
+    if eye_raw
+        .iter()
+        .chain(&target_raw)
+        .chain(&up_raw)
+        .all(|x| x.is_finite())
+    {
+        let span = if eye_raw == target_raw {
+            cam.target.span()
+        } else {
+            cam.up.as_ref().map_or(raw.camera.span(), Spanned::span)
+        };
+        ck.check(span, rules::camera(eye_raw, target_raw, up_raw));
+    }
+    let camera = Camera {
+        eye,
+        target,
+        up,
+        fov_y,
+    };
+
+    // [render]
+    let mut render = RenderSettings::default();
+    if let Some(r) = &raw.render {
+        if let Some(b) = &r.background {
+            render.background = ck.colour("background", b);
+        }
+        if let Some(m) = &r.model {
+            match m.get_ref().as_str() {
+                "phong" => render.model = Model::Phong,
+                "blinn" => render.model = Model::Blinn,
+                other => ck.error(
+                    m.span(),
+                    Problem::new(
+                        format!("model = \"{other}\" is not a lighting model"),
+                        "use model = \"phong\" (R.V)^n or model = \"blinn\" (N.H)^n",
+                    ),
+                ),
+            }
+        }
+        if let Some(t) = &r.transfer {
+            match t.get_ref().as_str() {
+                "linear" => render.transfer = Transfer::Linear,
+                "srgb" => render.transfer = Transfer::Srgb,
+                other => ck.error(
+                    t.span(),
+                    Problem::new(
+                        format!("transfer = \"{other}\" is not a display transfer"),
+                        "use transfer = \"linear\" (shows the computed numbers) or \"srgb\"",
+                    ),
+                ),
+            }
+        }
+        if let Some(terms) = &r.terms {
+            let mut t = Terms {
+                ambient: false,
+                diffuse: false,
+                specular: false,
+            };
+            for name in terms.get_ref() {
+                match name.get_ref().as_str() {
+                    "ambient" => t.ambient = true,
+                    "diffuse" => t.diffuse = true,
+                    "specular" => t.specular = true,
+                    other => ck.error(
+                        name.span(),
+                        Problem::new(
+                            format!("\"{other}\" is not a term of the Phong model"),
+                            "terms may contain \"ambient\", \"diffuse\" and \"specular\"",
+                        ),
+                    ),
+                }
+            }
+            render.terms = t;
+        }
+    }
+
+    // [effects]
+    let mut effects = Effects::default();
+    if let Some(e) = &raw.effects {
+        effects.shadows = e.shadows.unwrap_or(false);
+        if let Some(d) = &e.max_depth {
+            let v = *d.get_ref();
+            if (0..=64).contains(&v) {
+                effects.max_depth = v as u32;
+            } else {
+                ck.error(
+                    d.span(),
+                    Problem::new(
+                        format!("max_depth = {v} is out of range; max_depth must be in [0, 64]"),
+                        "0 turns reflection and refraction off; 1 to 8 is plenty for a lecture scene",
+                    ),
+                );
+            }
+        }
+    }
+
+    // [materials.*]
+    let mut materials = Vec::new();
+    for (name, m) in &raw.materials {
+        let r = m.get_ref();
+        let color = ck.colour("color", &r.color);
+        let specular = r
+            .specular
+            .as_ref()
+            .map_or(Vec3::ONE, |s| ck.colour("specular", s));
+        let ka = ck.num_rule(&r.ka, |x| rules::unit_interval("ka", x));
+        let kd = ck.num_rule(&r.kd, |x| rules::unit_interval("kd", x));
+        let ks = ck.num_rule(&r.ks, |x| rules::unit_interval("ks", x));
+        let n = ck.num_rule(&r.n, rules::exponent);
+        let kr =
+            r.kr.as_ref()
+                .map_or(0.0, |v| ck.num_rule(v, |x| rules::unit_interval("kr", x)));
+        let kt =
+            r.kt.as_ref()
+                .map_or(0.0, |v| ck.num_rule(v, |x| rules::unit_interval("kt", x)));
+        let ior = r.ior.as_ref().map_or(1.5, |v| ck.num_rule(v, rules::ior));
+        if kd + ks > 1.0 {
+            ck.warn(
+                r.ks.span(),
+                format!("kd + ks = {} is more than 1: this material reflects more light than it receives", kd + ks),
+                "physically plausible materials keep kd + ks <= 1; fine for a demonstration",
+            );
+        }
+        if n > 1e4 {
+            ck.warn(
+                r.n.span(),
+                format!(
+                    "n = {n} is very large: the highlight is smaller than a pixel and may vanish"
+                ),
+                "values from 1 to 1000 show a visible highlight",
+            );
+        }
+        materials.push(Material {
+            name: name.clone(),
+            color,
+            specular,
+            ka,
+            kd,
+            ks,
+            n,
+            kr,
+            kt,
+            ior,
+        });
+    }
+
+    // [[lights]]
+    let mut lights = Vec::new();
+    for entry in &raw.lights {
+        let e = entry.get_ref();
+        let kinds: Vec<(&str, &Spanned<RawLight>)> = [
+            ("ambient", e.ambient.as_ref()),
+            ("directional", e.directional.as_ref()),
+            ("point", e.point.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect();
+        let [(kind, l)] = kinds.as_slice() else {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!(
+                        "a [[lights]] entry must have exactly one of ambient, directional, point (found {})",
+                        kinds.len()
+                    ),
+                    "write e.g. point = { color = [1.0, 1.0, 1.0], intensity = 0.8, position = [3.0, 4.0, 2.0] }",
+                ),
+            );
+            continue;
+        };
+        if let Some(light) = convert_light(kind, l, e.name.clone(), ck) {
+            lights.push(light);
+        }
+    }
+
+    // [[objects]]
+    let mut objects = Vec::new();
+    for entry in &raw.objects {
+        let e = entry.get_ref();
+        let count = usize::from(e.sphere.is_some()) + usize::from(e.plane.is_some());
+        if count != 1 {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!("an [[objects]] entry must have exactly one of sphere, plane (found {count})"),
+                    "write e.g. sphere = { center = [0.0, 1.0, 0.0], radius = 1.0, material = \"red\" }",
+                ),
+            );
+            continue;
+        }
+        let (shape, material, name) = if let Some(s) = &e.sphere {
+            let r = s.get_ref();
+            let center = ck.vec3("center", &r.center);
+            let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
+            (
+                Shape::Sphere { center, radius },
+                &r.material,
+                r.name.clone(),
+            )
+        } else if let Some(p) = &e.plane {
+            let r = p.get_ref();
+            let k = r.coefficients.get_ref();
+            let mut c = [0.0f32; 4];
+            for (i, v) in k.iter().enumerate() {
+                c[i] = ck.num(["A", "B", "C", "D"][i], v);
+            }
+            let abc = [*k[0].get_ref(), *k[1].get_ref(), *k[2].get_ref()];
+            if abc.iter().all(|x| x.is_finite()) {
+                ck.check(
+                    r.coefficients.span(),
+                    rules::non_zero("plane normal (A, B, C)", abc),
+                );
+            }
+            (
+                Shape::Plane { coefficients: c },
+                &r.material,
+                r.name.clone(),
+            )
+        } else {
+            continue;
+        };
+        let material_index = match materials.iter().position(|m| &m.name == material.get_ref()) {
+            Some(i) => i,
+            None => {
+                let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+                ck.error(
+                    material.span(),
+                    Problem::new(
+                        format!("material \"{}\" is not defined", material.get_ref()),
+                        if known.is_empty() {
+                            format!(
+                                "add a [materials.{}] table with color, ka, kd, ks and n",
+                                material.get_ref()
+                            )
+                        } else {
+                            format!("defined materials: {}", known.join(", "))
+                        },
+                    ),
+                );
+                0
+            }
+        };
+        objects.push(Object {
+            name: e.name.clone().or(name),
+            shape,
+            material: material_index,
+        });
+    }
+
+    let scene = Scene {
+        camera,
+        render,
+        effects,
+        materials,
+        lights,
+        objects,
+    };
+    warn_lights_inside(&scene, raw, ck);
+    scene
+}
+
+fn convert_light(
+    kind: &str,
+    l: &Spanned<RawLight>,
+    outer_name: Option<String>,
+    ck: &mut Checker<'_>,
+) -> Option<Light> {
+    let r = l.get_ref();
+    let color = r
+        .color
+        .as_ref()
+        .map_or(Vec3::ONE, |c| ck.colour("color", c));
+    let intensity = ck.num_rule(&r.intensity, |x| rules::non_negative("intensity", x));
+    let misplaced = |ck: &mut Checker<'_>, key: &str, v: &Option<V3>, allowed: &str| {
+        if let Some(v) = v {
+            ck.error(
+                v.span(),
+                Problem::new(
+                    format!("a {kind} light has no {key}"),
+                    format!(
+                        "a {kind} light takes {allowed}; remove {key} or change the light kind"
+                    ),
+                ),
+            );
+        }
+    };
+    let lk = match kind {
+        "ambient" => {
+            let allowed = "color and intensity";
+            misplaced(ck, "direction", &r.direction, allowed);
+            misplaced(ck, "position", &r.position, allowed);
+            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            LightKind::Ambient
+        }
+        "directional" => {
+            let allowed = "color, intensity and direction";
+            misplaced(ck, "position", &r.position, allowed);
+            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            let Some(d) = &r.direction else {
+                ck.error(
+                    l.span(),
+                    Problem::new(
+                        "a directional light needs a direction",
+                        "add direction = [-1.0, -1.0, -1.0] (the way the light travels)",
+                    ),
+                );
+                return None;
+            };
+            LightKind::Directional {
+                direction: ck.direction("direction", d),
+            }
+        }
+        _ => {
+            misplaced(
+                ck,
+                "direction",
+                &r.direction,
+                "color, intensity, position and attenuation",
+            );
+            let Some(p) = &r.position else {
+                ck.error(
+                    l.span(),
+                    Problem::new(
+                        "a point light needs a position",
+                        "add position = [3.0, 4.0, 2.0]",
+                    ),
+                );
+                return None;
+            };
+            let position = ck.vec3("position", p);
+            let attenuation = r.attenuation.as_ref().and_then(|a| {
+                let raw = Checker::raw3(a);
+                ck.check(a.span(), rules::attenuation_rule(raw))
+                    .then(|| raw.map(|x| x as f32))
+            });
+            LightKind::Point {
+                position,
+                attenuation,
+            }
+        }
+    };
+    if kind == "ambient" {
+        if let Some(s) = &r.shadows {
+            ck.error(
+                s.span(),
+                Problem::new(
+                    "an ambient light casts no shadows",
+                    "remove shadows = ... from the ambient light",
+                ),
+            );
+        }
+    }
+    Some(Light {
+        name: outer_name.or_else(|| r.name.clone()),
+        color,
+        intensity,
+        kind: lk,
+        enabled: r.enabled.unwrap_or(true),
+        casts_shadows: r.shadows.as_ref().is_none_or(|s| *s.get_ref()),
+    })
+}
+
+/// Warns about a point light inside a sphere: it lights only the inside.
+fn warn_lights_inside(scene: &Scene, raw: &RawScene, ck: &mut Checker<'_>) {
+    let mut li = 0;
+    for entry in &raw.lights {
+        let e = entry.get_ref();
+        let Some(p) = &e.point else {
+            if e.ambient.is_some() || e.directional.is_some() {
+                li += 1;
+            }
+            continue;
+        };
+        if let Some(Light {
+            kind: LightKind::Point { position, .. },
+            ..
+        }) = scene.lights.get(li)
+        {
+            for (oi, o) in scene.objects.iter().enumerate() {
+                if let Shape::Sphere { center, radius } = o.shape {
+                    if position.distance(center) < radius {
+                        ck.warn(
+                            p.get_ref().position.as_ref().map_or(p.span(), Spanned::span),
+                            format!("this point light is inside object {oi} (a sphere): no light gets out"),
+                            "move the light outside the sphere, or make that intended",
+                        );
+                    }
+                }
+            }
+        }
+        li += 1;
+    }
+}
+
+/// Writes `scene` as a scene file that [`parse_scene`] reads back to an equal
+/// scene (SPEC section 1 layout, inline light and object tables).
+#[must_use]
+pub fn scene_to_toml(scene: &Scene) -> String {
+    fn f(v: f32) -> String {
+        format!("{v:?}")
+    }
+    fn v(a: Vec3) -> String {
+        format!("[{}, {}, {}]", f(a.x), f(a.y), f(a.z))
+    }
+    fn q(s: &str) -> String {
+        toml::Value::String(s.to_string()).to_string()
+    }
+    let mut s = String::new();
+    let c = &scene.camera;
+    let _ = writeln!(s, "[camera]");
+    let _ = writeln!(s, "eye    = {}", v(c.eye));
+    let _ = writeln!(s, "target = {}", v(c.target));
+    let _ = writeln!(s, "up     = {}", v(c.up));
+    let _ = writeln!(s, "fov_y  = {}", f(c.fov_y));
+    let r = &scene.render;
+    let _ = writeln!(s, "\n[render]");
+    let _ = writeln!(s, "background = {}", v(r.background));
+    let _ = writeln!(
+        s,
+        "model      = \"{}\"",
+        match r.model {
+            Model::Phong => "phong",
+            Model::Blinn => "blinn",
+        }
+    );
+    let _ = writeln!(
+        s,
+        "transfer   = \"{}\"",
+        match r.transfer {
+            Transfer::Linear => "linear",
+            Transfer::Srgb => "srgb",
+        }
+    );
+    let terms: Vec<String> = r.terms.names().iter().map(|t| format!("\"{t}\"")).collect();
+    let _ = writeln!(s, "terms      = [{}]", terms.join(", "));
+    let _ = writeln!(s, "\n[effects]");
+    let _ = writeln!(s, "shadows   = {}", scene.effects.shadows);
+    let _ = writeln!(s, "max_depth = {}", scene.effects.max_depth);
+    for m in &scene.materials {
+        let key = if m
+            .name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
+            && !m.name.is_empty()
+        {
+            m.name.clone()
+        } else {
+            q(&m.name)
+        };
+        let _ = writeln!(s, "\n[materials.{key}]");
+        let _ = writeln!(s, "color    = {}", v(m.color));
+        let _ = writeln!(s, "specular = {}", v(m.specular));
+        let _ = writeln!(s, "ka = {}", f(m.ka));
+        let _ = writeln!(s, "kd = {}", f(m.kd));
+        let _ = writeln!(s, "ks = {}", f(m.ks));
+        let _ = writeln!(s, "n  = {}", f(m.n));
+        if m.kr != 0.0 || m.kt != 0.0 || m.ior != 1.5 {
+            let _ = writeln!(s, "kr = {}", f(m.kr));
+            let _ = writeln!(s, "kt = {}", f(m.kt));
+            let _ = writeln!(s, "ior = {}", f(m.ior));
+        }
+    }
+    for l in &scene.lights {
+        let mut fields = vec![
+            format!("color = {}", v(l.color)),
+            format!("intensity = {}", f(l.intensity)),
+        ];
+        match l.kind {
+            LightKind::Ambient => {}
+            LightKind::Directional { direction } => {
+                fields.push(format!("direction = {}", v(direction)))
+            }
+            LightKind::Point {
+                position,
+                attenuation,
+            } => {
+                fields.push(format!("position = {}", v(position)));
+                if let Some(a) = attenuation {
+                    fields.push(format!(
+                        "attenuation = [{}, {}, {}]",
+                        f(a[0]),
+                        f(a[1]),
+                        f(a[2])
+                    ));
+                }
+            }
+        }
+        if !l.enabled {
+            fields.push("enabled = false".into());
+        }
+        if !l.casts_shadows && !matches!(l.kind, LightKind::Ambient) {
+            fields.push("shadows = false".into());
+        }
+        let _ = writeln!(s, "\n[[lights]]");
+        if let Some(n) = &l.name {
+            let _ = writeln!(s, "name = {}", q(n));
+        }
+        let _ = writeln!(s, "{} = {{ {} }}", l.kind.name(), fields.join(", "));
+    }
+    for o in &scene.objects {
+        let mat = scene
+            .materials
+            .get(o.material)
+            .map_or_else(|| q("missing"), |m| q(&m.name));
+        let _ = writeln!(s, "\n[[objects]]");
+        if let Some(n) = &o.name {
+            let _ = writeln!(s, "name = {}", q(n));
+        }
+        match o.shape {
+            Shape::Sphere { center, radius } => {
+                let _ = writeln!(
+                    s,
+                    "sphere = {{ center = {}, radius = {}, material = {mat} }}",
+                    v(center),
+                    f(radius)
+                );
+            }
+            Shape::Plane { coefficients: k } => {
+                let _ = writeln!(
+                    s,
+                    "plane = {{ coefficients = [{}, {}, {}, {}], material = {mat} }}",
+                    f(k[0]),
+                    f(k[1]),
+                    f(k[2]),
+                    f(k[3])
+                );
+            }
+        }
+    }
+    s
+}

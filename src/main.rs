@@ -1,0 +1,9 @@
+//! The `lightlab` binary: glue between the command line and the library.
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = lightlab::cli::Cli::parse();
+    lightlab::cli::run(cli, None)
+}

@@ -1,0 +1,436 @@
+//! Everything at one pixel: the lecture's computation with real numbers.
+//!
+//! [`probe`] follows one pixel's primary ray to S and evaluates every light
+//! there with the same functions the render passes use
+//! ([`crate::render::surface`], [`crate::shading`]), keeping every
+//! intermediate value: S, N (and whether it was flipped to face the
+//! viewer), V, and per light L, R (or H), N.L, R.V, the power, the terms and
+//! the sum. Its `display` bytes are the pixel the renderer draws: a test
+//! checks that, and the app's computation panel and the overlay arrows are
+//! built from this record.
+
+use crate::camera::View;
+use crate::color;
+use crate::render::{Plan, PlannedLight, surface};
+use crate::scene::{LightKind, Model, Scene, Transfer};
+use crate::shading;
+use serde::Serialize;
+
+/// One light at the probed point (ambient lights are summed into `ambient`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProbeLight {
+    /// Index in the scene's `[[lights]]`, ambient lights included.
+    pub index: usize,
+    /// "directional" or "point".
+    pub kind: &'static str,
+    /// The light's name, if it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// P, for a point light.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f32; 3]>,
+    /// The direction of travel, for a directional light.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f32; 3]>,
+    /// `Is = color * intensity`.
+    pub strength: [f32; 3],
+    /// L, the unit vector from S towards the light.
+    #[serde(rename = "L")]
+    pub l: [f32; 3],
+    /// R = 2(N.L)N - L.
+    #[serde(rename = "R")]
+    pub r: [f32; 3],
+    /// H = normalize(L + V) (null when L = -V).
+    #[serde(rename = "H")]
+    pub h: Option<[f32; 3]>,
+    /// N.L = cos(theta), before clamping.
+    pub n_dot_l: f32,
+    /// R.V = cos(phi), before clamping.
+    pub r_dot_v: f32,
+    /// N.H, before clamping.
+    pub n_dot_h: f32,
+    /// max(0, N.L): the diffuse factor.
+    pub cos_theta: f32,
+    /// The clamped specular base (R.V, or N.H with Blinn), 0 when N.L <= 0.
+    pub cos_phi: f32,
+    /// cos(phi)^n.
+    pub cos_phi_n: f32,
+    /// Distance from S to the light (null for a directional light).
+    pub distance: Option<f32>,
+    /// The attenuation factor (1 without attenuation).
+    pub attenuation: f32,
+    /// True when shadows are on and an object blocks this light.
+    pub shadowed: bool,
+    /// The blocking object's index.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub occluder: Option<usize>,
+    /// True when the light is evaluated by the renderer (enabled, non-zero,
+    /// and a diffuse or specular term is on).
+    pub active: bool,
+    /// True when L fell back to N because the light is exactly at S.
+    pub l_fallback: bool,
+    /// kd Is Cd max(0, N.L) (x attenuation, visibility).
+    pub diffuse: [f32; 3],
+    /// ks Is Cs max(0, R.V)^n (x attenuation, visibility).
+    pub specular: [f32; 3],
+}
+
+/// Everything at one pixel (SPEC section 4's probe JSON, plus extra fields).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Probe {
+    /// `[x, y]`.
+    pub pixel: [u32; 2],
+    /// `[width, height]`.
+    pub size: [u32; 2],
+    /// Whether the pixel's ray hit a surface.
+    pub hit: bool,
+    /// Index of the object hit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object: Option<usize>,
+    /// Its kind: "sphere" or "plane".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<&'static str>,
+    /// The object's material name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
+    /// Q, the eye.
+    pub eye: [f32; 3],
+    /// The primary ray's unit direction.
+    pub ray: [f32; 3],
+    /// Ray parameter t of the hit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t: Option<f32>,
+    /// S.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f32; 3]>,
+    /// The normal as the surface's formula gives it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometric_normal: Option<[f32; 3]>,
+    /// N, facing the viewer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f32; 3]>,
+    /// True when N is the negated geometric normal (the viewer sees the back side).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flipped: Option<bool>,
+    /// V.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view: Option<[f32; 3]>,
+    /// "phong" or "blinn".
+    pub model: Model,
+    /// The terms summed.
+    pub terms: Vec<&'static str>,
+    /// `Ia`, the summed ambient light.
+    pub ambient_light: [f32; 3],
+    /// ka Ia Cd.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambient: Option<[f32; 3]>,
+    /// The material's coefficients `[ka, kd, ks, n]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<[f32; 4]>,
+    /// Cd.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material_color: Option<[f32; 3]>,
+    /// Cs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material_specular: Option<[f32; 3]>,
+    /// Each non-ambient light.
+    pub lights: Vec<ProbeLight>,
+    /// The linear sum I (the background colour for a miss).
+    pub color: [f32; 3],
+    /// The display transfer.
+    pub transfer: Transfer,
+    /// The 8-bit value on screen.
+    pub display: [u8; 3],
+}
+
+/// Probes pixel (x, y) of a `width` x `height` image of `scene`.
+#[must_use]
+pub fn probe(scene: &Scene, width: u32, height: u32, x: u32, y: u32) -> Probe {
+    let view = View::new(&scene.camera, width, height);
+    probe_ray(scene, &view, x, y, view.ray(x, y))
+}
+
+/// Probes image position `(sx, sy)` in pixel units (sub-pixel, for the app's
+/// drag); the pixel reported is the one containing it.
+#[must_use]
+pub fn probe_at(scene: &Scene, width: u32, height: u32, sx: f32, sy: f32) -> Probe {
+    let view = View::new(&scene.camera, width, height);
+    let x = (sx.max(0.0) as u32).min(view.width - 1);
+    let y = (sy.max(0.0) as u32).min(view.height - 1);
+    probe_ray(scene, &view, x, y, view.ray_at(sx, sy))
+}
+
+fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::Ray) -> Probe {
+    let plan = Plan::for_scene(scene);
+    let transfer = scene.render.transfer;
+    let ia = shading::ambient_strength(&scene.lights);
+    let mut p = Probe {
+        pixel: [x, y],
+        size: [view.width, view.height],
+        hit: false,
+        object: None,
+        kind: None,
+        material: None,
+        eye: view.eye.to_array(),
+        ray: ray.dir.to_array(),
+        t: None,
+        point: None,
+        geometric_normal: None,
+        normal: None,
+        flipped: None,
+        view: None,
+        model: plan.model,
+        terms: plan.terms.names(),
+        ambient_light: ia.to_array(),
+        ambient: None,
+        coefficients: None,
+        material_color: None,
+        material_specular: None,
+        lights: Vec::new(),
+        color: scene.render.background.to_array(),
+        transfer,
+        display: color::to_rgb8(scene.render.background, transfer),
+    };
+    let Some(sp) = surface::surface_at(&scene.objects, view.eye, &ray) else {
+        return p;
+    };
+    let m = scene.material_of(sp.object);
+    p.hit = true;
+    p.object = Some(sp.object);
+    p.kind = scene.objects.get(sp.object).map(|o| o.shape.kind_name());
+    p.material = Some(m.name.clone());
+    p.t = Some(sp.t);
+    p.point = Some(sp.point.to_array());
+    p.geometric_normal = Some(sp.geometric_normal.to_array());
+    p.normal = Some(sp.normal.to_array());
+    p.flipped = Some(sp.flipped);
+    p.view = Some(sp.view.to_array());
+    p.coefficients = Some([m.ka, m.kd, m.ks, m.n]);
+    p.material_color = Some(m.color.to_array());
+    p.material_specular = Some(m.specular.to_array());
+    let amb = shading::ambient(m, ia, plan.terms);
+    p.ambient = Some(amb.to_array());
+
+    let mut sum = amb;
+    for (index, light) in scene.lights.iter().enumerate() {
+        if !light.enabled || matches!(light.kind, LightKind::Ambient) {
+            continue;
+        }
+        let planned = plan.lights.iter().find(|l| l.index == index).copied();
+        let active = planned.is_some();
+        let planned = planned.unwrap_or(PlannedLight {
+            index,
+            kind: light.kind,
+            shadows: scene.effects.shadows && light.casts_shadows,
+            attenuation: false,
+        });
+        let Some(e) = surface::evaluate_light(
+            scene, &planned, plan.model, sp.point, sp.normal, sp.view, sp.offset,
+        ) else {
+            continue;
+        };
+        let mut f = e.geometry.factors;
+        if !plan.terms.specular {
+            f.spec_base = 0.0;
+        }
+        let c = if active {
+            shading::contribution(m, e.incidence.strength, f, plan.terms)
+        } else {
+            shading::Contribution::default()
+        };
+        sum = shading::accumulate(sum, c);
+        let (position, direction) = match light.kind {
+            LightKind::Point { position, .. } => (Some(position.to_array()), None),
+            LightKind::Directional { direction } => (None, Some(direction.to_array())),
+            LightKind::Ambient => (None, None),
+        };
+        p.lights.push(ProbeLight {
+            index,
+            kind: light.kind.name(),
+            name: light.name.clone(),
+            position,
+            direction,
+            strength: e.incidence.strength.to_array(),
+            l: e.incidence.l.to_array(),
+            r: e.geometry.r.to_array(),
+            h: e.geometry.h.map(|h| h.to_array()),
+            n_dot_l: e.geometry.n_dot_l,
+            r_dot_v: e.geometry.r_dot_v,
+            n_dot_h: e.geometry.n_dot_h,
+            cos_theta: f.diffuse,
+            cos_phi: f.spec_base,
+            cos_phi_n: shading::specular_power(f.spec_base, m.n),
+            distance: e
+                .incidence
+                .distance
+                .is_finite()
+                .then_some(e.incidence.distance),
+            attenuation: e.incidence.attenuation,
+            shadowed: e.occluder.is_some(),
+            occluder: e.occluder,
+            active,
+            l_fallback: e.incidence.l_fallback,
+            diffuse: c.diffuse.to_array(),
+            specular: c.specular.to_array(),
+        });
+    }
+    p.color = sum.to_array();
+    p.display = color::to_rgb8(sum, transfer);
+    p
+}
+
+fn v3(a: [f32; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", a[0], a[1], a[2])
+}
+
+impl Probe {
+    /// The computation as plain text, laid out like the lecture's steps.
+    #[must_use]
+    pub fn explain(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Pixel ({}, {}) of a {}x{} image",
+            self.pixel[0], self.pixel[1], self.size[0], self.size[1]
+        );
+        let (Some(point), Some(normal), Some(view)) = (self.point, self.normal, self.view) else {
+            let _ = writeln!(s, "The ray misses every object: no surface here.");
+            let _ = writeln!(
+                s,
+                "Background I = {}  ->  display {:?}",
+                v3(self.color),
+                self.display
+            );
+            return s;
+        };
+        let kind = self.kind.unwrap_or("surface");
+        let _ = writeln!(
+            s,
+            "Hit object {} ({kind}, material {}) at t = {:.4}",
+            self.object.unwrap_or(0),
+            self.material.as_deref().unwrap_or("?"),
+            self.t.unwrap_or(0.0)
+        );
+        let _ = writeln!(s, "\n1. Points");
+        let _ = writeln!(s, "   Q (eye)   = {}", v3(self.eye));
+        let _ = writeln!(s, "   S (point) = {}", v3(point));
+        let _ = writeln!(s, "\n2. Unit vectors at S (all point away from S)");
+        let _ = writeln!(s, "   V = (Q - S)/|Q - S| = {}", v3(view));
+        let how = match kind {
+            "sphere" => "(S - C)/r",
+            "plane" => "normalize(A, B, C)",
+            _ => "the surface normal",
+        };
+        let _ = writeln!(
+            s,
+            "   N = {how} = {}{}",
+            v3(self.geometric_normal.unwrap_or(normal)),
+            if self.flipped == Some(true) {
+                format!(", negated because N.V < 0: N = {}", v3(normal))
+            } else {
+                String::new()
+            }
+        );
+        let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
+        let _ = writeln!(s, "\n3. Material: ka = {ka}, kd = {kd}, ks = {ks}, n = {n}");
+        let _ = writeln!(
+            s,
+            "   Cd = {}, Cs = {}",
+            v3(self.material_color.unwrap_or([1.0; 3])),
+            v3(self.material_specular.unwrap_or([1.0; 3]))
+        );
+        let _ = writeln!(s, "\n4. Ambient: Ia = {}", v3(self.ambient_light));
+        let _ = writeln!(s, "   ka Ia Cd = {}", v3(self.ambient.unwrap_or([0.0; 3])));
+        for l in &self.lights {
+            let _ = writeln!(
+                s,
+                "\n5. Light {} ({}){}",
+                l.index,
+                l.kind,
+                if l.active {
+                    ""
+                } else {
+                    " (not evaluated by the renderer)"
+                }
+            );
+            match (l.position, l.direction) {
+                (Some(p), _) => {
+                    let _ = writeln!(
+                        s,
+                        "   P = {}, |P - S| = {:.4}",
+                        v3(p),
+                        l.distance.unwrap_or(0.0)
+                    );
+                    let _ = writeln!(s, "   L = (P - S)/|P - S| = {}", v3(l.l));
+                }
+                (_, Some(d)) => {
+                    let _ = writeln!(s, "   direction = {}", v3(d));
+                    let _ = writeln!(s, "   L = -normalize(direction) = {}", v3(l.l));
+                }
+                _ => {}
+            }
+            let _ = writeln!(s, "   Is = color * intensity = {}", v3(l.strength));
+            let _ = writeln!(s, "   R = 2(N.L)N - L = {}", v3(l.r));
+            if let Some(h) = l.h {
+                if self.model == Model::Blinn {
+                    let _ = writeln!(s, "   H = normalize(L + V) = {}", v3(h));
+                }
+            }
+            let _ = writeln!(
+                s,
+                "   cos(theta) = N.L = {:.4}  ->  max(0, N.L) = {:.4}",
+                l.n_dot_l, l.cos_theta
+            );
+            match self.model {
+                Model::Phong => {
+                    let _ = writeln!(
+                        s,
+                        "   cos(phi) = R.V = {:.4}  ->  clamped = {:.4}",
+                        l.r_dot_v, l.cos_phi
+                    );
+                }
+                Model::Blinn => {
+                    let _ = writeln!(
+                        s,
+                        "   N.H = {:.4}  ->  clamped = {:.4}",
+                        l.n_dot_h, l.cos_phi
+                    );
+                }
+            }
+            if l.n_dot_l <= 0.0 {
+                let _ = writeln!(
+                    s,
+                    "   N.L <= 0: the light is behind the surface, so no diffuse and no specular"
+                );
+            }
+            let _ = writeln!(
+                s,
+                "   cos^n(phi) = {:.4}^{n} = {:.6}",
+                l.cos_phi, l.cos_phi_n
+            );
+            if l.attenuation != 1.0 {
+                let _ = writeln!(s, "   attenuation = {:.4}", l.attenuation);
+            }
+            if l.shadowed {
+                let _ = writeln!(
+                    s,
+                    "   in shadow: object {} blocks the light",
+                    l.occluder.unwrap_or(0)
+                );
+            }
+            let _ = writeln!(s, "   diffuse  = kd Is Cd cos(theta) = {}", v3(l.diffuse));
+            let _ = writeln!(s, "   specular = ks Is Cs cos^n(phi) = {}", v3(l.specular));
+        }
+        let _ = writeln!(s, "\n6. Sum (terms: {})", self.terms.join(" + "));
+        let _ = writeln!(s, "   I = {}", v3(self.color));
+        let clamped = self.color.map(color::clamp01);
+        let _ = writeln!(s, "   clamp(I, 0, 1) = {}", v3(clamped));
+        let how = match self.transfer {
+            Transfer::Linear => "round(255 * clamp(I, 0, 1))",
+            Transfer::Srgb => "sRGB-encode(clamp(I, 0, 1)) * 255, rounded",
+        };
+        let _ = writeln!(s, "   display = {how} = {:?}", self.display);
+        s
+    }
+}

@@ -1,0 +1,479 @@
+//! The renderer: a plan, three passes, and a cache between them.
+//!
+//! ```text
+//! primary pass   camera rays -> G-buffer (object, S, N, ray offset)      camera / objects / size changed
+//! lighting pass  per planned light: L, N.L, R.V, shadow ray -> factors   lights' geometry / model changed
+//! shade pass     material x light colour x factors -> linear I -> RGBA8  always (cheap)
+//! ```
+//!
+//! Each pass reruns only when its inputs changed: moving a slider for `ks`
+//! or a light's colour reruns only the shade pass; moving a point light
+//! reruns the lighting and shade passes; orbiting the camera reruns all
+//! three. [`Renderer`] keeps the buffers between frames (and allocates
+//! nothing per frame once their size is settled).
+//!
+//! Every pixel is a pure function of the scene and the image size: rows
+//! are shared among threads, but no value depends on which thread computed
+//! it, so the output is identical for any thread count.
+//!
+//! The buffers are structures of arrays (one `Vec<f32>` per component), so
+//! a later SIMD path can load 8 or 16 pixels at once.
+
+mod plan;
+mod stats;
+pub mod surface;
+
+pub use plan::{Decision, Plan, PlannedLight};
+pub use stats::{PassStats, RayCounts, Stats, TermCounts};
+
+use crate::camera::View;
+use crate::color;
+use crate::scene::{Camera, Object, Scene};
+use crate::shading::{self, LightFactors};
+use glam::Vec3;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Marks a G-buffer pixel whose ray hit nothing.
+pub const MISS: u32 = u32::MAX;
+
+/// The primary pass's output, one entry per pixel, as structure of arrays.
+#[derive(Clone, Debug, Default)]
+pub struct GBuffer {
+    /// Object index per pixel, [`MISS`] for background.
+    pub object: Vec<u32>,
+    /// S, x component.
+    pub px: Vec<f32>,
+    /// S, y component.
+    pub py: Vec<f32>,
+    /// S, z component.
+    pub pz: Vec<f32>,
+    /// N (facing the viewer), x component.
+    pub nx: Vec<f32>,
+    /// N, y component.
+    pub ny: Vec<f32>,
+    /// N, z component.
+    pub nz: Vec<f32>,
+    /// Offset for rays leaving S (see [`crate::geometry::leave`]).
+    pub offset: Vec<f32>,
+}
+
+impl GBuffer {
+    fn resize(&mut self, n: usize) {
+        self.object.resize(n, MISS);
+        for v in [
+            &mut self.px,
+            &mut self.py,
+            &mut self.pz,
+            &mut self.nx,
+            &mut self.ny,
+            &mut self.nz,
+            &mut self.offset,
+        ] {
+            v.resize(n, 0.0);
+        }
+    }
+}
+
+/// Cached [`LightFactors`] of one planned light, per pixel.
+#[derive(Clone, Debug, Default)]
+pub struct FactorBuffer {
+    /// `max(0, N.L)`.
+    pub diffuse: Vec<f32>,
+    /// `clamp(R.V, 0, 1)` (or N.H), 0 where N.L <= 0.
+    pub spec_base: Vec<f32>,
+    /// Attenuation times visibility.
+    pub weight: Vec<f32>,
+}
+
+/// A rendered frame.
+#[derive(Clone, Debug, Default)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// RGBA8, row by row from the top, alpha always 255.
+    pub rgba: Vec<u8>,
+    /// Linear intensities per pixel (only when [`Renderer::keep_linear`] is set).
+    pub linear: Vec<Vec3>,
+    /// What this frame computed.
+    pub stats: Stats,
+}
+
+impl Frame {
+    /// The display bytes of pixel (x, y).
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = ((y * self.width + x) * 4) as usize;
+        match self.rgba.get(i..i + 3) {
+            Some(p) => [p[0], p[1], p[2]],
+            None => [0, 0, 0],
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct GeometryKey {
+    camera: Camera,
+    objects: Vec<Object>,
+    size: (u32, u32),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct LightingKey {
+    lights: Vec<PlannedLight>,
+    model: crate::scene::Model,
+    specular: bool,
+}
+
+/// A renderer with its caches and its own thread pool.
+pub struct Renderer {
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+    /// Also keep the linear (unclamped) intensities in [`Frame::linear`].
+    pub keep_linear: bool,
+    gbuffer: GBuffer,
+    factors: Vec<FactorBuffer>,
+    geometry_key: Option<GeometryKey>,
+    lighting_key: Option<LightingKey>,
+    frame: Frame,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Self::new(0)
+    }
+}
+
+impl Renderer {
+    /// A renderer using `threads` threads (0: one per core).
+    #[must_use]
+    pub fn new(threads: usize) -> Self {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("lightlab-render-{i}"))
+            .build()
+            .ok();
+        let threads = pool
+            .as_ref()
+            .map_or(1, rayon::ThreadPool::current_num_threads);
+        Self {
+            pool,
+            threads,
+            keep_linear: false,
+            gbuffer: GBuffer::default(),
+            factors: Vec::new(),
+            geometry_key: None,
+            lighting_key: None,
+            frame: Frame::default(),
+        }
+    }
+
+    /// The number of threads rendering uses.
+    #[must_use]
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Forgets every cache, so the next frame runs every pass.
+    pub fn invalidate(&mut self) {
+        self.geometry_key = None;
+        self.lighting_key = None;
+    }
+
+    /// The G-buffer of the last frame.
+    #[must_use]
+    pub fn gbuffer(&self) -> &GBuffer {
+        &self.gbuffer
+    }
+
+    /// The last frame.
+    #[must_use]
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Renders `scene` at `width` x `height`, rerunning only the passes whose
+    /// inputs changed since the last call.
+    pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> &Frame {
+        let width = width.max(1);
+        let height = height.max(1);
+        let plan = Plan::for_scene(scene);
+        let mut stats = Stats::new(width, height, self.threads, &plan);
+        let n = (width as usize) * (height as usize);
+        let view = View::new(&scene.camera, width, height);
+
+        let gkey = GeometryKey {
+            camera: scene.camera,
+            objects: scene.objects.clone(),
+            size: (width, height),
+        };
+        let lkey = LightingKey {
+            lights: plan.lights.clone(),
+            model: plan.model,
+            specular: plan.terms.specular,
+        };
+        let recast = self.geometry_key.as_ref() != Some(&gkey);
+        let relight = recast || self.lighting_key.as_ref() != Some(&lkey);
+
+        let pool = self.pool.take();
+        let run = |f: &mut (dyn FnMut() + Send)| match &pool {
+            Some(p) => p.install(f),
+            None => f(),
+        };
+
+        if recast {
+            let t0 = Instant::now();
+            self.gbuffer.resize(n);
+            let mut hits = 0u64;
+            run(&mut || hits = primary_pass(&mut self.gbuffer, &scene.objects, &view));
+            stats.rays.primary = n as u64;
+            stats.hit_pixels = hits;
+            stats.pass("primary", true, t0, "camera, objects or size changed");
+            self.geometry_key = Some(gkey);
+        } else {
+            stats.hit_pixels = self.gbuffer.object.iter().filter(|&&o| o != MISS).count() as u64;
+            stats.skip("primary", "cached: camera, objects and size unchanged");
+        }
+
+        if relight {
+            let t0 = Instant::now();
+            self.factors
+                .resize_with(plan.lights.len(), FactorBuffer::default);
+            let mut counts = (0u64, 0u64);
+            for (buf, planned) in self.factors.iter_mut().zip(&plan.lights) {
+                let gb = &self.gbuffer;
+                let c = &mut counts;
+                run(&mut || {
+                    let r = lighting_pass(buf, gb, scene, planned, &plan, &view);
+                    c.0 += r.0;
+                    c.1 += r.1;
+                });
+            }
+            stats.rays.shadow = counts.0;
+            stats.light_evaluations = counts.1;
+            let why = if plan.lights.is_empty() {
+                "no light to evaluate"
+            } else if recast {
+                "new G-buffer"
+            } else {
+                "a light's position, direction or set changed"
+            };
+            stats.pass("lighting", !plan.lights.is_empty(), t0, why);
+            self.lighting_key = Some(lkey);
+        } else {
+            stats.skip("lighting", "cached: no light moved");
+        }
+
+        let t0 = Instant::now();
+        self.frame.width = width;
+        self.frame.height = height;
+        self.frame.rgba.resize(n * 4, 255);
+        if self.keep_linear {
+            self.frame.linear.resize(n, Vec3::ZERO);
+        } else {
+            self.frame.linear.clear();
+        }
+        let mut counts = TermCounts::default();
+        {
+            let frame = &mut self.frame;
+            let gb = &self.gbuffer;
+            let factors = &self.factors;
+            let c = &mut counts;
+            run(&mut || *c = shade_pass(frame, gb, factors, scene, &plan));
+        }
+        stats.non_finite = counts.non_finite;
+        stats.terms = counts;
+        stats.pass("shade", true, t0, "material and light colours applied");
+        self.pool = pool;
+        self.frame.stats = stats;
+        &self.frame
+    }
+}
+
+/// Renders one frame from scratch with a fresh renderer (one thread per core).
+#[must_use]
+pub fn render(scene: &Scene, width: u32, height: u32) -> Frame {
+    let mut r = Renderer::new(0);
+    r.render(scene, width, height);
+    r.frame
+}
+
+/// Casts one ray per pixel; returns the number of hit pixels.
+fn primary_pass(gb: &mut GBuffer, objects: &[Object], view: &View) -> u64 {
+    let w = view.width as usize;
+    let rows = gb
+        .object
+        .par_chunks_mut(w)
+        .zip(gb.px.par_chunks_mut(w))
+        .zip(gb.py.par_chunks_mut(w))
+        .zip(gb.pz.par_chunks_mut(w))
+        .zip(gb.nx.par_chunks_mut(w))
+        .zip(gb.ny.par_chunks_mut(w))
+        .zip(gb.nz.par_chunks_mut(w))
+        .zip(gb.offset.par_chunks_mut(w))
+        .enumerate();
+    rows.map(|(y, (((((((obj, px), py), pz), nx), ny), nz), off))| {
+        let mut hits = 0u64;
+        for x in 0..w {
+            let ray = view.ray(x as u32, y as u32);
+            match surface::surface_at(objects, view.eye, &ray) {
+                Some(sp) => {
+                    obj[x] = sp.object as u32;
+                    px[x] = sp.point.x;
+                    py[x] = sp.point.y;
+                    pz[x] = sp.point.z;
+                    nx[x] = sp.normal.x;
+                    ny[x] = sp.normal.y;
+                    nz[x] = sp.normal.z;
+                    off[x] = sp.offset;
+                    hits += 1;
+                }
+                None => obj[x] = MISS,
+            }
+        }
+        hits
+    })
+    .sum()
+}
+
+/// Evaluates one light at every hit pixel; returns (shadow rays, evaluations).
+fn lighting_pass(
+    buf: &mut FactorBuffer,
+    gb: &GBuffer,
+    scene: &Scene,
+    planned: &PlannedLight,
+    plan: &Plan,
+    view: &View,
+) -> (u64, u64) {
+    let n = gb.object.len();
+    let w = view.width as usize;
+    buf.diffuse.resize(n, 0.0);
+    buf.spec_base.resize(n, 0.0);
+    buf.weight.resize(n, 0.0);
+    buf.diffuse
+        .par_chunks_mut(w)
+        .zip(buf.spec_base.par_chunks_mut(w))
+        .zip(buf.weight.par_chunks_mut(w))
+        .enumerate()
+        .map(|(y, ((dif, spec), wt))| {
+            let mut shadow_rays = 0u64;
+            let mut evals = 0u64;
+            for x in 0..w {
+                let i = y * w + x;
+                if gb.object[i] == MISS {
+                    continue;
+                }
+                let point = Vec3::new(gb.px[i], gb.py[i], gb.pz[i]);
+                let normal = Vec3::new(gb.nx[i], gb.ny[i], gb.nz[i]);
+                let v = surface::view_vector(view.eye, point, view.ray(x as u32, y as u32).dir);
+                let f = match surface::evaluate_light(
+                    scene,
+                    planned,
+                    plan.model,
+                    point,
+                    normal,
+                    v,
+                    gb.offset[i],
+                ) {
+                    Some(e) => {
+                        shadow_rays += u64::from(e.shadow_ray);
+                        evals += 1;
+                        e.geometry.factors
+                    }
+                    None => LightFactors::default(),
+                };
+                dif[x] = f.diffuse;
+                spec[x] = if plan.terms.specular {
+                    f.spec_base
+                } else {
+                    0.0
+                };
+                wt[x] = f.weight;
+            }
+            (shadow_rays, evals)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
+/// Applies materials and light colours to the cached factors.
+fn shade_pass(
+    frame: &mut Frame,
+    gb: &GBuffer,
+    factors: &[FactorBuffer],
+    scene: &Scene,
+    plan: &Plan,
+) -> TermCounts {
+    let w = frame.width as usize;
+    let transfer = scene.render.transfer;
+    let ia = shading::ambient_strength(&scene.lights);
+    let background = color::to_rgb8(scene.render.background, transfer);
+    let bg_linear = scene.render.background;
+    let materials: Vec<&crate::scene::Material> = (0..scene.objects.len())
+        .map(|i| scene.material_of(i))
+        .collect();
+    let strengths: Vec<Vec3> = plan
+        .lights
+        .iter()
+        .map(|p| {
+            scene
+                .lights
+                .get(p.index)
+                .map_or(Vec3::ZERO, shading::strength)
+        })
+        .collect();
+    let terms = plan.terms;
+    let shade_row = |y: usize, row: &mut [u8], mut lin: Option<&mut [Vec3]>| {
+        let mut c = TermCounts::default();
+        for x in 0..w {
+            let i = y * w + x;
+            let o = gb.object[i];
+            let (rgb, value) = if o == MISS {
+                (background, bg_linear)
+            } else {
+                let m = materials
+                    .get(o as usize)
+                    .copied()
+                    .unwrap_or_else(|| scene.material_of(0));
+                let mut value = shading::ambient(m, ia, terms);
+                c.ambient += u64::from(terms.ambient);
+                for (fb, &s) in factors.iter().zip(&strengths) {
+                    let f = LightFactors {
+                        diffuse: fb.diffuse[i],
+                        spec_base: fb.spec_base[i],
+                        weight: fb.weight[i],
+                    };
+                    c.count(m, f, terms);
+                    value = shading::accumulate(value, shading::contribution(m, s, f, terms));
+                }
+                if !value.is_finite() {
+                    c.non_finite += 1;
+                }
+                (color::to_rgb8(value, transfer), value)
+            };
+            row[x * 4..x * 4 + 3].copy_from_slice(&rgb);
+            row[x * 4 + 3] = 255;
+            if let Some(l) = lin.as_deref_mut() {
+                l[x] = value;
+            }
+        }
+        c
+    };
+    if frame.linear.is_empty() {
+        frame
+            .rgba
+            .par_chunks_mut(w * 4)
+            .enumerate()
+            .map(|(y, row)| shade_row(y, row, None))
+            .reduce(TermCounts::default, TermCounts::add)
+    } else {
+        frame
+            .rgba
+            .par_chunks_mut(w * 4)
+            .zip(frame.linear.par_chunks_mut(w))
+            .enumerate()
+            .map(|(y, (row, lin))| shade_row(y, row, Some(lin)))
+            .reduce(TermCounts::default, TermCounts::add)
+    }
+}

@@ -1,0 +1,364 @@
+//! The scene: pure, validated data.
+//!
+//! A [`Scene`] is what a scene file (SPEC section 1) describes once it has
+//! been read and checked by [`crate::io`]: a camera, render and effect
+//! settings, named materials, lights and objects. Nothing in here reads
+//! files or knows about pixels; the renderer takes a `&Scene` and the app
+//! edits one in place.
+//!
+//! Invariants (checked once, at the boundary, by [`crate::io::scene`]):
+//! every number is finite, colours and intensities are `>= 0`, `ka, kd, ks,
+//! kr, kt` are in `[0, 1]`, `n >= 1`, radii are `> 0`, directions and plane
+//! normals are non-zero, `eye != target`, `up` is not parallel to the view
+//! direction, and every object's material index is in range. Code that
+//! builds a `Scene` by hand (tests, the app) keeps them too; the renderer
+//! still never lets a NaN reach a pixel if they are broken.
+
+pub mod rules;
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// A pinhole camera (SPEC section 3).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Camera {
+    /// Q, the observer's eye.
+    pub eye: Vec3,
+    /// The point the camera looks at.
+    pub target: Vec3,
+    /// Which way is up on screen (need not be perpendicular to the view).
+    pub up: Vec3,
+    /// Full vertical field of view in degrees, `0 < fov_y < 180`.
+    pub fov_y: f32,
+}
+
+/// Which specular lobe is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// Phong: `max(0, R.V)^n` with `R = 2(N.L)N - L`.
+    #[default]
+    Phong,
+    /// Blinn-Phong: `max(0, N.H)^n` with `H = normalize(L + V)`.
+    Blinn,
+}
+
+/// How linear intensities become 8-bit display values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Transfer {
+    /// `round(255 * clamp(I, 0, 1))`: the screen shows the number computed by hand.
+    #[default]
+    Linear,
+    /// The sRGB encoding of `clamp(I, 0, 1)`.
+    Srgb,
+}
+
+/// Which of the three Phong terms are summed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Terms {
+    /// `ka * Ia * Cd`
+    pub ambient: bool,
+    /// `kd * Is * Cd * max(0, N.L)` per light
+    pub diffuse: bool,
+    /// `ks * Is * Cs * max(0, R.V)^n` per light
+    pub specular: bool,
+}
+
+impl Default for Terms {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl Terms {
+    /// All three terms: the full Phong sum.
+    pub const ALL: Terms = Terms {
+        ambient: true,
+        diffuse: true,
+        specular: true,
+    };
+
+    /// The terms as the names used in `[render] terms`.
+    #[must_use]
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if self.ambient {
+            v.push("ambient");
+        }
+        if self.diffuse {
+            v.push("diffuse");
+        }
+        if self.specular {
+            v.push("specular");
+        }
+        v
+    }
+}
+
+/// The `[render]` table.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderSettings {
+    /// Linear RGB of pixels whose ray hits nothing.
+    pub background: Vec3,
+    /// Phong or Blinn-Phong.
+    pub model: Model,
+    /// Linear or sRGB display encoding.
+    pub transfer: Transfer,
+    /// Which terms are summed.
+    pub terms: Terms,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            background: Vec3::new(0.05, 0.05, 0.08),
+            model: Model::Phong,
+            transfer: Transfer::Linear,
+            terms: Terms::ALL,
+        }
+    }
+}
+
+/// The `[effects]` table: every effect is off unless the scene asks for it.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Effects {
+    /// Hard shadows from directional and point lights.
+    pub shadows: bool,
+    /// Greater than 0 enables mirror reflection / refraction rays.
+    pub max_depth: u32,
+}
+
+/// A material: how a surface reflects light.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    /// The name used by objects (`material = "red"`).
+    pub name: String,
+    /// Cd: modulates the ambient and diffuse terms.
+    pub color: Vec3,
+    /// Cs: modulates the specular term (default white).
+    pub specular: Vec3,
+    /// Ambient reflection coefficient, `[0, 1]`.
+    pub ka: f32,
+    /// Diffuse reflection coefficient, `[0, 1]`.
+    pub kd: f32,
+    /// Specular reflection coefficient, `[0, 1]`.
+    pub ks: f32,
+    /// Specular exponent, `>= 1`: large n, small sharp highlight.
+    pub n: f32,
+    /// Mirror reflectance, `[0, 1]` (used only when `max_depth > 0`).
+    pub kr: f32,
+    /// Transmission, `[0, 1]` (used only when `max_depth > 0`).
+    pub kt: f32,
+    /// Index of refraction, `> 0`.
+    pub ior: f32,
+}
+
+impl Material {
+    /// A plain white material with the given coefficients (tests, the app's
+    /// "add material").
+    #[must_use]
+    pub fn new(name: &str, ka: f32, kd: f32, ks: f32, n: f32) -> Self {
+        Self {
+            name: name.to_string(),
+            color: Vec3::ONE,
+            specular: Vec3::ONE,
+            ka,
+            kd,
+            ks,
+            n,
+            kr: 0.0,
+            kt: 0.0,
+            ior: 1.5,
+        }
+    }
+}
+
+/// What kind of light, with the data that kind needs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LightKind {
+    /// Light that comes from everywhere equally: no direction, no position.
+    Ambient,
+    /// Parallel rays, like the sun. `direction` is the way the light
+    /// *travels*; at every surface point `L = -normalize(direction)`.
+    Directional {
+        /// Direction of travel (non-zero).
+        direction: Vec3,
+    },
+    /// Rays in all directions from `position`. `L = (P - S)/|P - S|`.
+    Point {
+        /// P, the light's position.
+        position: Vec3,
+        /// `[kc, kl, kq]`: the light is scaled by `1/(kc + kl d + kq d^2)`.
+        attenuation: Option<[f32; 3]>,
+    },
+}
+
+impl LightKind {
+    /// `"ambient"`, `"directional"` or `"point"`, as in the scene file.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            LightKind::Ambient => "ambient",
+            LightKind::Directional { .. } => "directional",
+            LightKind::Point { .. } => "point",
+        }
+    }
+}
+
+/// One `[[lights]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Light {
+    /// Optional display name.
+    pub name: Option<String>,
+    /// Linear RGB colour, each `>= 0`.
+    pub color: Vec3,
+    /// Scalar intensity `>= 0`; `Is = color * intensity`.
+    pub intensity: f32,
+    /// Ambient, directional or point.
+    pub kind: LightKind,
+    /// A switched-off light contributes nothing (the app's enable box; saved
+    /// as `enabled = false`, an extension key).
+    pub enabled: bool,
+    /// Per-light shadow switch (extension key `shadows = false`); only
+    /// matters when `[effects] shadows` is on.
+    pub casts_shadows: bool,
+}
+
+impl Light {
+    /// A white ambient light.
+    #[must_use]
+    pub fn ambient(intensity: f32) -> Self {
+        Self::with_kind(LightKind::Ambient, intensity)
+    }
+    /// A white directional light travelling along `direction`.
+    #[must_use]
+    pub fn directional(direction: Vec3, intensity: f32) -> Self {
+        Self::with_kind(LightKind::Directional { direction }, intensity)
+    }
+    /// A white point light at `position`, without attenuation.
+    #[must_use]
+    pub fn point(position: Vec3, intensity: f32) -> Self {
+        Self::with_kind(
+            LightKind::Point {
+                position,
+                attenuation: None,
+            },
+            intensity,
+        )
+    }
+    fn with_kind(kind: LightKind, intensity: f32) -> Self {
+        Self {
+            name: None,
+            color: Vec3::ONE,
+            intensity,
+            kind,
+            enabled: true,
+            casts_shadows: true,
+        }
+    }
+    /// `Is = color * intensity`, the light's strength per RGB channel.
+    #[must_use]
+    pub fn strength(&self) -> Vec3 {
+        self.color * self.intensity
+    }
+}
+
+/// The geometry of an object.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Shape {
+    /// A sphere with centre C and radius r > 0. Normal `(S - C)/r`.
+    Sphere {
+        /// C
+        center: Vec3,
+        /// r
+        radius: f32,
+    },
+    /// The plane `A x + B y + C z + D = 0`. Normal `normalize([A, B, C])`.
+    Plane {
+        /// `[A, B, C, D]`; `(A, B, C)` is non-zero.
+        coefficients: [f32; 4],
+    },
+}
+
+impl Shape {
+    /// `"sphere"` or `"plane"`, as in the scene file and the probe JSON.
+    #[must_use]
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Shape::Sphere { .. } => "sphere",
+            Shape::Plane { .. } => "plane",
+        }
+    }
+}
+
+/// One `[[objects]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Object {
+    /// Optional display name.
+    pub name: Option<String>,
+    /// The geometry.
+    pub shape: Shape,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+}
+
+/// A whole validated scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// The observer.
+    pub camera: Camera,
+    /// `[render]`
+    pub render: RenderSettings,
+    /// `[effects]`
+    pub effects: Effects,
+    /// Materials in file order.
+    pub materials: Vec<Material>,
+    /// Lights in file order (ambient ones included).
+    pub lights: Vec<Light>,
+    /// Objects in file order.
+    pub objects: Vec<Object>,
+}
+
+impl Scene {
+    /// `Ia`: the sum of the enabled ambient lights' `color * intensity`.
+    /// Ambient is added once per pixel, never per light.
+    #[must_use]
+    pub fn ambient_intensity(&self) -> Vec3 {
+        self.lights
+            .iter()
+            .filter(|l| l.enabled && matches!(l.kind, LightKind::Ambient))
+            .map(Light::strength)
+            .sum()
+    }
+
+    /// The material of object `i`. Falls back to the first material (and
+    /// then to a grey default) if an index is out of range, so a scene
+    /// edited by hand can never make the renderer panic.
+    #[must_use]
+    pub fn material_of(&self, object: usize) -> &Material {
+        static FALLBACK: std::sync::OnceLock<Material> = std::sync::OnceLock::new();
+        self.objects
+            .get(object)
+            .and_then(|o| self.materials.get(o.material))
+            .or_else(|| self.materials.first())
+            .unwrap_or_else(|| {
+                FALLBACK.get_or_init(|| Material::new("fallback", 0.1, 0.7, 0.0, 1.0))
+            })
+    }
+
+    /// The index of the material called `name`.
+    #[must_use]
+    pub fn material_index(&self, name: &str) -> Option<usize> {
+        self.materials.iter().position(|m| m.name == name)
+    }
+
+    /// Every rule of SPEC section 1 that a scene built in code could break,
+    /// as human-readable problems (empty = valid). The file loader reports
+    /// the same rules with file:line:col; this is for scenes edited in the
+    /// app or built by generators.
+    #[must_use]
+    pub fn problems(&self) -> Vec<String> {
+        rules::scene_problems(self)
+    }
+}

@@ -1,0 +1,298 @@
+//! The validation rules of SPEC section 1, one function per rule.
+//!
+//! Each rule takes a value (as read from a file, in `f64`) and either
+//! accepts it or returns a [`Problem`]: a message that says what is wrong
+//! and a hint that says how to fix it. The file loader attaches
+//! file:line:col to a problem; [`scene_problems`] applies the same rules to
+//! a scene built in code. Keeping the rules here, in one place, means the
+//! scene file and the app can never disagree about what is valid.
+
+use super::{LightKind, Scene, Shape};
+
+/// A broken rule: what is wrong, and how to fix it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Problem {
+    /// What is wrong, e.g. "ka = 1.4 is out of range; ka must be in [0, 1]".
+    pub message: String,
+    /// How to fix it, e.g. "use a value such as 0.1".
+    pub hint: String,
+}
+
+impl Problem {
+    /// A problem from a message and a hint.
+    #[must_use]
+    pub fn new(message: impl Into<String>, hint: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            hint: hint.into(),
+        }
+    }
+}
+
+/// Shortest readable form of a number for messages (`1.4`, `1e39`, `nan`).
+#[must_use]
+pub fn show(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Every number must be finite, also after conversion to the `f32` the
+/// renderer computes in (so `1e39`, which overflows `f32`, is rejected too).
+pub fn finite(name: &str, v: f64) -> Result<(), Problem> {
+    if v.is_finite() && (v as f32).is_finite() {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!("{name} = {} is not a finite number", show(v)),
+            format!("write an ordinary number for {name}, between -3.4e38 and 3.4e38"),
+        ))
+    }
+}
+
+/// `ka`, `kd`, `ks`, `kr`, `kt` are fractions of the incoming light: `[0, 1]`.
+pub fn unit_interval(name: &str, v: f64) -> Result<(), Problem> {
+    finite(name, v)?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!(
+                "{name} = {} is out of range; {name} must be in [0, 1]",
+                show(v)
+            ),
+            format!(
+                "a reflection coefficient is a fraction of the incoming light; try {}",
+                show(v.clamp(0.0, 1.0))
+            ),
+        ))
+    }
+}
+
+/// Colours and intensities are `>= 0`.
+pub fn non_negative(name: &str, v: f64) -> Result<(), Problem> {
+    finite(name, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!("{name} = {} is negative; {name} must be >= 0", show(v)),
+            "light cannot be negative: use 0 for none",
+        ))
+    }
+}
+
+/// The specular exponent `n >= 1`.
+pub fn exponent(v: f64) -> Result<(), Problem> {
+    finite("n", v)?;
+    if v >= 1.0 {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!("n = {} is out of range; n must be >= 1", show(v)),
+            "n is the specular exponent: 1 gives a broad highlight, 100 a small sharp one",
+        ))
+    }
+}
+
+/// Sizes such as a radius are `> 0`.
+pub fn positive(name: &str, v: f64) -> Result<(), Problem> {
+    finite(name, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!("{name} = {} must be > 0", show(v)),
+            format!("give {name} a positive value such as 1.0"),
+        ))
+    }
+}
+
+/// The index of refraction `ior > 0`.
+pub fn ior(v: f64) -> Result<(), Problem> {
+    finite("ior", v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!("ior = {} must be > 0", show(v)),
+            "glass is about 1.5, water 1.33, air 1.0",
+        ))
+    }
+}
+
+/// `0 < fov_y < 180` degrees.
+pub fn fov(v: f64) -> Result<(), Problem> {
+    finite("fov_y", v)?;
+    if v > 0.0 && v < 180.0 {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!(
+                "fov_y = {} is out of range; fov_y must be in (0, 180) degrees",
+                show(v)
+            ),
+            "a typical field of view is 40 to 60 degrees",
+        ))
+    }
+}
+
+/// Directions and plane normals must be non-zero (and long enough that
+/// normalizing them in `f32` is exact enough to be meaningful).
+pub fn non_zero(name: &str, v: [f64; 3]) -> Result<(), Problem> {
+    let len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    let f = glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+    if len2 > 0.0 && f.try_normalize().is_some() {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            format!(
+                "{name} = [{}, {}, {}] has length zero",
+                show(v[0]),
+                show(v[1]),
+                show(v[2])
+            ),
+            format!("{name} gives a direction, so at least one component must be non-zero"),
+        ))
+    }
+}
+
+/// `eye != target`, and `up` not parallel to the view direction.
+pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Problem> {
+    let e = glam::DVec3::from(eye);
+    let t = glam::DVec3::from(target);
+    let u = glam::DVec3::from(up);
+    let forward = (t - e).as_vec3().try_normalize();
+    let Some(forward) = forward else {
+        return Err(Problem::new(
+            "camera eye and target are the same point, so there is no view direction",
+            "move target to the point the camera should look at",
+        ));
+    };
+    let right = forward.cross(u.as_vec3()).try_normalize();
+    if right.is_none() || forward.cross(u.as_vec3().normalize_or_zero()).length() < 1e-6 {
+        return Err(Problem::new(
+            "camera up is parallel to the view direction (target - eye), so 'up' on screen is undefined",
+            "use up = [0.0, 1.0, 0.0] unless the camera looks straight up or down; then use [0.0, 0.0, -1.0]",
+        ));
+    }
+    Ok(())
+}
+
+/// The same rules applied to a scene built in code (a path names the value).
+#[must_use]
+pub fn scene_problems(scene: &Scene) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut push = |path: String, r: Result<(), Problem>| {
+        if let Err(p) = r {
+            out.push(format!("{path}: {} ({})", p.message, p.hint));
+        }
+    };
+    let c = &scene.camera;
+    push(
+        "camera".into(),
+        camera(
+            c.eye.as_dvec3().into(),
+            c.target.as_dvec3().into(),
+            c.up.as_dvec3().into(),
+        ),
+    );
+    push("camera.fov_y".into(), fov(f64::from(c.fov_y)));
+    for m in &scene.materials {
+        let p = format!("materials.{}", m.name);
+        for (k, v) in [
+            ("ka", m.ka),
+            ("kd", m.kd),
+            ("ks", m.ks),
+            ("kr", m.kr),
+            ("kt", m.kt),
+        ] {
+            push(format!("{p}.{k}"), unit_interval(k, f64::from(v)));
+        }
+        push(format!("{p}.n"), exponent(f64::from(m.n)));
+        push(format!("{p}.ior"), ior(f64::from(m.ior)));
+        for v in m.color.to_array().into_iter().chain(m.specular.to_array()) {
+            push(format!("{p} colour"), non_negative("colour", f64::from(v)));
+        }
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        let p = format!("lights[{i}]");
+        push(
+            format!("{p}.intensity"),
+            non_negative("intensity", f64::from(l.intensity)),
+        );
+        for v in l.color.to_array() {
+            push(format!("{p}.color"), non_negative("color", f64::from(v)));
+        }
+        match l.kind {
+            LightKind::Ambient => {}
+            LightKind::Directional { direction } => {
+                push(
+                    format!("{p}.direction"),
+                    non_zero("direction", direction.as_dvec3().into()),
+                );
+            }
+            LightKind::Point {
+                position,
+                attenuation,
+            } => {
+                for v in position.to_array() {
+                    push(format!("{p}.position"), finite("position", f64::from(v)));
+                }
+                if let Some(a) = attenuation {
+                    push(
+                        format!("{p}.attenuation"),
+                        attenuation_rule(a.map(f64::from)),
+                    );
+                }
+            }
+        }
+    }
+    for (i, o) in scene.objects.iter().enumerate() {
+        let p = format!("objects[{i}]");
+        if o.material >= scene.materials.len() {
+            push(
+                p.clone(),
+                Err(Problem::new(
+                    format!("material index {} does not exist", o.material),
+                    "add the material or choose an existing one",
+                )),
+            );
+        }
+        match o.shape {
+            Shape::Sphere { center, radius } => {
+                for v in center.to_array() {
+                    push(format!("{p}.center"), finite("center", f64::from(v)));
+                }
+                push(format!("{p}.radius"), positive("radius", f64::from(radius)));
+            }
+            Shape::Plane { coefficients: k } => {
+                push(
+                    format!("{p}.coefficients"),
+                    non_zero("plane normal (A, B, C)", [k[0], k[1], k[2]].map(f64::from)),
+                );
+                push(format!("{p}.coefficients"), finite("D", f64::from(k[3])));
+            }
+        }
+    }
+    out
+}
+
+/// `[kc, kl, kq]`: each `>= 0` and not all zero (the factor is
+/// `1/(kc + kl d + kq d^2)`, which must never divide by zero).
+pub fn attenuation_rule(a: [f64; 3]) -> Result<(), Problem> {
+    for (name, v) in ["kc", "kl", "kq"].into_iter().zip(a) {
+        non_negative(name, v)?;
+    }
+    if a.iter().all(|&v| v == 0.0) {
+        return Err(Problem::new(
+            "attenuation = [0, 0, 0] would divide by zero",
+            "use [1.0, 0.0, 0.0] for no fall-off, or e.g. [1.0, 0.09, 0.032]",
+        ));
+    }
+    Ok(())
+}
