@@ -1,0 +1,1 @@
+//! Light Lab's integration tests: one binary, one module per area.
