@@ -38,3 +38,6 @@ pub mod probe;
 pub mod render;
 pub mod scene;
 pub mod shading;
+
+#[cfg(feature = "gui")]
+pub mod app;

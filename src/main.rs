@@ -5,5 +5,12 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = lightlab::cli::Cli::parse();
-    lightlab::cli::run(cli, None)
+    #[cfg(feature = "gui")]
+    {
+        lightlab::cli::run(cli, Some(&lightlab::app::run))
+    }
+    #[cfg(not(feature = "gui"))]
+    {
+        lightlab::cli::run(cli, None)
+    }
 }

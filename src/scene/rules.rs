@@ -36,6 +36,9 @@ pub fn show(v: f64) -> String {
         "nan".into()
     } else if v.is_infinite() {
         if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else if v != 0.0 && !(1e-5..1e16).contains(&v.abs()) {
+        // Plain `{v}` would print 1e39 with 40 digits.
+        format!("{v:e}")
     } else {
         format!("{v}")
     }

@@ -1,0 +1,601 @@
+//! The interactive app (egui/eframe).
+//!
+//! The app is a library: [`LightLab`] holds the state and draws itself into
+//! any `egui::Ui` with [`LightLab::ui`]; the binary only wraps it in an
+//! eframe window ([`run`]) and the tests drive it with egui_kittest. Panels
+//! live in their own modules, each with a `ui` function:
+//!
+//! * [`panels`]: model switches, material and lights (the sliders);
+//! * [`computation`]: the lecture's computation at the clicked point S,
+//!   and the plane-of-incidence diagram;
+//! * [`viewport`]: the shaded image, camera orbit and zoom, clicking S,
+//!   dragging point lights.
+//!
+//! State that survives a restart ([`Persisted`]) is kept apart from runtime
+//! caches (textures, the render worker). Rendering happens on a worker
+//! thread ([`worker`]); a frame is requested only when the scene, the size
+//! or the selection changed, never every frame.
+
+pub mod computation;
+pub mod panels;
+pub mod viewport;
+pub mod worker;
+
+use crate::io;
+use crate::probe::{self, Probe};
+use crate::render::{Frame, Stats};
+use crate::scene::{Camera, Scene};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The built-in scenes, compiled into the binary (name, TOML text).
+pub const PRESETS: &[(&str, &str)] = &[
+    ("default", include_str!("../../assets/scenes/default.toml")),
+    ("ambient only", include_str!("../../assets/scenes/ambient-only.toml")),
+    ("directional only", include_str!("../../assets/scenes/directional-only.toml")),
+    ("point only", include_str!("../../assets/scenes/point-only.toml")),
+    ("matte", include_str!("../../assets/scenes/matte.toml")),
+    ("plastic", include_str!("../../assets/scenes/plastic.toml")),
+    ("shiny", include_str!("../../assets/scenes/shiny.toml")),
+    ("two lights", include_str!("../../assets/scenes/two-lights.toml")),
+];
+
+/// What is saved between runs. Every field has a default, so state saved
+/// by an older version never breaks start-up.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Persisted {
+    /// The last scene, as scene-file TOML.
+    pub scene_toml: Option<String>,
+    /// Where it came from.
+    pub scene_path: Option<PathBuf>,
+    /// The path typed in the file box.
+    pub path_input: String,
+}
+
+/// The selected surface point: a position in the image, as a fraction of
+/// its width and height (so it survives a window resize).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Selection {
+    /// 0 = left edge, 1 = right edge.
+    pub u: f32,
+    /// 0 = top edge, 1 = bottom edge.
+    pub v: f32,
+}
+
+/// The whole app state.
+pub struct LightLab {
+    /// The scene being edited.
+    pub scene: Scene,
+    /// The file it came from.
+    pub scene_path: Option<PathBuf>,
+    /// The camera as loaded (for "reset view").
+    pub home_camera: Camera,
+    /// Index of the material shown in the material panel.
+    pub material: usize,
+    /// The clicked point, if any.
+    pub selection: Option<Selection>,
+    /// The probe at the selection, for the latest frame size.
+    pub probe: Option<Probe>,
+    /// Which light the plane-of-incidence diagram shows (index into the
+    /// probe's lights).
+    pub diagram_light: usize,
+    /// The last error (a bad file), shown until dismissed.
+    pub error: Option<String>,
+    /// Warnings about the loaded scene.
+    pub warnings: Vec<String>,
+    /// The file path box.
+    pub path_input: String,
+    /// A short message in the status bar ("saved scene.toml").
+    pub notice: String,
+    worker: worker::Worker,
+    texture: Option<egui::TextureHandle>,
+    /// The latest frame received.
+    frame: Option<Frame>,
+    frame_scene: Option<Scene>,
+    received: u64,
+    requested: Option<(Scene, u32, u32)>,
+    overlay_dirty: bool,
+    undo: Vec<Scene>,
+    redo: Vec<Scene>,
+    pending_undo: Option<Scene>,
+    /// Size in pixels the viewport wants.
+    pub viewport_px: (u32, u32),
+    view_state: viewport::ViewState,
+}
+
+impl LightLab {
+    /// An app showing `scene`, rendering on a worker thread woken through `ctx`.
+    #[must_use]
+    pub fn new(scene: Scene, ctx: &egui::Context) -> Self {
+        Self::with_worker(scene, worker::Worker::spawn(ctx.clone()))
+    }
+
+    /// An app that renders synchronously inside `ui` (for tests).
+    #[must_use]
+    pub fn new_synchronous(scene: Scene) -> Self {
+        Self::with_worker(scene, worker::Worker::synchronous())
+    }
+
+    fn with_worker(scene: Scene, worker: worker::Worker) -> Self {
+        Self {
+            home_camera: scene.camera,
+            scene,
+            scene_path: None,
+            material: 0,
+            selection: None,
+            probe: None,
+            diagram_light: 0,
+            error: None,
+            warnings: Vec::new(),
+            path_input: String::new(),
+            notice: String::new(),
+            worker,
+            texture: None,
+            frame: None,
+            frame_scene: None,
+            received: 0,
+            requested: None,
+            overlay_dirty: true,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            pending_undo: None,
+            viewport_px: (640, 480),
+            view_state: viewport::ViewState::default(),
+        }
+    }
+
+    /// The built-in default scene.
+    #[must_use]
+    pub fn default_scene() -> Scene {
+        match io::parse_scene(PRESETS[0].1, "assets/scenes/default.toml") {
+            Ok(l) => l.scene,
+            Err(e) => panic!("the built-in default scene is invalid: {e}"),
+        }
+    }
+
+    /// Replaces the scene (keeps undo history: loading is undoable).
+    pub fn set_scene(&mut self, scene: Scene, path: Option<PathBuf>, warnings: Vec<String>) {
+        self.undo.push(self.scene.clone());
+        self.redo.clear();
+        self.home_camera = scene.camera;
+        self.scene = scene;
+        self.scene_path = path;
+        self.material = 0;
+        self.selection = None;
+        self.probe = None;
+        self.warnings = warnings;
+        self.error = None;
+    }
+
+    /// Loads a scene file. A bad file shows its file:line:col message and
+    /// keeps the current scene.
+    pub fn open_path(&mut self, path: &Path) {
+        match io::load_scene(path) {
+            Ok(l) => {
+                let w = l.warnings.iter().map(ToString::to_string).collect();
+                self.set_scene(l.scene, Some(path.to_path_buf()), w);
+                self.notice = format!("opened {}", path.display());
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// Loads scene text (a preset, or dropped bytes) named `name`.
+    pub fn open_text(&mut self, text: &str, name: &str) {
+        match io::parse_scene(text, name) {
+            Ok(l) => {
+                let w = l.warnings.iter().map(ToString::to_string).collect();
+                self.set_scene(l.scene, None, w);
+                self.notice = format!("opened {name}");
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// Saves the scene as TOML.
+    pub fn save_to(&mut self, path: &Path) {
+        match std::fs::write(path, io::scene_to_toml(&self.scene)) {
+            Ok(()) => {
+                self.scene_path = Some(path.to_path_buf());
+                self.notice = format!("saved {}", path.display());
+            }
+            Err(e) => self.error = Some(format!("{}: cannot save: {e}", path.display())),
+        }
+    }
+
+    /// Writes the viewport image with the overlay as PNG: the same pixels as
+    /// `lightlab render --probe` at this size.
+    pub fn export_png(&mut self, path: &Path) {
+        let Some(frame) = &self.frame else {
+            self.error = Some("nothing rendered yet".into());
+            return;
+        };
+        let rgba = self.composed_rgba(frame);
+        match io::write_png(path, frame.width, frame.height, &rgba) {
+            Ok(()) => self.notice = format!("exported {}", path.display()),
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// The frame's pixels with the probe overlay drawn on.
+    fn composed_rgba(&self, frame: &Frame) -> Vec<u8> {
+        let mut rgba = frame.rgba.clone();
+        if let (Some(p), Some(s)) = (&self.probe, &self.frame_scene) {
+            crate::overlay::draw_probe(
+                &mut rgba,
+                frame.width,
+                frame.height,
+                s,
+                p,
+                &crate::overlay::OverlayOptions::default(),
+            );
+        }
+        rgba
+    }
+
+    /// The stats of the latest frame.
+    #[must_use]
+    pub fn stats(&self) -> Option<&Stats> {
+        self.frame.as_ref().map(|f| &f.stats)
+    }
+
+    /// The latest frame.
+    #[must_use]
+    pub fn frame(&self) -> Option<&Frame> {
+        self.frame.as_ref()
+    }
+
+    /// Selects the surface point at image position (u, v) in [0, 1]^2
+    /// (None clears the selection).
+    pub fn select(&mut self, sel: Option<Selection>) {
+        self.selection = sel;
+        self.update_probe();
+    }
+
+    fn update_probe(&mut self) {
+        let (w, h) = self
+            .frame
+            .as_ref()
+            .map_or(self.viewport_px, |f| (f.width, f.height));
+        self.probe = self.selection.map(|s| {
+            let x = ((s.u * w as f32) as u32).min(w.saturating_sub(1));
+            let y = ((s.v * h as f32) as u32).min(h.saturating_sub(1));
+            probe::probe(&self.scene, w, h, x, y)
+        });
+        self.overlay_dirty = true;
+    }
+
+    /// Undo the last edit.
+    pub fn undo(&mut self) {
+        self.commit_pending();
+        if let Some(s) = self.undo.pop() {
+            self.redo.push(std::mem::replace(&mut self.scene, s));
+            self.material = self.material.min(self.scene.materials.len().saturating_sub(1));
+            self.update_probe();
+        }
+    }
+
+    /// Redo the last undone edit.
+    pub fn redo(&mut self) {
+        if let Some(s) = self.redo.pop() {
+            self.undo.push(std::mem::replace(&mut self.scene, s));
+            self.material = self.material.min(self.scene.materials.len().saturating_sub(1));
+            self.update_probe();
+        }
+    }
+
+    fn commit_pending(&mut self) {
+        if let Some(s) = self.pending_undo.take() {
+            if s != self.scene {
+                self.undo.push(s);
+                self.redo.clear();
+                if self.undo.len() > 500 {
+                    self.undo.remove(0);
+                }
+            }
+        }
+    }
+
+    /// What is saved between runs.
+    #[must_use]
+    pub fn persisted(&self) -> Persisted {
+        Persisted {
+            scene_toml: Some(io::scene_to_toml(&self.scene)),
+            scene_path: self.scene_path.clone(),
+            path_input: self.path_input.clone(),
+        }
+    }
+
+    /// Draws the whole app into `ui` and handles its input.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.shortcuts(&ctx);
+        self.dropped_files(&ctx);
+        let before = self.scene.clone();
+
+        egui::Panel::top("menu").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| panels::controls(self, ui));
+            });
+        egui::Panel::right("computation")
+            .resizable(true)
+            .default_size(380.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
+            });
+        egui::CentralPanel::default().show(ui, |ui| viewport::ui(self, ui));
+
+        // Undo: one step per gesture (a whole slider drag is one step).
+        let changed = self.scene != before;
+        if changed && self.pending_undo.is_none() {
+            self.pending_undo = Some(before);
+        }
+        if self.pending_undo.is_some() && !ctx.input(|i| i.pointer.any_down()) {
+            self.commit_pending();
+        }
+        if changed {
+            self.update_probe();
+        }
+        self.request_frame();
+        self.receive_frame(&ctx);
+    }
+
+    fn request_frame(&mut self) {
+        let (w, h) = self.viewport_px;
+        let (w, h) = (w.max(1), h.max(1));
+        let wanted = (self.scene.clone(), w, h);
+        if self.requested.as_ref() != Some(&wanted) {
+            self.worker.submit(&self.scene, w, h);
+            self.requested = Some(wanted);
+        }
+    }
+
+    fn receive_frame(&mut self, ctx: &egui::Context) {
+        if let Some(done) = self.worker.poll() {
+            self.received = done.id;
+            let size_changed = self
+                .frame
+                .as_ref()
+                .is_none_or(|f| (f.width, f.height) != (done.frame.width, done.frame.height));
+            self.frame = Some(done.frame);
+            self.frame_scene = Some(done.scene);
+            if size_changed {
+                self.update_probe();
+            }
+            self.overlay_dirty = true;
+        }
+        if self.overlay_dirty {
+            if let Some(frame) = &self.frame {
+                let rgba = self.composed_rgba(frame);
+                let image = egui::ColorImage::from_rgba_unmultiplied(
+                    [frame.width as usize, frame.height as usize],
+                    &rgba,
+                );
+                match &mut self.texture {
+                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                    None => {
+                        self.texture =
+                            Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR));
+                    }
+                }
+                self.overlay_dirty = false;
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let redo = ctx.input_mut(|i| {
+            i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z))
+        });
+        let undo = ctx.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)));
+        if redo {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+    }
+
+    fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        for f in dropped {
+            let path = f.path().to_path_buf();
+            if path.exists() {
+                self.open_path(&path);
+            } else {
+                let name = path.display().to_string();
+                match f.bytes() {
+                    Ok(bytes) => match std::str::from_utf8(&bytes) {
+                        Ok(text) => self.open_text(text, &name),
+                        Err(_) => self.error = Some(format!("{name}: not a text file")),
+                    },
+                    Err(e) => self.error = Some(format!("{name}: cannot read: {e}")),
+                }
+            }
+        }
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("Light Lab");
+            ui.separator();
+            ui.label("File:");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.path_input)
+                    .hint_text("path/to/scene.toml")
+                    .desired_width(220.0),
+            )
+            .on_hover_text("A scene file path for Open, Save and Export (you can also drop a .toml file on the window)");
+            let path = PathBuf::from(self.path_input.trim());
+            let has_path = !self.path_input.trim().is_empty();
+            if ui.add_enabled(has_path, egui::Button::new("Open")).clicked() {
+                self.open_path(&path);
+            }
+            if ui.add_enabled(has_path, egui::Button::new("Save scene")).clicked() {
+                self.save_to(&path);
+            }
+            if ui
+                .add_enabled(has_path, egui::Button::new("Export PNG"))
+                .on_hover_text("The viewport image with the vectors, as PNG (use a .png path)")
+                .clicked()
+            {
+                let p = if path.extension().is_some_and(|e| e == "png") {
+                    path
+                } else {
+                    path.with_extension("png")
+                };
+                self.export_png(&p);
+            }
+            ui.separator();
+            egui::ComboBox::from_id_salt("preset")
+                .selected_text("Built-in scenes")
+                .show_ui(ui, |ui| {
+                    for (name, text) in PRESETS {
+                        if ui.selectable_label(false, *name).clicked() {
+                            self.open_text(text, &format!("{name} (built in)"));
+                        }
+                    }
+                });
+            ui.separator();
+            if ui
+                .add_enabled(!self.undo.is_empty() || self.pending_undo.is_some(), egui::Button::new("Undo"))
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
+                self.undo();
+            }
+            if ui
+                .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo"))
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
+                self.redo();
+            }
+        });
+        if let Some(e) = self.error.clone() {
+            ui.horizontal(|ui| {
+                ui.colored_label(egui::Color32::from_rgb(230, 90, 70), "Error:");
+                ui.monospace(&e);
+                if ui.button("Dismiss").clicked() {
+                    self.error = None;
+                }
+            });
+            ui.label("The current scene is kept.");
+        }
+        for w in &self.warnings {
+            ui.colored_label(egui::Color32::from_rgb(230, 180, 60), w);
+        }
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            match &self.frame {
+                Some(f) => {
+                    ui.label(format!(
+                        "{}  |  {}x{} px  |  {} threads  |  {} shadow rays",
+                        f.stats.summary(),
+                        f.width,
+                        f.height,
+                        f.stats.threads,
+                        f.stats.rays.shadow
+                    ));
+                }
+                None => {
+                    ui.label("rendering…");
+                }
+            }
+            if self.worker.busy(self.received) {
+                ui.spinner();
+            }
+            if !self.notice.is_empty() {
+                ui.separator();
+                ui.label(&self.notice);
+            }
+        });
+    }
+}
+
+/// The eframe wrapper: persistence and the window.
+struct EframeApp {
+    app: LightLab,
+}
+
+impl eframe::App for EframeApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.app.ui(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.app.persisted());
+    }
+}
+
+/// Opens the app window with `path` (or the last scene, or the default).
+pub fn run(path: Option<PathBuf>) -> ExitCode {
+    // A bad file on the command line is reported before any window opens.
+    let initial = match &path {
+        Some(p) => match io::load_scene(p) {
+            Ok(l) => {
+                for w in &l.warnings {
+                    eprintln!("{w}");
+                }
+                Some(l.scene)
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(1);
+            }
+        },
+        None => None,
+    };
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("Light Lab")
+            .with_app_id("lightlab")
+            .with_inner_size([1400.0, 860.0])
+            .with_drag_and_drop(true),
+        ..Default::default()
+    };
+    let result = eframe::run_native(
+        "Light Lab",
+        options,
+        Box::new(move |cc| {
+            let saved: Option<Persisted> = cc
+                .storage
+                .and_then(|s| eframe::get_value(s, eframe::APP_KEY));
+            let (scene, scene_path) = match (initial, &saved) {
+                (Some(s), _) => (s, path.clone()),
+                (None, Some(Persisted {
+                    scene_toml: Some(t),
+                    scene_path,
+                    ..
+                })) => match io::parse_scene(t, "saved state") {
+                    Ok(l) => (l.scene, scene_path.clone()),
+                    Err(_) => (LightLab::default_scene(), None),
+                },
+                _ => (LightLab::default_scene(), None),
+            };
+            let mut app = LightLab::new(scene, &cc.egui_ctx);
+            app.scene_path = scene_path.clone();
+            app.path_input = scene_path
+                .map(|p| p.display().to_string())
+                .or_else(|| saved.map(|s| s.path_input))
+                .unwrap_or_default();
+            Ok(Box::new(EframeApp { app }))
+        }),
+    );
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("lightlab: cannot open the window: {e}");
+            eprintln!("  hint: the app needs a display (X11 or Wayland) with OpenGL; the commands render, probe and check work without one");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! The control panels: model switches, material, lights.
+//!
+//! Every control has a unique label, so a screen reader can name it and a
+//! test can find it ("ks", "Light 2 intensity").
+
+use super::LightLab;
+use crate::scene::{Light, LightKind, Material, Model, Transfer};
+use egui::Ui;
+use glam::Vec3;
+
+/// All control panels, top to bottom.
+pub fn controls(app: &mut LightLab, ui: &mut Ui) {
+    egui::CollapsingHeader::new("Model")
+        .default_open(true)
+        .show(ui, |ui| model_panel(app, ui));
+    egui::CollapsingHeader::new("Material")
+        .default_open(true)
+        .show(ui, |ui| material_panel(app, ui));
+    egui::CollapsingHeader::new("Lights")
+        .default_open(true)
+        .show(ui, |ui| lights_panel(app, ui));
+}
+
+/// Terms, Phong vs Blinn-Phong, linear vs sRGB.
+pub fn model_panel(app: &mut LightLab, ui: &mut Ui) {
+    let r = &mut app.scene.render;
+    ui.horizontal(|ui| {
+        ui.label("Terms:");
+        ui.checkbox(&mut r.terms.ambient, "ambient");
+        ui.checkbox(&mut r.terms.diffuse, "diffuse");
+        ui.checkbox(&mut r.terms.specular, "specular");
+    });
+    ui.horizontal(|ui| {
+        ui.label("Specular:");
+        ui.radio_value(&mut r.model, Model::Phong, "Phong (R.V)^n");
+        ui.radio_value(&mut r.model, Model::Blinn, "Blinn (N.H)^n");
+    });
+    ui.horizontal(|ui| {
+        ui.label("Display:");
+        ui.radio_value(&mut r.transfer, Transfer::Linear, "linear")
+            .on_hover_text("byte = round(255 * clamp(I, 0, 1)): the screen shows the computed number");
+        ui.radio_value(&mut r.transfer, Transfer::Srgb, "sRGB")
+            .on_hover_text("sRGB encoding: looks right on a monitor");
+    });
+    let mut shadows = app.scene.effects.shadows;
+    if ui.checkbox(&mut shadows, "shadows").changed() {
+        app.scene.effects.shadows = shadows;
+    }
+}
+
+/// Material presets: (name, kd, ks, n, specular colour = white or Cd).
+const MATERIAL_PRESETS: &[(&str, f32, f32, f32, bool)] = &[
+    ("matte", 0.9, 0.0, 1.0, false),
+    ("plastic", 0.6, 0.4, 40.0, false),
+    ("shiny", 0.3, 0.7, 400.0, false),
+    ("metal-like", 0.2, 0.8, 120.0, true),
+];
+
+/// Sliders for ka, kd, ks, n, colour pickers for Cd and Cs, presets.
+pub fn material_panel(app: &mut LightLab, ui: &mut Ui) {
+    if app.scene.materials.is_empty() {
+        ui.label("This scene has no materials.");
+        return;
+    }
+    app.material = app.material.min(app.scene.materials.len() - 1);
+    if app.scene.materials.len() > 1 {
+        let names: Vec<String> = app.scene.materials.iter().map(|m| m.name.clone()).collect();
+        egui::ComboBox::from_label("Material to edit")
+            .selected_text(names[app.material].clone())
+            .show_ui(ui, |ui| {
+                for (i, n) in names.iter().enumerate() {
+                    ui.selectable_value(&mut app.material, i, n);
+                }
+            });
+    }
+    let m: &mut Material = &mut app.scene.materials[app.material];
+    ui.add(egui::Slider::new(&mut m.ka, 0.0..=1.0).text("ka"))
+        .on_hover_text("ambient reflection: ka Ia Cd");
+    ui.add(egui::Slider::new(&mut m.kd, 0.0..=1.0).text("kd"))
+        .on_hover_text("diffuse reflection: kd Is Cd cos(theta)");
+    ui.add(egui::Slider::new(&mut m.ks, 0.0..=1.0).text("ks"))
+        .on_hover_text("specular reflection: ks Is Cs cos^n(phi)");
+    ui.add(
+        egui::Slider::new(&mut m.n, 1.0..=1000.0)
+            .logarithmic(true)
+            .text("n"),
+    )
+    .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
+    ui.horizontal(|ui| {
+        let mut c = m.color.to_array();
+        if ui.color_edit_button_rgb(&mut c).on_hover_text("Cd").changed() {
+            m.color = Vec3::from_array(c);
+        }
+        ui.label("diffuse colour Cd");
+        let mut s = m.specular.to_array();
+        if ui.color_edit_button_rgb(&mut s).on_hover_text("Cs").changed() {
+            m.specular = Vec3::from_array(s);
+        }
+        ui.label("specular colour Cs");
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Presets:");
+        for &(name, kd, ks, n, metal) in MATERIAL_PRESETS {
+            if ui.button(name).clicked() {
+                m.kd = kd;
+                m.ks = ks;
+                m.n = n;
+                m.specular = if metal { m.color } else { Vec3::ONE };
+            }
+        }
+    });
+}
+
+/// Spherical angles of a light's direction of travel: azimuth around +y
+/// from +z towards +x, and elevation of the *incoming* light above the
+/// horizon, both in degrees (the light comes from `-direction`).
+#[must_use]
+pub fn angles_of(direction: Vec3) -> (f32, f32) {
+    let l = (-direction).try_normalize().unwrap_or(Vec3::Y);
+    let azimuth = l.x.atan2(l.z).to_degrees();
+    let elevation = l.y.clamp(-1.0, 1.0).asin().to_degrees();
+    (azimuth, elevation)
+}
+
+/// The direction of travel for light coming from azimuth/elevation (degrees).
+#[must_use]
+pub fn direction_from(azimuth: f32, elevation: f32) -> Vec3 {
+    let (a, e) = (azimuth.to_radians(), elevation.to_radians());
+    -Vec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos())
+}
+
+/// The list of lights with their parameters; add and remove.
+pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
+    ui.horizontal_wrapped(|ui| {
+        if ui.button("+ ambient").clicked() {
+            app.scene.lights.push(Light::ambient(0.2));
+        }
+        if ui.button("+ directional").clicked() {
+            app.scene
+                .lights
+                .push(Light::directional(Vec3::new(1.0, -1.0, -1.0), 0.5));
+        }
+        if ui.button("+ point").clicked() {
+            app.scene
+                .lights
+                .push(Light::point(Vec3::new(-2.0, 3.0, 2.0), 0.6));
+        }
+    });
+    let mut remove = None;
+    for (i, light) in app.scene.lights.iter_mut().enumerate() {
+        let title = match &light.name {
+            Some(n) => format!("Light {i}: {} ({n})", light.kind.name()),
+            None => format!("Light {i}: {}", light.kind.name()),
+        };
+        egui::CollapsingHeader::new(title)
+            .id_salt(("light", i))
+            .default_open(true)
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut light.enabled, format!("Light {i} on"));
+                    if ui.button(format!("Remove light {i}")).clicked() {
+                        remove = Some(i);
+                    }
+                });
+                ui.horizontal(|ui| {
+                    let mut c = light.color.to_array();
+                    if ui.color_edit_button_rgb(&mut c).changed() {
+                        light.color = Vec3::from_array(c);
+                    }
+                    ui.label(format!("Light {i} colour"));
+                });
+                ui.add(
+                    egui::Slider::new(&mut light.intensity, 0.0..=2.0)
+                        .text(format!("Light {i} intensity")),
+                );
+                match &mut light.kind {
+                    LightKind::Ambient => {}
+                    LightKind::Directional { direction } => {
+                        let (mut az, mut el) = angles_of(*direction);
+                        let a = ui.add(
+                            egui::Slider::new(&mut az, -180.0..=180.0)
+                                .text(format!("Light {i} azimuth °")),
+                        );
+                        let e = ui.add(
+                            egui::Slider::new(&mut el, -90.0..=90.0)
+                                .text(format!("Light {i} elevation °")),
+                        );
+                        if a.changed() || e.changed() {
+                            *direction = direction_from(az, el);
+                        }
+                        vec3_edit(ui, &format!("Light {i} direction"), direction, true);
+                    }
+                    LightKind::Point {
+                        position,
+                        attenuation,
+                    } => {
+                        vec3_edit(ui, &format!("Light {i} position"), position, false);
+                        let mut on = attenuation.is_some();
+                        if ui
+                            .checkbox(&mut on, format!("Light {i} attenuation"))
+                            .on_hover_text("1/(kc + kl d + kq d^2)")
+                            .changed()
+                        {
+                            *attenuation = on.then_some([1.0, 0.09, 0.032]);
+                        }
+                        if let Some(a) = attenuation {
+                            ui.horizontal(|ui| {
+                                for (k, name) in a.iter_mut().zip(["kc", "kl", "kq"]) {
+                                    ui.label(name);
+                                    ui.add(
+                                        egui::DragValue::new(k)
+                                            .speed(0.01)
+                                            .range(0.0..=100.0),
+                                    );
+                                }
+                            });
+                            if a.iter().all(|&v| v == 0.0) {
+                                a[0] = 1.0;
+                            }
+                        }
+                    }
+                }
+            });
+    }
+    if let Some(i) = remove {
+        app.scene.lights.remove(i);
+        app.diagram_light = 0;
+    }
+}
+
+/// x, y, z drag values; a direction is kept non-zero.
+fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        let before = *v;
+        for c in [&mut v.x, &mut v.y, &mut v.z] {
+            ui.add(egui::DragValue::new(c).speed(0.02).max_decimals(3));
+        }
+        if direction && v.try_normalize().is_none() {
+            *v = before;
+        }
+        if !v.is_finite() {
+            *v = before;
+        }
+    });
+}

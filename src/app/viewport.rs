@@ -1,0 +1,268 @@
+//! The viewport: the software-shaded image and what the mouse does to it.
+//!
+//! * click on a surface: select S (the probe point); click on the
+//!   background: clear the selection;
+//! * drag starting on S (or with Shift): move S over the surface;
+//! * drag starting on a point light's bulb: move the light (parallel to the
+//!   image plane);
+//! * any other drag: orbit the camera around its target; scroll: zoom;
+//!   double-click or the "Reset view" button: back to the scene's camera.
+//!
+//! The image is rendered at the viewport's size in physical pixels (so it
+//! is sharp on HiDPI screens). While the camera is being dragged and the
+//! last full frame took long, the frame is rendered at half resolution and
+//! refined when the drag ends.
+
+use super::{LightLab, Selection};
+use crate::camera::View;
+use crate::scene::LightKind;
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
+use glam::Vec3;
+
+/// What the current drag does.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Drag {
+    /// No drag.
+    #[default]
+    None,
+    /// Orbiting the camera.
+    Orbit,
+    /// Moving the probe point S.
+    Probe,
+    /// Moving point light `index`, keeping its depth along the view.
+    Light(usize),
+}
+
+/// Viewport state between frames.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ViewState {
+    /// The drag in progress.
+    pub drag: Drag,
+}
+
+/// A frame time above which camera drags render at half resolution.
+const SLOW_FRAME_MS: f64 = 25.0;
+
+/// Draws the viewport and handles its input.
+pub fn ui(app: &mut LightLab, ui: &mut Ui) {
+    ui.horizontal(|ui| {
+        if ui.button("Reset view").clicked() {
+            app.scene.camera = app.home_camera;
+        }
+        ui.label("drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light");
+    });
+    let rect = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(rect, Sense::click_and_drag());
+    let ppp = ui.ctx().pixels_per_point();
+    let full = (
+        ((rect.width() * ppp).round() as u32).max(1),
+        ((rect.height() * ppp).round() as u32).max(1),
+    );
+    let slow = app.stats().is_some_and(|s| s.total_ms > SLOW_FRAME_MS);
+    app.viewport_px = if app.view_state.drag == Drag::Orbit && slow {
+        ((full.0 / 2).max(1), (full.1 / 2).max(1))
+    } else {
+        full
+    };
+
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 0.0, Color32::from_gray(20));
+    if let Some(tex) = &app.texture {
+        painter.image(
+            tex.id(),
+            rect,
+            Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+            Color32::WHITE,
+        );
+    }
+    let view = View::new(&app.scene.camera, full.0, full.1);
+    let to_screen = |p: Vec3| -> Option<Pos2> {
+        view.project(p)
+            .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
+    };
+    draw_light_glyphs(app, &painter, &view, rect, ppp);
+
+    let to_uv = |p: Pos2| Selection {
+        u: ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0),
+        v: ((p.y - rect.min.y) / rect.height()).clamp(0.0, 1.0),
+    };
+
+    if response.double_clicked() {
+        app.scene.camera = app.home_camera;
+    } else if response.clicked() {
+        if let Some(p) = response.interact_pointer_pos() {
+            let sel = to_uv(p);
+            app.select(Some(sel));
+            if app.probe.as_ref().is_some_and(|p| !p.hit) {
+                app.notice = "no surface here".into();
+                app.select(None);
+            } else {
+                app.notice.clear();
+            }
+        }
+    }
+
+    if response.drag_started() {
+        let start = response.interact_pointer_pos().unwrap_or(rect.center());
+        let shift = ui.input(|i| i.modifiers.shift);
+        app.view_state.drag = pick_drag(app, &to_screen, start, shift);
+    }
+    if response.dragged() {
+        let delta = response.drag_delta();
+        let pos = response.interact_pointer_pos();
+        match app.view_state.drag {
+            Drag::Orbit => orbit(&mut app.scene.camera, delta),
+            Drag::Probe => {
+                if let Some(p) = pos {
+                    app.select(Some(to_uv(p)));
+                }
+            }
+            Drag::Light(i) => {
+                if let Some(p) = pos {
+                    let s = (p - rect.min) * ppp;
+                    move_light(app, i, &view, s.x, s.y);
+                }
+            }
+            Drag::None => {}
+        }
+    }
+    if response.drag_stopped() {
+        app.view_state.drag = Drag::None;
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            zoom(&mut app.scene.camera, scroll);
+        }
+    }
+}
+
+fn pick_drag(
+    app: &LightLab,
+    to_screen: &dyn Fn(Vec3) -> Option<Pos2>,
+    start: Pos2,
+    shift: bool,
+) -> Drag {
+    for (i, l) in app.scene.lights.iter().enumerate() {
+        if let LightKind::Point { position, .. } = l.kind {
+            if to_screen(position).is_some_and(|p| p.distance(start) < 14.0) {
+                return Drag::Light(i);
+            }
+        }
+    }
+    let near_s = app
+        .probe
+        .as_ref()
+        .and_then(|p| p.point)
+        .and_then(|s| to_screen(Vec3::from(s)))
+        .is_some_and(|p| p.distance(start) < 14.0);
+    if shift || near_s {
+        Drag::Probe
+    } else {
+        Drag::Orbit
+    }
+}
+
+/// Orbits the camera around its target: horizontal drag turns around the
+/// up axis, vertical drag tilts (never past the poles).
+pub fn orbit(cam: &mut crate::scene::Camera, delta: Vec2) {
+    let up = cam.up.try_normalize().unwrap_or(Vec3::Y);
+    let offset = cam.eye - cam.target;
+    let yaw = glam::Quat::from_axis_angle(up, -delta.x * 0.008);
+    let mut o = yaw * offset;
+    if let Some(right) = o.cross(up).try_normalize() {
+        let pitched = glam::Quat::from_axis_angle(right, -delta.y * 0.008) * o;
+        let angle = pitched.angle_between(up);
+        if angle.is_finite() && angle > 0.03 && angle < std::f32::consts::PI - 0.03 {
+            o = pitched;
+        }
+    }
+    if o.is_finite() && o.length() > 0.0 {
+        cam.eye = cam.target + o;
+    }
+}
+
+/// Moves the eye towards (positive scroll) or away from the target.
+pub fn zoom(cam: &mut crate::scene::Camera, scroll: f32) {
+    let offset = cam.eye - cam.target;
+    let f = (-scroll * 0.002).exp();
+    let o = offset * f;
+    if o.is_finite() && o.length() > 1e-3 * offset.length().max(1e-3) && o.length() > 1e-4 {
+        cam.eye = cam.target + o;
+    }
+}
+
+fn move_light(app: &mut LightLab, i: usize, view: &View, sx: f32, sy: f32) {
+    let Some(light) = app.scene.lights.get_mut(i) else {
+        return;
+    };
+    if let LightKind::Point { position, .. } = &mut light.kind {
+        let depth = (*position - view.eye).dot(view.forward);
+        if depth <= 0.0 {
+            return;
+        }
+        let dir = view.direction_at(sx, sy);
+        let p = view.eye + dir * (depth / dir.dot(view.forward));
+        if p.is_finite() {
+            *position = p;
+        }
+    }
+}
+
+/// Small glyphs where the lights are: a bulb at a point light's position, a
+/// sun at the edge of the image where a directional light comes from.
+fn draw_light_glyphs(app: &LightLab, painter: &egui::Painter, view: &View, rect: Rect, ppp: f32) {
+    let yellow = Color32::from_rgb(240, 228, 66);
+    let dark = Stroke::new(3.0, Color32::BLACK);
+    for (i, l) in app.scene.lights.iter().enumerate() {
+        if !l.enabled {
+            continue;
+        }
+        match l.kind {
+            LightKind::Point { position, .. } => {
+                if let Some(s) = view.project(position) {
+                    let c = rect.min + Vec2::new(s.x / ppp, s.y / ppp);
+                    if rect.contains(c) {
+                        painter.circle(c, 7.0, yellow, dark);
+                        painter.circle_stroke(c, 7.0, Stroke::new(1.0, Color32::WHITE));
+                        painter.text(
+                            c + Vec2::new(10.0, -10.0),
+                            egui::Align2::LEFT_BOTTOM,
+                            format!("P{i}"),
+                            egui::FontId::proportional(14.0),
+                            yellow,
+                        );
+                    }
+                }
+            }
+            LightKind::Directional { direction } => {
+                // Where on screen the light comes from: project a point far
+                // towards -direction, then clamp to the viewport's border.
+                let far = app.scene.camera.target - direction.normalize_or_zero() * 1e4;
+                let c = view.project(far).map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp));
+                let c = c.map(|c| {
+                    Pos2::new(
+                        c.x.clamp(rect.min.x + 16.0, rect.max.x - 16.0),
+                        c.y.clamp(rect.min.y + 16.0, rect.max.y - 16.0),
+                    )
+                });
+                if let Some(c) = c {
+                    for k in 0..8 {
+                        let a = k as f32 * std::f32::consts::TAU / 8.0;
+                        let d = Vec2::angled(a);
+                        painter.line_segment([c + d * 9.0, c + d * 14.0], Stroke::new(2.0, yellow));
+                    }
+                    painter.circle(c, 7.0, yellow, dark);
+                    painter.text(
+                        c + Vec2::new(12.0, 12.0),
+                        egui::Align2::LEFT_TOP,
+                        format!("sun {i}"),
+                        egui::FontId::proportional(14.0),
+                        yellow,
+                    );
+                }
+            }
+            LightKind::Ambient => {}
+        }
+    }
+}

@@ -1,0 +1,137 @@
+//! Rendering off the UI thread.
+//!
+//! The UI sends the scene and the wanted size to a worker thread that owns a
+//! [`Renderer`] (with its caches). The worker always renders the *latest*
+//! request, dropping any that piled up while it was busy, and wakes the UI
+//! when a frame is ready. So the UI never waits for the shader, and a fast
+//! slider drag never queues up stale frames.
+//!
+//! Tests use the synchronous mode, which renders inside [`Worker::submit`].
+
+use crate::render::{Frame, Renderer};
+use crate::scene::Scene;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+struct Job {
+    scene: Scene,
+    width: u32,
+    height: u32,
+    id: u64,
+}
+
+/// A finished frame and the request it answers.
+pub struct Done {
+    /// The request's id.
+    pub id: u64,
+    /// The scene it was rendered from.
+    pub scene: Scene,
+    /// The frame.
+    pub frame: Frame,
+}
+
+/// The render worker.
+pub struct Worker {
+    tx: Option<Sender<Job>>,
+    rx: Option<Receiver<Done>>,
+    sync: Option<(Renderer, Option<Done>)>,
+    next_id: u64,
+    in_flight: u64,
+}
+
+impl Worker {
+    /// A worker thread that wakes `ctx` when a frame is ready.
+    #[must_use]
+    pub fn spawn(ctx: egui::Context) -> Self {
+        let (tx, job_rx) = channel::<Job>();
+        let (done_tx, rx) = channel::<Done>();
+        let spawned = std::thread::Builder::new()
+            .name("lightlab-render".into())
+            .spawn(move || {
+                let mut renderer = Renderer::new(0);
+                while let Ok(mut job) = job_rx.recv() {
+                    // Only the newest request matters.
+                    while let Ok(newer) = job_rx.try_recv() {
+                        job = newer;
+                    }
+                    renderer.render(&job.scene, job.width, job.height);
+                    let done = Done {
+                        id: job.id,
+                        scene: job.scene,
+                        frame: renderer.frame().clone(),
+                    };
+                    if done_tx.send(done).is_err() {
+                        break;
+                    }
+                    ctx.request_repaint();
+                }
+            });
+        match spawned {
+            Ok(_) => Self {
+                tx: Some(tx),
+                rx: Some(rx),
+                sync: None,
+                next_id: 0,
+                in_flight: 0,
+            },
+            Err(_) => Self::synchronous(),
+        }
+    }
+
+    /// A worker that renders immediately, on the calling thread (tests).
+    #[must_use]
+    pub fn synchronous() -> Self {
+        Self {
+            tx: None,
+            rx: None,
+            sync: Some((Renderer::new(0), None)),
+            next_id: 0,
+            in_flight: 0,
+        }
+    }
+
+    /// Asks for a frame of `scene` at `width` x `height`; returns its id.
+    pub fn submit(&mut self, scene: &Scene, width: u32, height: u32) -> u64 {
+        self.next_id += 1;
+        let id = self.next_id;
+        if let Some((r, slot)) = &mut self.sync {
+            r.render(scene, width, height);
+            *slot = Some(Done {
+                id,
+                scene: scene.clone(),
+                frame: r.frame().clone(),
+            });
+            return id;
+        }
+        if let Some(tx) = &self.tx {
+            let job = Job {
+                scene: scene.clone(),
+                width,
+                height,
+                id,
+            };
+            if tx.send(job).is_ok() {
+                self.in_flight = id;
+            }
+        }
+        id
+    }
+
+    /// The newest finished frame, if one arrived since the last call.
+    pub fn poll(&mut self) -> Option<Done> {
+        if let Some((_, slot)) = &mut self.sync {
+            return slot.take();
+        }
+        let rx = self.rx.as_ref()?;
+        let mut last = None;
+        while let Ok(d) = rx.try_recv() {
+            last = Some(d);
+        }
+        last
+    }
+
+    /// True while a submitted frame has not arrived.
+    #[must_use]
+    pub fn busy(&self, last_received: u64) -> bool {
+        self.sync.is_none() && self.in_flight > last_received
+    }
+}
