@@ -1,1 +1,10 @@
 //! Light Lab's integration tests: one binary, one module per area.
+
+mod app;
+mod cli;
+mod determinism;
+mod golden;
+mod probe;
+mod scene_errors;
+mod shading;
+mod util;

@@ -1,0 +1,213 @@
+//! The probe and the renderer agree byte for byte, and the probe's JSON has
+//! every field of SPEC section 4.
+
+use crate::util::{preset, presets};
+use lightlab::color;
+use lightlab::probe::probe;
+use lightlab::render::Renderer;
+use serde_json::Value;
+
+/// A grid of pixels covering the image, corners and edges included.
+fn grid(width: u32, height: u32) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    let (nx, ny) = (12u32, 10u32);
+    for j in 0..ny {
+        for i in 0..nx {
+            out.push((
+                i * (width - 1) / (nx - 1),
+                j * (height - 1) / (ny - 1),
+            ));
+        }
+    }
+    // The centre and its neighbours (the sphere's silhouette region).
+    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        out.push((width / 2 + dx, height / 2 + dy));
+    }
+    out
+}
+
+#[test]
+fn probe_matches_render_on_every_preset() {
+    let mut renderer = Renderer::new(2);
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        for (w, h) in [(96, 72), (160, 120)] {
+            let frame = renderer.render(&scene, w, h).clone();
+            assert_eq!(frame.stats.non_finite, 0, "{name} {w}x{h}");
+            let pixels = grid(w, h);
+            assert!(pixels.len() >= 50);
+            let (mut hits, mut misses) = (0, 0);
+            for &(x, y) in &pixels {
+                let p = probe(&scene, w, h, x, y);
+                assert_eq!(p.pixel, [x, y]);
+                assert_eq!(p.size, [w, h]);
+                assert_eq!(
+                    p.display,
+                    frame.pixel(x, y),
+                    "{name} {w}x{h}: probe and render differ at ({x}, {y}): {:?}",
+                    p.color
+                );
+                if p.hit {
+                    hits += 1;
+                } else {
+                    misses += 1;
+                }
+            }
+            assert!(hits > 10, "{name}: too few hit pixels sampled ({hits})");
+            assert!(misses > 5, "{name}: too few miss pixels sampled ({misses})");
+        }
+    }
+}
+
+#[test]
+fn probe_matches_every_pixel_of_a_small_image() {
+    // Denser than the grid: every pixel of a 40x30 image of the default scene.
+    let scene = preset("default");
+    let frame = Renderer::new(1).render(&scene, 40, 30).clone();
+    for y in 0..30 {
+        for x in 0..40 {
+            assert_eq!(
+                probe(&scene, 40, 30, x, y).display,
+                frame.pixel(x, y),
+                "({x}, {y})"
+            );
+        }
+    }
+}
+
+fn array_of_numbers(v: &Value, len: usize, what: &str) {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what} is not an array: {v}"));
+    assert_eq!(a.len(), len, "{what}");
+    assert!(a.iter().all(Value::is_number), "{what}: {v}");
+}
+
+/// Checks a probe JSON object of a hit against SPEC section 4.
+pub fn assert_hit_fields(j: &Value) {
+    for key in [
+        "pixel", "size", "hit", "object", "kind", "point", "normal", "view", "ambient", "lights",
+        "color", "display",
+    ] {
+        assert!(j.get(key).is_some(), "probe JSON lacks {key}: {j}");
+    }
+    assert_eq!(j["hit"], Value::Bool(true));
+    array_of_numbers(&j["pixel"], 2, "pixel");
+    array_of_numbers(&j["size"], 2, "size");
+    assert!(j["object"].is_u64());
+    assert!(j["kind"].is_string());
+    for key in ["point", "normal", "view", "ambient", "color"] {
+        array_of_numbers(&j[key], 3, key);
+    }
+    array_of_numbers(&j["display"], 3, "display");
+    assert!(
+        j["display"]
+            .as_array()
+            .expect("array")
+            .iter()
+            .all(|b| b.as_u64().is_some_and(|b| b <= 255))
+    );
+    let lights = j["lights"].as_array().expect("lights is an array");
+    for l in lights {
+        for key in [
+            "index",
+            "kind",
+            "L",
+            "R",
+            "n_dot_l",
+            "r_dot_v",
+            "shadowed",
+            "diffuse",
+            "specular",
+        ] {
+            assert!(l.get(key).is_some(), "light lacks {key}: {l}");
+        }
+        assert!(l["index"].is_u64());
+        assert!(l["kind"].is_string());
+        for key in ["L", "R", "diffuse", "specular"] {
+            array_of_numbers(&l[key], 3, key);
+        }
+        assert!(l["n_dot_l"].is_number());
+        assert!(l["r_dot_v"].is_number());
+        assert!(l["shadowed"].is_boolean());
+    }
+}
+
+#[test]
+fn probe_json_has_the_spec_fields_for_a_hit() {
+    let scene = preset("default");
+    // The centre of a 640x480 image sees the sphere.
+    let p = probe(&scene, 640, 480, 320, 240);
+    let j = serde_json::to_value(&p).expect("serializes");
+    assert_hit_fields(&j);
+    assert_eq!(j["pixel"], serde_json::json!([320, 240]));
+    assert_eq!(j["size"], serde_json::json!([640, 480]));
+    assert_eq!(j["object"], 0);
+    assert_eq!(j["kind"], "sphere");
+    // Light indices count the ambient light too: room = 0 (ambient, not
+    // listed), sun = 1 (directional), bulb = 2 (point).
+    let lights = j["lights"].as_array().expect("lights");
+    assert_eq!(lights.len(), 2);
+    assert_eq!(lights[0]["index"], 1);
+    assert_eq!(lights[0]["kind"], "directional");
+    assert_eq!(lights[1]["index"], 2);
+    assert_eq!(lights[1]["kind"], "point");
+    // Unit vectors are unit vectors.
+    for key in ["normal", "view"] {
+        let v: Vec<f64> = j[key]
+            .as_array()
+            .expect("array")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect();
+        let len = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((len - 1.0).abs() < 1e-5, "{key} has length {len}");
+    }
+    // The floor, lower in the image.
+    let floor = probe(&scene, 640, 480, 320, 470);
+    let j = serde_json::to_value(&floor).expect("serializes");
+    assert_hit_fields(&j);
+    assert_eq!(j["object"], 1);
+    assert_eq!(j["kind"], "plane");
+}
+
+#[test]
+fn probe_json_for_a_miss_is_the_background() {
+    let scene = preset("default");
+    // The top-left corner looks above the floor's horizon: nothing there.
+    let p = probe(&scene, 640, 480, 0, 0);
+    let j = serde_json::to_value(&p).expect("serializes");
+    assert_eq!(j["hit"], Value::Bool(false));
+    assert!(j.get("object").is_none_or(Value::is_null));
+    assert!(j.get("point").is_none_or(Value::is_null));
+    let bg = scene.render.background;
+    assert_eq!(p.color, bg.to_array());
+    assert_eq!(p.display, color::to_rgb8(bg, scene.render.transfer));
+    // background [0.05, 0.05, 0.08]: round(12.75, 12.75, 20.4) = (13, 13, 20)
+    assert_eq!(j["display"], serde_json::json!([13, 13, 20]));
+    array_of_numbers(&j["color"], 3, "color");
+    assert_eq!(j["lights"], serde_json::json!([]));
+}
+
+#[test]
+fn probe_sum_is_ambient_plus_lights() {
+    // I = ambient + sum (diffuse + specular), exactly as listed.
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        let p = probe(&scene, 96, 72, 48, 36);
+        assert!(p.hit, "{name}: the centre sees the sphere");
+        let mut i = p.ambient.expect("ambient");
+        for l in &p.lights {
+            for c in 0..3 {
+                i[c] += l.diffuse[c] + l.specular[c];
+            }
+        }
+        for c in 0..3 {
+            assert!(
+                (i[c] - p.color[c]).abs() <= 1e-6,
+                "{name}: {i:?} vs {:?}",
+                p.color
+            );
+        }
+    }
+}
