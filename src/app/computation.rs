@@ -44,9 +44,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     ui.separator();
     substituted(ui, &p);
     ui.separator();
-    ui.add(
-        egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap(),
-    );
+    ui.add(egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap());
 }
 
 /// The Phong sum with the numbers substituted, per channel.
@@ -54,12 +52,18 @@ fn substituted(ui: &mut Ui, p: &Probe) {
     let [ka, kd, ks, n] = p.coefficients.unwrap_or([0.0; 4]);
     let cd = p.material_color.unwrap_or([1.0; 3]);
     let cs = p.material_specular.unwrap_or([1.0; 3]);
-    ui.label(egui::RichText::new("I = ka·Ia·Cd + Σ kd·Is·Cd·cos θ + Σ ks·Is·Cs·cosⁿ φ").strong());
+    ui.label(egui::RichText::new("I = ka·Ia·Cd + Σ kd·Is·Cd·cos θ + Σ ks·Is·Cs·cos^n φ").strong());
     for (c, name) in ["red", "green", "blue"].iter().enumerate() {
         let mut s = format!("{name}: {ka}·{:.3}·{:.3}", p.ambient_light[c], cd[c]);
         for l in &p.lights {
-            s += &format!(" + {kd}·{:.3}·{:.3}·{:.4}", l.strength[c], cd[c], l.cos_theta);
-            s += &format!(" + {ks}·{:.3}·{:.3}·{:.4}^{n}", l.strength[c], cs[c], l.cos_phi);
+            s += &format!(
+                " + {kd}·{:.3}·{:.3}·{:.4}",
+                l.strength[c], cd[c], l.cos_theta
+            );
+            s += &format!(
+                " + {ks}·{:.3}·{:.3}·{:.4}^{n}",
+                l.strength[c], cs[c], l.cos_phi
+            );
             if l.attenuation != 1.0 || l.shadowed {
                 s += " (×att/shadow)";
             }
@@ -95,17 +99,32 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
     let len = 130.0f32.min(rect.height() - 45.0);
     // The surface.
     painter.line_segment(
-        [Pos2::new(rect.min.x + 10.0, o.y), Pos2::new(rect.max.x - 10.0, o.y)],
+        [
+            Pos2::new(rect.min.x + 10.0, o.y),
+            Pos2::new(rect.max.x - 10.0, o.y),
+        ],
         Stroke::new(3.0, Color32::from_gray(150)),
     );
     let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
-    let phi_dot = if p.model == Model::Blinn { l.n_dot_h } else { l.r_dot_v };
+    let phi_dot = if p.model == Model::Blinn {
+        l.n_dot_h
+    } else {
+        l.r_dot_v
+    };
     let phi = phi_dot.clamp(-1.0, 1.0).acos().to_degrees();
     let out_of_plane = vv.dot(t.cross(n)).clamp(-1.0, 1.0).asin().to_degrees();
     let arrows: [(&str, Vec3, Color32); 4] = [
         ("N", n, Color32::from_rgb(86, 180, 233)),
         ("L", lv, Color32::from_rgb(240, 228, 66)),
-        (if p.model == Model::Blinn { "H" } else { "R" }, if p.model == Model::Blinn { l.h.map_or(n, Vec3::from) } else { rv }, Color32::from_rgb(0, 158, 115)),
+        (
+            if p.model == Model::Blinn { "H" } else { "R" },
+            if p.model == Model::Blinn {
+                l.h.map_or(n, Vec3::from)
+            } else {
+                rv
+            },
+            Color32::from_rgb(0, 158, 115),
+        ),
         ("V", vv, Color32::from_rgb(230, 159, 0)),
     ];
     for (name, a, c) in arrows {
@@ -150,7 +169,10 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
     painter.text(
         rect.min + Vec2::new(6.0, 4.0),
         egui::Align2::LEFT_TOP,
-        format!("cos θ = N·L = {:.3}   cos φ = {:.3}   V is {out_of_plane:.0}° out of this plane", l.n_dot_l, phi_dot),
+        format!(
+            "cos θ = N·L = {:.3}   cos φ = {:.3}   V is {out_of_plane:.0}° out of this plane",
+            l.n_dot_l, phi_dot
+        ),
         egui::FontId::proportional(11.0),
         Color32::LIGHT_GRAY,
     );

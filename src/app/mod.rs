@@ -32,13 +32,25 @@ use std::process::ExitCode;
 /// The built-in scenes, compiled into the binary (name, TOML text).
 pub const PRESETS: &[(&str, &str)] = &[
     ("default", include_str!("../../assets/scenes/default.toml")),
-    ("ambient only", include_str!("../../assets/scenes/ambient-only.toml")),
-    ("directional only", include_str!("../../assets/scenes/directional-only.toml")),
-    ("point only", include_str!("../../assets/scenes/point-only.toml")),
+    (
+        "ambient only",
+        include_str!("../../assets/scenes/ambient-only.toml"),
+    ),
+    (
+        "directional only",
+        include_str!("../../assets/scenes/directional-only.toml"),
+    ),
+    (
+        "point only",
+        include_str!("../../assets/scenes/point-only.toml"),
+    ),
     ("matte", include_str!("../../assets/scenes/matte.toml")),
     ("plastic", include_str!("../../assets/scenes/plastic.toml")),
     ("shiny", include_str!("../../assets/scenes/shiny.toml")),
-    ("two lights", include_str!("../../assets/scenes/two-lights.toml")),
+    (
+        "two lights",
+        include_str!("../../assets/scenes/two-lights.toml"),
+    ),
 ];
 
 /// What is saved between runs. Every field has a default, so state saved
@@ -102,6 +114,8 @@ pub struct LightLab {
     pending_undo: Option<Scene>,
     /// Size in pixels the viewport wants.
     pub viewport_px: (u32, u32),
+    /// Where the viewport was drawn last frame (screen points).
+    pub viewport_rect: egui::Rect,
     view_state: viewport::ViewState,
 }
 
@@ -142,6 +156,7 @@ impl LightLab {
             redo: Vec::new(),
             pending_undo: None,
             viewport_px: (640, 480),
+            viewport_rect: egui::Rect::NOTHING,
             view_state: viewport::ViewState::default(),
         }
     }
@@ -272,7 +287,9 @@ impl LightLab {
         self.commit_pending();
         if let Some(s) = self.undo.pop() {
             self.redo.push(std::mem::replace(&mut self.scene, s));
-            self.material = self.material.min(self.scene.materials.len().saturating_sub(1));
+            self.material = self
+                .material
+                .min(self.scene.materials.len().saturating_sub(1));
             self.update_probe();
         }
     }
@@ -281,7 +298,9 @@ impl LightLab {
     pub fn redo(&mut self) {
         if let Some(s) = self.redo.pop() {
             self.undo.push(std::mem::replace(&mut self.scene, s));
-            self.material = self.material.min(self.scene.materials.len().saturating_sub(1));
+            self.material = self
+                .material
+                .min(self.scene.materials.len().saturating_sub(1));
             self.update_probe();
         }
     }
@@ -392,9 +411,13 @@ impl LightLab {
     fn shortcuts(&mut self, ctx: &egui::Context) {
         use egui::{Key, KeyboardShortcut, Modifiers};
         let redo = ctx.input_mut(|i| {
-            i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z))
+            i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            ))
         });
-        let undo = ctx.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)));
+        let undo = ctx
+            .input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)));
         if redo {
             self.redo();
         } else if undo {
@@ -453,8 +476,8 @@ impl LightLab {
                 self.export_png(&p);
             }
             ui.separator();
-            egui::ComboBox::from_id_salt("preset")
-                .selected_text("Built-in scenes")
+            egui::ComboBox::from_label("Built-in scene")
+                .selected_text("choose…")
                 .show_ui(ui, |ui| {
                     for (name, text) in PRESETS {
                         if ui.selectable_label(false, *name).clicked() {
@@ -571,11 +594,14 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY));
             let (scene, scene_path) = match (initial, &saved) {
                 (Some(s), _) => (s, path.clone()),
-                (None, Some(Persisted {
-                    scene_toml: Some(t),
-                    scene_path,
-                    ..
-                })) => match io::parse_scene(t, "saved state") {
+                (
+                    None,
+                    Some(Persisted {
+                        scene_toml: Some(t),
+                        scene_path,
+                        ..
+                    }),
+                ) => match io::parse_scene(t, "saved state") {
                     Ok(l) => (l.scene, scene_path.clone()),
                     Err(_) => (LightLab::default_scene(), None),
                 },
@@ -594,7 +620,9 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("lightlab: cannot open the window: {e}");
-            eprintln!("  hint: the app needs a display (X11 or Wayland) with OpenGL; the commands render, probe and check work without one");
+            eprintln!(
+                "  hint: the app needs a display (X11 or Wayland) with OpenGL; the commands render, probe and check work without one"
+            );
             ExitCode::from(1)
         }
     }

@@ -38,7 +38,9 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui) {
     ui.horizontal(|ui| {
         ui.label("Display:");
         ui.radio_value(&mut r.transfer, Transfer::Linear, "linear")
-            .on_hover_text("byte = round(255 * clamp(I, 0, 1)): the screen shows the computed number");
+            .on_hover_text(
+                "byte = round(255 * clamp(I, 0, 1)): the screen shows the computed number",
+            );
         ui.radio_value(&mut r.transfer, Transfer::Srgb, "sRGB")
             .on_hover_text("sRGB encoding: looks right on a monitor");
     });
@@ -88,12 +90,20 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui) {
     .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
     ui.horizontal(|ui| {
         let mut c = m.color.to_array();
-        if ui.color_edit_button_rgb(&mut c).on_hover_text("Cd").changed() {
+        if ui
+            .color_edit_button_rgb(&mut c)
+            .on_hover_text("Cd")
+            .changed()
+        {
             m.color = Vec3::from_array(c);
         }
         ui.label("diffuse colour Cd");
         let mut s = m.specular.to_array();
-        if ui.color_edit_button_rgb(&mut s).on_hover_text("Cs").changed() {
+        if ui
+            .color_edit_button_rgb(&mut s)
+            .on_hover_text("Cs")
+            .changed()
+        {
             m.specular = Vec3::from_array(s);
         }
         ui.label("specular colour Cs");
@@ -207,10 +217,12 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
                             ui.horizontal(|ui| {
                                 for (k, name) in a.iter_mut().zip(["kc", "kl", "kq"]) {
                                     ui.label(name);
-                                    ui.add(
-                                        egui::DragValue::new(k)
-                                            .speed(0.01)
-                                            .range(0.0..=100.0),
+                                    named_drag(
+                                        ui,
+                                        k,
+                                        format!("Light {i} {name}"),
+                                        0.01,
+                                        Some(100.0),
                                     );
                                 }
                             });
@@ -228,13 +240,28 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
     }
 }
 
+/// A drag value with an accessible name (screen readers, tests).
+fn named_drag(ui: &mut Ui, v: &mut f32, name: String, speed: f64, max: Option<f32>) {
+    let mut d = egui::DragValue::new(v).speed(speed).max_decimals(3);
+    if let Some(m) = max {
+        d = d.range(0.0..=m);
+    }
+    let r = ui.add(d);
+    let value = f64::from(*v);
+    r.widget_info(|| {
+        let mut info = egui::WidgetInfo::drag_value(true, value);
+        info.label = Some(name.clone());
+        info
+    });
+}
+
 /// x, y, z drag values; a direction is kept non-zero.
 fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
     ui.horizontal(|ui| {
         ui.label(label);
         let before = *v;
-        for c in [&mut v.x, &mut v.y, &mut v.z] {
-            ui.add(egui::DragValue::new(c).speed(0.02).max_decimals(3));
+        for (c, axis) in [(&mut v.x, "x"), (&mut v.y, "y"), (&mut v.z, "z")] {
+            named_drag(ui, c, format!("{label} {axis}"), 0.02, None);
         }
         if direction && v.try_normalize().is_none() {
             *v = before;

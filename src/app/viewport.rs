@@ -52,6 +52,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         ui.label("drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light");
     });
     let rect = ui.available_rect_before_wrap();
+    app.viewport_rect = rect;
     let response = ui.allocate_rect(rect, Sense::click_and_drag());
     let ppp = ui.ctx().pixels_per_point();
     let full = (
@@ -145,7 +146,9 @@ fn pick_drag(
 ) -> Drag {
     for (i, l) in app.scene.lights.iter().enumerate() {
         if let LightKind::Point { position, .. } = l.kind {
-            if to_screen(position).is_some_and(|p| p.distance(start) < 14.0) {
+            if to_screen(position)
+                .is_some_and(|p| p.distance(start) < 14.0 && rect_contains(app, p))
+            {
                 return Drag::Light(i);
             }
         }
@@ -161,6 +164,10 @@ fn pick_drag(
     } else {
         Drag::Orbit
     }
+}
+
+fn rect_contains(app: &LightLab, p: Pos2) -> bool {
+    app.viewport_rect.contains(p)
 }
 
 /// Orbits the camera around its target: horizontal drag turns around the
@@ -209,55 +216,90 @@ fn move_light(app: &mut LightLab, i: usize, view: &View, sx: f32, sy: f32) {
     }
 }
 
+/// Where a light appears on screen: its projection if that is inside
+/// `rect`, else the point on the border (inset by 16 points) in its
+/// direction from the centre. The flag says whether it is off screen.
+fn glyph_pos(
+    view: &View,
+    rect: Rect,
+    ppp: f32,
+    toward: Vec3,
+    at: Option<Vec3>,
+) -> Option<(Pos2, bool)> {
+    if let Some(p) = at.and_then(|p| view.project(p)) {
+        let c = rect.min + Vec2::new(p.x / ppp, p.y / ppp);
+        if rect.shrink(8.0).contains(c) {
+            return Some((c, false));
+        }
+    }
+    let d = Vec2::new(toward.dot(view.right), -toward.dot(view.up));
+    let d = d.normalized();
+    if !d.is_finite() {
+        return None;
+    }
+    let inner = rect.shrink(16.0);
+    let half = inner.size() / 2.0;
+    let s = (half.x / d.x.abs().max(1e-6)).min(half.y / d.y.abs().max(1e-6));
+    Some((inner.center() + d * s, true))
+}
+
+/// Labels go towards the inside of the viewport.
+fn label_side(c: Pos2, rect: Rect) -> (f32, egui::Align2) {
+    if c.x > rect.center().x {
+        (-12.0, egui::Align2::RIGHT_CENTER)
+    } else {
+        (12.0, egui::Align2::LEFT_CENTER)
+    }
+}
+
 /// Small glyphs where the lights are: a bulb at a point light's position, a
-/// sun at the edge of the image where a directional light comes from.
+/// sun where a directional light comes from; at the border, pointing the
+/// way, when the light is off screen.
 fn draw_light_glyphs(app: &LightLab, painter: &egui::Painter, view: &View, rect: Rect, ppp: f32) {
     let yellow = Color32::from_rgb(240, 228, 66);
     let dark = Stroke::new(3.0, Color32::BLACK);
+    let font = egui::FontId::proportional(14.0);
     for (i, l) in app.scene.lights.iter().enumerate() {
         if !l.enabled {
             continue;
         }
         match l.kind {
             LightKind::Point { position, .. } => {
-                if let Some(s) = view.project(position) {
-                    let c = rect.min + Vec2::new(s.x / ppp, s.y / ppp);
-                    if rect.contains(c) {
-                        painter.circle(c, 7.0, yellow, dark);
-                        painter.circle_stroke(c, 7.0, Stroke::new(1.0, Color32::WHITE));
-                        painter.text(
-                            c + Vec2::new(10.0, -10.0),
-                            egui::Align2::LEFT_BOTTOM,
-                            format!("P{i}"),
-                            egui::FontId::proportional(14.0),
-                            yellow,
-                        );
-                    }
+                let toward = position - app.scene.camera.target;
+                if let Some((c, off)) = glyph_pos(view, rect, ppp, toward, Some(position)) {
+                    painter.circle(c, 7.0, yellow, dark);
+                    painter.circle_stroke(c, 7.0, Stroke::new(1.0, Color32::WHITE));
+                    let text = if off {
+                        format!("bulb {i} (off screen)")
+                    } else {
+                        format!("bulb {i}")
+                    };
+                    let (off_x, align) = label_side(c, rect);
+                    painter.text(
+                        c + Vec2::new(off_x, -10.0),
+                        align,
+                        text,
+                        font.clone(),
+                        yellow,
+                    );
                 }
             }
             LightKind::Directional { direction } => {
-                // Where on screen the light comes from: project a point far
-                // towards -direction, then clamp to the viewport's border.
-                let far = app.scene.camera.target - direction.normalize_or_zero() * 1e4;
-                let c = view.project(far).map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp));
-                let c = c.map(|c| {
-                    Pos2::new(
-                        c.x.clamp(rect.min.x + 16.0, rect.max.x - 16.0),
-                        c.y.clamp(rect.min.y + 16.0, rect.max.y - 16.0),
-                    )
-                });
-                if let Some(c) = c {
+                let toward = -direction.normalize_or_zero();
+                let far = app.scene.camera.target + toward * 1e4;
+                if let Some((c, _)) = glyph_pos(view, rect, ppp, toward, Some(far)) {
                     for k in 0..8 {
                         let a = k as f32 * std::f32::consts::TAU / 8.0;
                         let d = Vec2::angled(a);
                         painter.line_segment([c + d * 9.0, c + d * 14.0], Stroke::new(2.0, yellow));
                     }
                     painter.circle(c, 7.0, yellow, dark);
+                    let (off_x, align) = label_side(c, rect);
                     painter.text(
-                        c + Vec2::new(12.0, 12.0),
-                        egui::Align2::LEFT_TOP,
+                        c + Vec2::new(off_x, 18.0),
+                        align,
                         format!("sun {i}"),
-                        egui::FontId::proportional(14.0),
+                        font.clone(),
                         yellow,
                     );
                 }

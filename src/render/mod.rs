@@ -367,7 +367,7 @@ fn lighting_pass(
                 }
                 let point = Vec3::new(gb.px[i], gb.py[i], gb.pz[i]);
                 let normal = Vec3::new(gb.nx[i], gb.ny[i], gb.nz[i]);
-                let v = surface::view_vector(view.eye, point, view.ray(x as u32, y as u32).dir);
+                let v = surface::view_vector(view.eye, point, || view.ray(x as u32, y as u32).dir);
                 let f = match surface::evaluate_light(
                     scene,
                     planned,

@@ -37,8 +37,8 @@ pub struct SurfacePoint {
 /// direction is the only meaningful fallback.
 #[inline]
 #[must_use]
-pub fn view_vector(eye: Vec3, s: Vec3, ray_dir: Vec3) -> Vec3 {
-    (eye - s).try_normalize().unwrap_or(-ray_dir)
+pub fn view_vector(eye: Vec3, s: Vec3, ray_dir: impl FnOnce() -> Vec3) -> Vec3 {
+    (eye - s).try_normalize().unwrap_or_else(|| -ray_dir())
 }
 
 /// S, N and V for the primary ray `ray` from `eye`.
@@ -46,7 +46,7 @@ pub fn view_vector(eye: Vec3, s: Vec3, ray_dir: Vec3) -> Vec3 {
 pub fn surface_at(objects: &[Object], eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
     let hit = geometry::intersect(objects, ray)?;
     let s = hit.surface;
-    let view = view_vector(eye, s.point, ray.dir);
+    let view = view_vector(eye, s.point, || ray.dir);
     let normal = geometry::face_forward(s.normal, view);
     Some(SurfacePoint {
         object: hit.object,

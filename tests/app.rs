@@ -1,0 +1,177 @@
+//! The app, driven like a user would (egui_kittest: no GPU, no display).
+
+use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use lightlab::app::LightLab;
+
+fn harness() -> Harness<'static, LightLab> {
+    let app = LightLab::new_synchronous(LightLab::default_scene());
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
+    h.run();
+    h
+}
+
+fn click_at(h: &mut Harness<'static, LightLab>, pos: Pos2) {
+    h.event(Event::PointerMoved(pos));
+    for pressed in [true, false] {
+        h.event(Event::PointerButton {
+            pos,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+    h.run();
+}
+
+/// A point on the sphere of the default scene: the sphere is in the middle
+/// of the image, a little above the centre.
+fn sphere_pos(h: &Harness<'static, LightLab>) -> Pos2 {
+    let r = h.state().viewport_rect;
+    Pos2::new(
+        r.center().x - r.width() * 0.05,
+        r.center().y - r.height() * 0.12,
+    )
+}
+
+#[test]
+fn moving_the_ks_slider_changes_the_material_and_the_pixels() {
+    let mut h = harness();
+    let before = h.state().frame().expect("a first frame").rgba.clone();
+    let spec_before = h.state().stats().expect("stats").terms.specular;
+    assert!(spec_before > 0, "the default scene has a highlight");
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
+        .set_value_accesskit(0.0);
+    h.run();
+    let app = h.state();
+    assert_eq!(app.scene.materials[0].ks, 0.0);
+    let frame = app.frame().expect("a frame");
+    assert_ne!(frame.rgba, before, "the image must change when ks changes");
+    assert!(frame.stats.terms.specular < spec_before);
+    // Only the shade pass reran: a material edit casts no new rays.
+    let ran: Vec<&str> = frame
+        .stats
+        .passes
+        .iter()
+        .filter(|p| p.ran)
+        .map(|p| p.name.as_str())
+        .collect();
+    assert_eq!(ran, ["shade"]);
+}
+
+#[test]
+fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
+    let mut h = harness();
+    let pos = sphere_pos(&h);
+    click_at(&mut h, pos);
+    let app = h.state();
+    let p = app.probe.clone().expect("a probe after clicking");
+    assert!(p.hit);
+    assert_eq!(p.kind, Some("sphere"));
+    // The same numbers as `lightlab probe` for that pixel of the frame.
+    let f = app.frame().expect("frame");
+    let direct = lightlab::probe::probe(&app.scene, f.width, f.height, p.pixel[0], p.pixel[1]);
+    assert_eq!(p, direct);
+    assert_eq!(p.display, f.pixel(p.pixel[0], p.pixel[1]));
+    let shown = format!("display = round(255 * clamp(I, 0, 1)) = {:?}", p.display);
+    h.get_by_label_contains(&shown);
+    h.get_by_label_contains("R = 2(N.L)N - L");
+    // Clicking the background clears the selection.
+    let r = h.state().viewport_rect;
+    click_at(&mut h, Pos2::new(r.min.x + 5.0, r.min.y + 5.0));
+    assert!(h.state().probe.is_none());
+}
+
+#[test]
+fn adding_and_removing_a_light() {
+    let mut h = harness();
+    let n = h.state().scene.lights.len();
+    h.get_by_label("+ point").click();
+    h.run();
+    assert_eq!(h.state().scene.lights.len(), n + 1);
+    assert!(matches!(
+        h.state().scene.lights[n].kind,
+        lightlab::scene::LightKind::Point { .. }
+    ));
+    h.get_by_label(&format!("Remove light {n}")).click();
+    h.run();
+    assert_eq!(h.state().scene.lights.len(), n);
+}
+
+#[test]
+fn toggling_the_specular_term_removes_all_specular_work() {
+    let mut h = harness();
+    h.get_by_label("specular").click();
+    h.run();
+    let app = h.state();
+    assert!(!app.scene.render.terms.specular);
+    assert_eq!(app.stats().expect("stats").terms.specular, 0);
+}
+
+#[test]
+fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
+    let mut h = harness();
+    let path = std::env::temp_dir().join(format!("lightlab-broken-{}.toml", std::process::id()));
+    let text = lightlab::cli::DEFAULT_SCENE.replace("ka = 0.1", "ka = 1.4");
+    std::fs::write(&path, &text).expect("write temp file");
+    let before = h.state().scene.clone();
+    h.state_mut().path_input = path.display().to_string();
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    let app = h.state();
+    assert_eq!(app.scene, before, "the old scene is kept");
+    let err = app.error.clone().expect("an error is shown");
+    let line = text_line(&path, "ka = 1.4");
+    assert!(
+        err.contains(&format!(":{line}:6: error: ka = 1.4 is out of range")),
+        "{err}"
+    );
+    h.get_by_label_contains("ka = 1.4 is out of range");
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn undo_restores_a_value_and_redo_reapplies_it() {
+    let mut h = harness();
+    let ks = h.state().scene.materials[0].ks;
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
+        .set_value_accesskit(0.9);
+    h.run();
+    assert_eq!(h.state().scene.materials[0].ks, 0.9);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().scene.materials[0].ks, ks);
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.run();
+    assert_eq!(h.state().scene.materials[0].ks, 0.9);
+}
+
+#[test]
+fn every_slider_and_checkbox_has_a_unique_label() {
+    let h = harness();
+    let mut seen = std::collections::HashSet::new();
+    for role in [
+        egui::accesskit::Role::Slider,
+        egui::accesskit::Role::CheckBox,
+    ] {
+        for node in h.get_all_by_role(role) {
+            let label = node.accesskit_node().label().unwrap_or_default();
+            assert!(!label.is_empty(), "a {role:?} without a label");
+            assert!(seen.insert(label.clone()), "duplicate label {label:?}");
+        }
+    }
+    assert!(seen.contains("ks") && seen.contains("n") && seen.contains("Light 2 intensity"));
+}
+
+/// The 1-based line of `needle` in the file at `path`.
+fn text_line(path: &std::path::Path, needle: &str) -> usize {
+    let text = std::fs::read_to_string(path).expect("read back");
+    text.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle present")
+        + 1
+}
