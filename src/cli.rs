@@ -239,10 +239,10 @@ fn render(
         Ok(s) => s,
         Err(c) => return c,
     };
-    if let Some(p) = probe_px {
-        if let Err(c) = in_bounds(p, size) {
-            return c;
-        }
+    if let Some(p) = probe_px
+        && let Err(c) = in_bounds(p, size)
+    {
+        return c;
     }
     let mut r = Renderer::new(threads);
     let frame = r.render(&scene, size.0, size.1);

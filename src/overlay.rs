@@ -191,15 +191,14 @@ pub fn draw_probe(
         let Some((p0, p1)) = screen_arrow(&view, s, a.dir, length) else {
             continue;
         };
-        let tip;
-        if (p1 - p0).length() < lw * 4.0 {
+        let tip = if (p1 - p0).length() < lw * 4.0 {
             // Pointing at (or away from) the camera: a ring around S.
             ring(&mut pixmap, p0, lw * 3.0, lw, st);
-            tip = p0 + Vec2::new(lw * 3.5, -lw * 3.5);
+            p0 + Vec2::new(lw * 3.5, -lw * 3.5)
         } else {
             arrow(&mut pixmap, p0, p1, lw, st);
-            tip = p1;
-        }
+            p1
+        };
         let dir = (p1 - p0).normalize_or(Vec2::new(1.0, -1.0));
         let mut at = tip + dir * label * 0.6 + Vec2::new(-label * 0.3, -label * 0.5);
         // Labels must not cover each other: slide along the arrow until free.

@@ -372,10 +372,10 @@ impl Probe {
             }
             let _ = writeln!(s, "   Is = color * intensity = {}", v3(l.strength));
             let _ = writeln!(s, "   R = 2(N.L)N - L = {}", v3(l.r));
-            if let Some(h) = l.h {
-                if self.model == Model::Blinn {
-                    let _ = writeln!(s, "   H = normalize(L + V) = {}", v3(h));
-                }
+            if let Some(h) = l.h
+                && self.model == Model::Blinn
+            {
+                let _ = writeln!(s, "   H = normalize(L + V) = {}", v3(h));
             }
             let _ = writeln!(
                 s,

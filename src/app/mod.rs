@@ -306,13 +306,13 @@ impl LightLab {
     }
 
     fn commit_pending(&mut self) {
-        if let Some(s) = self.pending_undo.take() {
-            if s != self.scene {
-                self.undo.push(s);
-                self.redo.clear();
-                if self.undo.len() > 500 {
-                    self.undo.remove(0);
-                }
+        if let Some(s) = self.pending_undo.take()
+            && s != self.scene
+        {
+            self.undo.push(s);
+            self.redo.clear();
+            if self.undo.len() > 500 {
+                self.undo.remove(0);
             }
         }
     }
@@ -389,22 +389,22 @@ impl LightLab {
             }
             self.overlay_dirty = true;
         }
-        if self.overlay_dirty {
-            if let Some(frame) = &self.frame {
-                let rgba = self.composed_rgba(frame);
-                let image = egui::ColorImage::from_rgba_unmultiplied(
-                    [frame.width as usize, frame.height as usize],
-                    &rgba,
-                );
-                match &mut self.texture {
-                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-                    None => {
-                        self.texture =
-                            Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR));
-                    }
+        if self.overlay_dirty
+            && let Some(frame) = &self.frame
+        {
+            let rgba = self.composed_rgba(frame);
+            let image = egui::ColorImage::from_rgba_unmultiplied(
+                [frame.width as usize, frame.height as usize],
+                &rgba,
+            );
+            match &mut self.texture {
+                Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                None => {
+                    self.texture =
+                        Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR));
                 }
-                self.overlay_dirty = false;
             }
+            self.overlay_dirty = false;
         }
     }
 

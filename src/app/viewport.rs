@@ -90,16 +90,16 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
 
     if response.double_clicked() {
         app.scene.camera = app.home_camera;
-    } else if response.clicked() {
-        if let Some(p) = response.interact_pointer_pos() {
-            let sel = to_uv(p);
-            app.select(Some(sel));
-            if app.probe.as_ref().is_some_and(|p| !p.hit) {
-                app.notice = "no surface here".into();
-                app.select(None);
-            } else {
-                app.notice.clear();
-            }
+    } else if response.clicked()
+        && let Some(p) = response.interact_pointer_pos()
+    {
+        let sel = to_uv(p);
+        app.select(Some(sel));
+        if app.probe.as_ref().is_some_and(|p| !p.hit) {
+            app.notice = "no surface here".into();
+            app.select(None);
+        } else {
+            app.notice.clear();
         }
     }
 
@@ -145,12 +145,11 @@ fn pick_drag(
     shift: bool,
 ) -> Drag {
     for (i, l) in app.scene.lights.iter().enumerate() {
-        if let LightKind::Point { position, .. } = l.kind {
-            if to_screen(position)
+        if let LightKind::Point { position, .. } = l.kind
+            && to_screen(position)
                 .is_some_and(|p| p.distance(start) < 14.0 && rect_contains(app, p))
-            {
-                return Drag::Light(i);
-            }
+        {
+            return Drag::Light(i);
         }
     }
     let near_s = app

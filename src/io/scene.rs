@@ -632,16 +632,16 @@ fn convert_light(
             }
         }
     };
-    if kind == "ambient" {
-        if let Some(s) = &r.shadows {
-            ck.error(
-                s.span(),
-                Problem::new(
-                    "an ambient light casts no shadows",
-                    "remove shadows = ... from the ambient light",
-                ),
-            );
-        }
+    if kind == "ambient"
+        && let Some(s) = &r.shadows
+    {
+        ck.error(
+            s.span(),
+            Problem::new(
+                "an ambient light casts no shadows",
+                "remove shadows = ... from the ambient light",
+            ),
+        );
     }
     Some(Light {
         name: outer_name.or_else(|| r.name.clone()),
@@ -670,14 +670,19 @@ fn warn_lights_inside(scene: &Scene, raw: &RawScene, ck: &mut Checker<'_>) {
         }) = scene.lights.get(li)
         {
             for (oi, o) in scene.objects.iter().enumerate() {
-                if let Shape::Sphere { center, radius } = o.shape {
-                    if position.distance(center) < radius {
-                        ck.warn(
-                            p.get_ref().position.as_ref().map_or(p.span(), Spanned::span),
-                            format!("this point light is inside object {oi} (a sphere): no light gets out"),
-                            "move the light outside the sphere, or make that intended",
-                        );
-                    }
+                if let Shape::Sphere { center, radius } = o.shape
+                    && position.distance(center) < radius
+                {
+                    ck.warn(
+                        p.get_ref()
+                            .position
+                            .as_ref()
+                            .map_or(p.span(), Spanned::span),
+                        format!(
+                            "this point light is inside object {oi} (a sphere): no light gets out"
+                        ),
+                        "move the light outside the sphere, or make that intended",
+                    );
                 }
             }
         }

@@ -466,7 +466,7 @@ fn shade_pass(
             .par_chunks_mut(w * 4)
             .enumerate()
             .map(|(y, row)| shade_row(y, row, None))
-            .reduce(TermCounts::default, TermCounts::add)
+            .reduce(TermCounts::default, TermCounts::merged)
     } else {
         frame
             .rgba
@@ -474,6 +474,6 @@ fn shade_pass(
             .zip(frame.linear.par_chunks_mut(w))
             .enumerate()
             .map(|(y, (row, lin))| shade_row(y, row, Some(lin)))
-            .reduce(TermCounts::default, TermCounts::add)
+            .reduce(TermCounts::default, TermCounts::merged)
     }
 }

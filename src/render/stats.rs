@@ -60,7 +60,7 @@ impl TermCounts {
 
     /// The sum of two counts.
     #[must_use]
-    pub fn add(self, o: Self) -> Self {
+    pub fn merged(self, o: Self) -> Self {
         Self {
             ambient: self.ambient + o.ambient,
             diffuse: self.diffuse + o.diffuse,
