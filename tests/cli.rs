@@ -84,7 +84,10 @@ fn render_with_probe_and_stats_prints_json() {
     assert_eq!(names, ["primary", "lighting", "shade"]);
     assert!(passes.iter().all(|p| p["ran"] == Value::Bool(true)));
     assert_eq!(j["rays"]["primary"], 200 * 100);
-    assert_eq!(j["rays"]["shadow"], 0, "shadows are off in the default scene");
+    assert_eq!(
+        j["rays"]["shadow"], 0,
+        "shadows are off in the default scene"
+    );
     for key in ["ambient", "diffuse", "specular"] {
         assert!(
             j["terms"][key].as_u64().is_some_and(|n| n > 0),
@@ -138,7 +141,10 @@ fn probe_text_explains_the_computation() {
     assert!(text.contains("V = (Q - S)/|Q - S|"), "{text}");
     assert!(text.contains("L = -normalize(direction)"), "{text}");
     assert!(text.contains("L = (P - S)/|P - S|"), "{text}");
-    assert!(serde_json::from_str::<Value>(&text).is_err(), "text, not JSON");
+    assert!(
+        serde_json::from_str::<Value>(&text).is_err(),
+        "text, not JSON"
+    );
 }
 
 #[test]
@@ -187,9 +193,7 @@ fn bad_input_fails_cleanly() {
         assert_clean_failure(&o, "size");
     }
     // A pixel outside the image.
-    let o = lightlab(&[
-        "probe", DEFAULT, "--pixel", "200,50", "--size", "200x100",
-    ]);
+    let o = lightlab(&["probe", DEFAULT, "--pixel", "200,50", "--size", "200x100"]);
     assert_clean_failure(&o, "outside the 200x100 image");
     let o = lightlab(&[
         "render", DEFAULT, "-o", out_s, "--size", "200x100", "--probe", "10,100",
@@ -207,6 +211,13 @@ fn bad_input_fails_cleanly() {
     ]);
     assert_clean_failure(&o, "tests/fixtures/bad/syntax_error.toml:5:1: error:");
     // An output that cannot be written.
-    let o = lightlab(&["render", DEFAULT, "-o", "no/such/dir/out.png", "--size", "8x8"]);
+    let o = lightlab(&[
+        "render",
+        DEFAULT,
+        "-o",
+        "no/such/dir/out.png",
+        "--size",
+        "8x8",
+    ]);
     assert_clean_failure(&o, "cannot write PNG");
 }

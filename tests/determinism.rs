@@ -2,7 +2,7 @@
 //! the renderer reruns only the passes whose inputs changed, and work that
 //! cannot contribute is not done.
 
-use crate::util::{presets, preset};
+use crate::util::{preset, presets};
 use glam::Vec3;
 use lightlab::camera::View;
 use lightlab::probe::probe;
@@ -48,7 +48,10 @@ fn one_and_two_threads_give_identical_bytes() {
         assert_eq!(a.stats.hit_pixels, b.stats.hit_pixels, "{name}");
         assert_eq!(a.stats.non_finite, 0, "{name}");
         // The module-level helper agrees too.
-        assert!(lightlab::render::render(&scene, 160, 120).rgba == a.rgba, "{name}");
+        assert!(
+            lightlab::render::render(&scene, 160, 120).rgba == a.rgba,
+            "{name}"
+        );
     }
 }
 
@@ -75,10 +78,21 @@ fn material_edit_reruns_only_the_shade_pass() {
 
         scene.materials[0].ks = 0.8;
         let edited = r.render(&scene, 160, 120).clone();
-        assert_eq!(passes(&edited), (false, false, true), "{:?}", edited.stats.passes);
+        assert_eq!(
+            passes(&edited),
+            (false, false, true),
+            "{:?}",
+            edited.stats.passes
+        );
         assert_eq!(edited.stats.rays.primary, 0, "no primary rays were cast");
-        assert!(edited.rgba == fresh(&scene, 160, 120).rgba, "cached != fresh");
-        assert!(edited.rgba != first.rgba, "ks = 0.8 must change the highlight");
+        assert!(
+            edited.rgba == fresh(&scene, 160, 120).rgba,
+            "cached != fresh"
+        );
+        assert!(
+            edited.rgba != first.rgba,
+            "ks = 0.8 must change the highlight"
+        );
 
         // Colour and intensity edits are shade-only too.
         scene.materials[1].color = Vec3::new(0.2, 0.6, 0.2);
@@ -108,7 +122,12 @@ fn moving_a_light_reruns_lighting_but_not_primary() {
         attenuation,
     };
     let moved = r.render(&scene, 160, 120).clone();
-    assert_eq!(passes(&moved), (false, true, true), "{:?}", moved.stats.passes);
+    assert_eq!(
+        passes(&moved),
+        (false, true, true),
+        "{:?}",
+        moved.stats.passes
+    );
     assert!(moved.rgba == fresh(&scene, 160, 120).rgba);
     // A new directional light direction, and switching to Blinn, also relight.
     scene.lights[1].kind = LightKind::Directional {
@@ -122,7 +141,9 @@ fn moving_a_light_reruns_lighting_but_not_primary() {
     assert_eq!(passes(&f), (false, true, true));
     assert!(f.rgba == fresh(&scene, 160, 120).rgba);
     // Adding a light changes the set of lights.
-    scene.lights.push(Light::point(Vec3::new(0.0, 5.0, 3.0), 0.4));
+    scene
+        .lights
+        .push(Light::point(Vec3::new(0.0, 5.0, 3.0), 0.4));
     let f = r.render(&scene, 160, 120).clone();
     assert_eq!(passes(&f), (false, true, true));
     assert!(f.rgba == fresh(&scene, 160, 120).rgba);
@@ -181,7 +202,10 @@ fn turning_specular_on_and_off_through_ks_stays_correct() {
     // The same with [render] terms.
     scene.render.terms.specular = false;
     let f = r.render(&scene, 96, 72).clone();
-    assert!(f.rgba == matte.rgba, "terms without specular == every ks = 0");
+    assert!(
+        f.rgba == matte.rgba,
+        "terms without specular == every ks = 0"
+    );
     scene.render.terms.specular = true;
     let f = r.render(&scene, 96, 72).clone();
     assert!(f.rgba == original.rgba);
@@ -266,8 +290,8 @@ fn a_point_in_the_shadow_gets_ambient_only() {
     }
     // ambient = ka Ia Cd = 0.2 * 0.3 * 0.6 = 0.036 per channel, and that is all.
     let ambient = p.ambient.expect("ambient");
-    for c in 0..3 {
-        assert!((ambient[c] - 0.036).abs() < 1e-6);
+    for a in ambient {
+        assert!((a - 0.036).abs() < 1e-6, "{ambient:?}");
     }
     assert_eq!(p.color, ambient);
     // round(255 * 0.036) = round(9.18) = 9

@@ -13,10 +13,7 @@ fn grid(width: u32, height: u32) -> Vec<(u32, u32)> {
     let (nx, ny) = (12u32, 10u32);
     for j in 0..ny {
         for i in 0..nx {
-            out.push((
-                i * (width - 1) / (nx - 1),
-                j * (height - 1) / (ny - 1),
-            ));
+            out.push((i * (width - 1) / (nx - 1), j * (height - 1) / (ny - 1)));
         }
     }
     // The centre and its neighbours (the sphere's silhouette region).
@@ -110,15 +107,7 @@ pub fn assert_hit_fields(j: &Value) {
     let lights = j["lights"].as_array().expect("lights is an array");
     for l in lights {
         for key in [
-            "index",
-            "kind",
-            "L",
-            "R",
-            "n_dot_l",
-            "r_dot_v",
-            "shadowed",
-            "diffuse",
-            "specular",
+            "index", "kind", "L", "R", "n_dot_l", "r_dot_v", "shadowed", "diffuse", "specular",
         ] {
             assert!(l.get(key).is_some(), "light lacks {key}: {l}");
         }
@@ -196,18 +185,10 @@ fn probe_sum_is_ambient_plus_lights() {
         let scene = crate::util::load(&path);
         let p = probe(&scene, 96, 72, 48, 36);
         assert!(p.hit, "{name}: the centre sees the sphere");
-        let mut i = p.ambient.expect("ambient");
+        let mut i = glam::Vec3::from(p.ambient.expect("ambient"));
         for l in &p.lights {
-            for c in 0..3 {
-                i[c] += l.diffuse[c] + l.specular[c];
-            }
+            i += glam::Vec3::from(l.diffuse) + glam::Vec3::from(l.specular);
         }
-        for c in 0..3 {
-            assert!(
-                (i[c] - p.color[c]).abs() <= 1e-6,
-                "{name}: {i:?} vs {:?}",
-                p.color
-            );
-        }
+        crate::util::close3(i, p.color, 1e-6);
     }
 }

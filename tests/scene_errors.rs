@@ -3,11 +3,14 @@
 //! round trip scene -> TOML -> scene.
 
 use crate::util::{presets, root};
-use lightlab::io::{self, Loaded, LoadError, Severity, parse_scene, scene_to_toml};
+use lightlab::io::{self, LoadError, Loaded, Severity, parse_scene, scene_to_toml};
 use std::path::PathBuf;
 
 fn fixture(dir: &str, name: &str) -> PathBuf {
-    root().join("tests/fixtures").join(dir).join(format!("{name}.toml"))
+    root()
+        .join("tests/fixtures")
+        .join(dir)
+        .join(format!("{name}.toml"))
 }
 
 fn load_bad(name: &str) -> (PathBuf, LoadError) {

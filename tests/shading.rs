@@ -119,10 +119,17 @@ fn ambient_light_only() {
     let mut a = Light::ambient(0.8);
     a.color = Vec3::new(1.0, 0.5, 0.25);
     let scene = plane_scene(Vec3::new(0.0, 0.0, -2.0), m, vec![a, Light::ambient(0.2)]);
-    close3(ambient_strength(&scene.lights), Vec3::new(1.0, 0.6, 0.4), 1e-6);
+    close3(
+        ambient_strength(&scene.lights),
+        Vec3::new(1.0, 0.6, 0.4),
+        1e-6,
+    );
     close3(scene.ambient_intensity(), Vec3::new(1.0, 0.6, 0.4), 1e-6);
     let p = probe_s(&scene);
-    assert!(p.lights.is_empty(), "ambient lights are not listed per light");
+    assert!(
+        p.lights.is_empty(),
+        "ambient lights are not listed per light"
+    );
     close3(p.ambient.expect("ambient"), Vec3::new(0.25, 0.3, 0.2), 1e-6);
     close3(p.color, Vec3::new(0.25, 0.3, 0.2), 1e-6);
     // round(255 * (0.25, 0.3, 0.2)) = round(63.75, 76.5, 51) = (64, 77, 51)
@@ -231,7 +238,11 @@ fn blinn_half_vector() {
     );
     scene.render.model = Model::Blinn;
     let p = probe_s(&scene);
-    close3(p.lights[0].h.expect("H"), Vec3::new(0.31623, 0.0, -0.94868), 1e-5);
+    close3(
+        p.lights[0].h.expect("H"),
+        Vec3::new(0.31623, 0.0, -0.94868),
+        1e-5,
+    );
     close(p.lights[0].n_dot_h, 0.94868, 1e-5);
     close3(p.lights[0].specular, Vec3::splat(0.45), TOL);
     close3(p.color, Vec3::splat(0.85), TOL);
@@ -480,11 +491,14 @@ fn guard_no_specular_when_light_is_behind() {
     let g = light_geometry(n, Vec3::NEG_X, Vec3::X, Model::Phong, 1.0);
     assert_eq!(g.n_dot_l, 0.0);
     close(g.r_dot_v, 1.0, 1e-6);
-    assert_eq!(g.factors, LightFactors {
-        diffuse: 0.0,
-        spec_base: 0.0,
-        weight: 1.0
-    });
+    assert_eq!(
+        g.factors,
+        LightFactors {
+            diffuse: 0.0,
+            spec_base: 0.0,
+            weight: 1.0
+        }
+    );
 }
 
 /// A small deterministic generator of unit vectors.
@@ -608,11 +622,14 @@ fn guard_blinn_without_half_vector() {
     // The realistic case (V in front, L = -V behind): no specular either.
     let g = light_geometry(n, l, -l, Model::Blinn, 1.0);
     assert!(g.h.is_none());
-    assert_eq!(g.factors, LightFactors {
-        diffuse: 0.0,
-        spec_base: 0.0,
-        weight: 1.0
-    });
+    assert_eq!(
+        g.factors,
+        LightFactors {
+            diffuse: 0.0,
+            spec_base: 0.0,
+            weight: 1.0
+        }
+    );
 }
 
 #[test]

@@ -1,9 +1,7 @@
 //! Helpers shared by the test modules: paths, presets, scenes built in code.
 
 use glam::Vec3;
-use lightlab::scene::{
-    Camera, Effects, Light, Material, Object, RenderSettings, Scene, Shape,
-};
+use lightlab::scene::{Camera, Effects, Light, Material, Object, RenderSettings, Scene, Shape};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
