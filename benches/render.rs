@@ -26,8 +26,9 @@ fn default_scene() -> Scene {
 }
 
 /// Which passes ran: (primary, lighting, shade).
-fn passes(frame: &Frame) -> Vec<bool> {
-    frame.stats.passes.iter().map(|p| p.ran).collect()
+fn passes(frame: &Frame) -> [bool; 3] {
+    ["primary", "lighting", "shade"]
+        .map(|name| frame.stats.passes.iter().any(|p| p.name == name && p.ran))
 }
 
 fn full_frame(c: &mut Criterion) {

@@ -80,9 +80,20 @@ fn render_with_probe_and_stats_prints_json() {
     let j: Value = serde_json::from_str(&stdout(&o)).expect("stdout is JSON");
     assert_eq!(j["size"], serde_json::json!([200, 100]));
     let passes = j["passes"].as_array().expect("passes");
-    let names: Vec<&str> = passes.iter().filter_map(|p| p["name"].as_str()).collect();
-    assert_eq!(names, ["primary", "lighting", "shade"]);
-    assert!(passes.iter().all(|p| p["ran"] == Value::Bool(true)));
+    // The three passes run in order on a first frame (other passes, such
+    // as reflection, may be listed too).
+    let ran: Vec<&str> = passes
+        .iter()
+        .filter(|p| p["ran"] == Value::Bool(true))
+        .filter_map(|p| p["name"].as_str())
+        .collect();
+    assert_eq!(ran.first(), Some(&"primary"), "{ran:?}");
+    let pos = |n: &str| ran.iter().position(|r| *r == n);
+    assert!(
+        pos("primary") < pos("lighting") && pos("lighting") < pos("shade"),
+        "{ran:?}"
+    );
+    assert!(pos("shade").is_some(), "{ran:?}");
     assert_eq!(j["rays"]["primary"], 200 * 100);
     assert_eq!(
         j["rays"]["shadow"], 0,

@@ -239,10 +239,24 @@ fn no_specular_work_when_every_ks_is_zero() {
 #[test]
 fn no_shadow_rays_when_shadows_are_off() {
     for (name, path) in presets() {
-        let scene = crate::util::load(&path);
-        assert!(!scene.effects.shadows, "{name}");
+        let mut scene = crate::util::load(&path);
+        if scene.effects.shadows {
+            // A preset that asks for shadows casts shadow rays.
+            let f = fresh(&scene, 96, 72);
+            if lightlab::render::Plan::for_scene(&scene).shadows {
+                assert!(f.stats.rays.shadow > 0, "{name}");
+            }
+            scene.effects.shadows = false;
+        }
         let f = fresh(&scene, 96, 72);
         assert_eq!(f.stats.rays.shadow, 0, "{name}");
+        let d = f
+            .stats
+            .plan
+            .iter()
+            .find(|d| d.what == "shadows")
+            .expect("a shadows decision");
+        assert!(!d.runs, "{name}");
     }
 }
 
@@ -333,4 +347,90 @@ fn shadows_are_deterministic_and_cached_correctly() {
     assert_eq!(passes(&f), (false, true, true));
     assert_eq!(f.stats.rays.shadow, 0);
     assert!(f.rgba == fresh(&scene, 96, 72).rgba);
+}
+
+#[test]
+fn shadows_have_no_acne_on_lit_surfaces() {
+    // With shadows on, a lit point of the sphere is never in shadow (a
+    // convex surface cannot block its own light where N.L > 0, and both
+    // lights are above the floor), and the floor is only ever shadowed by
+    // the sphere, never by itself. Shadow rays that re-hit the surface
+    // they leave would show up here as speckles.
+    for name in ["default", "two-lights", "shiny"] {
+        let mut scene = preset(name);
+        scene.effects.shadows = true;
+        let (w, h) = (96, 72);
+        let mut shadowed_floor = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let p = probe(&scene, w, h, x, y);
+                for l in p.lights.iter().filter(|l| l.shadowed) {
+                    assert_eq!(
+                        p.object,
+                        Some(1),
+                        "{name} ({x}, {y}): the sphere shadows itself"
+                    );
+                    assert_eq!(
+                        l.occluder,
+                        Some(0),
+                        "{name} ({x}, {y}): self-shadowed floor"
+                    );
+                    shadowed_floor += 1;
+                }
+            }
+        }
+        assert!(shadowed_floor > 20, "{name}: the sphere casts a shadow");
+    }
+}
+
+/// `scene` with every position and size multiplied by `s` (no attenuation,
+/// so the lighting does not depend on distances).
+fn scaled(mut scene: Scene, s: f32) -> Scene {
+    scene.camera.eye *= s;
+    scene.camera.target *= s;
+    for l in &mut scene.lights {
+        if let LightKind::Point { position, .. } = &mut l.kind {
+            *position *= s;
+        }
+    }
+    for o in &mut scene.objects {
+        match &mut o.shape {
+            lightlab::scene::Shape::Sphere { center, radius } => {
+                *center *= s;
+                *radius *= s;
+            }
+            lightlab::scene::Shape::Plane { coefficients } => coefficients[3] *= s,
+        }
+    }
+    scene
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_scene_scale() {
+    // Directions, and so every N.L and R.V, are the same at any scale: the
+    // image is the same up to rounding, with shadows too.
+    for shadows in [false, true] {
+        let mut base = preset("default");
+        base.effects.shadows = shadows;
+        let reference = fresh(&base, 96, 72);
+        for s in [1e-3, 1e3, 1e5] {
+            let scene = scaled(base.clone(), s);
+            assert!(scene.problems().is_empty(), "{:?}", scene.problems());
+            let f = fresh(&scene, 96, 72);
+            assert_eq!(f.stats.non_finite, 0);
+            let off = f
+                .rgba
+                .chunks(4)
+                .zip(reference.rgba.chunks(4))
+                .filter(|(a, b)| a.iter().zip(*b).any(|(x, y)| x.abs_diff(*y) > 1))
+                .count();
+            assert!(
+                off <= 96 * 72 / 100,
+                "scale {s} (shadows {shadows}): {off} pixels differ by more than 1"
+            );
+            if shadows {
+                assert!(f.stats.rays.shadow > 0);
+            }
+        }
+    }
 }

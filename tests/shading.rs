@@ -98,11 +98,14 @@ fn classic_eye_in_reflection_path() {
 #[test]
 fn classic_light_behind_surface() {
     // Light at P = (0, 0, 5), on the other side of the plane: L = (0, 0, 1),
-    // N.L = -1 <= 0, so no diffuse and no specular (R.V would be 1 here!).
+    // N.L = -1 <= 0, so no diffuse and no specular.
+    // (R = 2(-1)N - L = (0, 0, 1), R.V = -1; the case where R.V > 0 behind
+    // the surface is `guard_no_specular_when_light_is_behind`.)
     // I = ka Ia = 0.1
     let p = classic(Vec3::new(0.0, 0.0, -2.0), Vec3::new(0.0, 0.0, 5.0));
     close3(p.color, Vec3::splat(0.1), TOL);
     close(p.lights[0].n_dot_l, -1.0, TOL);
+    close(p.lights[0].r_dot_v, -1.0, TOL);
     assert_eq!(p.lights[0].diffuse, [0.0; 3]);
     assert_eq!(p.lights[0].specular, [0.0; 3]);
     // round(255 * 0.1) = round(25.5) = 26
@@ -664,4 +667,40 @@ fn guard_extreme_values_saturate() {
         shading::accumulate(Vec3::ZERO, contribution(&m, Vec3::ONE, f, Terms::ALL)),
         Vec3::ZERO
     );
+}
+
+mod properties {
+    use glam::Vec3;
+    use lightlab::scene::{Material, Model, Terms};
+    use lightlab::shading::{contribution, light_geometry};
+    use proptest::prelude::*;
+
+    fn unit() -> impl Strategy<Value = Vec3> {
+        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+            .prop_filter_map("non-zero", |(x, y, z)| Vec3::new(x, y, z).try_normalize())
+    }
+
+    proptest! {
+        /// For any unit N, V (facing each other), L and valid material:
+        /// 0 <= diffuse <= kd Is Cd and 0 <= specular <= ks Is Cs, all finite.
+        #[test]
+        fn terms_are_bounded(
+            n in unit(), v in unit(), l in unit(),
+            kd in 0.0f32..=1.0, ks in 0.0f32..=1.0, exp in 1.0f32..1e6,
+            is in 0.0f32..10.0, blinn: bool,
+        ) {
+            let v = if n.dot(v) < 0.0 { -v } else { v };
+            let model = if blinn { Model::Blinn } else { Model::Phong };
+            let g = light_geometry(n, v, l, model, 1.0);
+            let m = Material::new("m", 0.0, kd, ks, exp);
+            let c = contribution(&m, Vec3::splat(is), g.factors, Terms::ALL);
+            prop_assert!(c.diffuse.is_finite() && c.specular.is_finite());
+            prop_assert!(c.diffuse.min_element() >= 0.0 && c.specular.min_element() >= 0.0);
+            prop_assert!(c.diffuse.max_element() <= kd * is * (1.0 + 1e-6));
+            prop_assert!(c.specular.max_element() <= ks * is * (1.0 + 1e-6));
+            if g.n_dot_l <= 0.0 {
+                prop_assert_eq!(c.diffuse + c.specular, Vec3::ZERO);
+            }
+        }
+    }
 }
