@@ -14,6 +14,7 @@ use crate::color;
 use crate::render::{Plan, PlannedLight, surface};
 use crate::scene::{LightKind, Model, Scene, Transfer};
 use crate::shading;
+use glam::Vec3;
 use serde::Serialize;
 
 /// One light at the probed point (ambient lights are summed into `ambient`).
@@ -135,6 +136,9 @@ pub struct Probe {
     pub material_specular: Option<[f32; 3]>,
     /// Each non-ambient light.
     pub lights: Vec<ProbeLight>,
+    /// Mirror reflection and refraction at S (when the scene has them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary: Option<crate::render::trace::Secondary>,
     /// The linear sum I (the background colour for a miss).
     pub color: [f32; 3],
     /// The display transfer.
@@ -187,6 +191,7 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
         material_color: None,
         material_specular: None,
         lights: Vec::new(),
+        secondary: None,
         color: scene.render.background.to_array(),
         transfer,
         display: color::to_rgb8(scene.render.background, transfer),
@@ -273,6 +278,12 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
             diffuse: c.diffuse.to_array(),
             specular: c.specular.to_array(),
         });
+    }
+    if plan.secondary && (m.kr > 0.0 || m.kt > 0.0) {
+        let mut counts = crate::render::RayCounts::default();
+        let s = crate::render::trace::secondary(scene, &plan, &sp, ray.dir, 0, 1.0, &mut counts);
+        sum = shading::add_sat(sum, Vec3::from(s.color));
+        p.secondary = Some(s);
     }
     p.color = sum.to_array();
     p.display = color::to_rgb8(sum, transfer);
@@ -421,6 +432,34 @@ impl Probe {
             }
             let _ = writeln!(s, "   diffuse  = kd Is Cd cos(theta) = {}", v3(l.diffuse));
             let _ = writeln!(s, "   specular = ks Is Cs cos^n(phi) = {}", v3(l.specular));
+        }
+        if let Some(sec) = &self.secondary {
+            let _ = writeln!(s, "\n5b. Reflection and refraction");
+            if let Some(f) = sec.fresnel {
+                let _ = writeln!(s, "   Schlick Fresnel F = {f:.4}");
+            }
+            if let Some(b) = &sec.reflection {
+                let _ = writeln!(
+                    s,
+                    "   reflected ray D - 2(D.N)N = {}, sees {}, weight {:.4}",
+                    v3(b.dir),
+                    v3(b.color),
+                    b.weight
+                );
+            }
+            if sec.total_internal_reflection {
+                let _ = writeln!(s, "   total internal reflection: no refracted ray");
+            }
+            if let Some(b) = &sec.refraction {
+                let _ = writeln!(
+                    s,
+                    "   refracted ray (Snell) = {}, sees {}, weight {:.4}",
+                    v3(b.dir),
+                    v3(b.color),
+                    b.weight
+                );
+            }
+            let _ = writeln!(s, "   added: {}", v3(sec.color));
         }
         let _ = writeln!(s, "\n6. Sum (terms: {})", self.terms.join(" + "));
         let _ = writeln!(s, "   I = {}", v3(self.color));

@@ -96,7 +96,11 @@ fn adding_and_removing_a_light() {
         h.state().scene.lights[n].kind,
         lightlab::scene::LightKind::Point { .. }
     ));
-    h.get_by_label(&format!("Remove light {n}")).click();
+    // The new light is at the bottom of the (scrolling) controls panel.
+    let remove = format!("Remove light {n}");
+    h.get_by_label(&remove).scroll_to_me();
+    h.run();
+    h.get_by_label(&remove).click();
     h.run();
     assert_eq!(h.state().scene.lights.len(), n);
 }

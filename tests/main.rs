@@ -3,6 +3,7 @@
 mod app;
 mod cli;
 mod determinism;
+mod effects;
 mod golden;
 mod probe;
 mod scene_errors;

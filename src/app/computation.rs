@@ -68,6 +68,9 @@ fn substituted(ui: &mut Ui, p: &Probe) {
                 s += " (×att/shadow)";
             }
         }
+        if let Some(sec) = &p.secondary {
+            s += &format!(" + {:.4} (kr·I_reflected + kt·I_refracted)", sec.color[c]);
+        }
         s += &format!(" = {:.4} → {}", p.color[c], p.display[c]);
         ui.monospace(s);
     }

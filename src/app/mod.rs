@@ -521,12 +521,14 @@ impl LightLab {
             match &self.frame {
                 Some(f) => {
                     ui.label(format!(
-                        "{}  |  {}x{} px  |  {} threads  |  {} shadow rays",
+                        "{}  |  {}x{} px  |  {} threads  |  rays: {} shadow, {} reflection, {} refraction",
                         f.stats.summary(),
                         f.width,
                         f.height,
                         f.stats.threads,
-                        f.stats.rays.shadow
+                        f.stats.rays.shadow,
+                        f.stats.rays.reflection,
+                        f.stats.rays.refraction
                     ));
                 }
                 None => {

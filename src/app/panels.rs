@@ -19,6 +19,9 @@ pub fn controls(app: &mut LightLab, ui: &mut Ui) {
     egui::CollapsingHeader::new("Lights")
         .default_open(true)
         .show(ui, |ui| lights_panel(app, ui));
+    egui::CollapsingHeader::new("What this frame computed")
+        .default_open(false)
+        .show(ui, |ui| frame_panel(app, ui));
 }
 
 /// Terms, Phong vs Blinn-Phong, linear vs sRGB.
@@ -44,9 +47,54 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui) {
         ui.radio_value(&mut r.transfer, Transfer::Srgb, "sRGB")
             .on_hover_text("sRGB encoding: looks right on a monitor");
     });
-    let mut shadows = app.scene.effects.shadows;
-    if ui.checkbox(&mut shadows, "shadows").changed() {
-        app.scene.effects.shadows = shadows;
+    let fx = &mut app.scene.effects;
+    ui.horizontal(|ui| {
+        ui.label("Effects:");
+        ui.checkbox(&mut fx.shadows, "shadows");
+        ui.checkbox(&mut fx.fresnel, "Fresnel")
+            .on_hover_text("Schlick: glass reflects more at grazing angles");
+    });
+    ui.add(egui::Slider::new(&mut fx.max_depth, 0..=8).text("max depth"))
+        .on_hover_text("bounces of mirror and refraction rays; 0 switches them off");
+}
+
+/// What the last frame computed: every pass with its time, greyed out when
+/// the scene does not call for it, with the reason.
+pub fn frame_panel(app: &LightLab, ui: &mut Ui) {
+    let Some(stats) = app.stats() else {
+        ui.label("nothing rendered yet");
+        return;
+    };
+    egui::Grid::new("passes").striped(true).show(ui, |ui| {
+        for p in &stats.passes {
+            let text = egui::RichText::new(&p.name);
+            if p.ran {
+                ui.label(text.strong());
+                ui.label(format!("{:.2} ms", p.ms));
+            } else {
+                ui.label(text.weak());
+                ui.label(egui::RichText::new("—").weak());
+            }
+            ui.label(egui::RichText::new(&p.why).weak());
+            ui.end_row();
+        }
+    });
+    ui.label(format!(
+        "rays: {} primary, {} shadow, {} reflection, {} refraction",
+        stats.rays.primary, stats.rays.shadow, stats.rays.reflection, stats.rays.refraction
+    ));
+    ui.label(format!(
+        "terms evaluated: {} ambient, {} diffuse, {} specular",
+        stats.terms.ambient, stats.terms.diffuse, stats.terms.specular
+    ));
+    ui.separator();
+    for d in &stats.plan {
+        let text = format!("{}: {}", d.what, d.why);
+        if d.runs {
+            ui.label(text);
+        } else {
+            ui.label(egui::RichText::new(format!("not computed — {text}")).weak());
+        }
     }
 }
 
@@ -88,6 +136,12 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui) {
             .text("n"),
     )
     .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
+    ui.add(egui::Slider::new(&mut m.kr, 0.0..=1.0).text("kr"))
+        .on_hover_text("mirror reflection (needs max depth > 0)");
+    ui.add(egui::Slider::new(&mut m.kt, 0.0..=1.0).text("kt"))
+        .on_hover_text("transmission / refraction (needs max depth > 0)");
+    ui.add(egui::Slider::new(&mut m.ior, 1.0..=2.5).text("ior"))
+        .on_hover_text("index of refraction: air 1.0, water 1.33, glass 1.5");
     ui.horizontal(|ui| {
         let mut c = m.color.to_array();
         if ui

@@ -72,6 +72,8 @@ struct RawEffects {
     shadows: Option<bool>,
     #[serde(default)]
     max_depth: Option<Spanned<i64>>,
+    #[serde(default)]
+    fresnel: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -370,6 +372,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
     let mut effects = Effects::default();
     if let Some(e) = &raw.effects {
         effects.shadows = e.shadows.unwrap_or(false);
+        effects.fresnel = e.fresnel.unwrap_or(false);
         if let Some(d) = &e.max_depth {
             let v = *d.get_ref();
             if (0..=64).contains(&v) {
@@ -734,6 +737,9 @@ pub fn scene_to_toml(scene: &Scene) -> String {
     let _ = writeln!(s, "\n[effects]");
     let _ = writeln!(s, "shadows   = {}", scene.effects.shadows);
     let _ = writeln!(s, "max_depth = {}", scene.effects.max_depth);
+    if scene.effects.fresnel {
+        let _ = writeln!(s, "fresnel   = true");
+    }
     for m in &scene.materials {
         let key = if m
             .name

@@ -22,6 +22,7 @@
 mod plan;
 mod stats;
 pub mod surface;
+pub mod trace;
 
 pub use plan::{Decision, Plan, PlannedLight};
 pub use stats::{PassStats, RayCounts, Stats, TermCounts};
@@ -135,6 +136,7 @@ pub struct Renderer {
     pub keep_linear: bool,
     gbuffer: GBuffer,
     factors: Vec<FactorBuffer>,
+    secondary: Vec<Vec3>,
     geometry_key: Option<GeometryKey>,
     lighting_key: Option<LightingKey>,
     frame: Frame,
@@ -164,6 +166,7 @@ impl Renderer {
             keep_linear: false,
             gbuffer: GBuffer::default(),
             factors: Vec::new(),
+            secondary: Vec::new(),
             geometry_key: None,
             lighting_key: None,
             frame: Frame::default(),
@@ -266,6 +269,40 @@ impl Renderer {
             stats.skip("lighting", "cached: no light moved");
         }
 
+        // Reflection and refraction depend on every material and light, so
+        // this pass reruns every frame, but only when the plan has it and
+        // only for pixels whose material has kr or kt.
+        if plan.secondary {
+            let t0 = Instant::now();
+            self.secondary.resize(n, Vec3::ZERO);
+            let mut rays = RayCounts::default();
+            {
+                let buf = &mut self.secondary;
+                let gb = &self.gbuffer;
+                let r = &mut rays;
+                run(&mut || *r = secondary_pass(buf, gb, scene, &plan, &view));
+            }
+            stats.rays.reflection = rays.reflection;
+            stats.rays.refraction = rays.refraction;
+            stats.rays.shadow += rays.shadow;
+            stats.pass(
+                "secondary",
+                true,
+                t0,
+                "a material has kr or kt, max_depth > 0",
+            );
+        } else {
+            self.secondary.clear();
+            stats.skip(
+                "secondary",
+                if scene.effects.max_depth == 0 {
+                    "[effects] max_depth = 0"
+                } else {
+                    "no material has kr or kt > 0"
+                },
+            );
+        }
+
         let t0 = Instant::now();
         self.frame.width = width;
         self.frame.height = height;
@@ -280,8 +317,9 @@ impl Renderer {
             let frame = &mut self.frame;
             let gb = &self.gbuffer;
             let factors = &self.factors;
+            let secondary = &self.secondary;
             let c = &mut counts;
-            run(&mut || *c = shade_pass(frame, gb, factors, scene, &plan));
+            run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, &plan));
         }
         stats.non_finite = counts.non_finite;
         stats.terms = counts;
@@ -397,11 +435,51 @@ fn lighting_pass(
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
+/// Traces mirror and refraction rays from the pixels whose material needs
+/// them; returns the rays cast.
+fn secondary_pass(
+    buf: &mut [Vec3],
+    gb: &GBuffer,
+    scene: &Scene,
+    plan: &Plan,
+    view: &View,
+) -> RayCounts {
+    let w = view.width as usize;
+    let needs: Vec<bool> = (0..scene.objects.len())
+        .map(|i| {
+            let m = scene.material_of(i);
+            m.kr > 0.0 || m.kt > 0.0
+        })
+        .collect();
+    buf.par_chunks_mut(w)
+        .enumerate()
+        .map(|(y, row)| {
+            let mut counts = RayCounts::default();
+            for (x, out) in row.iter_mut().enumerate() {
+                *out = Vec3::ZERO;
+                let o = gb.object[y * w + x];
+                if o == MISS || !needs.get(o as usize).copied().unwrap_or(false) {
+                    continue;
+                }
+                // The same primary ray as the G-buffer's, re-cast for the
+                // few pixels that need the full hit record.
+                let ray = view.ray(x as u32, y as u32);
+                if let Some(sp) = surface::surface_at(&scene.objects, view.eye, &ray) {
+                    let s = trace::secondary(scene, plan, &sp, ray.dir, 0, 1.0, &mut counts);
+                    *out = Vec3::from(s.color);
+                }
+            }
+            counts
+        })
+        .reduce(RayCounts::default, RayCounts::merged)
+}
+
 /// Applies materials and light colours to the cached factors.
 fn shade_pass(
     frame: &mut Frame,
     gb: &GBuffer,
     factors: &[FactorBuffer],
+    secondary: &[Vec3],
     scene: &Scene,
     plan: &Plan,
 ) -> TermCounts {
@@ -446,6 +524,9 @@ fn shade_pass(
                     };
                     c.count(m, f, terms);
                     value = shading::accumulate(value, shading::contribution(m, s, f, terms));
+                }
+                if let Some(&s) = secondary.get(i) {
+                    value = shading::add_sat(value, s);
                 }
                 if !value.is_finite() {
                     c.non_finite += 1;

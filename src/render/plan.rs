@@ -46,6 +46,9 @@ pub struct Plan {
     pub lights: Vec<PlannedLight>,
     /// Whether any shadow ray is cast.
     pub shadows: bool,
+    /// Whether the secondary pass (mirror reflection, refraction) runs: only
+    /// with `max_depth > 0` and a material with `kr > 0` or `kt > 0`.
+    pub secondary: bool,
     /// Every decision with its reason.
     pub decisions: Vec<Decision>,
 }
@@ -168,7 +171,25 @@ impl Plan {
                 "no point light has attenuation".into()
             },
         );
+        let depth = scene.effects.max_depth;
+        let mirror = used.iter().any(|m| m.kr > 0.0);
+        let glass = used.iter().any(|m| m.kt > 0.0);
+        for (what, any, key) in [("reflection", mirror, "kr"), ("refraction", glass, "kt")] {
+            if depth == 0 {
+                decide(what, false, "[effects] max_depth = 0".into());
+            } else if !any {
+                decide(what, false, format!("no material has {key} > 0"));
+            } else {
+                decide(
+                    what,
+                    true,
+                    format!("a material has {key} > 0, max_depth = {depth}"),
+                );
+            }
+        }
+        let secondary = depth > 0 && (mirror || glass);
         Plan {
+            secondary,
             terms: Terms {
                 ambient,
                 diffuse,

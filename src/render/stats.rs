@@ -34,6 +34,19 @@ pub struct RayCounts {
     pub refraction: u64,
 }
 
+impl RayCounts {
+    /// The sum of two counts.
+    #[must_use]
+    pub fn merged(self, o: Self) -> Self {
+        Self {
+            primary: self.primary + o.primary,
+            shadow: self.shadow + o.shadow,
+            reflection: self.reflection + o.reflection,
+            refraction: self.refraction + o.refraction,
+        }
+    }
+}
+
 /// How many times each term was evaluated in the shade pass, and how many
 /// non-finite results were caught.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]

@@ -125,8 +125,15 @@ impl Default for RenderSettings {
 pub struct Effects {
     /// Hard shadows from directional and point lights.
     pub shadows: bool,
-    /// Greater than 0 enables mirror reflection / refraction rays.
+    /// Greater than 0 enables mirror reflection / refraction rays: the
+    /// number of bounces a ray may make after the primary hit.
     pub max_depth: u32,
+    /// Schlick's Fresnel approximation for transmissive materials
+    /// (extension key `fresnel = true`): the share `kt` of light is split into
+    /// a reflected part `F` and a transmitted part `1 - F` by the angle of
+    /// incidence, `F = F0 + (1 - F0)(1 - cos theta)^5`,
+    /// `F0 = ((ior - 1)/(ior + 1))^2`.
+    pub fresnel: bool,
 }
 
 /// A material: how a surface reflects light.
