@@ -434,3 +434,26 @@ fn the_image_does_not_depend_on_the_scene_scale() {
         }
     }
 }
+
+#[test]
+fn an_empty_scene_is_all_background() {
+    // No objects, no lights, no materials: every pixel is the background,
+    // and no pass fails or produces NaN.
+    let mut scene = preset("default");
+    scene.objects.clear();
+    scene.lights.clear();
+    scene.materials.clear();
+    let f = fresh(&scene, 16, 12);
+    assert_eq!(f.stats.hit_pixels, 0);
+    assert_eq!(f.stats.non_finite, 0);
+    assert_eq!(f.stats.light_evaluations, 0);
+    // background [0.05, 0.05, 0.08] -> (13, 13, 20)
+    for y in 0..12 {
+        for x in 0..16 {
+            assert_eq!(f.pixel(x, y), [13, 13, 20]);
+        }
+    }
+    let p = probe(&scene, 16, 12, 8, 6);
+    assert!(!p.hit);
+    assert_eq!(p.display, [13, 13, 20]);
+}
