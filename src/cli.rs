@@ -2,6 +2,7 @@
 //! headless commands. `main.rs` only calls [`run`].
 
 use crate::io::{self, LoadError};
+use crate::lesson::quiz::{self, Kind};
 use crate::overlay::{self, OverlayOptions};
 use crate::probe;
 use crate::render::Renderer;
@@ -61,9 +62,9 @@ fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Open the app with a scene file.
+    /// Open the app with a scene or a lesson file.
     Open {
-        /// A scene (.toml).
+        /// A scene or a lesson (.toml).
         file: PathBuf,
     },
     /// Render a scene to a PNG file.
@@ -106,6 +107,26 @@ pub enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Quizzes on light types and the Phong model: answer in the terminal,
+    /// or export for a learning platform.
+    Quiz {
+        /// `export` writes the quiz for an LMS instead of asking it here.
+        #[command(subcommand)]
+        export: Option<QuizExport>,
+        /// The seed: the same seed gives the same quiz.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Number of questions.
+        #[arg(long, default_value_t = 10)]
+        count: usize,
+        /// Question kinds, comma separated: light-struct, light-image,
+        /// light-behaviour, numeric, spot-the-bug (default: all).
+        #[arg(long, value_delimiter = ',')]
+        kinds: Vec<String>,
+        /// Write the scores as CSV to this file at the end.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
     /// Measure speed (and, later, what accuracy costs in time).
     Bench {
         /// What to measure.
@@ -114,6 +135,29 @@ pub enum Command {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+    },
+}
+
+/// Quiz export.
+#[derive(Subcommand, Debug)]
+pub enum QuizExport {
+    /// Write the quiz as Moodle XML, GIFT or JSON.
+    Export {
+        /// moodle, gift or json.
+        #[arg(long, default_value = "moodle")]
+        format: String,
+        /// The seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Number of questions.
+        #[arg(long, default_value_t = 10)]
+        count: usize,
+        /// Question kinds, comma separated (default: all).
+        #[arg(long, value_delimiter = ',')]
+        kinds: Vec<String>,
+        /// Output file (default: standard output).
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
     },
 }
 
@@ -195,6 +239,22 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(Option<PathBuf>) -> ExitCode>) -> 
             json,
         }) => probe_cmd(&scene, pixel, size, json),
         Some(Command::Check { files }) => check(&files),
+        Some(Command::Quiz {
+            export,
+            seed,
+            count,
+            kinds,
+            csv,
+        }) => match export {
+            Some(QuizExport::Export {
+                format,
+                seed,
+                count,
+                kinds,
+                output,
+            }) => quiz_export(&format, seed, count, &kinds, output.as_deref()),
+            None => quiz_terminal(seed, count, &kinds, csv.as_deref()),
+        },
         Some(Command::Bench { what, json }) => match what {
             Some(BenchWhat::Speed {
                 scene,
@@ -322,6 +382,21 @@ fn check(files: &[PathBuf]) -> ExitCode {
     let mut bad = 0usize;
     let files = collect(files);
     for f in &files {
+        let text = std::fs::read_to_string(f).unwrap_or_default();
+        if io::lesson::is_lesson(&text) {
+            match io::lesson::load_lesson(f) {
+                Ok(l) => say(&format!(
+                    "{}: ok (lesson, {} steps)",
+                    f.display(),
+                    l.steps.len()
+                )),
+                Err(e) => {
+                    bad += 1;
+                    report(&e);
+                }
+            }
+            continue;
+        }
         match io::load_scene(f) {
             Ok(l) => {
                 for w in &l.warnings {
@@ -341,6 +416,130 @@ fn check(files: &[PathBuf]) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+fn parse_kinds(kinds: &[String]) -> Result<Vec<Kind>, ExitCode> {
+    kinds
+        .iter()
+        .map(|k| {
+            Kind::from_name(k.trim()).ok_or_else(|| {
+                let all: Vec<&str> = Kind::ALL.iter().map(|k| k.name()).collect();
+                eprintln!(
+                    "lightlab: '{k}' is not a question kind; kinds: {}",
+                    all.join(", ")
+                );
+                ExitCode::from(2)
+            })
+        })
+        .collect()
+}
+
+fn quiz_export(
+    format: &str,
+    seed: u64,
+    count: usize,
+    kinds: &[String],
+    output: Option<&Path>,
+) -> ExitCode {
+    let kinds = match parse_kinds(kinds) {
+        Ok(k) => k,
+        Err(c) => return c,
+    };
+    let questions = quiz::generate(seed, count, &kinds);
+    let text = match format {
+        "moodle" | "xml" => io::quiz::moodle_xml(&questions),
+        "gift" => io::quiz::gift(&questions),
+        "json" => io::quiz::json(&questions, seed),
+        other => {
+            eprintln!("lightlab: '{other}' is not an export format; use moodle, gift or json");
+            return ExitCode::from(2);
+        }
+    };
+    let text = match text {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("lightlab: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    match output {
+        Some(p) => match std::fs::write(p, text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("lightlab: {}: cannot write: {e}", p.display());
+                ExitCode::from(1)
+            }
+        },
+        None => {
+            say(text.trim_end());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+/// Asks the quiz on the terminal: one answer per line (a letter or a number).
+fn quiz_terminal(seed: u64, count: usize, kinds: &[String], csv: Option<&Path>) -> ExitCode {
+    use std::io::BufRead;
+    let kinds = match parse_kinds(kinds) {
+        Ok(k) => k,
+        Err(c) => return c,
+    };
+    let questions = quiz::generate(seed, count, &kinds);
+    let stdin = std::io::stdin();
+    let mut lines = stdin.lock().lines();
+    let mut responses = Vec::new();
+    let mut right = 0;
+    for q in &questions {
+        say(&format!(
+            "\nQuestion {} of {} ({})",
+            q.number,
+            questions.len(),
+            q.kind.name()
+        ));
+        say(&q.prompt);
+        if let Some(c) = &q.code {
+            say(c);
+        }
+        if !q.pictures.is_empty() {
+            say("(this question has a picture: use the app's Quiz mode, or export it)");
+        }
+        for (i, c) in q.choices.iter().enumerate() {
+            say(&format!("  {}) {c}", (b'a' + i as u8) as char));
+        }
+        let Some(Ok(line)) = lines.next() else {
+            responses.push(None);
+            break;
+        };
+        let line = line.trim().to_string();
+        let r = if q.choices.is_empty() {
+            line.parse::<f64>().ok().map(quiz::Response::Number)
+        } else {
+            line.chars()
+                .next()
+                .map(|c| c.to_ascii_lowercase())
+                .filter(char::is_ascii_lowercase)
+                .map(|c| quiz::Response::Choice(usize::from(c as u8 - b'a')))
+        };
+        match &r {
+            Some(resp) => {
+                let g = q.grade(resp);
+                right += usize::from(g.correct);
+                say(&g.feedback);
+            }
+            None => say("no answer understood; the answer is shown below"),
+        }
+        say(&q.solution);
+        responses.push(r);
+    }
+    say(&format!("\nScore: {right} of {}", questions.len()));
+    if let Some(p) = csv {
+        responses.resize(questions.len(), None);
+        if let Err(e) = std::fs::write(p, quiz::scores_csv(&questions, &responses)) {
+            eprintln!("lightlab: {}: cannot write: {e}", p.display());
+            return ExitCode::from(1);
+        }
+    }
+    ExitCode::SUCCESS
 }
 
 /// min, median, max of a set of timings in ms.

@@ -33,6 +33,7 @@ pub mod cli;
 pub mod color;
 pub mod geometry;
 pub mod io;
+pub mod lesson;
 pub mod overlay;
 pub mod probe;
 pub mod render;

@@ -29,30 +29,6 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// The built-in scenes, compiled into the binary (name, TOML text).
-pub const PRESETS: &[(&str, &str)] = &[
-    ("default", include_str!("../../assets/scenes/default.toml")),
-    (
-        "ambient only",
-        include_str!("../../assets/scenes/ambient-only.toml"),
-    ),
-    (
-        "directional only",
-        include_str!("../../assets/scenes/directional-only.toml"),
-    ),
-    (
-        "point only",
-        include_str!("../../assets/scenes/point-only.toml"),
-    ),
-    ("matte", include_str!("../../assets/scenes/matte.toml")),
-    ("plastic", include_str!("../../assets/scenes/plastic.toml")),
-    ("shiny", include_str!("../../assets/scenes/shiny.toml")),
-    (
-        "two lights",
-        include_str!("../../assets/scenes/two-lights.toml"),
-    ),
-];
-
 /// What is saved between runs. Every field has a default, so state saved
 /// by an older version never breaks start-up.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -164,7 +140,7 @@ impl LightLab {
     /// The built-in default scene.
     #[must_use]
     pub fn default_scene() -> Scene {
-        match io::parse_scene(PRESETS[0].1, "assets/scenes/default.toml") {
+        match io::parse_scene(io::presets::SCENES[0].2, "assets/scenes/default.toml") {
             Ok(l) => l.scene,
             Err(e) => panic!("the built-in default scene is invalid: {e}"),
         }
@@ -479,7 +455,7 @@ impl LightLab {
             egui::ComboBox::from_label("Built-in scene")
                 .selected_text("choose…")
                 .show_ui(ui, |ui| {
-                    for (name, text) in PRESETS {
+                    for (name, _, text) in io::presets::SCENES {
                         if ui.selectable_label(false, *name).clicked() {
                             self.open_text(text, &format!("{name} (built in)"));
                         }

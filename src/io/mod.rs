@@ -6,6 +6,9 @@
 //! works on data that is known to be valid.
 
 pub mod diagnostic;
+pub mod lesson;
+pub mod presets;
+pub mod quiz;
 pub mod scene;
 
 pub use diagnostic::{Diagnostic, LoadError, Severity};

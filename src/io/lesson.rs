@@ -1,0 +1,492 @@
+//! Lesson files: TOML text to a checked [`Lesson`].
+//!
+//! ```toml
+//! title = "Ambient light"
+//! summary = "Light from everywhere"
+//!
+//! [[steps]]
+//! title = "Light from everywhere"
+//! text = """Markdown text ..."""
+//! scene = "ambient-only"            # a built-in scene, or a path relative to the lesson
+//! set = { "lights[0].intensity" = 0.5 }
+//! probe = [0.45, 0.40]              # fractions of the image width and height
+//! show = ["material", "lights"]     # controls shown (default: all)
+//! highlight = ["ka"]
+//! lock = ["lights"]
+//!
+//! [steps.task]
+//! goal = "Make the sphere brighter by changing only the material."
+//! all = [ { quantity = "probe.ambient", above = 0.3 } ]
+//! unchanged = ["lights"]
+//! hints = ["Which coefficient multiplies Ia?"]
+//! solution = { "materials.ball.ka" = 0.6 }
+//! ```
+//!
+//! The loader checks everything a lesson player will rely on: every scene
+//! resolves and is valid after its `set` overrides, every name in a
+//! condition exists, every control is known, and every task's `solution`
+//! really solves it. Errors carry file:line:col like scene errors.
+
+use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
+use super::presets;
+use crate::lesson::path::{self, Value};
+use crate::lesson::{CONTROLS, Check, Condition, Lesson, Step, Task};
+use crate::scene::Scene;
+use indexmap::IndexMap;
+use serde::Deserialize;
+use std::ops::Range;
+use std::path::Path;
+use toml::Spanned;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLesson {
+    #[serde(default)]
+    id: Option<String>,
+    title: String,
+    #[serde(default)]
+    summary: String,
+    steps: Spanned<Vec<Spanned<RawStep>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStep {
+    title: String,
+    text: String,
+    #[serde(default)]
+    scene: Option<Spanned<String>>,
+    #[serde(default)]
+    set: IndexMap<String, Spanned<toml::Value>>,
+    #[serde(default)]
+    probe: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    show: Vec<Spanned<String>>,
+    #[serde(default)]
+    highlight: Vec<Spanned<String>>,
+    #[serde(default)]
+    lock: Vec<Spanned<String>>,
+    #[serde(default)]
+    task: Option<Spanned<RawTask>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTask {
+    goal: String,
+    #[serde(default)]
+    all: Vec<Spanned<RawCondition>>,
+    #[serde(default)]
+    any: Vec<Vec<Spanned<RawCondition>>>,
+    #[serde(default)]
+    unchanged: Vec<Spanned<String>>,
+    #[serde(default)]
+    hints: Vec<String>,
+    solution: Spanned<IndexMap<String, Spanned<toml::Value>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCondition {
+    quantity: Spanned<String>,
+    #[serde(default)]
+    equals: Option<toml::Value>,
+    #[serde(default)]
+    below: Option<f64>,
+    #[serde(default)]
+    above: Option<f64>,
+    #[serde(default)]
+    changed: Option<bool>,
+}
+
+fn to_value(v: &toml::Value) -> Option<Value> {
+    match v {
+        toml::Value::Float(f) => Some(Value::Num(*f)),
+        toml::Value::Integer(i) => Some(Value::Num(*i as f64)),
+        toml::Value::Boolean(b) => Some(Value::Bool(*b)),
+        toml::Value::String(s) => Some(Value::Text(s.clone())),
+        _ => None,
+    }
+}
+
+struct Ctx<'a> {
+    src: Source<'a>,
+    out: Vec<Diagnostic>,
+}
+
+impl Ctx<'_> {
+    fn err(&mut self, span: Range<usize>, message: String, hint: &str) {
+        self.out.push(
+            self.src
+                .at(Severity::Error, span, message, hint.to_string()),
+        );
+    }
+}
+
+/// Where a lesson's scenes come from: built-in names, and (for a lesson
+/// loaded from disk) files relative to the lesson's folder.
+pub trait SceneSource {
+    /// The scene called `name`.
+    ///
+    /// # Errors
+    /// When there is no such scene or it does not load.
+    fn scene(&self, name: &str) -> Result<Scene, String>;
+}
+
+/// Built-in scenes only.
+pub struct BuiltIn;
+
+impl SceneSource for BuiltIn {
+    fn scene(&self, name: &str) -> Result<Scene, String> {
+        let text = presets::scene_text(name).ok_or_else(|| {
+            let names: Vec<&str> = presets::SCENES.iter().map(|s| s.1).collect();
+            format!(
+                "no built-in scene \"{name}\" (built-in: {})",
+                names.join(", ")
+            )
+        })?;
+        super::parse_scene(text, name)
+            .map(|l| l.scene)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Built-in scenes, then `.toml` files relative to a folder.
+pub struct Folder<'a>(pub &'a Path);
+
+impl SceneSource for Folder<'_> {
+    fn scene(&self, name: &str) -> Result<Scene, String> {
+        if presets::scene_text(name).is_some() {
+            return BuiltIn.scene(name);
+        }
+        let p = self.0.join(name);
+        super::load_scene(&p)
+            .map(|l| l.scene)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Parses and checks a lesson. `file` names it in messages; `id` is used
+/// when the file has no `id` key.
+///
+/// # Errors
+/// A syntax error, or every problem found, with file:line:col.
+pub fn parse_lesson(
+    text: &str,
+    file: &str,
+    id: &str,
+    scenes: &dyn SceneSource,
+) -> Result<Lesson, LoadError> {
+    let src = Source::new(file, text);
+    let raw: RawLesson = toml::from_str(text).map_err(|e| {
+        let message = e.message().trim().to_string();
+        let hint = hint_for_parse_error(&message);
+        LoadError {
+            diagnostics: vec![src.at(Severity::Error, e.span().unwrap_or(0..0), message, hint)],
+        }
+    })?;
+    let mut cx = Ctx {
+        src,
+        out: Vec::new(),
+    };
+    if raw.steps.get_ref().is_empty() {
+        cx.err(
+            raw.steps.span(),
+            "a lesson needs at least one step".into(),
+            "add a [[steps]] table with title and text",
+        );
+    }
+    let mut steps = Vec::new();
+    let mut previous: Option<Scene> = None;
+    for (i, s) in raw.steps.get_ref().iter().enumerate() {
+        if let Some(step) = convert_step(i, s, previous.as_ref(), scenes, &mut cx) {
+            previous = Some(step.scene.clone());
+            steps.push(step);
+        }
+    }
+    if cx.out.iter().any(|d| d.severity == Severity::Error) {
+        return Err(LoadError {
+            diagnostics: cx.out,
+        });
+    }
+    Ok(Lesson {
+        id: raw.id.unwrap_or_else(|| id.to_string()),
+        title: raw.title,
+        summary: raw.summary,
+        steps,
+    })
+}
+
+fn convert_step(
+    i: usize,
+    s: &Spanned<RawStep>,
+    previous: Option<&Scene>,
+    scenes: &dyn SceneSource,
+    cx: &mut Ctx<'_>,
+) -> Option<Step> {
+    let r = s.get_ref();
+    let mut scene = match (&r.scene, previous) {
+        (Some(name), _) => match scenes.scene(name.get_ref()) {
+            Ok(sc) => sc,
+            Err(e) => {
+                cx.err(name.span(), format!("step {}: scene \"{}\" cannot be used: {e}", i + 1, name.get_ref()), "use a built-in scene name such as \"default\" or a .toml path next to the lesson");
+                return None;
+            }
+        },
+        (None, Some(p)) => p.clone(),
+        (None, None) => match scenes.scene("default") {
+            Ok(sc) => sc,
+            Err(e) => {
+                cx.err(s.span(), e, "give the first step a scene");
+                return None;
+            }
+        },
+    };
+    for (key, v) in &r.set {
+        let Some(value) = to_value(v.get_ref()) else {
+            cx.err(
+                v.span(),
+                format!("set \"{key}\": a value must be a number, true/false or a word"),
+                "e.g. set = { \"materials.red.ks\" = 0.0 }",
+            );
+            continue;
+        };
+        if let Err(e) = path::set(&mut scene, key, &value) {
+            cx.err(
+                v.span(),
+                format!("set: {e}"),
+                "names look like materials.red.ks, lights[1].intensity, render.model",
+            );
+        }
+    }
+    for p in scene.problems() {
+        cx.err(
+            s.span(),
+            format!("step {}: after `set` the scene is invalid: {p}", i + 1),
+            "keep every value in its allowed range",
+        );
+    }
+    for list in [&r.show, &r.highlight, &r.lock] {
+        for c in list {
+            if !CONTROLS.contains(&c.get_ref().as_str()) {
+                cx.err(
+                    c.span(),
+                    format!("\"{}\" is not a control", c.get_ref()),
+                    &format!("controls: {}", CONTROLS.join(", ")),
+                );
+            }
+        }
+    }
+    let probe = r.probe.as_ref().and_then(|p| {
+        let [u, v] = *p.get_ref();
+        if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
+            Some([u as f32, v as f32])
+        } else {
+            cx.err(p.span(), format!("probe = [{u}, {v}] is outside the image"), "the probe point is [fraction of the width, fraction of the height], each in [0, 1]");
+            None
+        }
+    });
+    let names =
+        |v: &Vec<Spanned<String>>| v.iter().map(|c| c.get_ref().clone()).collect::<Vec<_>>();
+    let mut step = Step {
+        title: r.title.clone(),
+        text: r.text.clone(),
+        scene,
+        show: names(&r.show),
+        highlight: names(&r.highlight),
+        lock: names(&r.lock),
+        probe,
+        task: None,
+    };
+    if let Some(t) = &r.task {
+        step.task = convert_task(i, t, &step, cx);
+    }
+    Some(step)
+}
+
+fn convert_condition(
+    c: &Spanned<RawCondition>,
+    step: &Step,
+    cx: &mut Ctx<'_>,
+) -> Option<Condition> {
+    let r = c.get_ref();
+    let q = r.quantity.get_ref().clone();
+    let mut checks = Vec::new();
+    if let Some(v) = &r.equals {
+        match to_value(v) {
+            Some(v) => checks.push(Check::Equals(v)),
+            None => cx.err(
+                c.span(),
+                "equals must be a number, true/false or a word".into(),
+                "",
+            ),
+        }
+    }
+    if let Some(x) = r.below {
+        checks.push(Check::Below(x));
+    }
+    if let Some(x) = r.above {
+        checks.push(Check::Above(x));
+    }
+    if r.changed == Some(true) {
+        checks.push(Check::Changed);
+    }
+    if checks.len() != 1 {
+        cx.err(c.span(), format!("a condition on {q} needs exactly one of equals, below, above, changed = true (found {})", checks.len()), "e.g. { quantity = \"probe.specular\", below = 0.01 }");
+        return None;
+    }
+    let cond = Condition {
+        quantity: q.clone(),
+        check: checks.remove(0),
+    };
+    let probe = step.probe_of(&step.scene);
+    if q.starts_with("probe") && probe.is_none() {
+        cx.err(
+            r.quantity.span(),
+            format!("{q} needs a probe point in this step"),
+            "add probe = [0.5, 0.5] to the step",
+        );
+        return None;
+    }
+    if let Err(e) = crate::lesson::holds(&cond, &step.scene, &step.scene, probe.as_ref()) {
+        cx.err(
+            r.quantity.span(),
+            e,
+            "see the list of names in lessons/README.md",
+        );
+        return None;
+    }
+    Some(cond)
+}
+
+fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -> Option<Task> {
+    let r = t.get_ref();
+    let errors_before = cx.out.len();
+    let all: Vec<Condition> = r
+        .all
+        .iter()
+        .filter_map(|c| convert_condition(c, step, cx))
+        .collect();
+    let any: Vec<Vec<Condition>> = r
+        .any
+        .iter()
+        .map(|g| {
+            g.iter()
+                .filter_map(|c| convert_condition(c, step, cx))
+                .collect()
+        })
+        .collect();
+    if r.all.is_empty() && r.any.is_empty() {
+        cx.err(
+            t.span(),
+            format!("step {}: the task has no condition", i + 1),
+            "add all = [ { quantity = \"...\", below = ... } ]",
+        );
+    }
+    for u in &r.unchanged {
+        if let Err(e) = path::same(&step.scene, &step.scene, u.get_ref()) {
+            cx.err(u.span(), e, "unchanged takes camera, lights, lights[I], materials, materials.NAME or a value name");
+        }
+    }
+    let mut solution = Vec::new();
+    for (k, v) in r.solution.get_ref() {
+        match to_value(v.get_ref()) {
+            Some(val) => solution.push((k.clone(), val)),
+            None => cx.err(
+                v.span(),
+                format!("solution \"{k}\": a value must be a number, true/false or a word"),
+                "",
+            ),
+        }
+    }
+    let task = Task {
+        goal: r.goal.clone(),
+        all,
+        any,
+        unchanged: r.unchanged.iter().map(|u| u.get_ref().clone()).collect(),
+        hints: r.hints.clone(),
+        solution,
+    };
+    if cx.out.len() > errors_before {
+        return None;
+    }
+    // The task must be achievable: its solution must pass its own check,
+    // and the step must not already be solved before the student acts.
+    let mut with = step.clone();
+    with.task = Some(task.clone());
+    match with.solved().and_then(|s| {
+        let problems = s.problems();
+        if problems.is_empty() {
+            with.check(&s)
+        } else {
+            Err(problems.join("; "))
+        }
+    }) {
+        Ok(v) if v.done => {}
+        Ok(v) => cx.err(
+            r.solution.span(),
+            format!(
+                "step {}: the solution does not solve the task: {}",
+                i + 1,
+                v.report.join("; ")
+            ),
+            "fix the solution or the conditions",
+        ),
+        Err(e) => cx.err(
+            r.solution.span(),
+            format!("step {}: the solution cannot be applied: {e}", i + 1),
+            "solution names look like materials.red.ks",
+        ),
+    }
+    if let Ok(v) = with.check(&step.scene) {
+        if v.done {
+            cx.err(
+                t.span(),
+                format!(
+                    "step {}: the task is already solved before the student does anything",
+                    i + 1
+                ),
+                "change the step's scene or the conditions",
+            );
+        }
+    }
+    Some(task)
+}
+
+/// Reads and checks a lesson file (scenes: built-in names or files next to it).
+///
+/// # Errors
+/// An unreadable file, or every problem in it.
+pub fn load_lesson(path: &Path) -> Result<Lesson, LoadError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        LoadError::whole_file(
+            &name,
+            format!("cannot read the file: {e}"),
+            "check the path",
+        )
+    })?;
+    let id = path.file_stem().map_or_else(
+        || "lesson".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
+    let dir = path.parent().unwrap_or(Path::new("."));
+    parse_lesson(&text, &name, &id, &Folder(dir))
+}
+
+/// Every built-in lesson, in order.
+///
+/// # Errors
+/// When a built-in lesson is broken (the test suite makes sure none is).
+pub fn builtin_lessons() -> Result<Vec<Lesson>, LoadError> {
+    presets::LESSONS
+        .iter()
+        .map(|(stem, text)| parse_lesson(text, &format!("lessons/{stem}.toml"), stem, &BuiltIn))
+        .collect()
+}
+
+/// True when `text` looks like a lesson (it has `[[steps]]`) rather than a scene.
+#[must_use]
+pub fn is_lesson(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("steps"))
+}

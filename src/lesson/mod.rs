@@ -1,0 +1,312 @@
+//! Lessons: guided steps that drive the tool itself, with tasks that check
+//! what the student did.
+//!
+//! A [`Lesson`] is a list of [`Step`]s. A step sets up a scene (a preset or
+//! a file, plus `set` overrides), says which controls are shown, highlighted
+//! or locked, may select a probe point, and may give a [`Task`]: a goal in
+//! words and [`Condition`]s on the app state ("`probe.specular` below 0.01",
+//! "`lights` unchanged"). The conditions are checked by the same code that
+//! shades ([`crate::probe`]), so "the highlight is gone" means exactly that
+//! the specular term at the probe point is below the threshold.
+//!
+//! Everything here is pure: loading the TOML files is [`crate::io::lesson`]'s
+//! job; showing them is the app's.
+
+pub mod misconception;
+pub mod path;
+pub mod quiz;
+
+use crate::probe::{self, Probe};
+use crate::scene::Scene;
+use path::Value;
+
+/// The controls a step can show, highlight or lock.
+pub const CONTROLS: &[&str] = &[
+    "model",
+    "terms",
+    "transfer",
+    "effects",
+    "material",
+    "ka",
+    "kd",
+    "ks",
+    "n",
+    "colors",
+    "lights",
+    "camera",
+    "computation",
+];
+
+/// How a condition compares.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Check {
+    /// Equal to a value (numbers within 1e-6).
+    Equals(Value),
+    /// Strictly below.
+    Below(f64),
+    /// Strictly above.
+    Above(f64),
+    /// Different from the value at the start of the step.
+    Changed,
+}
+
+/// One condition of a task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Condition {
+    /// A scene value (`materials.red.ks`) or a probe quantity (`probe.specular`).
+    pub quantity: String,
+    /// The comparison.
+    pub check: Check,
+}
+
+/// A task with a check on the app state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    /// What to do, in words.
+    pub goal: String,
+    /// All of these must hold...
+    pub all: Vec<Condition>,
+    /// ...or, if given, any one of these groups (each a list that must all hold).
+    pub any: Vec<Vec<Condition>>,
+    /// Parts of the scene that must not change (`lights`, `camera`, ...).
+    pub unchanged: Vec<String>,
+    /// Hints, shown one more after each wrong try.
+    pub hints: Vec<String>,
+    /// A worked solution: `set` assignments that achieve the goal (used by
+    /// the tests to prove every task is achievable, and by "show me").
+    pub solution: Vec<(String, Value)>,
+}
+
+/// One step of a lesson.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The step's title.
+    pub title: String,
+    /// Markdown text (headings, lists, **bold**, `code`).
+    pub text: String,
+    /// The scene the step starts from (overrides applied).
+    pub scene: Scene,
+    /// Controls shown (empty: all).
+    pub show: Vec<String>,
+    /// Controls highlighted.
+    pub highlight: Vec<String>,
+    /// Controls locked (visible but not editable).
+    pub lock: Vec<String>,
+    /// A probe point as fractions of the image (0..1 from the left, from the top).
+    pub probe: Option<[f32; 2]>,
+    /// An optional task.
+    pub task: Option<Task>,
+}
+
+/// A lesson.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lesson {
+    /// A stable identifier (the file stem), used for saved progress.
+    pub id: String,
+    /// The title.
+    pub title: String,
+    /// One line about the lesson.
+    pub summary: String,
+    /// The steps.
+    pub steps: Vec<Step>,
+}
+
+/// The image size tasks probe at (the point is given as a fraction, so the
+/// size only sets the probe's resolution).
+pub const TASK_PROBE_SIZE: (u32, u32) = (640, 480);
+
+/// The probe of `scene` at the fractional point `at`.
+#[must_use]
+pub fn probe_at(scene: &Scene, at: [f32; 2]) -> Probe {
+    let (w, h) = TASK_PROBE_SIZE;
+    let x = ((at[0].clamp(0.0, 1.0) * w as f32) as u32).min(w - 1);
+    let y = ((at[1].clamp(0.0, 1.0) * h as f32) as u32).min(h - 1);
+    probe::probe(scene, w, h, x, y)
+}
+
+/// The result of checking a task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    /// True when the task is done.
+    pub done: bool,
+    /// One line per condition: what was checked and what was found.
+    pub report: Vec<String>,
+}
+
+fn value_of(q: &str, scene: &Scene, probe: Option<&Probe>) -> Result<Value, String> {
+    if q.starts_with("probe.") || q == "probe" {
+        let p = probe.ok_or_else(|| format!("'{q}' needs a probe point in this step"))?;
+        path::probe_value(p, q)
+    } else {
+        path::get(scene, q)
+    }
+}
+
+/// Checks one condition.
+///
+/// # Errors
+/// When the quantity does not exist in this scene.
+pub fn holds(
+    c: &Condition,
+    start: &Scene,
+    now: &Scene,
+    probe: Option<&Probe>,
+) -> Result<(bool, String), String> {
+    let v = value_of(&c.quantity, now, probe)?;
+    let ok = match &c.check {
+        Check::Equals(want) => match (want.as_f64(), v.as_f64()) {
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-6 * a.abs().max(1.0),
+            _ => *want == v,
+        },
+        Check::Below(x) => v.as_f64().is_some_and(|b| b < *x),
+        Check::Above(x) => v.as_f64().is_some_and(|b| b > *x),
+        Check::Changed => {
+            if c.quantity.starts_with("probe.") {
+                return Err("'changed' applies to scene values, not probe quantities".into());
+            }
+            path::get(start, &c.quantity)? != v
+        }
+    };
+    let want = match &c.check {
+        Check::Equals(w) => format!("= {w}"),
+        Check::Below(x) => format!("< {x}"),
+        Check::Above(x) => format!("> {x}"),
+        Check::Changed => "changed".into(),
+    };
+    let shown = match v {
+        Value::Num(x) => format!("{x:.4}"),
+        other => other.to_string(),
+    };
+    Ok((
+        ok,
+        format!(
+            "{} {want}: now {shown} {}",
+            c.quantity,
+            if ok { "✔" } else { "✘" }
+        ),
+    ))
+}
+
+impl Step {
+    /// The probe of the current scene at this step's probe point.
+    #[must_use]
+    pub fn probe_of(&self, scene: &Scene) -> Option<Probe> {
+        self.probe.map(|at| probe_at(scene, at))
+    }
+
+    /// Checks the task against the current scene (`now`); the step's own
+    /// scene is the "before".
+    ///
+    /// # Errors
+    /// When a condition names something the scene does not have (the lesson
+    /// checker rejects such lessons before they are shown).
+    pub fn check(&self, now: &Scene) -> Result<Verdict, String> {
+        let Some(task) = &self.task else {
+            return Ok(Verdict {
+                done: true,
+                report: Vec::new(),
+            });
+        };
+        let probe = self.probe_of(now);
+        let mut report = Vec::new();
+        let mut done = true;
+        for c in &task.all {
+            let (ok, line) = holds(c, &self.scene, now, probe.as_ref())?;
+            done &= ok;
+            report.push(line);
+        }
+        if !task.any.is_empty() {
+            let mut any_ok = false;
+            for group in &task.any {
+                let mut group_ok = true;
+                for c in group {
+                    let (ok, line) = holds(c, &self.scene, now, probe.as_ref())?;
+                    group_ok &= ok;
+                    report.push(format!("(one way) {line}"));
+                }
+                any_ok |= group_ok;
+            }
+            done &= any_ok;
+        }
+        for u in &task.unchanged {
+            let ok = path::same(&self.scene, now, u)?;
+            done &= ok;
+            report.push(format!(
+                "{u} unchanged: {}",
+                if ok { "✔" } else { "✘ (put it back)" }
+            ));
+        }
+        Ok(Verdict { done, report })
+    }
+
+    /// The scene with the task's worked solution applied.
+    ///
+    /// # Errors
+    /// When a solution assignment is invalid.
+    pub fn solved(&self) -> Result<Scene, String> {
+        let mut s = self.scene.clone();
+        if let Some(t) = &self.task {
+            for (p, v) in &t.solution {
+                path::set(&mut s, p, v)?;
+            }
+        }
+        Ok(s)
+    }
+
+    /// Whether `control` is shown in this step.
+    #[must_use]
+    pub fn shows(&self, control: &str) -> bool {
+        self.show.is_empty() || self.show.iter().any(|c| c == control)
+    }
+
+    /// Whether `control` is locked in this step.
+    #[must_use]
+    pub fn locks(&self, control: &str) -> bool {
+        self.lock.iter().any(|c| c == control)
+    }
+
+    /// Whether `control` is highlighted in this step.
+    #[must_use]
+    pub fn highlights(&self, control: &str) -> bool {
+        self.highlight.iter().any(|c| c == control)
+    }
+}
+
+/// Where a student is in a lesson.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Progress {
+    /// The current step.
+    pub step: usize,
+    /// Steps whose task was completed.
+    pub done: Vec<usize>,
+    /// Wrong tries on the current step (one more hint after each).
+    pub tries: usize,
+}
+
+impl Progress {
+    /// Moves to `step` (clamped), resetting the tries.
+    pub fn go(&mut self, step: usize, lesson: &Lesson) {
+        self.step = step.min(lesson.steps.len().saturating_sub(1));
+        self.tries = 0;
+    }
+
+    /// Records a check: a success marks the step done; a failure counts a try.
+    pub fn record(&mut self, verdict: &Verdict) {
+        if verdict.done {
+            if !self.done.contains(&self.step) {
+                self.done.push(self.step);
+            }
+        } else {
+            self.tries += 1;
+        }
+    }
+
+    /// The hints to show now: one per wrong try so far.
+    #[must_use]
+    pub fn hints<'a>(&self, step: &'a Step) -> &'a [String] {
+        step.task
+            .as_ref()
+            .map_or(&[], |t| &t.hints[..self.tries.min(t.hints.len())])
+    }
+}

@@ -1,0 +1,285 @@
+//! Names for the values of a scene and of a probe: `materials.red.ks`,
+//! `lights[2].position.x`, `probe.specular`.
+//!
+//! Lessons use these names to set up a step (`set = { "materials.red.ks" =
+//! 0.0 }`) and to check a student's work (`quantity = "probe.specular",
+//! below = 0.01`). One small grammar serves both: segments separated by
+//! dots, a light chosen by its index in brackets.
+
+use crate::probe::Probe;
+use crate::scene::{LightKind, Model, Scene, Transfer};
+use glam::Vec3;
+
+/// A value found under a name.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// A number.
+    Num(f64),
+    /// A switch.
+    Bool(bool),
+    /// A word, e.g. the model "blinn".
+    Text(String),
+}
+
+impl Value {
+    /// The number, if this is one (a switch counts as 0 or 1).
+    #[must_use]
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Value::Num(v) => Some(*v),
+            Value::Bool(b) => Some(f64::from(u8::from(*b))),
+            Value::Text(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Num(v) => write!(f, "{v}"),
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Text(t) => write!(f, "\"{t}\""),
+        }
+    }
+}
+
+/// A parsed name: segments, each with an optional `[index]`.
+fn segments(path: &str) -> Result<Vec<(String, Option<usize>)>, String> {
+    let mut out = Vec::new();
+    for seg in path.split('.') {
+        if seg.is_empty() {
+            return Err(format!("'{path}' has an empty part"));
+        }
+        match seg.split_once('[') {
+            Some((name, rest)) => {
+                let idx = rest
+                    .strip_suffix(']')
+                    .and_then(|i| i.parse::<usize>().ok())
+                    .ok_or_else(|| format!("'{seg}' in '{path}' needs an index like lights[2]"))?;
+                out.push((name.to_string(), Some(idx)));
+            }
+            None => out.push((seg.to_string(), None)),
+        }
+    }
+    Ok(out)
+}
+
+/// A mutable handle on a scene value, for `set`.
+enum Slot<'a> {
+    F32(&'a mut f32),
+    Bool(&'a mut bool),
+    U32(&'a mut u32),
+    Model(&'a mut Model),
+    Transfer(&'a mut Transfer),
+}
+
+fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
+    let segs = segments(path)?;
+    let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
+    let vec_slot = |v: &'a mut Vec3, c: &str| -> Result<Slot<'a>, String> {
+        Ok(Slot::F32(match c {
+            "x" | "r" => &mut v.x,
+            "y" | "g" => &mut v.y,
+            "z" | "b" => &mut v.z,
+            _ => return Err(format!("'{path}': use .x, .y, .z (or .r, .g, .b)")),
+        }))
+    };
+    match names.as_slice() {
+        ["camera", "fov_y"] => Ok(Slot::F32(&mut scene.camera.fov_y)),
+        ["camera", "eye", c] => vec_slot(&mut scene.camera.eye, c),
+        ["camera", "target", c] => vec_slot(&mut scene.camera.target, c),
+        ["render", "model"] => Ok(Slot::Model(&mut scene.render.model)),
+        ["render", "transfer"] => Ok(Slot::Transfer(&mut scene.render.transfer)),
+        ["render", "terms", t] => Ok(Slot::Bool(match *t {
+            "ambient" => &mut scene.render.terms.ambient,
+            "diffuse" => &mut scene.render.terms.diffuse,
+            "specular" => &mut scene.render.terms.specular,
+            _ => return Err(format!("'{path}': terms are ambient, diffuse, specular")),
+        })),
+        ["effects", "shadows"] => Ok(Slot::Bool(&mut scene.effects.shadows)),
+        ["effects", "fresnel"] => Ok(Slot::Bool(&mut scene.effects.fresnel)),
+        ["effects", "max_depth"] => Ok(Slot::U32(&mut scene.effects.max_depth)),
+        ["materials", name, rest @ ..] => {
+            let known: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+            let m = scene
+                .materials
+                .iter_mut()
+                .find(|m| m.name == *name)
+                .ok_or_else(|| {
+                    format!(
+                        "'{path}': no material '{name}' (materials: {})",
+                        known.join(", ")
+                    )
+                })?;
+            match rest {
+                ["ka"] => Ok(Slot::F32(&mut m.ka)),
+                ["kd"] => Ok(Slot::F32(&mut m.kd)),
+                ["ks"] => Ok(Slot::F32(&mut m.ks)),
+                ["n"] => Ok(Slot::F32(&mut m.n)),
+                ["kr"] => Ok(Slot::F32(&mut m.kr)),
+                ["kt"] => Ok(Slot::F32(&mut m.kt)),
+                ["ior"] => Ok(Slot::F32(&mut m.ior)),
+                ["color", c] => vec_slot(&mut m.color, c),
+                ["specular", c] => vec_slot(&mut m.specular, c),
+                _ => Err(format!(
+                    "'{path}': a material has ka, kd, ks, n, kr, kt, ior, color.r/g/b, specular.r/g/b"
+                )),
+            }
+        }
+        ["lights", rest @ ..] => {
+            let i = segs[0]
+                .1
+                .ok_or_else(|| format!("'{path}': write lights[INDEX]"))?;
+            let count = scene.lights.len();
+            let l = scene.lights.get_mut(i).ok_or_else(|| {
+                format!(
+                    "'{path}': there are {count} lights (0 to {})",
+                    count.saturating_sub(1)
+                )
+            })?;
+            match (rest, &mut l.kind) {
+                (["intensity"], _) => Ok(Slot::F32(&mut l.intensity)),
+                (["enabled"], _) => Ok(Slot::Bool(&mut l.enabled)),
+                (["color", c], _) => vec_slot(&mut l.color, c),
+                (["position", c], LightKind::Point { position, .. }) => vec_slot(position, c),
+                (["direction", c], LightKind::Directional { direction }) => vec_slot(direction, c),
+                _ => Err(format!(
+                    "'{path}': a light has intensity, enabled, color.r/g/b, and position.x/y/z (point) or direction.x/y/z (directional)"
+                )),
+            }
+        }
+        _ => Err(format!(
+            "'{path}' is not a scene value; names start with camera, render, effects, materials.NAME or lights[I]"
+        )),
+    }
+}
+
+/// The value of `path` in `scene`.
+///
+/// # Errors
+/// When the name does not denote a value of this scene.
+pub fn get(scene: &Scene, path: &str) -> Result<Value, String> {
+    let mut copy = scene.clone();
+    Ok(match slot(&mut copy, path)? {
+        Slot::F32(v) => Value::Num(f64::from(*v)),
+        Slot::Bool(b) => Value::Bool(*b),
+        Slot::U32(u) => Value::Num(f64::from(*u)),
+        Slot::Model(m) => Value::Text(match m {
+            Model::Phong => "phong".into(),
+            Model::Blinn => "blinn".into(),
+        }),
+        Slot::Transfer(t) => Value::Text(match t {
+            Transfer::Linear => "linear".into(),
+            Transfer::Srgb => "srgb".into(),
+        }),
+    })
+}
+
+/// Sets `path` in `scene` to `value`.
+///
+/// # Errors
+/// When the name is unknown or the value has the wrong kind.
+pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
+    match (slot(scene, path)?, value) {
+        (Slot::F32(v), Value::Num(x)) => *v = *x as f32,
+        (Slot::U32(v), Value::Num(x)) if *x >= 0.0 && x.fract() == 0.0 => *v = *x as u32,
+        (Slot::Bool(v), Value::Bool(b)) => *v = *b,
+        (Slot::Model(m), Value::Text(t)) => {
+            *m = match t.as_str() {
+                "phong" => Model::Phong,
+                "blinn" => Model::Blinn,
+                _ => return Err(format!("'{path}' is \"phong\" or \"blinn\"")),
+            }
+        }
+        (Slot::Transfer(m), Value::Text(t)) => {
+            *m = match t.as_str() {
+                "linear" => Transfer::Linear,
+                "srgb" => Transfer::Srgb,
+                _ => return Err(format!("'{path}' is \"linear\" or \"srgb\"")),
+            }
+        }
+        (_, v) => return Err(format!("'{path}' cannot be set to {v}")),
+    }
+    Ok(())
+}
+
+/// The probe quantities a task can check: `probe.hit`, `probe.ambient`,
+/// `probe.diffuse`, `probe.specular`, `probe.color`, `probe.display` (the
+/// largest channel, summed over lights), and per light
+/// `probe.lights[I].n_dot_l`, `.r_dot_v`, `.cos_theta`, `.cos_phi`,
+/// `.diffuse`, `.specular`, `.shadowed` (I = the light's index in the scene).
+///
+/// # Errors
+/// When the name is not a probe quantity, or names a light the probe does
+/// not list.
+pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
+    let segs = segments(path)?;
+    let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
+    let max3 = |a: [f32; 3]| f64::from(a[0].max(a[1]).max(a[2]));
+    let sum_lights = |f: &dyn Fn(&crate::probe::ProbeLight) -> [f32; 3]| {
+        p.lights.iter().map(|l| max3(f(l))).sum::<f64>()
+    };
+    match names.as_slice() {
+        ["probe", "hit"] => Ok(Value::Bool(p.hit)),
+        ["probe", "ambient"] => Ok(Value::Num(p.ambient.map_or(0.0, max3))),
+        ["probe", "diffuse"] => Ok(Value::Num(sum_lights(&|l| l.diffuse))),
+        ["probe", "specular"] => Ok(Value::Num(sum_lights(&|l| l.specular))),
+        ["probe", "color"] => Ok(Value::Num(max3(p.color))),
+        ["probe", "display"] => Ok(Value::Num(f64::from(*p.display.iter().max().unwrap_or(&0)))),
+        ["probe", "lights", field] => {
+            let i = segs[1]
+                .1
+                .ok_or_else(|| format!("'{path}': write probe.lights[INDEX].{field}"))?;
+            let l = p.lights.iter().find(|l| l.index == i).ok_or_else(|| {
+                format!("'{path}': light {i} is not a directional or point light of this scene")
+            })?;
+            Ok(match *field {
+                "n_dot_l" => Value::Num(f64::from(l.n_dot_l)),
+                "r_dot_v" => Value::Num(f64::from(l.r_dot_v)),
+                "cos_theta" => Value::Num(f64::from(l.cos_theta)),
+                "cos_phi" => Value::Num(f64::from(l.cos_phi)),
+                "diffuse" => Value::Num(max3(l.diffuse)),
+                "specular" => Value::Num(max3(l.specular)),
+                "shadowed" => Value::Bool(l.shadowed),
+                _ => {
+                    return Err(format!(
+                        "'{path}': a probe light has n_dot_l, r_dot_v, cos_theta, cos_phi, diffuse, specular, shadowed"
+                    ));
+                }
+            })
+        }
+        _ => Err(format!(
+            "'{path}' is not a probe quantity; use probe.hit, ambient, diffuse, specular, color, display or probe.lights[I].n_dot_l ..."
+        )),
+    }
+}
+
+/// True when the part of the scene named by `prefix` (e.g. `lights`,
+/// `lights[1]`, `camera`, `materials`, `materials.red`, or any value name)
+/// is the same in `a` and `b`.
+///
+/// # Errors
+/// When `prefix` names nothing.
+pub fn same(a: &Scene, b: &Scene, prefix: &str) -> Result<bool, String> {
+    let segs = segments(prefix)?;
+    let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
+    match names.as_slice() {
+        ["camera"] => Ok(a.camera == b.camera),
+        ["render"] => Ok(a.render == b.render),
+        ["effects"] => Ok(a.effects == b.effects),
+        ["materials"] => Ok(a.materials == b.materials),
+        ["lights"] if segs[0].1.is_none() => Ok(a.lights == b.lights),
+        ["lights"] => {
+            let i = segs[0].1.unwrap_or(0);
+            Ok(a.lights.get(i) == b.lights.get(i))
+        }
+        ["materials", name] => {
+            let find = |s: &Scene| s.materials.iter().find(|m| m.name == *name).cloned();
+            match (find(a), find(b)) {
+                (Some(x), Some(y)) => Ok(x == y),
+                _ => Err(format!("'{prefix}': no material '{name}'")),
+            }
+        }
+        _ => Ok(get(a, prefix)? == get(b, prefix)?),
+    }
+}

@@ -1,0 +1,617 @@
+//! Quizzes on light types and the Phong model, generated from a seed and
+//! graded by the same code that shades.
+//!
+//! Five kinds of question:
+//!
+//! * **light struct**: a C-like struct definition with shuffled, renamed
+//!   fields; which kind of light is it? (Ambient has no direction and no
+//!   position; directional has a direction; point has a position.)
+//! * **light image**: a picture lit by one light; which kind? (Ambient: a
+//!   flat disc; directional: an evenly lit floor; point: a bright spot under
+//!   the bulb that fades with distance.)
+//! * **light behaviour**: a description of what happens; which light?
+//! * **numeric**: a random configuration (S, N, P, Q, material, light);
+//!   compute N·L, R·V, a term or I. The correct answer is the probe's value,
+//!   and the worked solution is the probe's step-by-step computation.
+//! * **spot the bug**: a picture rendered with a typical mistake
+//!   ([`super::misconception`]); which mistake?
+//!
+//! The same seed gives the same quiz, so a whole class can get the same
+//! questions.
+
+use super::misconception::Misconception;
+use crate::probe::{self, Probe};
+use crate::scene::{
+    Camera, Effects, Light, LightKind, Material, Model, Object, RenderSettings, Scene, Shape, Terms,
+};
+use glam::Vec3;
+use serde::Serialize;
+
+/// A small deterministic random generator (SplitMix64): the same seed
+/// gives the same quiz on every machine.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a seed.
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// A uniform number in `[lo, hi)`.
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
+        lo + (hi - lo) * u
+    }
+    /// A uniform index below `n` (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n.max(1) as u64) as usize
+    }
+    /// Shuffles a slice (Fisher-Yates).
+    pub fn shuffle<T>(&mut self, v: &mut [T]) {
+        for i in (1..v.len()).rev() {
+            let j = self.below(i + 1);
+            v.swap(i, j);
+        }
+    }
+    /// One element of a non-empty slice.
+    pub fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[self.below(v.len())]
+    }
+}
+
+/// The kinds of question.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Identify a light from a struct definition.
+    LightStruct,
+    /// Identify a light from a rendered image.
+    LightImage,
+    /// Identify a light from a described behaviour.
+    LightBehaviour,
+    /// Compute a quantity of the Phong model.
+    Numeric,
+    /// Name the mistake in a rendered image.
+    SpotTheBug,
+}
+
+impl Kind {
+    /// Every kind.
+    pub const ALL: [Kind; 5] = [
+        Kind::LightStruct,
+        Kind::LightImage,
+        Kind::LightBehaviour,
+        Kind::Numeric,
+        Kind::SpotTheBug,
+    ];
+
+    /// The kind's name as on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::LightStruct => "light-struct",
+            Kind::LightImage => "light-image",
+            Kind::LightBehaviour => "light-behaviour",
+            Kind::Numeric => "numeric",
+            Kind::SpotTheBug => "spot-the-bug",
+        }
+    }
+
+    /// The kind called `name`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Kind> {
+        Kind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// The three kinds of light, as quiz answers.
+pub const LIGHT_TYPES: [&str; 3] = ["ambient", "directional", "point"];
+
+/// The correct answer of a question.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Answer {
+    /// The index of the right choice.
+    Choice(usize),
+    /// A number, accepted within `tolerance`.
+    Number {
+        /// The value.
+        value: f64,
+        /// Accepted absolute difference.
+        tolerance: f64,
+    },
+}
+
+/// An image a question shows: a scene rendered correctly, or with a bug.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Picture {
+    /// The scene (as data; exported as scene-file TOML).
+    #[serde(skip)]
+    pub scene: Scene,
+    /// The mistake it is rendered with, if any.
+    pub bug: Option<Misconception>,
+}
+
+/// One question.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Question {
+    /// 1-based number in the quiz.
+    pub number: usize,
+    /// Its kind.
+    pub kind: Kind,
+    /// The question text.
+    pub prompt: String,
+    /// Code shown with the question (a struct definition).
+    pub code: Option<String>,
+    /// Pictures shown with the question (for spot-the-bug: the correct one first).
+    pub pictures: Vec<Picture>,
+    /// Choices for a multiple-choice question.
+    pub choices: Vec<String>,
+    /// The correct answer.
+    pub answer: Answer,
+    /// For numeric questions: the quantity asked for (`n_dot_l`, ...).
+    pub asked: Option<String>,
+    /// The worked solution, shown after answering.
+    pub solution: String,
+    /// For numeric questions: the probe the answer comes from.
+    #[serde(skip)]
+    pub probe: Option<Probe>,
+}
+
+/// The student's answer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Response {
+    /// A choice index.
+    Choice(usize),
+    /// A number.
+    Number(f64),
+}
+
+/// Grading.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grade {
+    /// Right or wrong.
+    pub correct: bool,
+    /// What the right answer is, in words.
+    pub feedback: String,
+}
+
+impl Question {
+    /// Grades a response.
+    #[must_use]
+    pub fn grade(&self, r: &Response) -> Grade {
+        match (&self.answer, r) {
+            (Answer::Choice(want), Response::Choice(got)) => Grade {
+                correct: want == got,
+                feedback: format!(
+                    "{}: the answer is {}",
+                    if want == got { "right" } else { "wrong" },
+                    self.choices.get(*want).map_or("?", String::as_str)
+                ),
+            },
+            (Answer::Number { value, tolerance }, Response::Number(x)) => {
+                let ok = x.is_finite() && (x - value).abs() <= *tolerance;
+                Grade {
+                    correct: ok,
+                    feedback: format!(
+                        "{}: the answer is {value:.4} (accepted within ±{tolerance})",
+                        if ok { "right" } else { "wrong" }
+                    ),
+                }
+            }
+            _ => Grade {
+                correct: false,
+                feedback: "this question expects another kind of answer".into(),
+            },
+        }
+    }
+
+    /// The answer in words (for CSV and exports).
+    #[must_use]
+    pub fn answer_text(&self) -> String {
+        match &self.answer {
+            Answer::Choice(i) => self.choices.get(*i).cloned().unwrap_or_default(),
+            Answer::Number { value, .. } => format!("{value:.4}"),
+        }
+    }
+}
+
+fn base_scene() -> Scene {
+    let mut ball = Material::new("ball", 0.1, 0.7, 0.4, 40.0);
+    ball.color = Vec3::new(0.8, 0.3, 0.2);
+    let mut floor = Material::new("floor", 0.2, 0.8, 0.0, 1.0);
+    floor.color = Vec3::splat(0.6);
+    Scene {
+        camera: Camera {
+            eye: Vec3::new(0.0, 1.5, 5.0),
+            target: Vec3::new(0.0, 0.8, 0.0),
+            up: Vec3::Y,
+            fov_y: 40.0,
+        },
+        render: RenderSettings::default(),
+        effects: Effects::default(),
+        materials: vec![ball, floor],
+        lights: Vec::new(),
+        objects: vec![
+            Object {
+                name: Some("ball".into()),
+                shape: Shape::Sphere {
+                    center: Vec3::new(0.0, 1.0, 0.0),
+                    radius: 1.0,
+                },
+                material: 0,
+            },
+            Object {
+                name: Some("floor".into()),
+                shape: Shape::Plane {
+                    coefficients: [0.0, 1.0, 0.0, 0.0],
+                },
+                material: 1,
+            },
+        ],
+    }
+}
+
+fn light_struct(rng: &mut Rng, number: usize) -> Question {
+    let kind = rng.below(3);
+    let type_names = ["Light", "Lamp", "Source", "Emitter", "Illuminant"];
+    let colour = *rng.pick(&["color", "colour", "rgb", "tint"]);
+    let intensity = *rng.pick(&["intensity", "strength", "power", "brightness"]);
+    let dir = *rng.pick(&["dir", "direction", "towards", "heading"]);
+    let pos = *rng.pick(&["pos", "position", "loc", "location", "origin"]);
+    let mut fields = vec![
+        format!("    float {intensity};"),
+        format!("    vec3  {colour};"),
+    ];
+    match kind {
+        1 => fields.push(format!("    vec3  {dir};")),
+        2 => fields.push(format!("    vec3  {pos};")),
+        _ => {}
+    }
+    rng.shuffle(&mut fields);
+    let name = format!("{}{}", rng.pick(&type_names), rng.below(9) + 1);
+    let code = format!("struct {name} {{\n{}\n}};", fields.join("\n"));
+    let why = match kind {
+        0 => "only a colour and an intensity: light from everywhere, no direction, no position",
+        1 => "a direction but no position: parallel rays from infinitely far away",
+        _ => "a position: rays leave that point in all directions",
+    };
+    Question {
+        number,
+        kind: Kind::LightStruct,
+        prompt: "Which kind of light does this struct describe?".into(),
+        code: Some(code),
+        pictures: Vec::new(),
+        choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
+        answer: Answer::Choice(kind),
+        asked: None,
+        solution: format!("It is a {} light: {why}.", LIGHT_TYPES[kind]),
+        probe: None,
+    }
+}
+
+/// A scene lit by one light of `kind` (0 ambient, 1 directional, 2 point).
+fn one_light_scene(rng: &mut Rng, kind: usize) -> Scene {
+    let mut s = base_scene();
+    let colour = Vec3::new(
+        rng.range(0.8, 1.0),
+        rng.range(0.8, 1.0),
+        rng.range(0.8, 1.0),
+    );
+    let mut l = match kind {
+        0 => Light::ambient(rng.range(0.8, 1.2)),
+        1 => Light::directional(
+            Vec3::new(rng.range(-1.0, 1.0), -1.0, rng.range(-1.0, 0.5)),
+            rng.range(0.8, 1.0),
+        ),
+        _ => Light::point(
+            Vec3::new(
+                rng.range(-2.0, 2.0),
+                rng.range(0.8, 1.4),
+                rng.range(1.5, 2.5),
+            ),
+            rng.range(1.2, 1.6),
+        ),
+    };
+    if let LightKind::Point { attenuation, .. } = &mut l.kind {
+        *attenuation = Some([0.3, 0.2, 0.3]);
+    }
+    l.color = colour;
+    if kind == 0 {
+        s.materials[0].ka = 0.8;
+        s.materials[1].ka = 0.6;
+    }
+    s.lights.push(l);
+    s
+}
+
+fn light_image(rng: &mut Rng, number: usize) -> Question {
+    let kind = rng.below(3);
+    let scene = one_light_scene(rng, kind);
+    let why = match kind {
+        0 => "the ball is a flat disc and the floor is even: the same light reaches every point",
+        1 => {
+            "the floor is lit evenly (N·L is the same everywhere on a plane) but the ball is shaded"
+        }
+        _ => {
+            "the floor has a bright spot near the bulb that fades with distance: L changes from point to point"
+        }
+    };
+    Question {
+        number,
+        kind: Kind::LightImage,
+        prompt: "This picture is lit by a single light. Which kind?".into(),
+        code: None,
+        pictures: vec![Picture { scene, bug: None }],
+        choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
+        answer: Answer::Choice(kind),
+        asked: None,
+        solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
+        probe: None,
+    }
+}
+
+fn light_behaviour(rng: &mut Rng, number: usize) -> Question {
+    let cases: [(usize, &str); 8] = [
+        (
+            1,
+            "When the light was moved, the highlight on the ball moved, but the floor stayed evenly lit everywhere.",
+        ),
+        (
+            1,
+            "All the shadows in the scene are parallel to each other.",
+        ),
+        (
+            2,
+            "The floor is brightest right under the light and gets darker further away from it.",
+        ),
+        (
+            2,
+            "The shadows of two balls point away from one spot between them.",
+        ),
+        (
+            0,
+            "Moving the light changes nothing in the picture, and the ball looks like a flat disc.",
+        ),
+        (
+            0,
+            "Switching this light on makes every pixel of an object brighter by the same amount.",
+        ),
+        (
+            2,
+            "Bringing the light closer to the ball makes the lit part of the ball smaller than half of it.",
+        ),
+        (
+            1,
+            "Every point of the scene sees the light from exactly the same direction.",
+        ),
+    ];
+    let (kind, text) = *rng.pick(&cases);
+    let why = match kind {
+        0 => "ambient light has no direction and no position",
+        1 => "a directional light's rays are parallel, so L is the same at every point",
+        _ => "a point light's rays start at P, so L = (P − S)/|P − S| changes with S",
+    };
+    Question {
+        number,
+        kind: Kind::LightBehaviour,
+        prompt: format!("{text} Which kind of light is it?"),
+        code: None,
+        pictures: Vec::new(),
+        choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
+        answer: Answer::Choice(kind),
+        asked: None,
+        solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
+        probe: None,
+    }
+}
+
+/// The quantities a numeric question can ask for, with their tolerance.
+pub const NUMERIC: &[(&str, &str, f64)] = &[
+    ("n_dot_l", "cos θ = N·L", 0.01),
+    ("r_dot_v", "cos φ = R·V", 0.01),
+    ("diffuse", "the diffuse term kd·Is·cos θ", 0.01),
+    ("specular", "the specular term ks·Is·max(0, R·V)^n", 0.01),
+    (
+        "intensity",
+        "the total intensity I = ka·Ia + kd·Is·cos θ + ks·Is·cos^n φ",
+        0.01,
+    ),
+];
+
+fn round2(x: f32) -> f32 {
+    (x * 100.0).round() / 100.0
+}
+
+/// A random configuration: S on the floor (N = (0, 1, 0)), a point light
+/// P, an eye Q, a white material; the camera looks from Q at S, so a 1x1
+/// image's only pixel sees S.
+fn numeric(rng: &mut Rng, number: usize) -> Question {
+    let s_point = Vec3::new(
+        round2(rng.range(-1.0, 1.0)),
+        0.0,
+        round2(rng.range(-1.0, 1.0)),
+    );
+    let p = Vec3::new(
+        round2(rng.range(-3.0, 3.0)),
+        round2(rng.range(1.0, 4.0)),
+        round2(rng.range(-3.0, 3.0)),
+    );
+    let q = Vec3::new(
+        round2(rng.range(-3.0, 3.0)),
+        round2(rng.range(1.0, 4.0)),
+        round2(rng.range(2.0, 5.0)),
+    );
+    let ka = round2(rng.range(0.05, 0.3));
+    let kd = round2(rng.range(0.3, 0.8));
+    let ks = round2(rng.range(0.2, 0.8));
+    let n = *rng.pick(&[1.0f32, 2.0, 4.0, 8.0, 10.0, 20.0]);
+    let ia = round2(rng.range(0.1, 0.4));
+    let is = round2(rng.range(0.5, 1.0));
+    let mut m = Material::new("surface", ka, kd, ks, n);
+    m.color = Vec3::ONE;
+    let scene = Scene {
+        camera: Camera {
+            eye: q,
+            target: s_point,
+            up: Vec3::Y,
+            fov_y: 30.0,
+        },
+        render: RenderSettings {
+            terms: Terms::ALL,
+            model: Model::Phong,
+            ..RenderSettings::default()
+        },
+        effects: Effects::default(),
+        materials: vec![m],
+        lights: vec![Light::ambient(ia), Light::point(p, is)],
+        objects: vec![Object {
+            name: Some("floor".into()),
+            shape: Shape::Plane {
+                coefficients: [0.0, 1.0, 0.0, 0.0],
+            },
+            material: 0,
+        }],
+    };
+    let pr = probe::probe(&scene, 1, 1, 0, 0);
+    let (key, what, tol) = *rng.pick(NUMERIC);
+    let light = pr.lights.first();
+    let value = match key {
+        "n_dot_l" => light.map_or(0.0, |l| l.n_dot_l),
+        "r_dot_v" => light.map_or(0.0, |l| l.r_dot_v),
+        "diffuse" => light.map_or(0.0, |l| l.diffuse[0]),
+        "specular" => light.map_or(0.0, |l| l.specular[0]),
+        _ => pr.color[0],
+    };
+    let prompt = format!(
+        "A surface point S = ({:.2}, {:.2}, {:.2}) lies on the floor y = 0 (N = (0, 1, 0)). \
+         A white point light of intensity Is = {is} is at P = ({:.2}, {:.2}, {:.2}); the eye is at \
+         Q = ({:.2}, {:.2}, {:.2}); the ambient light is Ia = {ia}. The material is white with \
+         ka = {ka}, kd = {kd}, ks = {ks}, n = {n}. Compute {what} (Phong, R = 2(N·L)N − L; \
+         4 decimals).",
+        pr.point.map_or(s_point.x, |p| p[0]),
+        pr.point.map_or(0.0, |p| p[1]),
+        pr.point.map_or(s_point.z, |p| p[2]),
+        p.x,
+        p.y,
+        p.z,
+        q.x,
+        q.y,
+        q.z
+    );
+    Question {
+        number,
+        kind: Kind::Numeric,
+        prompt,
+        code: None,
+        pictures: Vec::new(),
+        choices: Vec::new(),
+        answer: Answer::Number {
+            value: f64::from(value),
+            tolerance: tol,
+        },
+        asked: Some(key.to_string()),
+        solution: pr.explain(),
+        probe: Some(pr),
+    }
+}
+
+fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
+    let bug_index = rng.below(Misconception::ALL.len());
+    let bug = Misconception::ALL[bug_index];
+    let mut scene = base_scene();
+    scene.lights = vec![
+        Light::ambient(0.25),
+        Light::point(
+            Vec3::new(
+                rng.range(1.5, 3.0),
+                rng.range(2.5, 4.0),
+                rng.range(1.0, 2.5),
+            ),
+            0.9,
+        ),
+    ];
+    // Choices: the right bug and three others, shuffled.
+    let mut others: Vec<usize> = (0..Misconception::ALL.len())
+        .filter(|&i| i != bug_index)
+        .collect();
+    rng.shuffle(&mut others);
+    let mut choice_bugs = vec![bug_index];
+    choice_bugs.extend(others.into_iter().take(3));
+    rng.shuffle(&mut choice_bugs);
+    let answer = choice_bugs
+        .iter()
+        .position(|&i| i == bug_index)
+        .unwrap_or(0);
+    Question {
+        number,
+        kind: Kind::SpotTheBug,
+        prompt: "The left picture is correct. The right one was rendered by a shader with one mistake. Which?".into(),
+        code: None,
+        pictures: vec![
+            Picture { scene: scene.clone(), bug: None },
+            Picture { scene, bug: Some(bug) },
+        ],
+        choices: choice_bugs
+            .iter()
+            .map(|&i| Misconception::ALL[i].describe().to_string())
+            .collect(),
+        answer: Answer::Choice(answer),
+        asked: None,
+        solution: format!("The mistake: {}.", bug.describe()),
+        probe: None,
+    }
+}
+
+/// Generates `count` questions of the given kinds (all kinds if empty),
+/// cycling through them, from `seed`.
+#[must_use]
+pub fn generate(seed: u64, count: usize, kinds: &[Kind]) -> Vec<Question> {
+    let kinds: &[Kind] = if kinds.is_empty() { &Kind::ALL } else { kinds };
+    let mut rng = Rng::new(seed);
+    (0..count)
+        .map(|i| {
+            let number = i + 1;
+            match kinds[i % kinds.len()] {
+                Kind::LightStruct => light_struct(&mut rng, number),
+                Kind::LightImage => light_image(&mut rng, number),
+                Kind::LightBehaviour => light_behaviour(&mut rng, number),
+                Kind::Numeric => numeric(&mut rng, number),
+                Kind::SpotTheBug => spot_the_bug(&mut rng, number),
+            }
+        })
+        .collect()
+}
+
+/// Scores of a finished quiz as CSV: one row per question.
+#[must_use]
+pub fn scores_csv(questions: &[Question], responses: &[Option<Response>]) -> String {
+    let mut s = String::from("number,kind,your_answer,correct_answer,correct\n");
+    for (q, r) in questions.iter().zip(responses) {
+        let yours = match r {
+            Some(Response::Choice(i)) => q.choices.get(*i).cloned().unwrap_or_default(),
+            Some(Response::Number(x)) => format!("{x}"),
+            None => String::new(),
+        };
+        let ok = r.as_ref().is_some_and(|r| q.grade(r).correct);
+        let esc = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+        s += &format!(
+            "{},{},{},{},{}\n",
+            q.number,
+            q.kind.name(),
+            esc(&yours),
+            esc(&q.answer_text()),
+            ok
+        );
+    }
+    s
+}
