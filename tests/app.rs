@@ -179,3 +179,61 @@ fn text_line(path: &std::path::Path, needle: &str) -> usize {
         .expect("needle present")
         + 1
 }
+
+#[test]
+fn a_student_completes_a_lesson_task_in_the_ui() {
+    let mut h = harness();
+    // Lesson 7, step 2: "make the highlight disappear without touching the light".
+    let i = h
+        .state()
+        .player
+        .lessons
+        .iter()
+        .position(|l| l.id == "07-specular-reflection")
+        .expect("lesson 7 is built in");
+    h.state_mut().mode = lightlab::app::Mode::Lesson;
+    h.state_mut().open_lesson(i);
+    h.run();
+    h.key_press(Key::PageDown);
+    h.run();
+    assert_eq!(
+        h.state().progress().step,
+        1,
+        "PageDown goes to the next step"
+    );
+    // A wrong try first: a hint appears.
+    h.get_by_label("Check my answer").click();
+    h.run();
+    assert_eq!(h.state().progress().tries, 1);
+    h.get_by_label_contains("Hint 1:");
+    // Now do it: ks to 0 with the slider.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
+        .set_value_accesskit(0.0);
+    h.run();
+    h.get_by_label("Check my answer").click();
+    h.run();
+    assert!(h.state().progress().done.contains(&1));
+    h.get_by_label_contains("Well done");
+}
+
+#[test]
+fn a_student_answers_a_quiz_question_in_the_ui() {
+    let mut h = harness();
+    h.get_by_label("Quiz").click();
+    h.run();
+    h.get_by_label("Start quiz").click();
+    h.run();
+    let q = h.state().quiz.questions[0].clone();
+    let lightlab::lesson::quiz::Answer::Choice(right) = q.answer else {
+        panic!("seed 1 starts with a struct question");
+    };
+    h.get_by_label(&q.choices[right]).click();
+    h.run();
+    h.get_by_label("Submit").click();
+    h.run();
+    assert_eq!(h.state().quiz.score(), 1);
+    h.get_by_label_contains("right: the answer is");
+    h.get_by_label("Next question").click();
+    h.run();
+    assert_eq!(h.state().quiz.index, 1);
+}

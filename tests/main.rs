@@ -5,6 +5,7 @@ mod cli;
 mod determinism;
 mod effects;
 mod golden;
+mod lessons;
 mod probe;
 mod scene_errors;
 mod shading;

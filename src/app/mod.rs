@@ -17,15 +17,21 @@
 //! or the selection changed, never every frame.
 
 pub mod computation;
+pub mod lesson_panel;
+pub mod markdown;
 pub mod panels;
+pub mod quiz_panel;
 pub mod viewport;
 pub mod worker;
 
 use crate::io;
+use crate::lesson::Progress;
+use crate::lesson::misconception::Misconception;
 use crate::probe::{self, Probe};
 use crate::render::{Frame, Stats};
 use crate::scene::{Camera, Scene};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -40,6 +46,52 @@ pub struct Persisted {
     pub scene_path: Option<PathBuf>,
     /// The path typed in the file box.
     pub path_input: String,
+    /// The student's name (progress is kept per name).
+    pub student: String,
+    /// Lesson progress per "student/lesson".
+    pub progress: BTreeMap<String, Progress>,
+}
+
+/// What the left panel is for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mode {
+    /// Free exploration: every control.
+    #[default]
+    Explore,
+    /// A lesson drives the scene and the controls.
+    Lesson,
+    /// A quiz.
+    Quiz,
+}
+
+/// Which controls a lesson step shows, highlights and locks (all shown,
+/// none locked outside lessons).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Gate {
+    /// Controls shown (empty: all).
+    pub show: Vec<String>,
+    /// Controls highlighted.
+    pub highlight: Vec<String>,
+    /// Controls locked.
+    pub lock: Vec<String>,
+}
+
+impl Gate {
+    /// Whether `c` is shown.
+    #[must_use]
+    pub fn shows(&self, c: &str) -> bool {
+        self.show.is_empty() || self.show.iter().any(|s| s == c)
+    }
+    /// Whether `c` is locked.
+    #[must_use]
+    pub fn locks(&self, c: &str) -> bool {
+        self.lock.iter().any(|s| s == c)
+    }
+    /// Whether `c` is highlighted.
+    #[must_use]
+    pub fn highlights(&self, c: &str) -> bool {
+        self.highlight.iter().any(|s| s == c)
+    }
 }
 
 /// The selected surface point: a position in the image, as a fraction of
@@ -83,7 +135,7 @@ pub struct LightLab {
     frame: Option<Frame>,
     frame_scene: Option<Scene>,
     received: u64,
-    requested: Option<(Scene, u32, u32)>,
+    requested: Option<(Scene, u32, u32, Option<Misconception>)>,
     overlay_dirty: bool,
     undo: Vec<Scene>,
     redo: Vec<Scene>,
@@ -93,6 +145,22 @@ pub struct LightLab {
     /// Where the viewport was drawn last frame (screen points).
     pub viewport_rect: egui::Rect,
     view_state: viewport::ViewState,
+    /// Explore, lesson or quiz.
+    pub mode: Mode,
+    /// Controls shown and locked by the current lesson step.
+    pub gate: Gate,
+    /// The lesson player.
+    pub player: lesson_panel::LessonPlayer,
+    /// Lesson progress per "student/lesson".
+    pub progress: BTreeMap<String, Progress>,
+    /// The student's name.
+    pub student: String,
+    /// The quiz.
+    pub quiz: quiz_panel::QuizState,
+    /// Text size factor for lesson text (presenter mode raises it).
+    pub ui_scale: f32,
+    /// Render with a typical mistake (the "misconception lens").
+    pub lens: Option<Misconception>,
 }
 
 impl LightLab {
@@ -134,6 +202,18 @@ impl LightLab {
             viewport_px: (640, 480),
             viewport_rect: egui::Rect::NOTHING,
             view_state: viewport::ViewState::default(),
+            mode: Mode::Explore,
+            gate: Gate::default(),
+            player: lesson_panel::LessonPlayer {
+                lessons: io::lesson::builtin_lessons().unwrap_or_default(),
+                current: None,
+                verdict: None,
+            },
+            progress: BTreeMap::new(),
+            student: "student".into(),
+            quiz: quiz_panel::QuizState::default(),
+            ui_scale: 1.0,
+            lens: None,
         }
     }
 
@@ -163,6 +243,17 @@ impl LightLab {
     /// Loads a scene file. A bad file shows its file:line:col message and
     /// keeps the current scene.
     pub fn open_path(&mut self, path: &Path) {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        if io::lesson::is_lesson(&text) {
+            match io::lesson::load_lesson(path) {
+                Ok(l) => {
+                    self.notice = format!("opened lesson {}", path.display());
+                    self.add_lesson(l);
+                }
+                Err(e) => self.error = Some(e.to_string()),
+            }
+            return;
+        }
         match io::load_scene(path) {
             Ok(l) => {
                 let w = l.warnings.iter().map(ToString::to_string).collect();
@@ -300,6 +391,8 @@ impl LightLab {
             scene_toml: Some(io::scene_to_toml(&self.scene)),
             scene_path: self.scene_path.clone(),
             path_input: self.path_input.clone(),
+            student: self.student.clone(),
+            progress: self.progress.clone(),
         }
     }
 
@@ -307,6 +400,7 @@ impl LightLab {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.shortcuts(&ctx);
+        self.lesson_keys(&ctx);
         self.dropped_files(&ctx);
         let before = self.scene.clone();
 
@@ -314,16 +408,26 @@ impl LightLab {
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("controls")
             .resizable(true)
-            .default_size(300.0)
+            .default_size(320.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| panels::controls(self, ui));
+                egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
+                    Mode::Explore => panels::controls(self, ui),
+                    Mode::Lesson => {
+                        lesson_panel::ui(self, ui);
+                        ui.separator();
+                        panels::controls(self, ui);
+                    }
+                    Mode::Quiz => quiz_panel::ui(self, ui),
+                });
             });
-        egui::Panel::right("computation")
-            .resizable(true)
-            .default_size(380.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
-            });
+        if self.gate.shows("computation") || self.mode != Mode::Lesson {
+            egui::Panel::right("computation")
+                .resizable(true)
+                .default_size(380.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
+                });
+        }
         egui::CentralPanel::default().show(ui, |ui| viewport::ui(self, ui));
 
         // Undo: one step per gesture (a whole slider drag is one step).
@@ -344,9 +448,9 @@ impl LightLab {
     fn request_frame(&mut self) {
         let (w, h) = self.viewport_px;
         let (w, h) = (w.max(1), h.max(1));
-        let wanted = (self.scene.clone(), w, h);
+        let wanted = (self.scene.clone(), w, h, self.lens);
         if self.requested.as_ref() != Some(&wanted) {
-            self.worker.submit(&self.scene, w, h);
+            self.worker.submit(&self.scene, w, h, self.lens);
             self.requested = Some(wanted);
         }
     }
@@ -423,6 +527,18 @@ impl LightLab {
     fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             ui.strong("Light Lab");
+            ui.separator();
+            let before = self.mode;
+            ui.selectable_value(&mut self.mode, Mode::Explore, "Explore");
+            ui.selectable_value(&mut self.mode, Mode::Lesson, "Lessons");
+            ui.selectable_value(&mut self.mode, Mode::Quiz, "Quiz");
+            if self.mode != before {
+                if self.mode == Mode::Lesson && self.player.current.is_none() && !self.player.lessons.is_empty() {
+                    self.open_lesson(0);
+                } else if self.mode != Mode::Lesson {
+                    self.gate = Gate::default();
+                }
+            }
             ui.separator();
             ui.label("File:");
             ui.add(
@@ -540,7 +656,22 @@ impl eframe::App for EframeApp {
 /// Opens the app window with `path` (or the last scene, or the default).
 pub fn run(path: Option<PathBuf>) -> ExitCode {
     // A bad file on the command line is reported before any window opens.
+    let lesson_text = path
+        .as_ref()
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .unwrap_or_default();
+    let lesson = match &path {
+        Some(p) if io::lesson::is_lesson(&lesson_text) => match io::lesson::load_lesson(p) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(1);
+            }
+        },
+        _ => None,
+    };
     let initial = match &path {
+        Some(_) if lesson.is_some() => None,
         Some(p) => match io::load_scene(p) {
             Ok(l) => {
                 for w in &l.warnings {
@@ -572,6 +703,7 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY));
             let (scene, scene_path) = match (initial, &saved) {
                 (Some(s), _) => (s, path.clone()),
+                (None, _) if lesson.is_some() => (LightLab::default_scene(), None),
                 (
                     None,
                     Some(Persisted {
@@ -586,6 +718,17 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
                 _ => (LightLab::default_scene(), None),
             };
             let mut app = LightLab::new(scene, &cc.egui_ctx);
+            if let Some(s) = &saved {
+                app.student = if s.student.is_empty() {
+                    "student".into()
+                } else {
+                    s.student.clone()
+                };
+                app.progress = s.progress.clone();
+            }
+            if let Some(l) = lesson.clone() {
+                app.add_lesson(l);
+            }
             app.scene_path = scene_path.clone();
             app.path_input = scene_path
                 .map(|p| p.display().to_string())

@@ -3,59 +3,116 @@
 //! Every control has a unique label, so a screen reader can name it and a
 //! test can find it ("ks", "Light 2 intensity").
 
-use super::LightLab;
+use super::{Gate, LightLab};
+use crate::lesson::misconception::Misconception;
 use crate::scene::{Light, LightKind, Material, Model, Transfer};
 use egui::Ui;
 use glam::Vec3;
 
-/// All control panels, top to bottom.
+/// Shows `add` when the step shows `name` (or its `group`), disabled when
+/// locked, framed when highlighted.
+fn gated(ui: &mut Ui, g: &Gate, group: &str, name: &str, add: impl FnOnce(&mut Ui)) {
+    let shows = g.show.is_empty() || g.shows(group) || g.shows(name);
+    if !shows {
+        return;
+    }
+    let locked = g.locks(group) || g.locks(name);
+    let frame = if g.highlights(name) || g.highlights(group) {
+        egui::Frame::new()
+            .stroke(egui::Stroke::new(
+                2.0,
+                egui::Color32::from_rgb(240, 228, 66),
+            ))
+            .inner_margin(4.0)
+            .corner_radius(4.0)
+    } else {
+        egui::Frame::NONE
+    };
+    frame.show(ui, |ui| {
+        ui.add_enabled_ui(!locked, add);
+    });
+}
+
+/// All control panels, top to bottom, as far as the lesson step shows them.
 pub fn controls(app: &mut LightLab, ui: &mut Ui) {
-    egui::CollapsingHeader::new("Model")
-        .default_open(true)
-        .show(ui, |ui| model_panel(app, ui));
-    egui::CollapsingHeader::new("Material")
-        .default_open(true)
-        .show(ui, |ui| material_panel(app, ui));
-    egui::CollapsingHeader::new("Lights")
-        .default_open(true)
-        .show(ui, |ui| lights_panel(app, ui));
+    let g = app.gate.clone();
+    let any = |names: &[&str]| g.show.is_empty() || names.iter().any(|n| g.shows(n));
+    if any(&["model", "terms", "transfer", "effects"]) {
+        egui::CollapsingHeader::new("Model")
+            .default_open(true)
+            .show(ui, |ui| model_panel(app, ui, &g));
+    }
+    if any(&["material", "ka", "kd", "ks", "n", "colors"]) {
+        egui::CollapsingHeader::new("Material")
+            .default_open(true)
+            .show(ui, |ui| material_panel(app, ui, &g));
+    }
+    if any(&["lights"]) {
+        egui::CollapsingHeader::new("Lights")
+            .default_open(true)
+            .show(ui, |ui| {
+                gated(ui, &g, "lights", "lights", |ui| lights_panel(app, ui))
+            });
+    }
+    if app.mode == super::Mode::Explore {
+        egui::CollapsingHeader::new("Misconception lens")
+            .default_open(false)
+            .show(ui, |ui| lens_panel(app, ui));
+    }
     egui::CollapsingHeader::new("What this frame computed")
         .default_open(false)
         .show(ui, |ui| frame_panel(app, ui));
 }
 
-/// Terms, Phong vs Blinn-Phong, linear vs sRGB.
-pub fn model_panel(app: &mut LightLab, ui: &mut Ui) {
+/// Render with a typical student mistake, to show what it looks like.
+pub fn lens_panel(app: &mut LightLab, ui: &mut Ui) {
+    ui.label("Shade with a typical mistake (for discussion):");
+    ui.radio_value(&mut app.lens, None, "none: the correct Phong model");
+    for bug in Misconception::ALL {
+        ui.radio_value(&mut app.lens, Some(bug), bug.describe());
+    }
+}
+
+/// Terms, Phong vs Blinn-Phong, linear vs sRGB, effects.
+pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     let r = &mut app.scene.render;
-    ui.horizontal(|ui| {
-        ui.label("Terms:");
-        ui.checkbox(&mut r.terms.ambient, "ambient");
-        ui.checkbox(&mut r.terms.diffuse, "diffuse");
-        ui.checkbox(&mut r.terms.specular, "specular");
+    gated(ui, g, "terms", "terms", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Terms:");
+            ui.checkbox(&mut r.terms.ambient, "ambient");
+            ui.checkbox(&mut r.terms.diffuse, "diffuse");
+            ui.checkbox(&mut r.terms.specular, "specular");
+        });
     });
-    ui.horizontal(|ui| {
-        ui.label("Specular:");
-        ui.radio_value(&mut r.model, Model::Phong, "Phong (R.V)^n");
-        ui.radio_value(&mut r.model, Model::Blinn, "Blinn (N.H)^n");
+    gated(ui, g, "model", "model", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Specular:");
+            ui.radio_value(&mut r.model, Model::Phong, "Phong (R.V)^n");
+            ui.radio_value(&mut r.model, Model::Blinn, "Blinn (N.H)^n");
+        });
     });
-    ui.horizontal(|ui| {
-        ui.label("Display:");
-        ui.radio_value(&mut r.transfer, Transfer::Linear, "linear")
-            .on_hover_text(
-                "byte = round(255 * clamp(I, 0, 1)): the screen shows the computed number",
-            );
-        ui.radio_value(&mut r.transfer, Transfer::Srgb, "sRGB")
-            .on_hover_text("sRGB encoding: looks right on a monitor");
+    gated(ui, g, "transfer", "transfer", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Display:");
+            ui.radio_value(&mut r.transfer, Transfer::Linear, "linear")
+                .on_hover_text(
+                    "byte = round(255 * clamp(I, 0, 1)): the screen shows the computed number",
+                );
+            ui.radio_value(&mut r.transfer, Transfer::Srgb, "sRGB")
+                .on_hover_text("sRGB encoding: looks right on a monitor");
+        });
     });
     let fx = &mut app.scene.effects;
-    ui.horizontal(|ui| {
-        ui.label("Effects:");
-        ui.checkbox(&mut fx.shadows, "shadows");
-        ui.checkbox(&mut fx.fresnel, "Fresnel")
-            .on_hover_text("Schlick: glass reflects more at grazing angles");
+    gated(ui, g, "effects", "effects", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Effects:");
+            ui.checkbox(&mut fx.shadows, "shadows");
+            ui.checkbox(&mut fx.fresnel, "Fresnel")
+                .on_hover_text("Schlick: glass reflects more at grazing angles");
+        });
+        ui.add(egui::Slider::new(&mut fx.max_depth, 0..=8).text("max depth"))
+            .on_hover_text("bounces of mirror and refraction rays; 0 switches them off");
     });
-    ui.add(egui::Slider::new(&mut fx.max_depth, 0..=8).text("max depth"))
-        .on_hover_text("bounces of mirror and refraction rays; 0 switches them off");
 }
 
 /// What the last frame computed: every pass with its time, greyed out when
@@ -107,7 +164,7 @@ const MATERIAL_PRESETS: &[(&str, f32, f32, f32, bool)] = &[
 ];
 
 /// Sliders for ka, kd, ks, n, colour pickers for Cd and Cs, presets.
-pub fn material_panel(app: &mut LightLab, ui: &mut Ui) {
+pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     if app.scene.materials.is_empty() {
         ui.label("This scene has no materials.");
         return;
@@ -124,44 +181,57 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui) {
             });
     }
     let m: &mut Material = &mut app.scene.materials[app.material];
-    ui.add(egui::Slider::new(&mut m.ka, 0.0..=1.0).text("ka"))
-        .on_hover_text("ambient reflection: ka Ia Cd");
-    ui.add(egui::Slider::new(&mut m.kd, 0.0..=1.0).text("kd"))
-        .on_hover_text("diffuse reflection: kd Is Cd cos(theta)");
-    ui.add(egui::Slider::new(&mut m.ks, 0.0..=1.0).text("ks"))
-        .on_hover_text("specular reflection: ks Is Cs cos^n(phi)");
-    ui.add(
-        egui::Slider::new(&mut m.n, 1.0..=1000.0)
-            .logarithmic(true)
-            .text("n"),
-    )
-    .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
+    gated(ui, g, "material", "ka", |ui| {
+        ui.add(egui::Slider::new(&mut m.ka, 0.0..=1.0).text("ka"))
+            .on_hover_text("ambient reflection: ka Ia Cd");
+    });
+    gated(ui, g, "material", "kd", |ui| {
+        ui.add(egui::Slider::new(&mut m.kd, 0.0..=1.0).text("kd"))
+            .on_hover_text("diffuse reflection: kd Is Cd cos(theta)");
+    });
+    gated(ui, g, "material", "ks", |ui| {
+        ui.add(egui::Slider::new(&mut m.ks, 0.0..=1.0).text("ks"))
+            .on_hover_text("specular reflection: ks Is Cs cos^n(phi)");
+    });
+    gated(ui, g, "material", "n", |ui| {
+        ui.add(
+            egui::Slider::new(&mut m.n, 1.0..=1000.0)
+                .logarithmic(true)
+                .text("n"),
+        )
+        .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
+    });
+    gated(ui, g, "material", "colors", |ui| {
+        ui.horizontal(|ui| {
+            let mut c = m.color.to_array();
+            if ui
+                .color_edit_button_rgb(&mut c)
+                .on_hover_text("Cd")
+                .changed()
+            {
+                m.color = Vec3::from_array(c);
+            }
+            ui.label("diffuse colour Cd");
+            let mut s = m.specular.to_array();
+            if ui
+                .color_edit_button_rgb(&mut s)
+                .on_hover_text("Cs")
+                .changed()
+            {
+                m.specular = Vec3::from_array(s);
+            }
+            ui.label("specular colour Cs");
+        });
+    });
+    if !(g.show.is_empty() || g.shows("material")) {
+        return;
+    }
     ui.add(egui::Slider::new(&mut m.kr, 0.0..=1.0).text("kr"))
         .on_hover_text("mirror reflection (needs max depth > 0)");
     ui.add(egui::Slider::new(&mut m.kt, 0.0..=1.0).text("kt"))
         .on_hover_text("transmission / refraction (needs max depth > 0)");
     ui.add(egui::Slider::new(&mut m.ior, 1.0..=2.5).text("ior"))
         .on_hover_text("index of refraction: air 1.0, water 1.33, glass 1.5");
-    ui.horizontal(|ui| {
-        let mut c = m.color.to_array();
-        if ui
-            .color_edit_button_rgb(&mut c)
-            .on_hover_text("Cd")
-            .changed()
-        {
-            m.color = Vec3::from_array(c);
-        }
-        ui.label("diffuse colour Cd");
-        let mut s = m.specular.to_array();
-        if ui
-            .color_edit_button_rgb(&mut s)
-            .on_hover_text("Cs")
-            .changed()
-        {
-            m.specular = Vec3::from_array(s);
-        }
-        ui.label("specular colour Cs");
-    });
     ui.horizontal_wrapped(|ui| {
         ui.label("Presets:");
         for &(name, kd, ks, n, metal) in MATERIAL_PRESETS {

@@ -112,7 +112,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         let delta = response.drag_delta();
         let pos = response.interact_pointer_pos();
         match app.view_state.drag {
-            Drag::Orbit => orbit(&mut app.scene.camera, delta),
+            Drag::Orbit if !app.gate.locks("camera") => orbit(&mut app.scene.camera, delta),
             Drag::Probe => {
                 if let Some(p) = pos {
                     app.select(Some(to_uv(p)));
@@ -124,7 +124,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                     move_light(app, i, &view, s.x, s.y);
                 }
             }
-            Drag::None => {}
+            Drag::Orbit | Drag::None => {}
         }
     }
     if response.drag_stopped() {
@@ -132,7 +132,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     }
     if response.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
+        if scroll != 0.0 && !app.gate.locks("camera") {
             zoom(&mut app.scene.camera, scroll);
         }
     }

@@ -8,11 +8,13 @@
 //!
 //! Tests use the synchronous mode, which renders inside [`Worker::submit`].
 
+use crate::lesson::misconception::{self, Misconception};
 use crate::render::{Frame, Renderer};
 use crate::scene::Scene;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 struct Job {
+    lens: Option<Misconception>,
     scene: Scene,
     width: u32,
     height: u32,
@@ -53,11 +55,12 @@ impl Worker {
                     while let Ok(newer) = job_rx.try_recv() {
                         job = newer;
                     }
-                    renderer.render(&job.scene, job.width, job.height);
+                    let frame =
+                        render_job(&mut renderer, &job.scene, job.width, job.height, job.lens);
                     let done = Done {
                         id: job.id,
                         scene: job.scene,
-                        frame: renderer.frame().clone(),
+                        frame,
                     };
                     if done_tx.send(done).is_err() {
                         break;
@@ -90,20 +93,27 @@ impl Worker {
     }
 
     /// Asks for a frame of `scene` at `width` x `height`; returns its id.
-    pub fn submit(&mut self, scene: &Scene, width: u32, height: u32) -> u64 {
+    pub fn submit(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        lens: Option<Misconception>,
+    ) -> u64 {
         self.next_id += 1;
         let id = self.next_id;
         if let Some((r, slot)) = &mut self.sync {
-            r.render(scene, width, height);
+            let frame = render_job(r, scene, width, height, lens);
             *slot = Some(Done {
                 id,
                 scene: scene.clone(),
-                frame: r.frame().clone(),
+                frame,
             });
             return id;
         }
         if let Some(tx) = &self.tx {
             let job = Job {
+                lens,
                 scene: scene.clone(),
                 width,
                 height,
@@ -134,4 +144,21 @@ impl Worker {
     pub fn busy(&self, last_received: u64) -> bool {
         self.sync.is_none() && self.in_flight > last_received
     }
+}
+
+/// Renders a frame, through the misconception lens when one is set (then
+/// the shader's mistake replaces the correct shading; the stats stay those
+/// of the correct frame, whose G-buffer is reused).
+fn render_job(
+    r: &mut Renderer,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    lens: Option<Misconception>,
+) -> Frame {
+    let mut frame = r.render(scene, width, height).clone();
+    if let Some(bug) = lens {
+        frame.rgba = misconception::render(scene, frame.width, frame.height, bug);
+    }
+    frame
 }

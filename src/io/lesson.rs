@@ -438,17 +438,17 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
             "solution names look like materials.red.ks",
         ),
     }
-    if let Ok(v) = with.check(&step.scene) {
-        if v.done {
-            cx.err(
-                t.span(),
-                format!(
-                    "step {}: the task is already solved before the student does anything",
-                    i + 1
-                ),
-                "change the step's scene or the conditions",
-            );
-        }
+    if let Ok(v) = with.check(&step.scene)
+        && v.done
+    {
+        cx.err(
+            t.span(),
+            format!(
+                "step {}: the task is already solved before the student does anything",
+                i + 1
+            ),
+            "change the step's scene or the conditions",
+        );
     }
     Some(task)
 }

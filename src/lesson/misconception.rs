@@ -71,8 +71,10 @@ fn shade(scene: &Scene, sp: &surface::SurfacePoint, bug: Misconception) -> Vec3 
         .iter()
         .filter(|l| l.enabled && !matches!(l.kind, LightKind::Ambient))
         .collect();
+    // The bug sums ka Ia inside the loop over *all* lights.
+    let all = scene.lights.iter().filter(|l| l.enabled).count().max(1);
     let mut sum = if bug == Misconception::AmbientPerLight {
-        amb * lights.len().max(1) as f32
+        amb * all as f32
     } else {
         amb
     };

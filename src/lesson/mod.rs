@@ -182,7 +182,7 @@ pub fn holds(
         format!(
             "{} {want}: now {shown} {}",
             c.quantity,
-            if ok { "✔" } else { "✘" }
+            if ok { "- yes" } else { "- not yet" }
         ),
     ))
 }
@@ -233,7 +233,7 @@ impl Step {
             done &= ok;
             report.push(format!(
                 "{u} unchanged: {}",
-                if ok { "✔" } else { "✘ (put it back)" }
+                if ok { "yes" } else { "no (put it back)" }
             ));
         }
         Ok(Verdict { done, report })

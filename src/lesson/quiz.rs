@@ -529,17 +529,22 @@ fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
     let bug_index = rng.below(Misconception::ALL.len());
     let bug = Misconception::ALL[bug_index];
     let mut scene = base_scene();
-    scene.lights = vec![
-        Light::ambient(0.25),
-        Light::point(
-            Vec3::new(
-                rng.range(1.5, 3.0),
-                rng.range(2.5, 4.0),
-                rng.range(1.0, 2.5),
-            ),
-            0.9,
-        ),
-    ];
+    // A highlight on the unlit side only shows with light from behind.
+    let position = if bug == Misconception::SpecularOnUnlitSide {
+        scene.materials[0].n = 6.0;
+        Vec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(1.5, 2.5),
+            rng.range(-4.0, -3.0),
+        )
+    } else {
+        Vec3::new(
+            rng.range(1.5, 3.0),
+            rng.range(2.5, 4.0),
+            rng.range(1.0, 2.5),
+        )
+    };
+    scene.lights = vec![Light::ambient(0.25), Light::point(position, 0.9)];
     // Choices: the right bug and three others, shuffled.
     let mut others: Vec<usize> = (0..Misconception::ALL.len())
         .filter(|&i| i != bug_index)

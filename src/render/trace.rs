@@ -209,21 +209,21 @@ pub fn secondary(
             color: c.to_array(),
         });
     }
-    if let Some(t) = t_dir {
-        if throughput * kt >= MIN_THROUGHPUT {
-            let ray = Ray {
-                origin: geometry::leave(sp.point, n, sp.offset, t),
-                dir: t,
-            };
-            counts.refraction += 1;
-            let c = trace(scene, plan, &ray, depth + 1, throughput * kt, counts);
-            color = shading::add_sat(color, c * kt);
-            out.refraction = Some(Bounce {
-                weight: kt,
-                dir: t.to_array(),
-                color: c.to_array(),
-            });
-        }
+    if let Some(t) = t_dir
+        && throughput * kt >= MIN_THROUGHPUT
+    {
+        let ray = Ray {
+            origin: geometry::leave(sp.point, n, sp.offset, t),
+            dir: t,
+        };
+        counts.refraction += 1;
+        let c = trace(scene, plan, &ray, depth + 1, throughput * kt, counts);
+        color = shading::add_sat(color, c * kt);
+        out.refraction = Some(Bounce {
+            weight: kt,
+            dir: t.to_array(),
+            color: c.to_array(),
+        });
     }
     out.color = color.to_array();
     out

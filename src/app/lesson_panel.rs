@@ -1,0 +1,255 @@
+//! The lesson player: progress, the step's text, its task with a check and
+//! hints, and navigation (buttons, and PageDown/PageUp or the arrow keys
+//! for a lecturer's clicker).
+
+use super::{LightLab, Selection, markdown};
+use crate::lesson::{Lesson, Progress, Verdict};
+use egui::{Key, Ui};
+
+/// The lesson player's state.
+#[derive(Default)]
+pub struct LessonPlayer {
+    /// The available lessons (built in, plus any opened from disk).
+    pub lessons: Vec<Lesson>,
+    /// Which lesson is open.
+    pub current: Option<usize>,
+    /// The last check of the current step.
+    pub verdict: Option<Verdict>,
+}
+
+impl LessonPlayer {
+    /// The open lesson.
+    #[must_use]
+    pub fn lesson(&self) -> Option<&Lesson> {
+        self.current.and_then(|i| self.lessons.get(i))
+    }
+}
+
+/// The progress key for a student and a lesson.
+#[must_use]
+pub fn key(student: &str, lesson: &Lesson) -> String {
+    format!("{}/{}", student.trim(), lesson.id)
+}
+
+impl LightLab {
+    /// The current student's progress in the open lesson.
+    #[must_use]
+    pub fn progress(&self) -> Progress {
+        self.player
+            .lesson()
+            .and_then(|l| self.progress.get(&key(&self.student, l)).cloned())
+            .unwrap_or_default()
+    }
+
+    fn set_progress(&mut self, p: Progress) {
+        if let Some(l) = self.player.lesson() {
+            let k = key(&self.student, l);
+            self.progress.insert(k, p);
+        }
+    }
+
+    /// Opens lesson `i` at the student's saved step.
+    pub fn open_lesson(&mut self, i: usize) {
+        if i >= self.player.lessons.len() {
+            return;
+        }
+        self.player.current = Some(i);
+        let step = self.progress().step;
+        self.go_to_step(step);
+    }
+
+    /// Adds a lesson (from a file) and opens it.
+    pub fn add_lesson(&mut self, lesson: Lesson) {
+        let i = match self.player.lessons.iter().position(|l| l.id == lesson.id) {
+            Some(i) => {
+                self.player.lessons[i] = lesson;
+                i
+            }
+            None => {
+                self.player.lessons.push(lesson);
+                self.player.lessons.len() - 1
+            }
+        };
+        self.mode = super::Mode::Lesson;
+        self.open_lesson(i);
+    }
+
+    /// Shows step `s` of the open lesson: its scene, probe point and controls.
+    pub fn go_to_step(&mut self, s: usize) {
+        let Some(lesson) = self.player.lesson().cloned() else {
+            return;
+        };
+        let mut p = self.progress();
+        p.go(s, &lesson);
+        let Some(step) = lesson.steps.get(p.step) else {
+            return;
+        };
+        self.scene = step.scene.clone();
+        self.home_camera = step.scene.camera;
+        self.material = 0;
+        self.gate = super::Gate {
+            show: step.show.clone(),
+            highlight: step.highlight.clone(),
+            lock: step.lock.clone(),
+        };
+        self.player.verdict = None;
+        self.set_progress(p);
+        self.select(step.probe.map(|[u, v]| Selection { u, v }));
+    }
+
+    /// Checks the current step's task and records the result.
+    pub fn check_step(&mut self) {
+        let Some(lesson) = self.player.lesson() else {
+            return;
+        };
+        let mut p = self.progress();
+        let Some(step) = lesson.steps.get(p.step) else {
+            return;
+        };
+        let verdict = match step.check(&self.scene) {
+            Ok(v) => v,
+            Err(e) => Verdict {
+                done: false,
+                report: vec![e],
+            },
+        };
+        p.record(&verdict);
+        self.player.verdict = Some(verdict);
+        self.set_progress(p);
+    }
+
+    /// Applies the worked solution of the current step ("show me").
+    pub fn show_solution(&mut self) {
+        let Some(lesson) = self.player.lesson() else {
+            return;
+        };
+        let p = self.progress();
+        if let Some(step) = lesson.steps.get(p.step)
+            && let Ok(s) = step.solved()
+        {
+            self.scene = s;
+        }
+    }
+
+    /// PageDown / PageUp (and the arrow keys when no text field has focus).
+    pub fn lesson_keys(&mut self, ctx: &egui::Context) {
+        if self.player.lesson().is_none() || self.mode != super::Mode::Lesson {
+            return;
+        }
+        let typing = ctx.memory(|m| m.focused().is_some());
+        let (next, prev) = ctx.input(|i| {
+            let arrows = !typing;
+            (
+                i.key_pressed(Key::PageDown) || (arrows && i.key_pressed(Key::ArrowRight)),
+                i.key_pressed(Key::PageUp) || (arrows && i.key_pressed(Key::ArrowLeft)),
+            )
+        });
+        let step = self.progress().step;
+        if next {
+            self.go_to_step(step + 1);
+        } else if prev {
+            self.go_to_step(step.saturating_sub(1));
+        }
+    }
+}
+
+/// The lesson panel.
+pub fn ui(app: &mut LightLab, ui: &mut Ui) {
+    ui.horizontal(|ui| {
+        ui.label("Student:");
+        ui.add(egui::TextEdit::singleline(&mut app.student).desired_width(120.0))
+            .on_hover_text("Progress is saved per student name");
+    });
+    let names: Vec<String> = app.player.lessons.iter().map(|l| l.title.clone()).collect();
+    let current = app.player.current;
+    egui::ComboBox::from_label("Lesson")
+        .selected_text(
+            current
+                .and_then(|i| names.get(i).cloned())
+                .unwrap_or_else(|| "choose a lesson".into()),
+        )
+        .width(240.0)
+        .show_ui(ui, |ui| {
+            for (i, n) in names.iter().enumerate() {
+                if ui.selectable_label(current == Some(i), n).clicked() {
+                    app.open_lesson(i);
+                }
+            }
+        });
+    let Some(lesson) = app.player.lesson().cloned() else {
+        ui.label("Choose a lesson above, or open a lesson file (lightlab open lessons/02-ambient-light.toml).");
+        return;
+    };
+    let p = app.progress();
+    let n = lesson.steps.len();
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(p.step > 0, egui::Button::new("Previous"))
+            .on_hover_text("PageUp or Left arrow")
+            .clicked()
+        {
+            app.go_to_step(p.step.saturating_sub(1));
+        }
+        ui.label(format!("Step {} of {n}", p.step + 1));
+        if ui
+            .add_enabled(p.step + 1 < n, egui::Button::new("Next"))
+            .on_hover_text("PageDown or Right arrow")
+            .clicked()
+        {
+            app.go_to_step(p.step + 1);
+        }
+        if ui.button("Restart").clicked() {
+            app.set_progress(Progress::default());
+            app.go_to_step(0);
+        }
+    });
+    ui.add(
+        egui::ProgressBar::new((p.step + 1) as f32 / n.max(1) as f32).text(format!(
+            "{} of {} tasks done",
+            p.done.len(),
+            lesson.steps.iter().filter(|s| s.task.is_some()).count()
+        )),
+    );
+    let Some(step) = lesson.steps.get(p.step) else {
+        return;
+    };
+    ui.separator();
+    ui.heading(&step.title);
+    markdown::show(ui, &step.text, app.ui_scale.max(1.0));
+    if let Some(task) = &step.task {
+        ui.separator();
+        let done = p.done.contains(&p.step);
+        ui.label(egui::RichText::new(format!("Task: {}", task.goal)).strong());
+        ui.horizontal(|ui| {
+            if ui.button("Check my answer").clicked() {
+                app.check_step();
+            }
+            if ui
+                .button("Show me")
+                .on_hover_text("Apply a worked solution")
+                .clicked()
+            {
+                app.show_solution();
+            }
+        });
+        if done {
+            ui.colored_label(egui::Color32::from_rgb(0, 158, 115), "Task done.");
+        }
+        if let Some(v) = &app.player.verdict {
+            if v.done {
+                ui.colored_label(
+                    egui::Color32::from_rgb(0, 158, 115),
+                    "Well done: every condition holds.",
+                );
+            } else {
+                ui.colored_label(egui::Color32::from_rgb(230, 159, 0), "Not yet:");
+            }
+            for line in &v.report {
+                ui.monospace(line);
+            }
+        }
+        for (i, h) in p.hints(step).iter().enumerate() {
+            ui.label(format!("Hint {}: {h}", i + 1));
+        }
+    }
+}

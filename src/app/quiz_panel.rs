@@ -1,0 +1,234 @@
+//! Quiz mode: seeded questions on light types and the Phong model, graded
+//! on the spot, with the worked solution after each answer, a score at the
+//! end and a CSV of the answers.
+
+use super::LightLab;
+use crate::lesson::quiz::{self, Question, Response};
+use egui::Ui;
+
+/// The quiz in progress.
+pub struct QuizState {
+    /// The seed (the same seed gives the whole class the same quiz).
+    pub seed: u64,
+    /// Number of questions.
+    pub count: usize,
+    /// The questions.
+    pub questions: Vec<Question>,
+    /// The current question.
+    pub index: usize,
+    /// One response per question.
+    pub responses: Vec<Option<Response>>,
+    /// The selected choice of the current question.
+    pub choice: Option<usize>,
+    /// The typed number of the current question.
+    pub number: String,
+    /// Whether the current question was answered.
+    pub submitted: bool,
+    /// Where "Export CSV" writes.
+    pub csv_path: String,
+    pictures: Vec<(usize, egui::TextureHandle)>,
+}
+
+impl Default for QuizState {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            count: 10,
+            questions: Vec::new(),
+            index: 0,
+            responses: Vec::new(),
+            choice: None,
+            number: String::new(),
+            submitted: false,
+            csv_path: "quiz-scores.csv".into(),
+            pictures: Vec::new(),
+        }
+    }
+}
+
+impl QuizState {
+    /// Starts a new quiz from the seed.
+    pub fn start(&mut self) {
+        self.questions = quiz::generate(self.seed, self.count.clamp(1, 100), &[]);
+        self.responses = vec![None; self.questions.len()];
+        self.index = 0;
+        self.reset_answer();
+        self.pictures.clear();
+    }
+
+    fn reset_answer(&mut self) {
+        self.choice = None;
+        self.number.clear();
+        self.submitted = false;
+    }
+
+    /// The response typed or chosen so far.
+    #[must_use]
+    pub fn response(&self) -> Option<Response> {
+        let q = self.questions.get(self.index)?;
+        if q.choices.is_empty() {
+            self.number
+                .trim()
+                .replace(',', ".")
+                .parse()
+                .ok()
+                .map(Response::Number)
+        } else {
+            self.choice.map(Response::Choice)
+        }
+    }
+
+    /// Records the current answer.
+    pub fn submit(&mut self) {
+        if let Some(r) = self.response() {
+            if let Some(slot) = self.responses.get_mut(self.index) {
+                *slot = Some(r);
+            }
+            self.submitted = true;
+        }
+    }
+
+    /// Goes to the next question.
+    pub fn next(&mut self) {
+        if self.index < self.questions.len() {
+            self.index += 1;
+            self.reset_answer();
+            self.pictures.clear();
+        }
+    }
+
+    /// Right answers so far.
+    #[must_use]
+    pub fn score(&self) -> usize {
+        self.questions
+            .iter()
+            .zip(&self.responses)
+            .filter(|(q, r)| r.as_ref().is_some_and(|r| q.grade(r).correct))
+            .count()
+    }
+}
+
+/// The quiz panel.
+pub fn ui(app: &mut LightLab, ui: &mut Ui) {
+    let q = &mut app.quiz;
+    ui.horizontal(|ui| {
+        let l = ui.label("Seed");
+        ui.add(egui::DragValue::new(&mut q.seed).range(0..=u64::MAX))
+            .labelled_by(l.id);
+        let l = ui.label("Questions");
+        ui.add(egui::DragValue::new(&mut q.count).range(1..=100))
+            .labelled_by(l.id);
+        if ui.button("Start quiz").clicked() {
+            q.start();
+        }
+    });
+    if q.questions.is_empty() {
+        ui.label(
+            "Choose a seed and press Start. Everyone with the same seed gets the same questions.",
+        );
+        return;
+    }
+    if q.index >= q.questions.len() {
+        ui.heading(format!("Score: {} of {}", q.score(), q.questions.len()));
+        for (qq, r) in q.questions.iter().zip(&q.responses) {
+            let g = r.as_ref().map(|r| qq.grade(r));
+            ui.label(format!(
+                "{}. {} — {}",
+                qq.number,
+                qq.kind.name(),
+                g.map_or("not answered".into(), |g| g.feedback)
+            ));
+        }
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0));
+            if ui.button("Export CSV").clicked() {
+                let csv = quiz::scores_csv(&q.questions, &q.responses);
+                app.notice = match std::fs::write(q.csv_path.trim(), csv) {
+                    Ok(()) => format!("wrote {}", q.csv_path.trim()),
+                    Err(e) => format!("cannot write {}: {e}", q.csv_path.trim()),
+                };
+            }
+        });
+        return;
+    }
+    let question = q.questions[q.index].clone();
+    ui.label(format!(
+        "Question {} of {} ({})",
+        q.index + 1,
+        q.questions.len(),
+        question.kind.name()
+    ));
+    ui.label(egui::RichText::new(&question.prompt).strong());
+    if let Some(code) = &question.code {
+        ui.add(egui::Label::new(egui::RichText::new(code).monospace()));
+    }
+    if !question.pictures.is_empty() {
+        if q.pictures.len() != question.pictures.len() {
+            q.pictures = question
+                .pictures
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let (w, h) = crate::io::quiz::PICTURE_SIZE;
+                    let rgba = crate::io::quiz::picture_rgba(p);
+                    let img =
+                        egui::ColorImage::from_rgba_unmultiplied([w as usize, h as usize], &rgba);
+                    (
+                        i,
+                        ui.ctx().load_texture(
+                            format!("quiz-{}-{i}", question.number),
+                            img,
+                            egui::TextureOptions::LINEAR,
+                        ),
+                    )
+                })
+                .collect();
+        }
+        ui.horizontal(|ui| {
+            for (_, t) in &q.pictures {
+                ui.image((t.id(), egui::vec2(160.0, 120.0)));
+            }
+        });
+    }
+    ui.add_enabled_ui(!q.submitted, |ui| {
+        if question.choices.is_empty() {
+            ui.horizontal(|ui| {
+                let l = ui.label("Your answer:");
+                ui.add(egui::TextEdit::singleline(&mut q.number).desired_width(100.0))
+                    .labelled_by(l.id);
+            });
+        } else {
+            for (i, c) in question.choices.iter().enumerate() {
+                ui.radio_value(&mut q.choice, Some(i), c);
+            }
+        }
+    });
+    if q.submitted {
+        if let Some(Some(r)) = q.responses.get(q.index) {
+            let g = question.grade(r);
+            let colour = if g.correct {
+                egui::Color32::from_rgb(0, 158, 115)
+            } else {
+                egui::Color32::from_rgb(230, 159, 0)
+            };
+            ui.colored_label(colour, &g.feedback);
+        }
+        egui::CollapsingHeader::new("Worked solution")
+            .default_open(true)
+            .show(ui, |ui| {
+                ui.add(egui::Label::new(
+                    egui::RichText::new(&question.solution)
+                        .monospace()
+                        .size(11.0),
+                ));
+            });
+        if ui.button("Next question").clicked() {
+            q.next();
+        }
+    } else if ui
+        .add_enabled(q.response().is_some(), egui::Button::new("Submit"))
+        .clicked()
+    {
+        q.submit();
+    }
+}

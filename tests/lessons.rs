@@ -1,0 +1,400 @@
+//! Lessons and quizzes: every built-in lesson loads and every task is
+//! achievable; the checker reports broken lessons with line:col; quizzes
+//! are reproducible, graded right, and their numbers come from the probe.
+
+use crate::util::{root, temp_path};
+use lightlab::io::lesson::{BuiltIn, builtin_lessons, load_lesson, parse_lesson};
+use lightlab::lesson::quiz::{self, Answer, Kind, Response};
+use lightlab::lesson::{Progress, path};
+
+#[test]
+fn every_built_in_lesson_loads_and_every_task_is_achievable() {
+    let lessons = builtin_lessons().expect("built-in lessons load");
+    assert_eq!(lessons.len(), 12);
+    let mut tasks = 0;
+    for l in &lessons {
+        assert!(!l.steps.is_empty(), "{}", l.id);
+        for (i, step) in l.steps.iter().enumerate() {
+            assert!(step.scene.problems().is_empty(), "{} step {i}", l.id);
+            if let Some(t) = &step.task {
+                tasks += 1;
+                // Not solved before the student acts ...
+                let before = step.check(&step.scene).expect("check");
+                assert!(!before.done, "{} step {i} is solved from the start", l.id);
+                // ... and solved by its worked solution.
+                let solved = step.solved().expect("solution applies");
+                let after = step.check(&solved).expect("check");
+                assert!(after.done, "{} step {i}: {:?}", l.id, after.report);
+                assert!(!t.goal.is_empty() && !t.hints.is_empty());
+            }
+        }
+    }
+    assert!(tasks >= 20, "only {tasks} tasks");
+}
+
+#[test]
+fn lesson_files_on_disk_match_the_built_in_ones_and_pass_check() {
+    let dir = root().join("lessons");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).expect("lessons/") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            load_lesson(&p).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert_eq!(n, 12);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args(["check"])
+        .arg(&dir)
+        .output()
+        .expect("run lightlab check");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn lesson_error(text: &str) -> String {
+    match parse_lesson(text, "bad.toml", "bad", &BuiltIn) {
+        Ok(_) => panic!("should fail:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const GOOD: &str = r#"title = "T"
+[[steps]]
+title = "S"
+text = "t"
+scene = "default"
+probe = [0.45, 0.35]
+[steps.task]
+goal = "g"
+all = [ { quantity = "materials.red.ks", below = 0.01 } ]
+hints = ["h"]
+solution = { "materials.red.ks" = 0.0 }
+"#;
+
+#[test]
+fn a_good_lesson_loads() {
+    let l = parse_lesson(GOOD, "good.toml", "good", &BuiltIn).expect("loads");
+    assert_eq!(l.id, "good");
+    assert_eq!(l.steps.len(), 1);
+}
+
+#[test]
+fn broken_lessons_are_reported_with_line_and_column() {
+    let e = lesson_error(&GOOD.replace("materials.red.ks\", below", "materials.rde.ks\", below"));
+    assert!(
+        e.contains("bad.toml:9:22: error:") && e.contains("no material 'rde'"),
+        "{e}"
+    );
+    let e = lesson_error(&GOOD.replace("scene = \"default\"", "scene = \"nosuch\""));
+    assert!(
+        e.contains("bad.toml:5:9: error:") && e.contains("nosuch"),
+        "{e}"
+    );
+    let e = lesson_error(&GOOD.replace(
+        "\"materials.red.ks\" = 0.0 }",
+        "\"materials.red.ks\" = 0.5 }",
+    ));
+    assert!(
+        e.contains("bad.toml:11:12: error:") && e.contains("does not solve"),
+        "{e}"
+    );
+    let e = lesson_error(&GOOD.replace("probe = [0.45, 0.35]", "probe = [1.5, 0.35]"));
+    assert!(
+        e.contains("bad.toml:6:9: error:") && e.contains("outside the image"),
+        "{e}"
+    );
+    let e = lesson_error(&GOOD.replace("title = \"S\"", "title = \"S\"\nshow = [\"sliders\"]"));
+    assert!(
+        e.contains("bad.toml:4:9: error:") && e.contains("not a control"),
+        "{e}"
+    );
+    let e = lesson_error(&GOOD.replace("below = 0.01", "below = 0.01, above = 0.0"));
+    assert!(e.contains("exactly one of"), "{e}");
+    let e = lesson_error(&GOOD.replace("goal = \"g\"", "goal = \"g\"\ncolour = 1"));
+    assert!(
+        e.contains("bad.toml:9:1: error:") && e.contains("unknown field"),
+        "{e}"
+    );
+    // Already solved before the student does anything.
+    let e = lesson_error(&GOOD.replace("below = 0.01", "below = 0.9"));
+    assert!(e.contains("already solved"), "{e}");
+}
+
+#[test]
+fn check_reports_a_broken_lesson_file() {
+    let p = temp_path("lesson", "toml");
+    std::fs::write(
+        &p,
+        GOOD.replace(
+            "\"materials.red.ks\" = 0.0 }",
+            "\"materials.red.kq\" = 0.0 }",
+        ),
+    )
+    .expect("write");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .arg("check")
+        .arg(&p)
+        .output()
+        .expect("run");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(":11:12: error:") && !err.contains("panicked"),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(p);
+}
+
+#[test]
+fn hints_appear_one_per_wrong_try_and_progress_records_success() {
+    let l = parse_lesson(GOOD, "good.toml", "good", &BuiltIn).expect("loads");
+    let step = &l.steps[0];
+    let mut p = Progress::default();
+    let wrong = step.check(&step.scene).expect("check");
+    assert!(!wrong.done);
+    p.record(&wrong);
+    assert_eq!(p.hints(step), ["h".to_string()]);
+    p.record(&wrong);
+    assert_eq!(p.hints(step).len(), 1, "no more hints than written");
+    let right = step.check(&step.solved().expect("solved")).expect("check");
+    p.record(&right);
+    assert_eq!(p.done, vec![0]);
+}
+
+#[test]
+fn scene_paths_get_and_set() {
+    let mut s = crate::util::preset("default");
+    assert_eq!(
+        path::get(&s, "materials.red.ks").expect("ks"),
+        path::Value::Num(0.30000001192092896)
+    );
+    path::set(&mut s, "lights[2].position.y", &path::Value::Num(7.0)).expect("set");
+    assert_eq!(
+        path::get(&s, "lights[2].position.y").expect("y"),
+        path::Value::Num(7.0)
+    );
+    path::set(&mut s, "render.model", &path::Value::Text("blinn".into())).expect("model");
+    assert_eq!(s.render.model, lightlab::scene::Model::Blinn);
+    assert!(path::get(&s, "lights[9].intensity").is_err());
+    assert!(
+        path::get(&s, "lights[1].position.x").is_err(),
+        "a directional light has no position"
+    );
+    assert!(path::set(&mut s, "effects.max_depth", &path::Value::Num(1.5)).is_err());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_quiz() {
+    let a = quiz::generate(42, 20, &[]);
+    let b = quiz::generate(42, 20, &[]);
+    let c = quiz::generate(43, 20, &[]);
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    // Every kind appears.
+    for k in Kind::ALL {
+        assert!(a.iter().any(|q| q.kind == k), "{k:?}");
+    }
+}
+
+#[test]
+fn grading_right_wrong_and_within_tolerance() {
+    for q in quiz::generate(7, 25, &[]) {
+        match &q.answer {
+            Answer::Choice(i) => {
+                assert!(q.grade(&Response::Choice(*i)).correct);
+                assert!(
+                    !q.grade(&Response::Choice((i + 1) % q.choices.len()))
+                        .correct
+                );
+                assert!(!q.grade(&Response::Number(0.0)).correct);
+            }
+            Answer::Number { value, tolerance } => {
+                assert!(q.grade(&Response::Number(*value)).correct);
+                assert!(q.grade(&Response::Number(value + tolerance * 0.9)).correct);
+                assert!(!q.grade(&Response::Number(value + tolerance * 1.5)).correct);
+                assert!(!q.grade(&Response::Number(f64::NAN)).correct);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_numeric_answer_is_the_probes_value_and_matches_an_independent_computation() {
+    for q in quiz::generate(11, 40, &[Kind::Numeric]) {
+        let p = q.probe.clone().expect("numeric questions keep their probe");
+        let Answer::Number { value, .. } = q.answer else {
+            panic!("numeric");
+        };
+        let l = &p.lights[0];
+        let expected = match q.asked.as_deref() {
+            Some("n_dot_l") => l.n_dot_l,
+            Some("r_dot_v") => l.r_dot_v,
+            Some("diffuse") => l.diffuse[0],
+            Some("specular") => l.specular[0],
+            Some("intensity") => p.color[0],
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(value, f64::from(expected));
+        // Recompute N.L independently in f64 from the stated numbers.
+        let s = glam::DVec3::from(p.point.expect("S").map(f64::from));
+        let pos = glam::DVec3::from(l.position.expect("point light").map(f64::from));
+        let lv = (pos - s).normalize();
+        assert!((lv.y - f64::from(l.n_dot_l)).abs() < 1e-5);
+        assert!(p.hit && p.kind == Some("plane"));
+    }
+}
+
+#[test]
+fn struct_questions_are_unambiguous() {
+    for q in quiz::generate(5, 60, &[Kind::LightStruct]) {
+        let code = q.code.clone().expect("code");
+        let has_dir = ["dir;", "direction;", "towards;", "heading;"]
+            .iter()
+            .any(|f| code.contains(f));
+        let has_pos = ["pos;", "position;", "loc;", "location;", "origin;"]
+            .iter()
+            .any(|f| code.contains(f));
+        let expected = match (has_dir, has_pos) {
+            (false, false) => 0,
+            (true, false) => 1,
+            (false, true) => 2,
+            _ => panic!("both a direction and a position:\n{code}"),
+        };
+        assert_eq!(q.answer, Answer::Choice(expected), "{code}");
+    }
+}
+
+#[test]
+fn exports_are_well_formed() {
+    let qs = quiz::generate(3, 10, &[]);
+    let xml = lightlab::io::quiz::moodle_xml(&qs).expect("moodle");
+    assert!(xml.starts_with("<?xml") && xml.trim_end().ends_with("</quiz>"));
+    assert_eq!(xml.matches("<question ").count(), 10);
+    assert!(xml.contains("type=\"multichoice\"") && xml.contains("type=\"numerical\""));
+    assert!(xml.contains("<tolerance>") && xml.contains("encoding=\"base64\""));
+    // Every tag opened is closed (a light well-formedness check without an XML crate).
+    for tag in [
+        "quiz",
+        "question",
+        "questiontext",
+        "answer",
+        "name",
+        "generalfeedback",
+    ] {
+        let open =
+            xml.matches(&format!("<{tag}>")).count() + xml.matches(&format!("<{tag} ")).count();
+        assert_eq!(open, xml.matches(&format!("</{tag}>")).count(), "{tag}");
+    }
+    let gift = lightlab::io::quiz::gift(&qs).expect("gift");
+    assert_eq!(gift.matches("::Light Lab ").count(), 10);
+    assert!(gift.contains("#") && gift.contains("=") && gift.contains("data\\:image/png;base64,"));
+    let json: serde_json::Value =
+        serde_json::from_str(&lightlab::io::quiz::json(&qs, 3).expect("json")).expect("parses");
+    assert_eq!(json["seed"], 3);
+    let items = json["questions"].as_array().expect("array");
+    assert_eq!(items.len(), 10);
+    for q in items {
+        for f in [
+            "number", "kind", "prompt", "choices", "answer", "solution", "scenes",
+        ] {
+            assert!(q.get(f).is_some(), "{f} missing in {q}");
+        }
+    }
+    // Pictures are valid PNGs of the stated size.
+    let b64 = lightlab::io::quiz::base64(b"Light Lab");
+    assert_eq!(b64, "TGlnaHQgTGFi");
+    let pic = qs
+        .iter()
+        .find(|q| !q.pictures.is_empty())
+        .expect("a picture question");
+    let rgba = lightlab::io::quiz::picture_rgba(&pic.pictures[0]);
+    let png = lightlab::io::quiz::png_bytes(320, 240, &rgba).expect("png");
+    let img = image::load_from_memory(&png).expect("decodes");
+    assert_eq!((img.width(), img.height()), (320, 240));
+}
+
+#[test]
+fn quiz_cli_exports_and_grades() {
+    let out_path = temp_path("quiz", "xml");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "quiz", "export", "--format", "moodle", "--seed", "9", "--count", "4", "-o",
+        ])
+        .arg(&out_path)
+        .status()
+        .expect("run");
+    assert!(st.success());
+    assert!(
+        std::fs::read_to_string(&out_path)
+            .expect("written")
+            .contains("<quiz>")
+    );
+    let _ = std::fs::remove_file(out_path);
+    // Answer a struct question on the terminal with its right letter.
+    let qs = quiz::generate(9, 1, &[Kind::LightStruct]);
+    let Answer::Choice(i) = qs[0].answer else {
+        panic!()
+    };
+    let letter = (b'a' + i as u8) as char;
+    let csv = temp_path("scores", "csv");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "quiz",
+            "--seed",
+            "9",
+            "--count",
+            "1",
+            "--kinds",
+            "light-struct",
+            "--csv",
+        ])
+        .arg(&csv)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    use std::io::Write;
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(format!("{letter}\n").as_bytes())
+        .expect("answer");
+    let out = child.wait_with_output().expect("wait");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Score: 1 of 1"), "{text}");
+    let scores = std::fs::read_to_string(&csv).expect("csv");
+    assert!(
+        scores.lines().nth(1).expect("row").ends_with(",true"),
+        "{scores}"
+    );
+    let _ = std::fs::remove_file(csv);
+}
+
+#[test]
+fn misconception_renders_differ_from_the_correct_image() {
+    use lightlab::lesson::misconception::{Misconception, render};
+    let questions = quiz::generate(1, 60, &[Kind::SpotTheBug]);
+    for bug in Misconception::ALL {
+        // The question showing this bug, with the scene made for it.
+        let q = questions
+            .iter()
+            .find(|q| q.pictures[1].bug == Some(bug))
+            .expect("every bug appears in 60 questions");
+        let scene = q.pictures[0].scene.clone();
+        let correct = lightlab::render::render(&scene, 64, 48).rgba;
+        let wrong = render(&scene, 64, 48, bug);
+        assert_eq!(wrong.len(), correct.len());
+        let differing = wrong
+            .chunks(4)
+            .zip(correct.chunks(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(differing > 30, "{bug:?} changes only {differing} pixels");
+    }
+}
