@@ -56,19 +56,29 @@ pub fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray, t_max: f32) -> Opt
     let t_max = f64::from(t_max);
     let t = [t0, t1]
         .into_iter()
-        .find(|&t| t > 0.0 && (t as f32) > 0.0 && t < t_max)?;
+        .find(|&t| t > 0.0 && (t as f32) > 0.0 && (t as f32).is_finite() && t < t_max)?;
     let p = o + d * t;
     let radial = p - c;
     let len = radial.length();
     let n = if len > 0.0 { radial / len } else { DVec3::Y };
     let point = c + n * r;
     let point32 = point.as_vec3();
+    if !point32.is_finite() {
+        return None;
+    }
+    let error = point32.abs() * gamma(3)
+        + Vec3::splat((point.abs().max_element() * 16.0 * f64::EPSILON) as f32)
+        + center.abs() * gamma(1);
+    // Rounding moves S along the surface too, and over a distance e the
+    // sphere curves away from its tangent plane by e^2 / 2r. That is
+    // negligible unless the sphere is tiny next to its coordinates, where it
+    // exceeds the error along the normal; it is added to every axis (so
+    // `offset_distance` includes it), capped at the diameter.
+    let curve = (error.as_dvec3().length_squared() / (2.0 * r)).min(2.0 * r) as f32;
     Some(SurfaceHit {
         t: t as f32,
         point: point32,
         normal: n.as_vec3().try_normalize().unwrap_or(Vec3::Y),
-        error: point32.abs() * gamma(3)
-            + Vec3::splat((point.abs().max_element() * 16.0 * f64::EPSILON) as f32)
-            + center.abs() * gamma(1),
+        error: error + Vec3::splat(curve),
     })
 }
