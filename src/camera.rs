@@ -8,7 +8,7 @@
 //! ray of pixel (x, y) goes through the pixel's centre `(x + 0.5, y + 0.5)`,
 //! with x from the left and y from the top.
 
-use crate::geometry::Ray;
+use crate::geometry::{Ray, unit_vector};
 use crate::scene::Camera;
 use glam::{Vec2, Vec3};
 
@@ -42,15 +42,18 @@ impl View {
     pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
         let width = width.max(1);
         let height = height.max(1);
-        let forward = (camera.target - camera.eye)
-            .try_normalize()
-            .unwrap_or(Vec3::NEG_Z);
-        let right = forward
-            .cross(camera.up)
-            .try_normalize()
-            .or_else(|| forward.cross(Vec3::Y).try_normalize())
-            .or_else(|| forward.cross(Vec3::Z).try_normalize())
-            .unwrap_or(Vec3::X);
+        let forward = unit_vector(
+            camera.target - camera.eye,
+            camera.target.as_dvec3() - camera.eye.as_dvec3(),
+        )
+        .unwrap_or(Vec3::NEG_Z);
+        let right = unit_vector(
+            forward.cross(camera.up),
+            forward.as_dvec3().cross(camera.up.as_dvec3()),
+        )
+        .or_else(|| forward.cross(Vec3::Y).try_normalize())
+        .or_else(|| forward.cross(Vec3::Z).try_normalize())
+        .unwrap_or(Vec3::X);
         let up = right.cross(forward);
         let fov = camera.fov_y.clamp(1e-3, 179.9).to_radians();
         let half_h = (fov * 0.5).tan();

@@ -38,7 +38,14 @@
 //! * Every product of the non-negative quantities here saturates at
 //!   `f32::MAX` instead of overflowing, so extreme but valid inputs give
 //!   large finite values (which the display clamps), never `inf * 0 = NaN`.
+//!   A NaN that comes from a broken input (a scene built in code) is *not*
+//!   saturated away: it reaches the renderer's non-finite count, and the
+//!   display shows it as 0.
+//! * Vectors too long or too short for `f32` squares (a light 1e20 away, a
+//!   direction of length 1e-30) are normalized in `f64`
+//!   ([`crate::geometry::unit_vector`]): they keep their direction.
 
+use crate::geometry::unit_vector;
 use crate::scene::{Light, LightKind, Material, Model, Terms};
 use glam::Vec3;
 
@@ -89,18 +96,28 @@ pub struct LightGeometry {
     pub factors: LightFactors,
 }
 
-/// `a * b`, saturated at `f32::MAX` (inputs non-negative and finite).
+/// `a * b`, saturated at `f32::MAX` (inputs non-negative and finite). A NaN
+/// stays NaN (`min` would turn it into `f32::MAX`, a white pixel that hides
+/// a broken input from the renderer's non-finite count).
 #[inline]
 #[must_use]
 pub fn mul_sat(a: Vec3, b: Vec3) -> Vec3 {
-    (a * b).min(Vec3::splat(f32::MAX))
+    saturate(a * b)
 }
 
-/// `a + b`, saturated at `f32::MAX` (inputs non-negative and finite).
+/// `a + b`, saturated at `f32::MAX` (inputs non-negative and finite). A NaN
+/// stays NaN, as in [`mul_sat`].
 #[inline]
 #[must_use]
 pub fn add_sat(a: Vec3, b: Vec3) -> Vec3 {
-    (a + b).min(Vec3::splat(f32::MAX))
+    saturate(a + b)
+}
+
+/// `+inf` (and anything above `f32::MAX`) becomes `f32::MAX`; NaN is kept.
+#[inline]
+fn saturate(v: Vec3) -> Vec3 {
+    let max = Vec3::splat(f32::MAX);
+    Vec3::select(v.cmpgt(max), max, v)
 }
 
 /// A light's `Is = color * intensity`, saturated so it is always finite.
@@ -145,7 +162,7 @@ pub fn incidence(light: &Light, s: Vec3, n: Vec3) -> Option<Incidence> {
     match light.kind {
         LightKind::Ambient => None,
         LightKind::Directional { direction } => Some(Incidence {
-            l: (-direction).try_normalize().unwrap_or(n),
+            l: unit_vector(-direction, -direction.as_dvec3()).unwrap_or(n),
             strength: strength(light),
             attenuation: 1.0,
             distance: f32::INFINITY,
@@ -156,8 +173,15 @@ pub fn incidence(light: &Light, s: Vec3, n: Vec3) -> Option<Incidence> {
             attenuation: att,
         } => {
             let to_light = position - s;
-            let distance = to_light.length();
-            let (l, l_fallback) = match to_light.try_normalize() {
+            let wide = position.as_dvec3() - s.as_dvec3();
+            // Beyond the range where f32 squares are exact enough (|P - S|
+            // above ~1.8e19 or below ~1e-19), measure in f64.
+            let distance = if to_light.length_squared().is_normal() {
+                to_light.length()
+            } else {
+                wide.length() as f32
+            };
+            let (l, l_fallback) = match unit_vector(to_light, wide) {
                 Some(l) => (l, false),
                 None => (n, true),
             };

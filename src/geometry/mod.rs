@@ -21,7 +21,7 @@ pub use plane::intersect_plane;
 pub use sphere::intersect_sphere;
 
 use crate::scene::{Object, Shape};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// A ray `origin + t * dir` for `t > 0`. `dir` is a unit vector.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,6 +96,23 @@ pub fn occluded(objects: &[Object], ray: &Ray, t_max: f32) -> Option<usize> {
     objects
         .iter()
         .position(|o| intersect_shape(&o.shape, ray, t_max).is_some())
+}
+
+/// The unit vector along `v`, where `wide` is the same vector computed in
+/// `f64` (typically the difference of two `f32` points, which can overflow
+/// in `f32`). While `v`'s squared length is a normal `f32` (every ordinary
+/// case) this is exactly `v.try_normalize()`; beyond that, for vectors
+/// longer than about 1.8e19 or shorter than about 1e-19, `wide` is
+/// normalized in `f64`, so they keep their direction instead of falling
+/// back. `None` only for the zero vector (or a non-finite one).
+#[must_use]
+pub fn unit_vector(v: Vec3, wide: DVec3) -> Option<Vec3> {
+    if v.length_squared().is_normal() {
+        v.try_normalize()
+    } else {
+        wide.try_normalize()
+            .and_then(|u| u.as_vec3().try_normalize())
+    }
 }
 
 /// Face-forwarding (the lecture's "+-"): the normal of the side that faces

@@ -144,12 +144,14 @@ pub fn fov(v: f64) -> Result<(), Problem> {
     }
 }
 
-/// Directions and plane normals must be non-zero (and long enough that
-/// normalizing them in `f32` is exact enough to be meaningful).
+/// Directions and plane normals must be non-zero, as the `f32` vector the
+/// renderer uses (which normalizes any non-zero length, see
+/// [`crate::geometry::unit_vector`]).
 pub fn non_zero(name: &str, v: [f64; 3]) -> Result<(), Problem> {
-    let len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    // The f32 vector the renderer will use must be non-zero; its length is
+    // measured in f64, where neither 1e-30 nor 1e30 under- or overflows.
     let f = glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
-    if len2 > 0.0 && f.try_normalize().is_some() {
+    if f.is_finite() && f.as_dvec3().length_squared() > 0.0 {
         Ok(())
     } else {
         Err(Problem::new(
@@ -166,18 +168,18 @@ pub fn non_zero(name: &str, v: [f64; 3]) -> Result<(), Problem> {
 
 /// `eye != target`, and `up` not parallel to the view direction.
 pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Problem> {
-    let e = glam::DVec3::from(eye);
-    let t = glam::DVec3::from(target);
-    let u = glam::DVec3::from(up);
-    let forward = (t - e).as_vec3().try_normalize();
-    let Some(forward) = forward else {
+    // Checked on the f32 values the camera will hold, in f64 arithmetic so
+    // that very long or very short vectors neither overflow nor underflow.
+    let as_f32 = |v: [f64; 3]| glam::DVec3::from(v).as_vec3().as_dvec3();
+    let (e, t, u) = (as_f32(eye), as_f32(target), as_f32(up));
+    let Some(forward) = (t - e).try_normalize() else {
         return Err(Problem::new(
             "camera eye and target are the same point, so there is no view direction",
             "move target to the point the camera should look at",
         ));
     };
-    let right = forward.cross(u.as_vec3()).try_normalize();
-    if right.is_none() || forward.cross(u.as_vec3().normalize_or_zero()).length() < 1e-6 {
+    let sin = u.try_normalize().map_or(0.0, |u| forward.cross(u).length());
+    if !(sin >= 1e-6) {
         return Err(Problem::new(
             "camera up is parallel to the view direction (target - eye), so 'up' on screen is undefined",
             "use up = [0.0, 1.0, 0.0] unless the camera looks straight up or down; then use [0.0, 0.0, -1.0]",
