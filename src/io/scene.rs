@@ -488,6 +488,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             let r = s.get_ref();
             let center = ck.vec3("center", &r.center);
             let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
+            warn_tiny_sphere(ck, &r.radius, center, radius, camera.eye);
             (
                 Shape::Sphere { center, radius },
                 &r.material,
@@ -654,6 +655,42 @@ fn convert_light(
         enabled: r.enabled.unwrap_or(true),
         casts_shadows: r.shadows.as_ref().is_none_or(|s| *s.get_ref()),
     })
+}
+
+/// Warns about a sphere much smaller than its coordinates: a radius below
+/// 1e-4 of the centre's distance from the origin or from the eye. An `f32`
+/// keeps about 7 significant digits, so S, N and the shadow-ray offsets of
+/// such a sphere are rounded by a visible fraction of its size.
+fn warn_tiny_sphere(ck: &mut Checker<'_>, raw: &Num, center: Vec3, radius: f32, eye: Vec3) {
+    let c = center.as_dvec3();
+    let (from_origin, from_eye) = (c.length(), c.distance(eye.as_dvec3()));
+    let (far, what) = if from_origin >= from_eye {
+        (from_origin, "the origin")
+    } else {
+        (from_eye, "the eye")
+    };
+    let r = f64::from(radius);
+    if r > 0.0 && r < 1e-4 * far {
+        // Half an ulp per axis of coordinates of size `far`, relative to r.
+        let rounding = far * 3f64.sqrt() * 2f64.powi(-24) / r;
+        let far = if (1e-3..1e6).contains(&far) {
+            format!("{far:.3}")
+        } else {
+            format!("{far:.3e}")
+        };
+        ck.warn(
+            raw.span(),
+            format!(
+                "radius = {} is much smaller than the sphere's distance {far} from {what}: \
+                 f32 coordinates there are rounded by up to {:.2}% of the radius, \
+                 which may show as jagged edges, speckled shadows or a missing sphere",
+                rules::show(*raw.get_ref()),
+                100.0 * rounding
+            ),
+            "keep features at least 1e-4 times their coordinates: scale the scene up, \
+             or move it (with the camera) near the origin",
+        );
+    }
 }
 
 /// Warns about a point light inside a sphere: it lights only the inside.
