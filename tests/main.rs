@@ -7,6 +7,7 @@ mod effects;
 mod golden;
 mod lessons;
 mod probe;
+mod robust;
 mod scene_errors;
 mod shading;
 mod util;
