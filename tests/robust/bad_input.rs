@@ -225,30 +225,61 @@ fn the_number_finder_finds_the_numbers_of_the_default_scene() {
 
 #[test]
 fn every_number_of_every_preset_replaced_by_a_hostile_value() {
-    let mut renderer = Renderer::new(1);
-    let (mut total, mut rendered, mut failures) = (0usize, 0usize, Vec::new());
+    // Every (preset, number, value) triple, shared among a few threads.
+    let mut jobs = Vec::new();
     for (name, path) in presets() {
         let text = std::fs::read_to_string(&path).expect("read the preset");
         let found = numbers(&text);
         assert!(found.len() > 10, "{name}: numbers found {}", found.len());
         let camera = camera_lines(&found);
         let file = format!("assets/scenes/{name}.toml");
-        for n in &found {
-            for v in HOSTILE {
-                total += 1;
-                let mutated = replace(&text, n, v);
-                match judge(&file, &mutated, &[n], &camera, &mut renderer, 48, 36, true) {
-                    Ok(r) => rendered += usize::from(r),
-                    Err(e) => failures.push(format!("{e}\n  (value {v})")),
-                }
-            }
-        }
+        jobs.push((file, text, found, camera));
     }
+    let triples: Vec<(usize, usize, &str)> = jobs
+        .iter()
+        .enumerate()
+        .flat_map(|(j, job)| (0..job.2.len()).flat_map(move |k| HOSTILE.map(|v| (j, k, v))))
+        .collect();
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get().clamp(1, 4));
+    let chunk = triples.len().div_ceil(threads);
+    let results: Vec<(usize, Vec<String>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = triples
+            .chunks(chunk)
+            .map(|part| {
+                let jobs = &jobs;
+                scope.spawn(move || {
+                    let mut renderer = Renderer::new(1);
+                    let (mut rendered, mut failures) = (0usize, Vec::new());
+                    for &(j, k, v) in part {
+                        let (file, text, found, camera) = &jobs[j];
+                        let n = &found[k];
+                        let mutated = replace(text, n, v);
+                        match judge(file, &mutated, &[n], camera, &mut renderer, 48, 36, true) {
+                            Ok(r) => rendered += usize::from(r),
+                            Err(e) => failures.push(format!("{e}\n  (value {v})")),
+                        }
+                    }
+                    (rendered, failures)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a sweep thread panicked"))
+            .collect()
+    });
+    let total = triples.len();
+    let rendered: usize = results.iter().map(|r| r.0).sum();
+    let failures: Vec<&String> = results.iter().flat_map(|r| &r.1).collect();
     assert!(
         failures.is_empty(),
         "{} of {total} mutations failed:\n{}",
         failures.len(),
-        failures.join("\n")
+        failures
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     assert!(total > 1000, "only {total} mutations");
     // Both outcomes happen: some values are accepted (and render), some not.
