@@ -4,7 +4,7 @@
 //! values; zero-length and huge vectors through every normalization.
 
 use super::strategies::{
-    assert_frame_clean, assert_probe_finite, config, log_uniform, render_clean, unit_dir,
+    assert_frame_clean, assert_probe_finite, config, log_uniform, render_clean, uniform32, unit_dir,
 };
 use crate::util::{plane_scene, white};
 use glam::{DVec3, Vec3};
@@ -276,9 +276,9 @@ proptest! {
         l in unit_dir(),
         exact_r in any::<bool>(),
         exponent in log_uniform(5.0, 7.0),
-        ks in 0.01f32..=1.0,
+        ks in uniform32(0.01, 1.0),
         is in log_uniform(-2.0, 3.0),
-        cs in (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0),
+        cs in (uniform32(0.0, 1.0), uniform32(0.0, 1.0), uniform32(0.0, 1.0)),
     ) {
         let (n, l, r) = lit_pair(n, l);
         let v = if exact_r { r } else { r.normalize() };

@@ -4,7 +4,7 @@
 //! camera standing on the plane.
 
 use super::strategies::{
-    assert_probe_finite, basis, config, log_point, log_uniform, render_clean, unit_dir,
+    assert_probe_finite, basis, config, log_point, log_uniform, render_clean, uniform, unit_dir,
 };
 use glam::{DVec3, Vec3};
 use lightlab::geometry::{Ray, SurfaceHit, intersect_plane};
@@ -25,16 +25,19 @@ fn residual(k: [f32; 4], p: Vec3) -> (f64, f64) {
     ((n.dot(p) + d).abs(), n.abs().dot(p.abs()) + d.abs())
 }
 
-/// A hit is finite everywhere, has t > 0, and lies on the plane to a
-/// relative 1e-6 of the size of the equation's terms.
+/// A hit of a ray from `origin` is finite everywhere, has t > 0, and lies
+/// on the plane to a relative 1e-6 of the size of the equation's terms, at
+/// S and at the origin (where the equation was evaluated: when S is at the
+/// plane's origin its terms cancel to nothing, but not those at the ray's).
 #[track_caller]
-fn assert_on_plane(k: [f32; 4], h: &SurfaceHit) {
+fn assert_on_plane(k: [f32; 4], origin: Vec3, h: &SurfaceHit) {
     assert!(h.t.is_finite() && h.t > 0.0, "t = {}", h.t);
     assert!(
         h.point.is_finite() && h.error.is_finite() && h.normal.is_finite(),
         "{h:?}"
     );
     let (res, scale) = residual(k, h.point);
+    let scale = scale + residual(k, origin).1;
     assert!(
         res <= 1e-6 * scale,
         "plane {k:?}: residual {res:e} at {} (scale {scale:e})",
@@ -133,19 +136,19 @@ fn nearly_parallel_ray_beyond_the_range_of_f32() {
         for origin in [Vec3::new(0.0, 1.0, 0.0), Vec3::new(-5.0, 1e3, 2.0)] {
             let h = shoot(k, origin, down);
             if let Some(h) = h {
-                assert_on_plane(k, &h);
+                assert_on_plane(k, origin, &h);
             }
             // The same from below, going up.
             let h = shoot(k, -origin, -down);
             if let Some(h) = h {
-                assert_on_plane(k, &h);
+                assert_on_plane(k, -origin, &h);
             }
         }
     }
     // Within range (t = 1e-3 / 1e-40 = 1e37) it is a real, finite hit.
-    let h = shoot(k, Vec3::new(0.0, 1e-3, 0.0), Vec3::new(1.0, -1e-40, 0.0))
-        .expect("t = 1e37 is a finite f32");
-    assert_on_plane(k, &h);
+    let origin = Vec3::new(0.0, 1e-3, 0.0);
+    let h = shoot(k, origin, Vec3::new(1.0, -1e-40, 0.0)).expect("t = 1e37 is a finite f32");
+    assert_on_plane(k, origin, &h);
     assert!((h.t / 1e37 - 1.0).abs() < 1e-3, "t = {}", h.t);
 }
 
@@ -162,7 +165,7 @@ proptest! {
         p0 in log_point(-8.0, 3.0),
         height in log_uniform(-1.0, 1.0),
         reach in log_uniform(5.5, 6.5),
-        angle in 0.0f64..std::f64::consts::TAU,
+        angle in uniform(0.0, std::f64::consts::TAU),
     ) {
         let n = normal.as_dvec3();
         let kn = (n * scale).as_vec3();
@@ -177,7 +180,7 @@ proptest! {
         let t_ref = -(kn.dot(origin.as_dvec3()) + f64::from(k[3])) / kn.dot(dir.as_dvec3());
         if t_ref > 0.0 && t_ref < 1e30 {
             let h = hit.expect("the reference hits");
-            assert_on_plane(k, &h);
+            assert_on_plane(k, origin, &h);
             let rel = (f64::from(h.t) - t_ref).abs() / t_ref;
             prop_assert!(rel < 1e-6, "t = {}, reference {t_ref}", h.t);
         } else if t_ref < 0.0 {

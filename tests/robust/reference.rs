@@ -9,8 +9,9 @@
 //! shadow edge, a silhouette, a near-tie of two surfaces) a case within a
 //! small band of the discontinuity is not compared.
 
+use super::secondary::scaled;
 use super::sphere::reference_t;
-use super::strategies::{assert_probe_finite, config, log_uniform, unit_dir};
+use super::strategies::{assert_probe_finite, config, log_uniform, uniform32, unit_dir};
 use glam::{DVec3, Vec3};
 use lightlab::probe::{Probe, probe};
 use lightlab::scene::{
@@ -68,7 +69,12 @@ fn roots(shape: &Shape, o: DVec3, dir: DVec3) -> (Vec<f64>, Option<f64>) {
 /// The closest hit (object, t) with t > 0 of the ray from the eye; `Err`
 /// when the answer is ambiguous (a silhouette, a near tie of two objects, a
 /// surface through the eye).
-fn reference_hit(objects: &[Object], o: DVec3, dir: DVec3) -> Result<Option<(usize, f64)>, ()> {
+fn reference_hit(
+    objects: &[Object],
+    o: DVec3,
+    dir: DVec3,
+    scale: f64,
+) -> Result<Option<(usize, f64)>, ()> {
     let mut all: Vec<(f64, usize)> = Vec::new();
     for (i, obj) in objects.iter().enumerate() {
         let (ts, edge) = roots(&obj.shape, o, dir);
@@ -82,7 +88,7 @@ fn reference_hit(objects: &[Object], o: DVec3, dir: DVec3) -> Result<Option<(usi
     let Some(&(t0, i0)) = all.first() else {
         return Ok(None);
     };
-    if t0 < 1e-4 {
+    if t0 < 1e-4 * scale {
         return Err(());
     }
     if all
@@ -129,8 +135,9 @@ fn reference_blocked(
     s: DVec3,
     l: DVec3,
     dist: f64,
+    scale: f64,
 ) -> Result<bool, ()> {
-    let tol = 1e-4 * (1.0 + s.abs().max_element());
+    let tol = 1e-4 * (scale + s.abs().max_element());
     let mut blocked = false;
     for (i, obj) in scene.objects.iter().enumerate() {
         let (mut ts, edge) = roots(&obj.shape, s, l);
@@ -160,7 +167,7 @@ fn reference_blocked(
 
 /// Everything at the probed point, in f64, from the probe's S. `Err` when
 /// the case is within a band of a discontinuity.
-fn reference_lights(scene: &Scene, p: &Probe) -> Result<(DVec3, Vec<RefLight>), ()> {
+fn reference_lights(scene: &Scene, p: &Probe, scale: f64) -> Result<(DVec3, Vec<RefLight>), ()> {
     let object = p.object.ok_or(())?;
     let s = d(Vec3::from(p.point.ok_or(())?));
     let q = d(scene.camera.eye);
@@ -201,7 +208,7 @@ fn reference_lights(scene: &Scene, p: &Probe) -> Result<(DVec3, Vec<RefLight>), 
             } => {
                 let to = d(position) - s;
                 let dist = to.length();
-                if dist < 1e-3 {
+                if dist < 1e-3 * scale {
                     return Err(());
                 }
                 let att = attenuation.map_or(1.0, |[kc, kl, kq]| {
@@ -224,7 +231,7 @@ fn reference_lights(scene: &Scene, p: &Probe) -> Result<(DVec3, Vec<RefLight>), 
         let shadowed = scene.effects.shadows
             && light.casts_shadows
             && n_dot_l > 0.0
-            && reference_blocked(scene, object, s, l, dist)?;
+            && reference_blocked(scene, object, s, l, dist, scale)?;
         let vis = if shadowed { 0.0 } else { 1.0 };
         let diffuse = if terms.diffuse {
             f64::from(m.kd) * is * cd * n_dot_l.max(0.0) * attenuation * vis
@@ -282,14 +289,25 @@ fn close3(what: &str, got: [f32; 3], want: DVec3, abs: f64, rel: f64) -> Result<
 }
 
 /// Compares a probe with the reference. Returns whether the case was compared.
-fn compare(scene: &Scene, w: u32, h: u32, x: u32, y: u32) -> Result<bool, TestCaseError> {
+/// `scale` is the size of the scene (1 for the generated one).
+fn compare(
+    scene: &Scene,
+    scale: f64,
+    (w, h): (u32, u32),
+    (x, y): (u32, u32),
+) -> Result<bool, TestCaseError> {
     let p = probe(scene, w, h, x, y);
     assert_probe_finite(&p, "random scene");
     // SPEC section 3: the camera ray.
     let dir = reference_ray(&scene.camera, w, h, x, y);
     close3("ray", p.ray, dir, 2e-6, 0.0)?;
     // The closest hit, from the f32 ray the renderer used.
-    let Ok(hit) = reference_hit(&scene.objects, d(scene.camera.eye), d(Vec3::from(p.ray))) else {
+    let Ok(hit) = reference_hit(
+        &scene.objects,
+        d(scene.camera.eye),
+        d(Vec3::from(p.ray)),
+        scale,
+    ) else {
         return Ok(false);
     };
     let Some((object, t)) = hit else {
@@ -302,10 +320,10 @@ fn compare(scene: &Scene, w: u32, h: u32, x: u32, y: u32) -> Result<bool, TestCa
         return Ok(true);
     };
     prop_assert_eq!(p.object, Some(object), "closest object");
-    close("t", f64::from(p.t.expect("t")), t, 1e-6, 1e-5)?;
+    close("t", f64::from(p.t.expect("t")), t, 1e-6 * scale, 1e-5)?;
     let s = d(scene.camera.eye) + d(Vec3::from(p.ray)) * t;
-    close3("S", p.point.expect("S"), s, 1e-5, 1e-5)?;
-    let Ok((ambient, lights)) = reference_lights(scene, &p) else {
+    close3("S", p.point.expect("S"), s, 1e-5 * scale, 1e-5)?;
+    let Ok((ambient, lights)) = reference_lights(scene, &p, scale) else {
         return Ok(false);
     };
     let ps = d(Vec3::from(p.point.expect("S")));
@@ -381,11 +399,16 @@ fn compare(scene: &Scene, w: u32, h: u32, x: u32, y: u32) -> Result<bool, TestCa
 }
 
 fn colour() -> impl Strategy<Value = Vec3> {
-    (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0).prop_map(|(r, g, b)| Vec3::new(r, g, b))
+    (
+        uniform32(0.0, 1.0),
+        uniform32(0.0, 1.0),
+        uniform32(0.0, 1.0),
+    )
+        .prop_map(|(r, g, b)| Vec3::new(r, g, b))
 }
 
 fn coefficient() -> impl Strategy<Value = f32> {
-    prop_oneof![4 => 0.0f32..=1.0, 1 => Just(0.0), 1 => Just(1.0)]
+    prop_oneof![4 => uniform32(0.0, 1.0), 1 => Just(0.0), 1 => Just(1.0)]
 }
 
 fn material() -> impl Strategy<Value = Material> {
@@ -411,9 +434,9 @@ fn point3(lo: f32, hi: f32) -> impl Strategy<Value = Vec3> {
 
 fn shape() -> impl Strategy<Value = Shape> {
     prop_oneof![
-        3 => (point3(-3.0, 3.0), 0.2f32..1.5)
+        3 => (point3(-3.0, 3.0), uniform32(0.2, 1.5))
             .prop_map(|(center, radius)| Shape::Sphere { center, radius }),
-        1 => (unit_dir(), log_uniform(-1.0, 1.0), -2.0f32..2.0).prop_map(|(n, s, dd)| {
+        1 => (unit_dir(), log_uniform(-1.0, 1.0), uniform32(-2.0, 2.0)).prop_map(|(n, s, dd)| {
             let n = n * s as f32;
             Shape::Plane { coefficients: [n.x, n.y, n.z, dd] }
         }),
@@ -427,7 +450,7 @@ fn light() -> impl Strategy<Value = Light> {
             .prop_map(|(d, m)| LightKind::Directional { direction: d * m as f32 }),
         2 => (
             point3(-5.0, 5.0),
-            prop::option::of((0.1f32..1.0, 0.0f32..0.5, 0.0f32..0.2)),
+            prop::option::of((uniform32(0.1, 1.0), uniform32(0.0, 0.5), uniform32(0.0, 0.2))),
         )
             .prop_map(|(position, a)| LightKind::Point {
                 position,
@@ -437,7 +460,7 @@ fn light() -> impl Strategy<Value = Light> {
     (
         kind,
         colour(),
-        0.0f32..2.0,
+        uniform32(0.0, 2.0),
         prop::bool::weighted(0.9),
         prop::bool::weighted(0.8),
     )
@@ -452,8 +475,13 @@ fn light() -> impl Strategy<Value = Light> {
 }
 
 fn scene() -> impl Strategy<Value = Scene> {
-    let camera = (unit_dir(), 4.0f32..10.0, point3(-1.0, 1.0), 20.0f32..90.0).prop_map(
-        |(from, dist, target, fov_y)| {
+    let camera = (
+        unit_dir(),
+        uniform32(4.0, 10.0),
+        point3(-1.0, 1.0),
+        uniform32(20.0, 90.0),
+    )
+        .prop_map(|(from, dist, target, fov_y)| {
             let eye = target + from * dist;
             let up = if from.y.abs() > 0.9 { Vec3::Z } else { Vec3::Y };
             Camera {
@@ -462,8 +490,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                 up,
                 fov_y,
             }
-        },
-    );
+        });
     let render = (
         any::<bool>(),
         any::<bool>(),
@@ -520,17 +547,19 @@ proptest! {
     #![proptest_config(config(512))]
 
     /// Random scenes (1 to 4 spheres and planes, 1 to 4 lights of every
-    /// kind, attenuation, shadows, Phong and Blinn, any terms), four random
-    /// pixels each: the probe's camera ray, hit, S, N, V, and per light N.L,
-    /// R.V, N.H, attenuation, shadow, diffuse, specular and the sum agree
-    /// with the f64 reference.
+    /// kind, attenuation, shadows, Phong and Blinn, any terms), scaled as a
+    /// whole by 10^U(-6, 6), four random pixels each: the probe's camera
+    /// ray, hit, S, N, V, and per light N.L, R.V, N.H, attenuation, shadow,
+    /// diffuse, specular and the sum agree with the f64 reference.
     #[test]
     fn the_probe_agrees_with_an_f64_reference_of_the_spec(
         scene in scene(),
+        scale in prop_oneof![1 => Just(1.0), 2 => log_uniform(-6.0, 6.0)],
         pixels in prop::collection::vec((0u32..32, 0u32..24), 4),
     ) {
-        for (x, y) in pixels {
-            compare(&scene, 32, 24, x, y)?;
+        let scene = scaled(&scene, scale as f32);
+        for pixel in pixels {
+            compare(&scene, scale, (32, 24), pixel)?;
         }
     }
 
@@ -546,7 +575,7 @@ proptest! {
         blinn in any::<bool>(),
         m in material(),
         strength in colour(),
-        weight in 0.0f32..=1.0,
+        weight in uniform32(0.0, 1.0),
     ) {
         let model = if blinn { Model::Blinn } else { Model::Phong };
         let r32 = 2.0 * n.dot(l) * n - l;
@@ -561,9 +590,16 @@ proptest! {
         let r = 2.0 * n_dot_l * nd - ld;
         let r_dot_v = r.dot(vd);
         let hd = (ld + vd).try_normalize();
-        prop_assume!((ld + vd).length() > 1e-4 && n_dot_l.abs() > 1e-5);
         let n_dot_h = hd.map_or(0.0, |h| nd.dot(h));
         let g = light_geometry(n, v, l, model, weight);
+        prop_assert!(g.r.is_finite() && g.r_dot_v.is_finite() && g.n_dot_h.is_finite());
+        prop_assert!((0.0..=1.0).contains(&g.factors.diffuse));
+        prop_assert!((0.0..=1.0).contains(&g.factors.spec_base));
+        if (ld + vd).length() <= 1e-4 || n_dot_l.abs() <= 1e-5 {
+            // H (nearly) undefined, or the terminator where specular
+            // switches: only the bounds above hold.
+            return Ok(());
+        }
         close("N.L", f64::from(g.n_dot_l), n_dot_l, 1e-6, 0.0)?;
         close("R.V", f64::from(g.r_dot_v), r_dot_v, 2e-6, 0.0)?;
         close("N.H", f64::from(g.n_dot_h), n_dot_h, 2e-6, 0.0)?;
@@ -598,7 +634,7 @@ proptest! {
         s in point3(-100.0, 100.0),
         to in unit_dir(),
         dist in log_uniform(-3.0, 3.0),
-        att in (0.1f32..1.0, 0.0f32..1.0, 0.0f32..1.0),
+        att in (uniform32(0.1, 1.0), uniform32(0.0, 1.0), uniform32(0.0, 1.0)),
         n in unit_dir(),
     ) {
         let position = (d(s) + d(to) * dist).as_vec3();

@@ -7,7 +7,7 @@
 //! Triangles: there is no triangle (mesh) type yet; when one lands, add a
 //! third reintersection property here with the same shape as the two below.
 
-use super::strategies::{config, log_point, log_uniform, render_clean, unit_dir};
+use super::strategies::{config, log_point, log_uniform, render_clean, uniform, unit_dir};
 use glam::{DVec3, Vec3};
 use lightlab::geometry::{
     Ray, SurfaceHit, face_forward, intersect_plane, intersect_sphere, leave, offset_distance,
@@ -51,11 +51,11 @@ proptest! {
     /// ray leaving to the inside only hits its far side, never S itself.
     #[test]
     fn rays_leaving_a_sphere_never_hit_it_again(
-        r_exp in -4.0f64..4.0,
+        r_exp in uniform(-4.0, 4.0),
         c in log_point(-8.0, 8.0),
         from in unit_dir(),
         back in log_uniform(0.2, 3.0),
-        off in (unit_dir(), 0.0f64..0.9),
+        off in (unit_dir(), uniform(0.0, 0.9)),
         outgoing in prop::collection::vec(unit_dir(), 8),
     ) {
         let r = 10f64.powf(r_exp) as f32;
@@ -152,9 +152,39 @@ fn reintersection_witnesses_hit_at_extreme_scales() {
     }
 }
 
+/// Regression (found by the property above): a unit sphere 2.4e6 from the
+/// origin, where f32 coordinates are 0.25 apart. Rounding S sideways put it
+/// outside the curved surface by more than the error bound along the
+/// normal, so the ray leaving inwards (-N) re-entered the near side at
+/// t = 0.03 instead of reaching the far side 2 away. The error bound now
+/// includes the curvature term.
+#[test]
+fn regression_inward_ray_from_a_tiny_sphere_far_away_re_hit_its_near_side() {
+    let c = DVec3::new(2_365_180.609_517_897, 1.0, 1.0).as_vec3();
+    let r = 1.0f32;
+    let from = Vec3::new(-0.671_889_7, -0.740_651_2, 0.0);
+    let origin = (c.as_dvec3() + from.as_dvec3() * 159.430_918_436_517_83).as_vec3();
+    let target = c.as_dvec3() + Vec3::new(0.251_290_26, -0.967_911_8, 0.0).as_dvec3() * 0.805_146_3;
+    let dir = aim(origin, target).expect("distinct points");
+    let h = intersect_sphere(c, r, &Ray { origin, dir }, f32::INFINITY).expect("aimed at the disc");
+    for w in [-h.normal, h.normal] {
+        let o = start(&h, dir, w);
+        let again = intersect_sphere(c, r, &Ray { origin: o, dir: w }, f32::INFINITY);
+        if w.dot(h.normal) > 0.0 {
+            assert_eq!(again, None, "outwards: no hit");
+        } else if let Some(a) = again {
+            assert!(
+                a.t > 1.0,
+                "inwards: the far side (2 away), not S: t = {}",
+                a.t
+            );
+        }
+    }
+}
+
 /// `scene` with every position and size multiplied by `s` (directions, the
 /// plane normal and `up` unchanged).
-fn scaled(scene: &Scene, s: f32) -> Scene {
+pub fn scaled(scene: &Scene, s: f32) -> Scene {
     let mut out = scene.clone();
     out.camera.eye *= s;
     out.camera.target *= s;

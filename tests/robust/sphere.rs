@@ -7,7 +7,9 @@
 //! same `f32` inputs, so the only difference measured is the production
 //! code's own rounding.
 
-use super::strategies::{assert_frame_clean, assert_probe_finite, basis, config, ulps, unit_dir};
+use super::strategies::{
+    assert_frame_clean, assert_probe_finite, basis, config, ulps, uniform, unit_dir,
+};
 use glam::{DVec3, Vec3};
 use lightlab::geometry::{Ray, SurfaceHit, intersect_sphere};
 use lightlab::probe::probe;
@@ -73,11 +75,11 @@ proptest! {
     /// up to a distance of 1e3 r, and to 1e-4 beyond.
     #[test]
     fn small_sphere_far_away(
-        ratio_exp in 2.0f64..5.0,
-        r_exp in -4.0f64..4.0,
-        offset in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        ratio_exp in uniform(2.0, 5.0),
+        r_exp in uniform(-4.0, 4.0),
+        offset in (uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)),
         view in unit_dir(),
-        spot in (0.0f64..0.9, 0.0f64..std::f64::consts::TAU),
+        spot in (uniform(0.0, 0.9), uniform(0.0, std::f64::consts::TAU)),
     ) {
         let r = 10f64.powf(r_exp);
         let ratio = 10f64.powf(ratio_exp);
@@ -105,11 +107,11 @@ proptest! {
     /// than coordinates" warning tells the teacher.
     #[test]
     fn small_sphere_far_from_the_origin(
-        ratio_exp in 2.0f64..5.0,
-        r_exp in -4.0f64..4.0,
-        eye in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        ratio_exp in uniform(2.0, 5.0),
+        r_exp in uniform(-4.0, 4.0),
+        eye in (uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)),
         view in unit_dir(),
-        spot in (0.0f64..0.9, 0.0f64..std::f64::consts::TAU),
+        spot in (uniform(0.0, 0.9), uniform(0.0, std::f64::consts::TAU)),
     ) {
         let r = 10f64.powf(r_exp);
         let ratio = 10f64.powf(ratio_exp);
@@ -165,12 +167,12 @@ proptest! {
     /// inputs) the answer is the reference's.
     #[test]
     fn tangent_rays_in_any_orientation(
-        c in (-1e3f64..1e3, -1e3f64..1e3, -1e3f64..1e3),
-        r_exp in -3.0f64..3.0,
+        c in (uniform(-1e3, 1e3), uniform(-1e3, 1e3), uniform(-1e3, 1e3)),
+        r_exp in uniform(-3.0, 3.0),
         dir in unit_dir(),
-        angle in 0.0f64..std::f64::consts::TAU,
+        angle in uniform(0.0, std::f64::consts::TAU),
         k in -8i32..=8,
-        dist_exp in 0.5f64..3.0,
+        dist_exp in uniform(0.5, 3.0),
     ) {
         let r = 10f64.powf(r_exp) as f32;
         let c = DVec3::new(c.0, c.1, c.2).as_vec3();
@@ -194,10 +196,10 @@ proptest! {
     /// diameter, the point on the surface, t as the reference's.
     #[test]
     fn camera_inside_the_sphere(
-        r_exp in -4.0f64..4.0,
-        c in (-1e3f64..1e3, -1e3f64..1e3, -1e3f64..1e3),
+        r_exp in uniform(-4.0, 4.0),
+        c in (uniform(-1e3, 1e3), uniform(-1e3, 1e3), uniform(-1e3, 1e3)),
         where_inside in unit_dir(),
-        depth in 0.0f64..0.99,
+        depth in uniform(0.0, 0.99),
         dir in unit_dir(),
     ) {
         let r = 10f64.powf(r_exp);

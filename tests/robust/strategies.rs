@@ -45,7 +45,7 @@ pub const AXES: [Vec3; 6] = [
 
 /// A uniformly distributed unit vector (z uniform in [-1, 1], longitude uniform).
 pub fn uniform_dir() -> impl Strategy<Value = Vec3> {
-    (-1.0f64..=1.0, 0.0f64..std::f64::consts::TAU).prop_map(|(z, phi)| {
+    (uniform(-1.0, 1.0), uniform(0.0, std::f64::consts::TAU)).prop_map(|(z, phi)| {
         let s = (1.0 - z * z).max(0.0).sqrt();
         DVec3::new(s * phi.cos(), s * phi.sin(), z)
             .normalize()
@@ -61,7 +61,7 @@ pub fn axis_dir() -> impl Strategy<Value = Vec3> {
 
 /// An axis tilted by a tiny angle 10^U(-8, -2) towards a random direction.
 pub fn near_axis_dir() -> impl Strategy<Value = Vec3> {
-    (axis_dir(), uniform_dir(), -8.0f64..-2.0).prop_map(|(a, b, e)| {
+    (axis_dir(), uniform_dir(), uniform(-8.0, -2.0)).prop_map(|(a, b, e)| {
         let tilt = 10f64.powf(e);
         (a.as_dvec3() + b.as_dvec3() * tilt)
             .normalize()
@@ -79,9 +79,22 @@ pub fn unit_dir() -> impl Strategy<Value = Vec3> {
     ]
 }
 
+/// A uniform `f64` in `[lo, hi]`, made from a 53-bit integer. (Not
+/// proptest's own float ranges: in proptest 1.x they trip a debug assertion
+/// in `float_samplers.rs` on rare seeds; integers cannot.)
+pub fn uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> + Clone {
+    const STEPS: u64 = 1 << 53;
+    (0..=STEPS).prop_map(move |i| lo + (hi - lo) * (i as f64 / STEPS as f64))
+}
+
+/// A uniform `f32` in `[lo, hi]` (see [`uniform`]).
+pub fn uniform32(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
+    uniform(f64::from(lo), f64::from(hi)).prop_map(|x| x as f32)
+}
+
 /// A log-uniform magnitude 10^U(lo, hi).
 pub fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
-    (lo..hi).prop_map(|e| 10f64.powf(e))
+    uniform(lo, hi).prop_map(|e| 10f64.powf(e))
 }
 
 /// A log-uniform magnitude 10^U(lo, hi) with a random sign.
