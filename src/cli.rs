@@ -62,10 +62,16 @@ fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Open the app with a scene or a lesson file.
+    /// Open the app with a scene, a lesson, or a PNG exported by Light Lab.
     Open {
-        /// A scene or a lesson (.toml).
+        /// A scene or a lesson (.toml), or a PNG that carries its scene.
         file: PathBuf,
+        /// Render one frame of the whole window to this PNG and exit.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Select this pixel of the viewport image (X,Y) as the probe point.
+        #[arg(long, value_parser = parse_pixel)]
+        probe: Option<(u32, u32)>,
     },
     /// Render a scene to a PNG file.
     Render {
@@ -212,16 +218,35 @@ fn load(path: &Path) -> Result<crate::scene::Scene, ExitCode> {
     }
 }
 
+/// What `lightlab open` (or `lightlab` alone) asks the app for.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OpenRequest {
+    /// The file to open (None: the last scene, or the default).
+    pub file: Option<PathBuf>,
+    /// Write one frame of the window here and exit.
+    pub screenshot: Option<PathBuf>,
+    /// A viewport pixel to probe.
+    pub probe: Option<(u32, u32)>,
+}
+
 /// Runs a parsed command line. `open_app` opens the GUI (None when built
 /// without it).
-pub fn run(cli: Cli, open_app: Option<&dyn Fn(Option<PathBuf>) -> ExitCode>) -> ExitCode {
+pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> ExitCode {
     match cli.command {
         None => match open_app {
-            Some(f) => f(None),
+            Some(f) => f(OpenRequest::default()),
             None => no_gui(),
         },
-        Some(Command::Open { file }) => match open_app {
-            Some(f) => f(Some(file)),
+        Some(Command::Open {
+            file,
+            screenshot,
+            probe,
+        }) => match open_app {
+            Some(f) => f(OpenRequest {
+                file: Some(file),
+                screenshot,
+                probe,
+            }),
             None => no_gui(),
         },
         Some(Command::Render {

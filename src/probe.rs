@@ -473,3 +473,131 @@ impl Probe {
         s
     }
 }
+
+fn tex3(a: [f32; 3]) -> String {
+    format!("({:.4},\\ {:.4},\\ {:.4})", a[0], a[1], a[2])
+}
+
+impl Probe {
+    /// The computation as Markdown, for handouts.
+    #[must_use]
+    pub fn explain_markdown(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "### The lighting at pixel ({}, {})\n",
+            self.pixel[0], self.pixel[1]
+        );
+        let (Some(point), Some(normal), Some(view)) = (self.point, self.normal, self.view) else {
+            let _ = writeln!(
+                s,
+                "The ray misses every object; the pixel shows the background {}.",
+                v3(self.color)
+            );
+            return s;
+        };
+        let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
+        let _ = writeln!(s, "| quantity | value |\n|---|---|");
+        let _ = writeln!(s, "| Q (eye) | {} |", v3(self.eye));
+        let _ = writeln!(
+            s,
+            "| S (point on {}) | {} |",
+            self.kind.unwrap_or("surface"),
+            v3(point)
+        );
+        let _ = writeln!(s, "| V = (Q − S)/\\|Q − S\\| | {} |", v3(view));
+        let _ = writeln!(s, "| N | {} |", v3(normal));
+        let _ = writeln!(s, "| ka, kd, ks, n | {ka}, {kd}, {ks}, {n} |");
+        let _ = writeln!(
+            s,
+            "| ambient ka·Ia·Cd | {} |",
+            v3(self.ambient.unwrap_or([0.0; 3]))
+        );
+        for l in &self.lights {
+            let _ = writeln!(s, "| light {} ({}): L | {} |", l.index, l.kind, v3(l.l));
+            let _ = writeln!(s, "| light {}: R = 2(N·L)N − L | {} |", l.index, v3(l.r));
+            let _ = writeln!(
+                s,
+                "| light {}: N·L, R·V | {:.4}, {:.4} |",
+                l.index, l.n_dot_l, l.r_dot_v
+            );
+            let _ = writeln!(
+                s,
+                "| light {}: diffuse, specular | {}, {} |",
+                l.index,
+                v3(l.diffuse),
+                v3(l.specular)
+            );
+        }
+        let _ = writeln!(s, "| I | {} |", v3(self.color));
+        let _ = writeln!(s, "| display | {:?} |", self.display);
+        s
+    }
+
+    /// The computation as LaTeX (an `align*` environment), for handouts.
+    #[must_use]
+    pub fn explain_latex(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let (Some(point), Some(normal), Some(view)) = (self.point, self.normal, self.view) else {
+            let _ = writeln!(
+                s,
+                "% pixel ({}, {}): no surface; background {}",
+                self.pixel[0],
+                self.pixel[1],
+                tex3(self.color)
+            );
+            return s;
+        };
+        let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
+        let _ = writeln!(
+            s,
+            "% Light Lab, pixel ({}, {})",
+            self.pixel[0], self.pixel[1]
+        );
+        let _ = writeln!(s, "\\begin{{align*}}");
+        let _ = writeln!(s, "Q &= {} & S &= {} \\\\", tex3(self.eye), tex3(point));
+        let _ = writeln!(
+            s,
+            "V &= \\frac{{Q - S}}{{\\lVert Q - S \\rVert}} = {} & N &= {} \\\\",
+            tex3(view),
+            tex3(normal)
+        );
+        for l in &self.lights {
+            let i = l.index;
+            let _ = writeln!(
+                s,
+                "L_{i} &= {} & R_{i} &= 2(N\\cdot L_{i})N - L_{i} = {} \\\\",
+                tex3(l.l),
+                tex3(l.r)
+            );
+            let _ = writeln!(
+                s,
+                "\\cos\\theta_{i} &= N\\cdot L_{i} = {:.4} & \\cos\\phi_{i} &= R_{i}\\cdot V = {:.4} \\\\",
+                l.n_dot_l, l.r_dot_v
+            );
+        }
+        let _ = write!(s, "I &= k_a I_a");
+        for l in &self.lights {
+            let i = l.index;
+            let _ = write!(
+                s,
+                " + k_d I_{{s,{i}}} \\max(0, \\cos\\theta_{i}) + k_s I_{{s,{i}}} \\max(0,\\cos\\phi_{i})^{{n}}"
+            );
+        }
+        let _ = writeln!(s, " \\\\");
+        let _ = writeln!(
+            s,
+            "&\\text{{with }} k_a = {ka},\\ k_d = {kd},\\ k_s = {ks},\\ n = {n}: \\quad I = {} \\\\",
+            tex3(self.color)
+        );
+        let _ = writeln!(
+            s,
+            "\\text{{display}} &= ({}, {}, {})",
+            self.display[0], self.display[1], self.display[2]
+        );
+        let _ = writeln!(s, "\\end{{align*}}");
+        s
+    }
+}

@@ -1,6 +1,7 @@
 //! Light Lab's integration tests: one binary, one module per area.
 
 mod app;
+mod classroom;
 mod cli;
 mod determinism;
 mod effects;

@@ -24,6 +24,12 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         if ui.button("Copy computation").clicked() {
             ui.ctx().copy_text(p.explain());
         }
+        if ui.button("Copy as Markdown").clicked() {
+            ui.ctx().copy_text(p.explain_markdown());
+        }
+        if ui.button("Copy as LaTeX").clicked() {
+            ui.ctx().copy_text(p.explain_latex());
+        }
         if ui.button("Clear selection").clicked() {
             app.select(None);
         }

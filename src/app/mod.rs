@@ -16,6 +16,8 @@
 //! thread ([`worker`]); a frame is requested only when the scene, the size
 //! or the selection changed, never every frame.
 
+pub mod classroom;
+pub mod compare;
 pub mod computation;
 pub mod lesson_panel;
 pub mod markdown;
@@ -50,6 +52,10 @@ pub struct Persisted {
     pub student: String,
     /// Lesson progress per "student/lesson".
     pub progress: BTreeMap<String, Progress>,
+    /// The colour theme.
+    pub theme: classroom::Theme,
+    /// The UI scale (zoom factor), 0.75 to 2.
+    pub ui_scale: f32,
 }
 
 /// What the left panel is for.
@@ -161,19 +167,72 @@ pub struct LightLab {
     pub ui_scale: f32,
     /// Render with a typical mistake (the "misconception lens").
     pub lens: Option<Misconception>,
+    /// The colour theme.
+    pub theme: classroom::Theme,
+    /// Presenter mode: full screen, large, high contrast.
+    pub presenter: bool,
+    saved_look: Option<(classroom::Theme, f32)>,
+    /// The keyboard help overlay is open.
+    pub help: bool,
+    /// The A/B compare view, when open.
+    pub compare: Option<compare::Compare>,
+    /// The panels edit B instead of A.
+    pub edit_b: bool,
+    compare_toggle_requested: bool,
+    synchronous: bool,
+    ctx: Option<egui::Context>,
+    /// Take one screenshot of the window after the first frame and close
+    /// (`lightlab open --screenshot`).
+    pub screenshot: Option<PathBuf>,
+    /// A viewport pixel to select once the first frame has a size.
+    pub pending_probe: Option<(u32, u32)>,
+    passes_drawn: u32,
+    screenshot_state: std::sync::Arc<std::sync::Mutex<ScreenshotState>>,
+}
+
+/// Where the one-frame screenshot is.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+enum ScreenshotState {
+    /// Not asked yet.
+    #[default]
+    Waiting,
+    /// Asked; the pixels have not arrived.
+    Requested,
+    /// Written (or failed with a message).
+    Done(Result<(), String>),
 }
 
 impl LightLab {
     /// An app showing `scene`, rendering on a worker thread woken through `ctx`.
     #[must_use]
     pub fn new(scene: Scene, ctx: &egui::Context) -> Self {
-        Self::with_worker(scene, worker::Worker::spawn(ctx.clone()))
+        let mut app = Self::with_worker(scene, worker::Worker::spawn(ctx.clone()));
+        app.ctx = Some(ctx.clone());
+        app
     }
 
     /// An app that renders synchronously inside `ui` (for tests).
     #[must_use]
     pub fn new_synchronous(scene: Scene) -> Self {
-        Self::with_worker(scene, worker::Worker::synchronous())
+        let mut app = Self::with_worker(scene, worker::Worker::synchronous());
+        app.synchronous = true;
+        app
+    }
+
+    /// With `on` and the compare view open, exchanges A's and B's scenes, so
+    /// that code written for `self.scene` edits B. Called in pairs.
+    fn swap_b_in(&mut self, on: bool) {
+        if let (true, Some(c)) = (on, &mut self.compare) {
+            std::mem::swap(&mut self.scene, &mut c.scene);
+        }
+    }
+
+    /// A render worker like the app's own (for the compare view).
+    fn new_worker(&self) -> worker::Worker {
+        match (&self.ctx, self.synchronous) {
+            (Some(ctx), false) => worker::Worker::spawn(ctx.clone()),
+            _ => worker::Worker::synchronous(),
+        }
     }
 
     fn with_worker(scene: Scene, worker: worker::Worker) -> Self {
@@ -214,6 +273,19 @@ impl LightLab {
             quiz: quiz_panel::QuizState::default(),
             ui_scale: 1.0,
             lens: None,
+            theme: classroom::Theme::Dark,
+            presenter: false,
+            saved_look: None,
+            help: false,
+            compare: None,
+            edit_b: false,
+            compare_toggle_requested: false,
+            synchronous: false,
+            ctx: None,
+            screenshot: None,
+            pending_probe: None,
+            passes_drawn: 0,
+            screenshot_state: std::sync::Arc::default(),
         }
     }
 
@@ -243,6 +315,19 @@ impl LightLab {
     /// Loads a scene file. A bad file shows its file:line:col message and
     /// keeps the current scene.
     pub fn open_path(&mut self, path: &Path) {
+        if io::png_scene::is_png(path) {
+            match io::png_scene::read(path) {
+                Ok(Some(text)) => self.open_text(&text, &path.display().to_string()),
+                Ok(None) => {
+                    self.error = Some(format!(
+                        "{}: this PNG carries no scene (only images exported by Light Lab do)",
+                        path.display()
+                    ));
+                }
+                Err(e) => self.error = Some(e),
+            }
+            return;
+        }
         let text = std::fs::read_to_string(path).unwrap_or_default();
         if io::lesson::is_lesson(&text) {
             match io::lesson::load_lesson(path) {
@@ -295,7 +380,8 @@ impl LightLab {
             return;
         };
         let rgba = self.composed_rgba(frame);
-        match io::write_png(path, frame.width, frame.height, &rgba) {
+        let toml = io::scene_to_toml(&self.scene);
+        match io::png_scene::write(path, frame.width, frame.height, &rgba, &toml) {
             Ok(()) => self.notice = format!("exported {}", path.display()),
             Err(e) => self.error = Some(e),
         }
@@ -311,10 +397,25 @@ impl LightLab {
                 frame.height,
                 s,
                 p,
-                &crate::overlay::OverlayOptions::default(),
+                &self.overlay_options(),
             );
         }
         rgba
+    }
+
+    /// Arrow and label sizes: larger in presenter mode.
+    #[must_use]
+    pub fn overlay_options(&self) -> crate::overlay::OverlayOptions {
+        let d = crate::overlay::OverlayOptions::default();
+        if self.presenter {
+            crate::overlay::OverlayOptions {
+                line_width: d.line_width * 2.0,
+                arrow_length: d.arrow_length * 1.2,
+                label_size: d.label_size * 1.8,
+            }
+        } else {
+            d
+        }
     }
 
     /// The stats of the latest frame.
@@ -393,14 +494,25 @@ impl LightLab {
             path_input: self.path_input.clone(),
             student: self.student.clone(),
             progress: self.progress.clone(),
+            theme: self.theme,
+            ui_scale: self.ui_scale,
         }
     }
 
     /// Draws the whole app into `ui` and handles its input.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        self.apply_look(&ctx);
         self.shortcuts(&ctx);
         self.lesson_keys(&ctx);
+        // With the compare view, the shortcuts act on the side being edited.
+        let swap = self.edit_b && self.compare.is_some();
+        self.swap_b_in(swap);
+        self.classroom_keys(&ctx);
+        self.swap_b_in(swap);
+        if std::mem::take(&mut self.compare_toggle_requested) {
+            self.toggle_compare();
+        }
         self.dropped_files(&ctx);
         let before = self.scene.clone();
 
@@ -408,9 +520,23 @@ impl LightLab {
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("controls")
             .resizable(true)
-            .default_size(320.0)
+            .default_size(330.0)
+            .size_range(240.0..=600.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
+                    Mode::Explore if self.compare.is_some() => {
+                        ui.horizontal(|ui| {
+                            ui.label("Compare: edit");
+                            ui.selectable_value(&mut self.edit_b, false, "A (left)");
+                            ui.selectable_value(&mut self.edit_b, true, "B (right)");
+                        });
+                        // The panels edit `self.scene`; for B, swap B in for
+                        // the duration of the panels.
+                        let swap = self.edit_b;
+                        self.swap_b_in(swap);
+                        panels::controls(self, ui);
+                        self.swap_b_in(swap);
+                    }
                     Mode::Explore => panels::controls(self, ui),
                     Mode::Lesson => {
                         lesson_panel::ui(self, ui);
@@ -423,7 +549,8 @@ impl LightLab {
         if self.gate.shows("computation") || self.mode != Mode::Lesson {
             egui::Panel::right("computation")
                 .resizable(true)
-                .default_size(380.0)
+                .default_size(400.0)
+                .size_range(260.0..=700.0)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
                 });
@@ -443,6 +570,73 @@ impl LightLab {
         }
         self.request_frame();
         self.receive_frame(&ctx);
+        if let Some(c) = &mut self.compare {
+            c.update(
+                &ctx,
+                &self.scene,
+                self.frame.as_ref(),
+                self.received,
+                self.viewport_px,
+            );
+        }
+        classroom::help_window(self, &ctx);
+        self.screenshot_step(&ctx);
+    }
+
+    /// `--screenshot`: once the first frame is on screen, capture the
+    /// window, write it as PNG (with the scene embedded) and close.
+    fn screenshot_step(&mut self, ctx: &egui::Context) {
+        let Some(path) = self.screenshot.clone() else {
+            return;
+        };
+        let state = self
+            .screenshot_state
+            .lock()
+            .map(|s| s.clone())
+            .unwrap_or_default();
+        match state {
+            ScreenshotState::Waiting => {
+                self.passes_drawn += 1;
+                let settled = self
+                    .frame
+                    .as_ref()
+                    .is_some_and(|f| (f.width, f.height) == self.viewport_px);
+                if settled
+                    && self.passes_drawn > 3
+                    && !self.worker.busy(self.received)
+                    && !self.overlay_dirty
+                {
+                    if let Ok(mut s) = self.screenshot_state.lock() {
+                        *s = ScreenshotState::Requested;
+                    }
+                    let shared = self.screenshot_state.clone();
+                    let toml = io::scene_to_toml(&self.scene);
+                    let ctx2 = ctx.clone();
+                    ctx.request_screenshot(move |img| {
+                        let rgba: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+                        let r = io::png_scene::write(
+                            &path,
+                            img.size[0] as u32,
+                            img.size[1] as u32,
+                            &rgba,
+                            &toml,
+                        );
+                        if let Ok(mut s) = shared.lock() {
+                            *s = ScreenshotState::Done(r);
+                        }
+                        ctx2.request_repaint();
+                    });
+                }
+                ctx.request_repaint();
+            }
+            ScreenshotState::Requested => ctx.request_repaint(),
+            ScreenshotState::Done(r) => {
+                if let Err(e) = r {
+                    eprintln!("lightlab: {e}");
+                }
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
     }
 
     fn request_frame(&mut self) {
@@ -464,6 +658,13 @@ impl LightLab {
                 .is_none_or(|f| (f.width, f.height) != (done.frame.width, done.frame.height));
             self.frame = Some(done.frame);
             self.frame_scene = Some(done.scene);
+            if let (Some((x, y)), Some(f)) = (self.pending_probe.take(), &self.frame) {
+                self.selection = Some(Selection {
+                    u: (x as f32 + 0.5) / f.width as f32,
+                    v: (y as f32 + 0.5) / f.height as f32,
+                });
+                self.update_probe();
+            }
             if size_changed {
                 self.update_probe();
             }
@@ -578,6 +779,8 @@ impl LightLab {
                     }
                 });
             ui.separator();
+            classroom::look_controls(self, ui);
+            ui.separator();
             if ui
                 .add_enabled(!self.undo.is_empty() || self.pending_undo.is_some(), egui::Button::new("Undo"))
                 .on_hover_text("Ctrl+Z")
@@ -653,8 +856,34 @@ impl eframe::App for EframeApp {
     }
 }
 
-/// Opens the app window with `path` (or the last scene, or the default).
-pub fn run(path: Option<PathBuf>) -> ExitCode {
+/// Opens the app window with the requested file (or the last scene, or
+/// the default scene).
+pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
+    let path = req.file.clone();
+    // A PNG exported by Light Lab carries its scene.
+    let png_scene = match &path {
+        Some(p) if io::png_scene::is_png(p) => match io::png_scene::read(p) {
+            Ok(Some(t)) => match io::parse_scene(&t, &p.display().to_string()) {
+                Ok(l) => Some(l.scene),
+                Err(e) => {
+                    eprintln!("{e}");
+                    return ExitCode::from(1);
+                }
+            },
+            Ok(None) => {
+                eprintln!(
+                    "{}: this PNG carries no scene (only images exported by Light Lab do)",
+                    p.display()
+                );
+                return ExitCode::from(1);
+            }
+            Err(e) => {
+                eprintln!("lightlab: {e}");
+                return ExitCode::from(1);
+            }
+        },
+        _ => None,
+    };
     // A bad file on the command line is reported before any window opens.
     let lesson_text = path
         .as_ref()
@@ -671,6 +900,7 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
         _ => None,
     };
     let initial = match &path {
+        Some(_) if png_scene.is_some() => png_scene,
         Some(_) if lesson.is_some() => None,
         Some(p) => match io::load_scene(p) {
             Ok(l) => {
@@ -729,6 +959,8 @@ pub fn run(path: Option<PathBuf>) -> ExitCode {
             if let Some(l) = lesson.clone() {
                 app.add_lesson(l);
             }
+            app.screenshot = req.screenshot.clone();
+            app.pending_probe = req.probe;
             app.scene_path = scene_path.clone();
             app.path_input = scene_path
                 .map(|p| p.display().to_string())

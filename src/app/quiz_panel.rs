@@ -184,9 +184,10 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                 })
                 .collect();
         }
+        let w = ((ui.available_width() - 8.0) / q.pictures.len() as f32).clamp(80.0, 320.0);
         ui.horizontal(|ui| {
             for (_, t) in &q.pictures {
-                ui.image((t.id(), egui::vec2(160.0, 120.0)));
+                ui.image((t.id(), egui::vec2(w, w * 0.75)));
             }
         });
     }

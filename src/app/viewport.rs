@@ -51,28 +51,85 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         }
         ui.label("drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light");
     });
-    let rect = ui.available_rect_before_wrap();
+    let whole = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(whole, Sense::click_and_drag());
+    // With the compare view: A | B | |A - B|, side by side.
+    // With the compare view: A and B side by side, |A - B| below A.
+    let half = Vec2::new(whole.width() / 2.0 - 2.0, whole.height() / 2.0 - 2.0);
+    let parts: Vec<Rect> = if app.compare.is_some() {
+        [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
+            .iter()
+            .map(|&(i, j)| {
+                Rect::from_min_size(
+                    whole.min + Vec2::new((half.x + 4.0) * i, (half.y + 4.0) * j),
+                    half,
+                )
+            })
+            .collect()
+    } else {
+        vec![whole]
+    };
+    // The image keeps its own aspect ratio: while a new size is being
+    // rendered the old frame is shown letterboxed, never stretched.
+    let frame_aspect = app.frame().map(|f| f.width as f32 / f.height as f32);
+    let parts: Vec<Rect> = parts
+        .into_iter()
+        .map(|r| match frame_aspect {
+            Some(a) if a.is_finite() && a > 0.0 => fit(r, a),
+            _ => r,
+        })
+        .collect();
+    let rect = parts[0];
     app.viewport_rect = rect;
-    let response = ui.allocate_rect(rect, Sense::click_and_drag());
     let ppp = ui.ctx().pixels_per_point();
+    // The wanted size comes from the space available, not from the
+    // letterboxed image.
+    let space = if app.compare.is_some() {
+        half
+    } else {
+        whole.size()
+    };
+    let full_wanted = (
+        ((space.x * ppp).round() as u32).max(1),
+        ((space.y * ppp).round() as u32).max(1),
+    );
     let full = (
         ((rect.width() * ppp).round() as u32).max(1),
         ((rect.height() * ppp).round() as u32).max(1),
     );
     let slow = app.stats().is_some_and(|s| s.total_ms > SLOW_FRAME_MS);
     app.viewport_px = if app.view_state.drag == Drag::Orbit && slow {
-        ((full.0 / 2).max(1), (full.1 / 2).max(1))
+        ((full_wanted.0 / 2).max(1), (full_wanted.1 / 2).max(1))
     } else {
-        full
+        full_wanted
     };
 
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 0.0, Color32::from_gray(20));
+    let painter = ui.painter_at(whole);
+    painter.rect_filled(whole, 0.0, Color32::from_gray(20));
+    let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
     if let Some(tex) = &app.texture {
-        painter.image(
-            tex.id(),
-            rect,
-            Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+        painter.image(tex.id(), rect, uv, Color32::WHITE);
+    }
+    if let Some(c) = &app.compare {
+        if let Some((tb, td)) = &c.textures {
+            painter.image(tb.id(), parts[1], uv, Color32::WHITE);
+            painter.image(td.id(), parts[2], uv, Color32::WHITE);
+        }
+        let font = egui::FontId::proportional(16.0);
+        for (i, label) in ["A", "B", "|A − B| × 4"].iter().enumerate() {
+            painter.text(
+                parts[i].min + Vec2::new(8.0, 6.0),
+                egui::Align2::LEFT_TOP,
+                *label,
+                font.clone(),
+                Color32::WHITE,
+            );
+        }
+        painter.text(
+            parts[2].min + Vec2::new(8.0, 28.0),
+            egui::Align2::LEFT_TOP,
+            format!("largest difference: {} codes", c.max_difference),
+            egui::FontId::proportional(13.0),
             Color32::WHITE,
         );
     }
@@ -83,9 +140,17 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
     draw_light_glyphs(app, &painter, &view, rect, ppp);
 
-    let to_uv = |p: Pos2| Selection {
-        u: ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0),
-        v: ((p.y - rect.min.y) / rect.height()).clamp(0.0, 1.0),
+    // A point in any of the images selects the same (u, v) in all of them.
+    let to_uv = |p: Pos2| {
+        let r = parts
+            .iter()
+            .find(|r| r.contains(p))
+            .copied()
+            .unwrap_or(rect);
+        Selection {
+            u: ((p.x - r.min.x) / r.width()).clamp(0.0, 1.0),
+            v: ((p.y - r.min.y) / r.height()).clamp(0.0, 1.0),
+        }
     };
 
     if response.double_clicked() {
@@ -240,6 +305,16 @@ fn glyph_pos(
     let half = inner.size() / 2.0;
     let s = (half.x / d.x.abs().max(1e-6)).min(half.y / d.y.abs().max(1e-6));
     Some((inner.center() + d * s, true))
+}
+
+/// The largest rectangle of aspect ratio `aspect` centred in `r`.
+fn fit(r: Rect, aspect: f32) -> Rect {
+    let (w, h) = if r.width() / r.height().max(1e-3) > aspect {
+        (r.height() * aspect, r.height())
+    } else {
+        (r.width(), r.width() / aspect)
+    };
+    Rect::from_center_size(r.center(), Vec2::new(w, h))
 }
 
 /// Labels go towards the inside of the viewport.

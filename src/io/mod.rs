@@ -7,6 +7,7 @@
 
 pub mod diagnostic;
 pub mod lesson;
+pub mod png_scene;
 pub mod presets;
 pub mod quiz;
 pub mod scene;

@@ -1,0 +1,281 @@
+//! For the lecture hall: presenter mode, themes, keyboard shortcuts and
+//! their help overlay, the A/B compare view, and the one-frame screenshot.
+
+use super::{LightLab, Mode};
+use crate::scene::Model;
+use egui::{Key, Ui};
+
+/// The colour theme.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Theme {
+    /// Dark background (the default).
+    #[default]
+    Dark,
+    /// Light background.
+    Light,
+    /// Black and white with thick outlines, for projectors.
+    HighContrast,
+}
+
+/// A keyboard shortcut: the key, what it does, and (for the tests and the
+/// help overlay) its name.
+pub struct Shortcut {
+    /// The key.
+    pub key: Key,
+    /// The key as shown in the help overlay.
+    pub keys: &'static str,
+    /// What it does.
+    pub does: &'static str,
+}
+
+/// Every shortcut (Ctrl+Z / Ctrl+Shift+Z undo and redo are handled with the
+/// other edit commands). Slider values are nudged with the arrow keys once
+/// a slider has keyboard focus (Tab moves the focus).
+pub const SHORTCUTS: &[Shortcut] = &[
+    Shortcut {
+        key: Key::Num1,
+        keys: "1",
+        does: "switch the ambient term on/off",
+    },
+    Shortcut {
+        key: Key::Num2,
+        keys: "2",
+        does: "switch the diffuse term on/off",
+    },
+    Shortcut {
+        key: Key::Num3,
+        keys: "3",
+        does: "switch the specular term on/off",
+    },
+    Shortcut {
+        key: Key::B,
+        keys: "B",
+        does: "toggle Phong / Blinn-Phong",
+    },
+    Shortcut {
+        key: Key::L,
+        keys: "L",
+        does: "cycle the light shown in the plane-of-incidence diagram",
+    },
+    Shortcut {
+        key: Key::S,
+        keys: "S",
+        does: "switch shadows on/off",
+    },
+    Shortcut {
+        key: Key::C,
+        keys: "C",
+        does: "open or close the A/B compare view",
+    },
+    Shortcut {
+        key: Key::R,
+        keys: "R or Home",
+        does: "reset the camera",
+    },
+    Shortcut {
+        key: Key::F5,
+        keys: "F5",
+        does: "presenter mode (full screen, large text, high contrast)",
+    },
+    Shortcut {
+        key: Key::F1,
+        keys: "F1 or ?",
+        does: "show this help",
+    },
+    Shortcut {
+        key: Key::PageDown,
+        keys: "PageDown / Right",
+        does: "next lesson step",
+    },
+    Shortcut {
+        key: Key::PageUp,
+        keys: "PageUp / Left",
+        does: "previous lesson step",
+    },
+];
+
+impl LightLab {
+    /// Applies the theme and the UI scale to the context.
+    pub fn apply_look(&self, ctx: &egui::Context) {
+        let visuals = match self.theme {
+            Theme::Dark => egui::Visuals::dark(),
+            Theme::Light => egui::Visuals::light(),
+            Theme::HighContrast => {
+                let mut v = egui::Visuals::dark();
+                v.panel_fill = egui::Color32::BLACK;
+                v.window_fill = egui::Color32::BLACK;
+                v.extreme_bg_color = egui::Color32::BLACK;
+                v.override_text_color = Some(egui::Color32::WHITE);
+                for w in [
+                    &mut v.widgets.noninteractive,
+                    &mut v.widgets.inactive,
+                    &mut v.widgets.hovered,
+                    &mut v.widgets.active,
+                ] {
+                    w.fg_stroke = egui::Stroke::new(2.0, egui::Color32::WHITE);
+                    w.bg_stroke = egui::Stroke::new(1.5, egui::Color32::WHITE);
+                }
+                v.selection.bg_fill = egui::Color32::from_rgb(0, 90, 160);
+                v
+            }
+        };
+        if ctx.global_style().visuals != visuals {
+            ctx.set_visuals(visuals);
+        }
+        let scale = self.ui_scale.clamp(0.75, 2.0);
+        if (ctx.zoom_factor() - scale).abs() > 1e-3 {
+            ctx.set_zoom_factor(scale);
+        }
+    }
+
+    /// Switches presenter mode on or off.
+    pub fn toggle_presenter(&mut self, ctx: &egui::Context) {
+        self.presenter = !self.presenter;
+        if self.presenter {
+            self.saved_look = Some((self.theme, self.ui_scale));
+            self.theme = Theme::HighContrast;
+            self.ui_scale = self.ui_scale.max(1.6);
+        } else if let Some((t, s)) = self.saved_look.take() {
+            self.theme = t;
+            self.ui_scale = s;
+        }
+        ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.presenter));
+        self.overlay_dirty = true;
+    }
+
+    /// The classroom shortcuts (not while typing in a text field). C only
+    /// *requests* the compare toggle: the caller applies it once A and B are
+    /// in their places.
+    pub fn classroom_keys(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let pressed = |k: Key| ctx.input(|i| i.key_pressed(k) && i.modifiers.is_none());
+        if pressed(Key::F5) {
+            self.toggle_presenter(ctx);
+        }
+        if pressed(Key::F1)
+            || ctx.input(|i| {
+                i.events
+                    .iter()
+                    .any(|e| matches!(e, egui::Event::Text(t) if t == "?"))
+            })
+        {
+            self.help = !self.help;
+        }
+        if pressed(Key::Escape) {
+            self.help = false;
+        }
+        if self.mode == Mode::Quiz {
+            return;
+        }
+        let locked = |app: &LightLab, c: &str| app.gate.locks(c) || !app.gate.shows(c);
+        let t = &mut self.scene.render.terms;
+        if pressed(Key::Num1) && !self.gate.locks("terms") {
+            t.ambient = !t.ambient;
+        }
+        if pressed(Key::Num2) && !self.gate.locks("terms") {
+            t.diffuse = !t.diffuse;
+        }
+        if pressed(Key::Num3) && !self.gate.locks("terms") {
+            t.specular = !t.specular;
+        }
+        if pressed(Key::B) && !locked(self, "model") {
+            self.scene.render.model = match self.scene.render.model {
+                Model::Phong => Model::Blinn,
+                Model::Blinn => Model::Phong,
+            };
+        }
+        if pressed(Key::S) && !locked(self, "effects") {
+            self.scene.effects.shadows = !self.scene.effects.shadows;
+        }
+        if pressed(Key::L) {
+            let n = self.probe.as_ref().map_or(0, |p| p.lights.len());
+            self.diagram_light = if n == 0 {
+                0
+            } else {
+                (self.diagram_light + 1) % n
+            };
+        }
+        if (pressed(Key::R) || pressed(Key::Home)) && !self.gate.locks("camera") {
+            self.scene.camera = self.home_camera;
+        }
+        if pressed(Key::C) {
+            self.compare_toggle_requested = true;
+        }
+    }
+
+    /// Opens the A/B compare view (B starts as a copy of A) or closes it.
+    pub fn toggle_compare(&mut self) {
+        self.compare = match self.compare.take() {
+            Some(_) => None,
+            None => Some(super::compare::Compare::new(
+                self.scene.clone(),
+                self.new_worker(),
+            )),
+        };
+        self.edit_b = false;
+    }
+}
+
+/// The help overlay.
+pub fn help_window(app: &mut LightLab, ctx: &egui::Context) {
+    let mut open = app.help;
+    egui::Window::new("Keyboard shortcuts")
+        .open(&mut open)
+        .collapsible(false)
+        .resizable(false)
+        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+        .show(ctx, |ui| {
+            egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                for s in SHORTCUTS {
+                    ui.strong(s.keys);
+                    ui.label(s.does);
+                    ui.end_row();
+                }
+                ui.strong("Ctrl+Z / Ctrl+Shift+Z");
+                ui.label("undo / redo");
+                ui.end_row();
+                ui.strong("Tab, then arrows");
+                ui.label("focus a slider, then nudge its value");
+                ui.end_row();
+            });
+        });
+    app.help = open;
+}
+
+/// Theme, UI scale and presenter mode controls (top bar).
+pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
+    egui::ComboBox::from_label("Theme")
+        .selected_text(match app.theme {
+            Theme::Dark => "dark",
+            Theme::Light => "light",
+            Theme::HighContrast => "high contrast",
+        })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut app.theme, Theme::Dark, "dark");
+            ui.selectable_value(&mut app.theme, Theme::Light, "light");
+            ui.selectable_value(&mut app.theme, Theme::HighContrast, "high contrast");
+        });
+    ui.add(
+        egui::Slider::new(&mut app.ui_scale, 0.75..=2.0)
+            .text("UI scale")
+            .step_by(0.05),
+    );
+    let ctx = ui.ctx().clone();
+    if ui
+        .selectable_label(app.presenter, "Presenter (F5)")
+        .clicked()
+    {
+        app.toggle_presenter(&ctx);
+    }
+    if ui
+        .selectable_label(app.compare.is_some(), "Compare A/B (C)")
+        .clicked()
+    {
+        app.toggle_compare();
+    }
+    if ui.button("Help (F1)").clicked() {
+        app.help = !app.help;
+    }
+}

@@ -1,0 +1,273 @@
+//! The classroom features: presenter mode, shortcuts as the help lists
+//! them, labels, the compare view, PNG round trips, the screenshot command.
+
+use crate::util::temp_path;
+use egui::{Key, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use lightlab::app::LightLab;
+use lightlab::app::classroom::SHORTCUTS;
+
+fn harness() -> Harness<'static, LightLab> {
+    let app = LightLab::new_synchronous(LightLab::default_scene());
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
+    h.run();
+    h
+}
+
+#[test]
+fn presenter_mode_scales_the_ui_and_f5_switches_it_back() {
+    let mut h = harness();
+    assert!((h.ctx.zoom_factor() - 1.0).abs() < 1e-6);
+    h.key_press(Key::F5);
+    h.run();
+    assert!(h.state().presenter);
+    assert!(h.ctx.zoom_factor() >= 1.6, "zoom {}", h.ctx.zoom_factor());
+    assert_eq!(
+        h.state().theme,
+        lightlab::app::classroom::Theme::HighContrast
+    );
+    assert!(
+        h.state().overlay_options().line_width
+            > lightlab::overlay::OverlayOptions::default().line_width
+    );
+    h.key_press(Key::F5);
+    h.run();
+    assert!(!h.state().presenter);
+    assert!((h.ctx.zoom_factor() - 1.0).abs() < 1e-6);
+    // The UI scale is part of the saved state.
+    h.state_mut().ui_scale = 1.5;
+    h.run();
+    assert_eq!(h.state().persisted().ui_scale, 1.5);
+}
+
+#[test]
+fn every_shortcut_does_what_the_help_overlay_says() {
+    let mut h = harness();
+    // The help overlay lists every shortcut.
+    h.key_press(Key::F1);
+    h.run();
+    assert!(h.state().help);
+    for s in SHORTCUTS {
+        h.get_by_label(s.does);
+    }
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(!h.state().help);
+    let terms = |h: &Harness<'static, LightLab>| h.state().scene.render.terms;
+    for (key, which) in [(Key::Num1, 0), (Key::Num2, 1), (Key::Num3, 2)] {
+        let before = terms(&h);
+        h.key_press(key);
+        h.run();
+        let after = terms(&h);
+        let pick = |t: lightlab::scene::Terms| [t.ambient, t.diffuse, t.specular][which];
+        assert_ne!(pick(before), pick(after), "{key:?} toggles term {which}");
+    }
+    let model = h.state().scene.render.model;
+    h.key_press(Key::B);
+    h.run();
+    assert_ne!(h.state().scene.render.model, model);
+    let shadows = h.state().scene.effects.shadows;
+    h.key_press(Key::S);
+    h.run();
+    assert_ne!(h.state().scene.effects.shadows, shadows);
+    // R resets an orbited camera.
+    h.state_mut().scene.camera.eye.x = 3.0;
+    h.run();
+    h.key_press(Key::R);
+    h.run();
+    assert_eq!(h.state().scene.camera, h.state().home_camera);
+    // C opens the compare view.
+    h.key_press(Key::C);
+    h.run();
+    assert!(h.state().compare.is_some());
+    // L cycles the light of the diagram (with a probe selected).
+    h.state_mut()
+        .select(Some(lightlab::app::Selection { u: 0.45, v: 0.35 }));
+    h.run();
+    let d = h.state().diagram_light;
+    h.key_press(Key::L);
+    h.run();
+    assert_ne!(h.state().diagram_light, d);
+}
+
+#[test]
+fn every_interactive_widget_has_a_non_empty_unique_label() {
+    use egui::accesskit::Role;
+    let h = harness();
+    let mut seen = std::collections::HashSet::new();
+    for role in [
+        Role::Button,
+        Role::CheckBox,
+        Role::RadioButton,
+        Role::Slider,
+        Role::SpinButton,
+        Role::TextInput,
+        Role::ComboBox,
+    ] {
+        for node in h.get_all_by_role(role) {
+            let label = node.accesskit_node().label().unwrap_or_default();
+            assert!(
+                !label.is_empty(),
+                "a {role:?} at {:?} has no label",
+                node.rect()
+            );
+            // Colour buttons are named by their neighbouring label; sliders
+            // and the rest must be unique.
+            if role != Role::Button || !label.starts_with('#') {
+                assert!(
+                    seen.insert(format!("{role:?} {label}")),
+                    "duplicate {role:?} {label:?}"
+                );
+            }
+        }
+    }
+    assert!(seen.len() > 40, "only {} widgets", seen.len());
+}
+
+#[test]
+fn the_compare_view_renders_b_and_the_difference() {
+    let mut h = harness();
+    h.key_press(Key::C);
+    h.run();
+    h.get_by_label("B (right)").click();
+    h.run();
+    assert!(h.state().edit_b);
+    // Edit B's n: A keeps its own.
+    let n_a = h.state().scene.materials[0].n;
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "n")
+        .set_value_accesskit(200.0);
+    h.run();
+    h.run();
+    let app = h.state();
+    let c = app.compare.as_ref().expect("compare open");
+    assert_eq!(app.scene.materials[0].n, n_a, "A unchanged");
+    assert_eq!(c.scene.materials[0].n, 200.0, "B edited");
+    assert_eq!(c.scene.camera, app.scene.camera, "linked cameras");
+    assert!(c.frame.is_some() && c.textures.is_some());
+    assert!(c.max_difference > 0, "n = 32 vs 200 must differ");
+}
+
+#[test]
+fn png_export_then_import_restores_the_same_scene() {
+    let mut h = harness();
+    h.state_mut().scene.materials[0].ks = 0.77;
+    h.state_mut()
+        .select(Some(lightlab::app::Selection { u: 0.45, v: 0.35 }));
+    h.run();
+    let path = temp_path("export", "png");
+    h.state_mut().export_png(&path);
+    let exported = h.state().scene.clone();
+    let img = image::open(&path).expect("a valid PNG");
+    let f = h.state().frame().expect("frame").clone();
+    assert_eq!((img.width(), img.height()), (f.width, f.height));
+    // Same pixels as `lightlab render --probe` at this size (overlay included).
+    let mut expected = f.rgba.clone();
+    let p = h.state().probe.clone().expect("probe");
+    lightlab::overlay::draw_probe(
+        &mut expected,
+        f.width,
+        f.height,
+        &exported,
+        &p,
+        &lightlab::overlay::OverlayOptions::default(),
+    );
+    assert_eq!(img.to_rgba8().into_raw(), expected);
+    // Open it in a fresh app: the scene comes back.
+    let mut other = LightLab::new_synchronous(LightLab::default_scene());
+    other.open_path(&path);
+    assert!(other.error.is_none(), "{:?}", other.error);
+    assert_eq!(other.scene, exported);
+    // A PNG without a scene is refused with a clear message.
+    let plain = temp_path("plain", "png");
+    lightlab::io::write_png(&plain, 4, 4, &[0u8; 64]).expect("write");
+    other.open_path(&plain);
+    assert!(
+        other
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("carries no scene")
+    );
+    let _ = std::fs::remove_file(path);
+    let _ = std::fs::remove_file(plain);
+}
+
+#[test]
+fn probe_copies_as_markdown_and_latex() {
+    let scene = LightLab::default_scene();
+    let p = lightlab::probe::probe(&scene, 640, 480, 250, 150);
+    let md = p.explain_markdown();
+    assert!(
+        md.contains("| R = 2(N·L)N − L") || md.contains("R = 2(N·L)N − L"),
+        "{md}"
+    );
+    assert!(md.contains(&format!("{:?}", p.display)));
+    let tex = p.explain_latex();
+    assert!(tex.contains("\\begin{align*}") && tex.contains("\\end{align*}"));
+    assert_eq!(
+        tex.matches('{').count(),
+        tex.matches('}').count(),
+        "balanced braces"
+    );
+}
+
+/// The command a display is needed for: `xvfb-run` when there is no display.
+fn display_command() -> Option<std::process::Command> {
+    if std::env::var_os("DISPLAY").is_some() {
+        return Some(std::process::Command::new(env!("CARGO_BIN_EXE_lightlab")));
+    }
+    let found = std::process::Command::new("sh")
+        .args(["-c", "command -v xvfb-run"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if found {
+        let mut c = std::process::Command::new("xvfb-run");
+        c.args([
+            "-a",
+            "-s",
+            "-screen 0 1600x1000x24",
+            env!("CARGO_BIN_EXE_lightlab"),
+        ]);
+        Some(c)
+    } else {
+        None
+    }
+}
+
+#[test]
+fn the_screenshot_command_writes_a_png_of_the_window() {
+    let Some(mut cmd) = display_command() else {
+        println!(
+            "SKIPPED the_screenshot_command_writes_a_png_of_the_window: no DISPLAY and no xvfb-run (apt-get install xvfb)"
+        );
+        return;
+    };
+    let out = temp_path("window", "png");
+    let scene = crate::util::root().join("assets/scenes/default.toml");
+    let status = cmd
+        .arg("open")
+        .arg(&scene)
+        .arg("--screenshot")
+        .arg(&out)
+        .args(["--probe", "200,200"])
+        .env("LIBGL_ALWAYS_SOFTWARE", "1")
+        .output()
+        .expect("run lightlab open --screenshot");
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let img = image::open(&out).expect("a PNG");
+    // The default window is 1400x860 points at scale 1.
+    assert_eq!((img.width(), img.height()), (1400, 860));
+    // It carries the scene it shows.
+    let text = lightlab::io::png_scene::read(&out)
+        .expect("read")
+        .expect("scene embedded");
+    assert!(lightlab::io::parse_scene(&text, "embedded").is_ok());
+    let _ = std::fs::remove_file(out);
+}
