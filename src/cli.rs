@@ -170,6 +170,33 @@ pub enum QuizExport {
 /// Benchmarks.
 #[derive(Subcommand, Debug)]
 pub enum BenchWhat {
+    /// What accuracy costs in time: each knob's settings, timed and
+    /// compared with an f64, many-samples reference.
+    Accuracy {
+        /// The scene (default: the built-in default scene).
+        scene: Option<PathBuf>,
+        /// Image size.
+        #[arg(long, value_parser = parse_size, default_value = "320x240")]
+        size: Size,
+        /// Timed runs per setting (after one warm-up).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Samples per pixel of the reference.
+        #[arg(long, default_value_t = 256)]
+        reference_samples: u32,
+        /// Knobs, comma separated: samples, arithmetic, depth (default: all).
+        #[arg(long, value_delimiter = ',')]
+        knobs: Vec<String>,
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Draw the error-versus-time plot to this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write the error heatmap of each setting into this folder.
+        #[arg(long)]
+        heatmaps: Option<PathBuf>,
+    },
     /// Median time of a full frame and of a lighting-only re-shade.
     Speed {
         /// The scene (default: assets/scenes/default.toml, built in).
@@ -288,6 +315,25 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 threads,
                 json: j,
             }) => bench_speed(scene.as_deref(), size, runs, threads, json || j),
+            Some(BenchWhat::Accuracy {
+                scene,
+                size,
+                runs,
+                reference_samples,
+                knobs,
+                json: j,
+                plot,
+                heatmaps,
+            }) => bench_accuracy(&AccuracyArgs {
+                scene,
+                size,
+                runs,
+                reference_samples,
+                knobs,
+                json: json || j,
+                plot,
+                heatmaps,
+            }),
             None => bench_speed(None, Size(1920, 1080), 15, 0, json),
         },
     }
@@ -562,6 +608,149 @@ fn quiz_terminal(seed: u64, count: usize, kinds: &[String], csv: Option<&Path>) 
         if let Err(e) = std::fs::write(p, quiz::scores_csv(&questions, &responses)) {
             eprintln!("lightlab: {}: cannot write: {e}", p.display());
             return ExitCode::from(1);
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+struct AccuracyArgs {
+    scene: Option<PathBuf>,
+    size: Size,
+    runs: usize,
+    reference_samples: u32,
+    knobs: Vec<String>,
+    json: bool,
+    plot: Option<PathBuf>,
+    heatmaps: Option<PathBuf>,
+}
+
+fn bench_accuracy(a: &AccuracyArgs) -> ExitCode {
+    use crate::accuracy;
+    let scene = match &a.scene {
+        Some(p) => match load(p) {
+            Ok(s) => s,
+            Err(c) => return c,
+        },
+        None => match io::parse_scene(DEFAULT_SCENE, "assets/scenes/default.toml") {
+            Ok(l) => l.scene,
+            Err(e) => {
+                report(&e);
+                return ExitCode::from(1);
+            }
+        },
+    };
+    let knobs: Vec<&str> = if a.knobs.is_empty() {
+        accuracy::KNOBS.to_vec()
+    } else {
+        a.knobs.iter().map(|k| k.trim()).collect()
+    };
+    if let Some(bad) = knobs.iter().find(|k| !accuracy::KNOBS.contains(k)) {
+        eprintln!(
+            "lightlab: '{bad}' is not a knob; knobs: {}",
+            accuracy::KNOBS.join(", ")
+        );
+        return ExitCode::from(2);
+    }
+    let (w, h) = (a.size.0, a.size.1);
+    let (rep, references) = accuracy::measure(
+        &scene,
+        w,
+        h,
+        &knobs,
+        a.runs,
+        a.reference_samples,
+        &mut |_, _| true,
+    );
+    if let Some(dir) = &a.heatmaps {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            eprintln!("lightlab: {}: {e}", dir.display());
+            return ExitCode::from(1);
+        }
+        let mut r = Renderer::new(0);
+        for knob in &knobs {
+            for s in accuracy::settings(knob, &scene) {
+                let img = accuracy::render_setting(&scene, w, h, &s, &mut r);
+                let Some((_, reference)) = references.iter().find(|(k, _)| k == knob) else {
+                    continue;
+                };
+                let heat = accuracy::heatmap(&img, reference, 0.1);
+                let name = s.name().replace(' ', "-");
+                if let Err(e) = io::write_png(&dir.join(format!("{knob}-{name}.png")), w, h, &heat)
+                {
+                    eprintln!("lightlab: {e}");
+                    return ExitCode::from(1);
+                }
+            }
+        }
+    }
+    if let Some(p) = &a.plot {
+        let (pw, ph) = (800, 560);
+        match crate::plot::accuracy_plot(&rep, pw, ph) {
+            Some(px) => {
+                if let Err(e) = io::write_png(p, pw, ph, &px) {
+                    eprintln!("lightlab: {e}");
+                    return ExitCode::from(1);
+                }
+            }
+            None => {
+                eprintln!("lightlab: cannot draw the plot");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    if a.json {
+        match serde_json::to_string_pretty(&rep) {
+            Ok(s) => say(&s),
+            Err(e) => {
+                eprintln!("lightlab: {e}");
+                return ExitCode::from(1);
+            }
+        }
+        return ExitCode::SUCCESS;
+    }
+    say(&format!(
+        "{w}x{h}, {} timed runs per setting; each knob is compared with its own f64 reference ({:.0} ms in all)",
+        rep.runs, rep.reference_ms
+    ));
+    say(&format!(
+        "{:<11} {:<9} {:>10} {:>9} {:>9} {:>8} {:>9}",
+        "knob", "setting", "ms", "RMSE", "max err", "PSNR", "% off"
+    ));
+    for (i, r) in rep.rows.iter().enumerate() {
+        let psnr = if r.error.psnr.is_finite() {
+            format!("{:.1}", r.error.psnr)
+        } else {
+            "inf".into()
+        };
+        say(&format!(
+            "{:<11} {:<9} {:>10.2} {:>9.5} {:>9.4} {:>8} {:>8.2}%{}",
+            r.knob,
+            r.setting,
+            r.ms.median,
+            r.error.rmse,
+            r.error.max_error,
+            psnr,
+            r.error.pct_off,
+            if accuracy::on_pareto_front(&rep.rows, i) {
+                "  *"
+            } else {
+                ""
+            }
+        ));
+    }
+    let mut refs: Vec<(&str, &str)> = rep
+        .rows
+        .iter()
+        .map(|r| (r.knob, r.reference.as_str()))
+        .collect();
+    refs.dedup();
+    for (k, r) in refs {
+        say(&format!("reference of {k}: {r}"));
+    }
+    say("* = on the knob's Pareto front (nothing else is both faster and more accurate)");
+    for i in 0..rep.rows.len() {
+        if !rep.rows[i].current {
+            say(&format!("  {}", accuracy::lesson_line(&rep.rows, i)));
         }
     }
     ExitCode::SUCCESS

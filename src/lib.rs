@@ -28,6 +28,7 @@
 //! the `gui` feature). Where is the specular term computed? In
 //! [`shading::contribution`], and nowhere else.
 
+pub mod accuracy;
 pub mod camera;
 pub mod cli;
 pub mod color;
@@ -35,6 +36,7 @@ pub mod geometry;
 pub mod io;
 pub mod lesson;
 pub mod overlay;
+pub mod plot;
 pub mod probe;
 pub mod render;
 pub mod scene;

@@ -1,5 +1,6 @@
 //! Light Lab's integration tests: one binary, one module per area.
 
+mod accuracy;
 mod app;
 mod classroom;
 mod cli;

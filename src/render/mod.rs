@@ -20,7 +20,9 @@
 //! a later SIMD path can load 8 or 16 pixels at once.
 
 mod plan;
+pub mod reference;
 mod stats;
+pub mod supersample;
 pub mod surface;
 pub mod trace;
 

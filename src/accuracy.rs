@@ -1,0 +1,419 @@
+//! What accuracy costs in time: every knob that trades accuracy for speed,
+//! measured on both sides.
+//!
+//! Each knob is measured on its own: its settings are compared with a
+//! **reference** made with the most accurate setting of *that* knob by the
+//! independent f64 path ([`crate::render::reference`]), all other knobs left
+//! as the scene has them. So the samples knob is compared with an f64
+//! image of many samples per pixel (what anti-aliasing converges to), the
+//! arithmetic knob with the f64 image at one sample (pure rounding error),
+//! and the depth knob with the f64 image at depth 8. Each setting is
+//! rendered several times (after a warm-up) and compared with its knob's
+//! reference:
+//!
+//! * time: median, min and max over the timed runs;
+//! * error: RMSE and max absolute error of the displayed values (clamped
+//!   to [0, 1]), PSNR = 20 log10(1 / RMSE) in dB, and the share of pixels
+//!   whose display bytes differ by more than one code.
+//!
+//! The knobs: samples per pixel (1, 4, 16, 64: anti-aliasing), arithmetic
+//! (the f32 renderer or the f64 reference path at one sample), and the
+//! reflection depth (for scenes with mirrors or glass).
+
+use crate::render::{Renderer, reference, supersample};
+use crate::scene::{Scene, Transfer};
+use glam::Vec3;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One setting of a knob.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Setting {
+    /// The f32 renderer with this many samples per pixel.
+    Samples(u32),
+    /// The f32 renderer (one sample).
+    F32,
+    /// The f64 reference path (one sample).
+    F64,
+    /// The f32 renderer with this reflection/refraction depth.
+    Depth(u32),
+}
+
+impl Setting {
+    /// The knob this setting belongs to.
+    #[must_use]
+    pub fn knob(&self) -> &'static str {
+        match self {
+            Setting::Samples(_) => "samples",
+            Setting::F32 | Setting::F64 => "arithmetic",
+            Setting::Depth(_) => "depth",
+        }
+    }
+
+    /// A short name: "4 spp", "f64", "depth 2".
+    #[must_use]
+    pub fn name(&self) -> String {
+        match self {
+            Setting::Samples(n) => format!("{n} spp"),
+            Setting::F32 => "f32".into(),
+            Setting::F64 => "f64".into(),
+            Setting::Depth(d) => format!("depth {d}"),
+        }
+    }
+}
+
+/// The knobs, by name.
+pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth"];
+
+/// The settings of a knob for a scene (`depth` only for scenes with kr or kt).
+#[must_use]
+pub fn settings(knob: &str, scene: &Scene) -> Vec<Setting> {
+    match knob {
+        "samples" => [1, 4, 16, 64].into_iter().map(Setting::Samples).collect(),
+        "arithmetic" => vec![Setting::F32, Setting::F64],
+        "depth" => {
+            let mirrors = (0..scene.objects.len()).any(|i| {
+                let m = scene.material_of(i);
+                m.kr > 0.0 || m.kt > 0.0
+            });
+            if mirrors {
+                (0..=5).map(Setting::Depth).collect()
+            } else {
+                Vec::new()
+            }
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// Median, min and max of timings in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timing {
+    /// The median.
+    pub median: f64,
+    /// The fastest run.
+    pub min: f64,
+    /// The slowest run.
+    pub max: f64,
+}
+
+impl Timing {
+    /// Summarizes timings (ms).
+    #[must_use]
+    pub fn of(mut v: Vec<f64>) -> Self {
+        if v.is_empty() {
+            return Self::default();
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            (v[n / 2 - 1] + v[n / 2]) / 2.0
+        };
+        Self {
+            median,
+            min: v[0],
+            max: v[n - 1],
+        }
+    }
+}
+
+/// The error of an image against the reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Error {
+    /// Root mean square error over all channels.
+    pub rmse: f64,
+    /// Largest absolute error of any channel.
+    pub max_error: f64,
+    /// 20 log10(1 / RMSE) in dB (infinite for a perfect match).
+    pub psnr: f64,
+    /// Percentage of pixels whose display bytes differ by more than 1 code.
+    pub pct_off: f64,
+}
+
+/// Compares `img` with `reference` (both linear, compared after clamping).
+#[must_use]
+pub fn error(img: &[Vec3], reference: &[Vec3], transfer: Transfer) -> Error {
+    let n = img.len().min(reference.len());
+    if n == 0 {
+        return Error::default();
+    }
+    let mut sum = 0.0f64;
+    let mut max = 0.0f64;
+    let mut off = 0usize;
+    for (a, b) in img.iter().zip(reference) {
+        let (a, b) = (
+            a.clamp(Vec3::ZERO, Vec3::ONE),
+            b.clamp(Vec3::ZERO, Vec3::ONE),
+        );
+        let d = (a - b).abs();
+        sum += f64::from(d.dot(d));
+        max = max.max(f64::from(d.max_element()));
+        let (ba, bb) = (
+            crate::color::to_rgb8(a, transfer),
+            crate::color::to_rgb8(b, transfer),
+        );
+        if ba.iter().zip(&bb).any(|(x, y)| x.abs_diff(*y) > 1) {
+            off += 1;
+        }
+    }
+    let rmse = (sum / (3 * n) as f64).sqrt();
+    Error {
+        rmse,
+        max_error: max,
+        psnr: if rmse > 0.0 {
+            20.0 * (1.0 / rmse).log10()
+        } else {
+            f64::INFINITY
+        },
+        pct_off: 100.0 * off as f64 / n as f64,
+    }
+}
+
+/// One measured setting.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    /// The knob ("samples", "arithmetic", "depth").
+    pub knob: &'static str,
+    /// What this knob's settings are compared with.
+    pub reference: String,
+    /// The setting ("4 spp").
+    pub setting: String,
+    /// Frame time.
+    pub ms: Timing,
+    /// Error against the reference.
+    pub error: Error,
+    /// True for the setting the scene uses (1 spp, f32, its own depth).
+    pub current: bool,
+}
+
+/// A whole measurement.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// `[width, height]`.
+    pub size: [u32; 2],
+    /// Samples per pixel of the samples knob's reference.
+    pub reference_samples: u32,
+    /// Time of all reference renders, ms.
+    pub reference_ms: f64,
+    /// Timed runs per setting.
+    pub runs: usize,
+    /// The rows, knob by knob.
+    pub rows: Vec<Row>,
+}
+
+/// The reference of `knob` for `scene`: (description, linear image).
+#[must_use]
+pub fn knob_reference(
+    scene: &Scene,
+    w: u32,
+    h: u32,
+    knob: &str,
+    samples: u32,
+) -> (String, Vec<Vec3>) {
+    match knob {
+        "samples" => {
+            let n = supersample::grid_of(samples).pow(2);
+            (
+                format!("f64 path, {n} spp"),
+                reference::render_linear(scene, w, h, n),
+            )
+        }
+        "depth" => {
+            let mut s = scene.clone();
+            s.effects.max_depth = 8;
+            (
+                "f64 path, 1 spp, depth 8".into(),
+                reference::render_linear(&s, w, h, 1),
+            )
+        }
+        _ => (
+            "f64 path, 1 spp".into(),
+            reference::render_linear(scene, w, h, 1),
+        ),
+    }
+}
+
+/// Renders `scene` with one setting; returns linear intensities.
+#[must_use]
+pub fn render_setting(
+    scene: &Scene,
+    w: u32,
+    h: u32,
+    setting: &Setting,
+    renderer: &mut Renderer,
+) -> Vec<Vec3> {
+    match setting {
+        Setting::Samples(1) | Setting::F32 => {
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(scene, w, h).linear.clone()
+        }
+        Setting::Samples(n) => supersample::render_linear(scene, w, h, *n).0,
+        Setting::F64 => reference::render_linear(scene, w, h, 1),
+        Setting::Depth(d) => {
+            let mut s = scene.clone();
+            s.effects.max_depth = *d;
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(&s, w, h).linear.clone()
+        }
+    }
+}
+
+/// Measures every setting of `knobs` for `scene` at `w` x `h`: `runs`
+/// timed renders after one warm-up each, errors against each knob's f64
+/// reference (`reference_samples` per pixel for the samples knob).
+/// `progress(done, total)` is called after each setting; when it returns
+/// false the measurement stops (what is measured so far is returned).
+/// Also returns each knob's reference image, for heatmaps.
+pub fn measure(
+    scene: &Scene,
+    w: u32,
+    h: u32,
+    knobs: &[&str],
+    runs: usize,
+    reference_samples: u32,
+    progress: &mut dyn FnMut(usize, usize) -> bool,
+) -> (Report, Vec<(String, Vec<Vec3>)>) {
+    let runs = runs.max(1);
+    let plan: Vec<(&str, Vec<Setting>)> = knobs
+        .iter()
+        .map(|k| (*k, settings(k, scene)))
+        .filter(|(_, s)| !s.is_empty())
+        .collect();
+    let total: usize = plan.iter().map(|(_, s)| s.len() + 1).sum();
+    let mut report = Report {
+        size: [w, h],
+        reference_samples: supersample::grid_of(reference_samples).pow(2),
+        reference_ms: 0.0,
+        runs,
+        rows: Vec::new(),
+    };
+    let mut references = Vec::new();
+    let mut renderer = Renderer::new(0);
+    let mut done = 0;
+    for (knob, all) in &plan {
+        let t0 = Instant::now();
+        let (desc, reference_img) = knob_reference(scene, w, h, knob, reference_samples);
+        report.reference_ms += t0.elapsed().as_secs_f64() * 1e3;
+        done += 1;
+        if !progress(done, total) {
+            references.push(((*knob).to_string(), reference_img));
+            return (report, references);
+        }
+        for s in all {
+            let img = render_setting(scene, w, h, s, &mut renderer);
+            let mut times = Vec::with_capacity(runs);
+            for _ in 0..runs {
+                let t = Instant::now();
+                let again = render_setting(scene, w, h, s, &mut renderer);
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+                debug_assert_eq!(again.len(), img.len());
+            }
+            let current = match s {
+                Setting::Samples(n) => *n == 1,
+                Setting::F32 => true,
+                Setting::F64 => false,
+                Setting::Depth(d) => *d == scene.effects.max_depth,
+            };
+            report.rows.push(Row {
+                knob: s.knob(),
+                reference: desc.clone(),
+                setting: s.name(),
+                ms: Timing::of(times),
+                error: error(&img, &reference_img, scene.render.transfer),
+                current,
+            });
+            done += 1;
+            if !progress(done, total) {
+                references.push(((*knob).to_string(), reference_img));
+                return (report, references);
+            }
+        }
+        references.push(((*knob).to_string(), reference_img));
+    }
+    (report, references)
+}
+
+/// Whether row `i` is on the Pareto front of its knob: no other setting
+/// of the same knob is both faster and more accurate.
+#[must_use]
+pub fn on_pareto_front(rows: &[Row], i: usize) -> bool {
+    let r = &rows[i];
+    !rows.iter().enumerate().any(|(j, o)| {
+        j != i
+            && o.knob == r.knob
+            && o.ms.median <= r.ms.median
+            && o.error.rmse <= r.error.rmse
+            && (o.ms.median < r.ms.median || o.error.rmse < r.error.rmse)
+    })
+}
+
+/// One line about a setting compared with the knob's current setting:
+/// "4 spp: 3.8x the time, RMSE down 71%".
+#[must_use]
+pub fn lesson_line(rows: &[Row], i: usize) -> String {
+    let r = &rows[i];
+    let Some(base) = rows.iter().find(|o| o.knob == r.knob && o.current) else {
+        return r.setting.clone();
+    };
+    if std::ptr::eq(base, r) {
+        return format!(
+            "{}: the current setting, RMSE {:.4}",
+            r.setting, r.error.rmse
+        );
+    }
+    let time = r.ms.median / base.ms.median.max(1e-9);
+    // A relative change means nothing next to an (almost) exact setting.
+    if base.error.rmse < 1e-6 || r.error.rmse < 1e-6 {
+        return format!(
+            "{}: {time:.1}x the time, RMSE {:.2e} (the current {}: {:.2e})",
+            r.setting, r.error.rmse, base.setting, base.error.rmse
+        );
+    }
+    let change = 100.0 * (r.error.rmse - base.error.rmse) / base.error.rmse;
+    let dir = if change <= 0.0 { "down" } else { "up" };
+    format!(
+        "{}: {time:.1}x the time, RMSE {dir} {:.0}%",
+        r.setting,
+        change.abs()
+    )
+}
+
+/// A false-colour image of the per-pixel error (largest channel), scaled so
+/// that `scale` (or more) is the brightest colour; RGBA8.
+#[must_use]
+pub fn heatmap(img: &[Vec3], reference: &[Vec3], scale: f32) -> Vec<u8> {
+    let scale = if scale > 0.0 { scale } else { 1.0 };
+    let mut out = Vec::with_capacity(img.len() * 4);
+    for (a, b) in img.iter().zip(reference) {
+        let e = (a.clamp(Vec3::ZERO, Vec3::ONE) - b.clamp(Vec3::ZERO, Vec3::ONE))
+            .abs()
+            .max_element();
+        let t = (e / scale).clamp(0.0, 1.0);
+        // A dark-blue -> magenta -> orange -> yellow ramp (like "inferno"),
+        // readable with colour-vision deficiency because brightness rises.
+        let c = ramp(t);
+        out.extend_from_slice(&[c[0], c[1], c[2], 255]);
+    }
+    out
+}
+
+fn ramp(t: f32) -> [u8; 3] {
+    const STOPS: [[f32; 3]; 5] = [
+        [0.0, 0.0, 0.02],
+        [0.26, 0.04, 0.41],
+        [0.73, 0.21, 0.33],
+        [0.98, 0.55, 0.04],
+        [0.99, 1.0, 0.64],
+    ];
+    let x = t * 4.0;
+    let i = (x as usize).min(3);
+    let f = x - i as f32;
+    let c: Vec<u8> = (0..3)
+        .map(|k| ((STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f) * 255.0 + 0.5) as u8)
+        .collect();
+    [c[0], c[1], c[2]]
+}

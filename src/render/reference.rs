@@ -1,0 +1,253 @@
+//! The f64 reference path: the same model computed again, independently,
+//! in double precision.
+//!
+//! Nothing here calls the `f32` renderer's functions: the camera, the
+//! intersections, the Phong terms, the shadows and the Whitted recursion are
+//! written again with `glam::DVec3`. It is slower and it is the yardstick:
+//! "what accuracy costs in time" compares the fast `f32` images with it, and
+//! tests check that the two agree to within a display code.
+
+use crate::scene::{LightKind, Model, Object, Scene, Shape};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+struct Hit {
+    t: f64,
+    p: DVec3,
+    n: DVec3,
+    object: usize,
+}
+
+fn hit_sphere(
+    c: DVec3,
+    r: f64,
+    o: DVec3,
+    d: DVec3,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3, DVec3)> {
+    let f = o - c;
+    let b = f.dot(d);
+    let l = f - d * b;
+    let disc = r * r - l.length_squared();
+    if disc < 0.0 {
+        return None;
+    }
+    let fl = f.length();
+    let cc = (fl - r) * (fl + r);
+    let q = -b - disc.sqrt().copysign(b);
+    if q == 0.0 {
+        return None;
+    }
+    let (t0, t1) = {
+        let (a, b) = (cc / q, q);
+        if a < b { (a, b) } else { (b, a) }
+    };
+    let t = [t0, t1].into_iter().find(|&t| t > t_min && t < t_max)?;
+    let n = ((o + d * t) - c).normalize();
+    Some((t, c + n * r, n))
+}
+
+fn hit_plane(
+    k: [f32; 4],
+    o: DVec3,
+    d: DVec3,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3, DVec3)> {
+    let n = DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2]));
+    let d0 = f64::from(k[3]);
+    let den = n.dot(d);
+    if den == 0.0 {
+        return None;
+    }
+    let t = -(n.dot(o) + d0) / den;
+    if !(t > t_min && t < t_max) {
+        return None;
+    }
+    let p = o + d * t;
+    let p = p - n * ((n.dot(p) + d0) / n.length_squared());
+    Some((t, p, n.normalize()))
+}
+
+fn closest(objects: &[Object], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    let mut limit = t_max;
+    for (i, obj) in objects.iter().enumerate() {
+        let h = match obj.shape {
+            Shape::Sphere { center, radius } => {
+                hit_sphere(center.as_dvec3(), f64::from(radius), o, d, t_min, limit)
+            }
+            Shape::Plane { coefficients } => hit_plane(coefficients, o, d, t_min, limit),
+        };
+        if let Some((t, p, n)) = h {
+            limit = t;
+            best = Some(Hit { t, p, n, object: i });
+        }
+    }
+    best
+}
+
+/// A relative epsilon for leaving a surface: f64 has digits to spare.
+fn eps(p: DVec3) -> f64 {
+    1e-9 * p.abs().max_element().max(1.0)
+}
+
+fn shade(scene: &Scene, o: DVec3, d: DVec3, depth: u32, throughput: f64) -> DVec3 {
+    let Some(h) = closest(&scene.objects, o, d, 0.0, f64::INFINITY) else {
+        return scene.render.background.as_dvec3();
+    };
+    let _ = h.t;
+    let m = scene.material_of(h.object);
+    let v = (o - h.p).normalize();
+    let inside = h.n.dot(v) < 0.0;
+    let n = if inside { -h.n } else { h.n };
+    let cd = m.color.as_dvec3();
+    let cs = m.specular.as_dvec3();
+    let terms = scene.render.terms;
+    let mut ia = DVec3::ZERO;
+    for l in &scene.lights {
+        if l.enabled && matches!(l.kind, LightKind::Ambient) {
+            ia += l.color.as_dvec3() * f64::from(l.intensity);
+        }
+    }
+    let mut sum = if terms.ambient {
+        ia * cd * f64::from(m.ka)
+    } else {
+        DVec3::ZERO
+    };
+    for l in &scene.lights {
+        if !l.enabled {
+            continue;
+        }
+        let is = l.color.as_dvec3() * f64::from(l.intensity);
+        let (lv, dist, att) = match l.kind {
+            LightKind::Ambient => continue,
+            LightKind::Directional { direction } => {
+                ((-direction.as_dvec3()).normalize(), f64::INFINITY, 1.0)
+            }
+            LightKind::Point {
+                position,
+                attenuation,
+            } => {
+                let to = position.as_dvec3() - h.p;
+                let dist = to.length();
+                let lv = if dist > 0.0 { to / dist } else { n };
+                let att = attenuation.map_or(1.0, |[kc, kl, kq]| {
+                    1.0 / (f64::from(kc) + f64::from(kl) * dist + f64::from(kq) * dist * dist)
+                        .max(1e-6)
+                });
+                (lv, dist, att)
+            }
+        };
+        let ndl = n.dot(lv);
+        if ndl <= 0.0 {
+            continue;
+        }
+        if scene.effects.shadows && l.casts_shadows {
+            let start = h.p + n * eps(h.p);
+            let limit = if dist.is_finite() {
+                dist * (1.0 - 1e-9)
+            } else {
+                f64::INFINITY
+            };
+            if closest(&scene.objects, start, lv, 0.0, limit).is_some() {
+                continue;
+            }
+        }
+        if terms.diffuse {
+            sum += is * cd * (f64::from(m.kd) * ndl.min(1.0) * att);
+        }
+        if terms.specular && m.ks > 0.0 {
+            let base = match scene.render.model {
+                Model::Phong => (2.0 * ndl * n - lv).dot(v),
+                Model::Blinn => {
+                    let h2 = lv + v;
+                    if h2.length_squared() > 0.0 {
+                        n.dot(h2.normalize())
+                    } else {
+                        0.0
+                    }
+                }
+            };
+            let base = base.clamp(0.0, 1.0);
+            sum += is * cs * (f64::from(m.ks) * base.powf(f64::from(m.n)) * att);
+        }
+    }
+    if depth < scene.effects.max_depth && (m.kr > 0.0 || m.kt > 0.0) {
+        let ior = f64::from(m.ior).max(1e-3);
+        let (n1, n2) = if inside { (ior, 1.0) } else { (1.0, ior) };
+        let cos_i = (-d.dot(n)).clamp(0.0, 1.0);
+        let mut kr = f64::from(m.kr);
+        let mut kt = f64::from(m.kt);
+        let eta = n1 / n2;
+        let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
+        if kt > 0.0 && scene.effects.fresnel {
+            let f0 = ((n1 - n2) / (n1 + n2)).powi(2);
+            let f = if n1 > n2 && sin2_t > 1.0 {
+                1.0
+            } else {
+                let c = if n1 > n2 {
+                    (1.0 - sin2_t).sqrt()
+                } else {
+                    cos_i
+                };
+                f0 + (1.0 - f0) * (1.0 - c).powi(5)
+            };
+            kr += kt * f;
+            kt *= 1.0 - f;
+        }
+        if kt > 0.0 && sin2_t > 1.0 {
+            kr += kt;
+            kt = 0.0;
+        }
+        let min = f64::from(super::trace::MIN_THROUGHPUT);
+        if kr > 0.0 && throughput * kr >= min {
+            let r = (d - 2.0 * d.dot(n) * n).normalize();
+            sum += kr * shade(scene, h.p + n * eps(h.p), r, depth + 1, throughput * kr);
+        }
+        if kt > 0.0 && throughput * kt >= min {
+            let t = (d * eta + n * (eta * cos_i - (1.0 - sin2_t).max(0.0).sqrt())).normalize();
+            sum += kt * shade(scene, h.p - n * eps(h.p), t, depth + 1, throughput * kt);
+        }
+    }
+    sum
+}
+
+/// The camera ray direction through image position `(sx, sy)`, in f64.
+fn direction(scene: &Scene, w: u32, h: u32, sx: f64, sy: f64) -> (DVec3, DVec3) {
+    let c = &scene.camera;
+    let eye = c.eye.as_dvec3();
+    let forward = (c.target.as_dvec3() - eye).normalize();
+    let right = forward.cross(c.up.as_dvec3()).normalize();
+    let up = right.cross(forward);
+    let half_h = (f64::from(c.fov_y).to_radians() * 0.5).tan();
+    let half_w = half_h * f64::from(w) / f64::from(h);
+    let px = (2.0 * sx / f64::from(w) - 1.0) * half_w;
+    let py = (1.0 - 2.0 * sy / f64::from(h)) * half_h;
+    (eye, (forward + right * px + up * py).normalize())
+}
+
+/// Linear intensities of the f64 path at `samples` stratified samples per
+/// pixel (1: the pixel centre, as SPEC section 3), averaged with a box filter.
+#[must_use]
+pub fn render_linear(scene: &Scene, w: u32, h: u32, samples: u32) -> Vec<Vec3> {
+    let grid = f64::from(samples.max(1)).sqrt().round().max(1.0) as u32;
+    (0..h)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            (0..w).map(move |x| {
+                let mut acc = DVec3::ZERO;
+                for j in 0..grid {
+                    for i in 0..grid {
+                        let (ox, oy) = super::supersample::offset(x, y, i, j, grid);
+                        let (eye, d) = direction(scene, w, h, f64::from(x) + ox, f64::from(y) + oy);
+                        let c = shade(scene, eye, d, 0, 1.0);
+                        acc += c.clamp(DVec3::ZERO, DVec3::ONE);
+                    }
+                }
+                (acc / f64::from(grid * grid)).as_vec3()
+            })
+        })
+        .collect()
+}

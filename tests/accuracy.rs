@@ -1,0 +1,245 @@
+//! What accuracy costs in time: the error side (timings are never asserted).
+
+use crate::util::{preset, temp_path};
+use lightlab::accuracy::{self, Setting, error, measure};
+use lightlab::render::{Renderer, reference, supersample};
+
+#[test]
+fn the_reference_compared_with_itself_has_zero_error() {
+    let scene = preset("default");
+    let r = reference::render_linear(&scene, 48, 36, 16);
+    let e = error(&r, &r, scene.render.transfer);
+    assert_eq!(e.rmse, 0.0);
+    assert_eq!(e.max_error, 0.0);
+    assert_eq!(e.pct_off, 0.0);
+    assert!(e.psnr.is_infinite());
+}
+
+#[test]
+fn error_decreases_as_samples_grow() {
+    for name in ["default", "shiny", "shadows"] {
+        let scene = preset(name);
+        let (w, h) = (64, 48);
+        let reference = reference::render_linear(&scene, w, h, 256);
+        let rmse: Vec<f64> = [1, 4, 16, 64]
+            .iter()
+            .map(|&n| {
+                error(
+                    &supersample::render_linear(&scene, w, h, n).0,
+                    &reference,
+                    scene.render.transfer,
+                )
+                .rmse
+            })
+            .collect();
+        for pair in rmse.windows(2) {
+            // Within noise: each step at most 10% worse, and overall much better.
+            assert!(pair[1] <= pair[0] * 1.1, "{name}: {rmse:?}");
+        }
+        assert!(rmse[3] < rmse[0] * 0.3, "{name}: {rmse:?}");
+    }
+}
+
+#[test]
+fn one_sample_supersampling_equals_the_renderer() {
+    // One sample per pixel is the pixel centre: the same bytes as the renderer.
+    for name in ["default", "mirror", "glass", "shadows"] {
+        let scene = preset(name);
+        let (w, h) = (80, 60);
+        let (lin, _) = supersample::render_linear(&scene, w, h, 1);
+        let frame = lightlab::render::render(&scene, w, h);
+        for (i, c) in lin.iter().enumerate() {
+            let b = lightlab::color::to_rgb8(*c, scene.render.transfer);
+            assert_eq!(
+                b,
+                frame.pixel(i as u32 % w, i as u32 / w),
+                "{name} pixel {i}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_f64_path_agrees_with_the_f32_renderer_within_a_code() {
+    for (name, _) in crate::util::presets() {
+        let scene = preset(&name);
+        let (w, h) = (96, 72);
+        let r64 = reference::render_linear(&scene, w, h, 1);
+        let frame = lightlab::render::render(&scene, w, h);
+        let mut worst = 0u8;
+        let mut off = 0;
+        for (i, c) in r64.iter().enumerate() {
+            let b = lightlab::color::to_rgb8(*c, scene.render.transfer);
+            let f = frame.pixel(i as u32 % w, i as u32 / w);
+            let d = b
+                .iter()
+                .zip(f)
+                .map(|(x, y)| x.abs_diff(y))
+                .max()
+                .unwrap_or(0);
+            worst = worst.max(d);
+            off += usize::from(d > 1);
+        }
+        // Silhouette pixels may fall on either side of an edge in f32 and
+        // f64; everywhere else the two paths agree within one code.
+        assert!(
+            off * 200 <= r64.len(),
+            "{name}: {off} pixels differ by more than 1 (worst {worst})"
+        );
+    }
+}
+
+#[test]
+fn measurement_rows_and_json_schema_are_stable() {
+    let scene = preset("mirror");
+    let mut calls = 0;
+    let (rep, refs) = measure(
+        &scene,
+        32,
+        24,
+        accuracy::KNOBS,
+        2,
+        16,
+        &mut |done, total| {
+            calls += 1;
+            assert!(done <= total);
+            true
+        },
+    );
+    assert_eq!(refs.len(), 3, "samples, arithmetic, depth");
+    assert_eq!(rep.rows.len(), 4 + 2 + 6);
+    assert!(calls >= rep.rows.len());
+    let json = serde_json::to_value(&rep).expect("json");
+    for f in ["size", "reference_samples", "reference_ms", "runs", "rows"] {
+        assert!(json.get(f).is_some(), "{f}");
+    }
+    let row = &json["rows"][0];
+    for f in ["knob", "reference", "setting", "ms", "error", "current"] {
+        assert!(row.get(f).is_some(), "row.{f}");
+    }
+    for f in ["median", "min", "max"] {
+        assert!(row["ms"].get(f).is_some(), "ms.{f}");
+    }
+    for f in ["rmse", "max_error", "psnr", "pct_off"] {
+        assert!(row["error"].get(f).is_some(), "error.{f}");
+    }
+    // Exactly one current setting per knob.
+    for k in accuracy::KNOBS {
+        assert_eq!(
+            rep.rows
+                .iter()
+                .filter(|r| r.knob == *k && r.current)
+                .count(),
+            1,
+            "{k}"
+        );
+    }
+    // The f64 setting is its own knob's reference: zero error.
+    let f64_row = rep
+        .rows
+        .iter()
+        .find(|r| r.setting == "f64")
+        .expect("f64 row");
+    assert_eq!(f64_row.error.rmse, 0.0);
+    // Mirror depth 0 misses the reflections entirely.
+    let d0 = rep
+        .rows
+        .iter()
+        .find(|r| r.setting == "depth 0")
+        .expect("depth 0");
+    let d4 = rep
+        .rows
+        .iter()
+        .find(|r| r.setting == "depth 4")
+        .expect("depth 4");
+    assert!(d0.error.rmse > d4.error.rmse * 10.0 && d0.error.pct_off > 1.0);
+}
+
+#[test]
+fn a_cancelled_measurement_stops_early() {
+    let scene = preset("default");
+    let (rep, _) = measure(&scene, 16, 12, &["samples"], 1, 4, &mut |done, _| done < 2);
+    assert_eq!(rep.rows.len(), 1);
+}
+
+#[test]
+fn heatmap_and_plot_are_valid_pngs() {
+    let scene = preset("default");
+    let (rep, refs) = measure(
+        &scene,
+        40,
+        30,
+        &["samples", "arithmetic"],
+        1,
+        16,
+        &mut |_, _| true,
+    );
+    let mut r = Renderer::new(1);
+    let img = accuracy::render_setting(&scene, 40, 30, &Setting::Samples(1), &mut r);
+    let heat = accuracy::heatmap(&img, &refs[0].1, 0.1);
+    assert_eq!(heat.len(), 40 * 30 * 4);
+    let p = temp_path("heat", "png");
+    lightlab::io::write_png(&p, 40, 30, &heat).expect("write");
+    let back = image::open(&p).expect("valid PNG");
+    assert_eq!((back.width(), back.height()), (40, 30));
+    // Edges have errors, so the heatmap is not uniform.
+    let px: std::collections::HashSet<&[u8]> = heat.chunks(4).collect();
+    assert!(px.len() > 3);
+    let plot = lightlab::plot::accuracy_plot(&rep, 400, 300).expect("plot");
+    let q = temp_path("plot", "png");
+    lightlab::io::write_png(&q, 400, 300, &plot).expect("write");
+    let back = image::open(&q).expect("valid PNG");
+    assert_eq!((back.width(), back.height()), (400, 300));
+    let _ = std::fs::remove_file(p);
+    let _ = std::fs::remove_file(q);
+}
+
+#[test]
+fn bench_accuracy_cli_prints_the_table_and_json() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "bench",
+            "accuracy",
+            "--size",
+            "32x24",
+            "--runs",
+            "1",
+            "--reference-samples",
+            "16",
+            "--json",
+        ])
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert!(v["rows"].as_array().is_some_and(|r| r.len() == 6));
+    let plot = temp_path("cli-plot", "png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "bench",
+            "accuracy",
+            "--size",
+            "32x24",
+            "--runs",
+            "1",
+            "--reference-samples",
+            "16",
+            "--knobs",
+            "samples",
+            "--plot",
+        ])
+        .arg(&plot)
+        .output()
+        .expect("run");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("knob") && text.contains("16 spp") && text.contains("RMSE"),
+        "{text}"
+    );
+    assert!(image::open(&plot).is_ok());
+    let _ = std::fs::remove_file(plot);
+}
