@@ -271,3 +271,21 @@ fn the_screenshot_command_writes_a_png_of_the_window() {
     assert!(lightlab::io::parse_scene(&text, "embedded").is_ok());
     let _ = std::fs::remove_file(out);
 }
+
+#[test]
+fn the_accuracy_window_measures_a_knob_and_shows_the_lesson_line() {
+    let mut h = harness();
+    h.get_by_label("Accuracy vs time").click();
+    h.run();
+    assert!(h.state().accuracy.open);
+    h.state_mut().accuracy.size = (32, 24);
+    h.get_by_label("Measure").click();
+    h.run();
+    let rep = h.state().accuracy.report().expect("measured").clone();
+    assert_eq!(rep.rows.len(), 4, "1, 4, 16, 64 spp");
+    assert!(rep.rows[3].error.rmse < rep.rows[0].error.rmse);
+    // The lesson line of the chosen setting is shown.
+    let line = lightlab::accuracy::lesson_line(&rep.rows, 1);
+    h.get_by_label(&line);
+    h.get_by_label("4 spp");
+}

@@ -275,6 +275,12 @@ pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
     {
         app.toggle_compare();
     }
+    if ui
+        .selectable_label(app.accuracy.open, "Accuracy vs time")
+        .clicked()
+    {
+        app.accuracy.open = !app.accuracy.open;
+    }
     if ui.button("Help (F1)").clicked() {
         app.help = !app.help;
     }

@@ -16,6 +16,7 @@
 //! thread ([`worker`]); a frame is requested only when the scene, the size
 //! or the selection changed, never every frame.
 
+pub mod accuracy_panel;
 pub mod classroom;
 pub mod compare;
 pub mod computation;
@@ -176,6 +177,8 @@ pub struct LightLab {
     pub help: bool,
     /// The A/B compare view, when open.
     pub compare: Option<compare::Compare>,
+    /// The "Accuracy vs time" window.
+    pub accuracy: accuracy_panel::AccuracyPanel,
     /// The panels edit B instead of A.
     pub edit_b: bool,
     compare_toggle_requested: bool,
@@ -278,6 +281,7 @@ impl LightLab {
             saved_look: None,
             help: false,
             compare: None,
+            accuracy: accuracy_panel::AccuracyPanel::default(),
             edit_b: false,
             compare_toggle_requested: false,
             synchronous: false,
@@ -580,6 +584,7 @@ impl LightLab {
             );
         }
         classroom::help_window(self, &ctx);
+        accuracy_panel::window(self, &ctx);
         self.screenshot_step(&ctx);
     }
 
