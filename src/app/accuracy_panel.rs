@@ -18,6 +18,15 @@ struct Measured {
     size: (u32, u32),
 }
 
+/// A measurement in progress: its result channel, progress (done, total)
+/// and cancel flag.
+type Running = (
+    mpsc::Receiver<Measured>,
+    Arc<AtomicUsize>,
+    Arc<AtomicUsize>,
+    Arc<AtomicBool>,
+);
+
 /// The window's state.
 pub struct AccuracyPanel {
     /// Whether the window is open.
@@ -29,12 +38,7 @@ pub struct AccuracyPanel {
     /// The chosen row (for the heatmap and the lesson line).
     pub selected: usize,
     report: Option<Measured>,
-    running: Option<(
-        mpsc::Receiver<Measured>,
-        Arc<AtomicUsize>,
-        Arc<AtomicUsize>,
-        Arc<AtomicBool>,
-    )>,
+    running: Option<Running>,
     heat_texture: Option<(usize, egui::TextureHandle)>,
 }
 
@@ -103,12 +107,12 @@ impl AccuracyPanel {
     }
 
     fn poll(&mut self) {
-        if let Some((rx, ..)) = &self.running {
-            if let Ok(m) = rx.try_recv() {
-                self.selected = m.report.rows.iter().position(|r| !r.current).unwrap_or(0);
-                self.report = Some(m);
-                self.running = None;
-            }
+        if let Some((rx, ..)) = &self.running
+            && let Ok(m) = rx.try_recv()
+        {
+            self.selected = m.report.rows.iter().position(|r| !r.current).unwrap_or(0);
+            self.report = Some(m);
+            self.running = None;
         }
     }
 
@@ -154,10 +158,10 @@ fn panel(p: &mut AccuracyPanel, ui: &mut Ui, scene: &Scene, synchronous: bool) {
     });
     ui.horizontal(|ui| {
         if p.is_running() {
-            if ui.button("Cancel").clicked() {
-                if let Some((.., cancel)) = &p.running {
-                    cancel.store(true, Ordering::Relaxed);
-                }
+            if ui.button("Cancel").clicked()
+                && let Some((.., cancel)) = &p.running
+            {
+                cancel.store(true, Ordering::Relaxed);
             }
         } else if ui.button("Measure").clicked() {
             p.start(scene, synchronous);
