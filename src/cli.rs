@@ -376,7 +376,7 @@ fn render(
         return c;
     }
     let mut r = Renderer::new(threads);
-    let frame = r.render(&scene, size.0, size.1);
+    let frame = crate::render::quality::render_frame(&mut r, &scene, size.0, size.1);
     let mut rgba = frame.rgba.clone();
     if let Some((x, y)) = probe_px {
         let p = probe::probe(&scene, size.0, size.1, x, y);

@@ -243,3 +243,50 @@ fn bench_accuracy_cli_prints_the_table_and_json() {
     assert!(image::open(&plot).is_ok());
     let _ = std::fs::remove_file(plot);
 }
+
+#[test]
+fn the_quality_table_is_read_checked_saved_and_rendered() {
+    let base = lightlab::cli::DEFAULT_SCENE;
+    let text = format!("{base}\n[quality]\nsamples = 16\narithmetic = \"f32\"\n");
+    let scene = lightlab::io::parse_scene(&text, "q.toml")
+        .expect("valid")
+        .scene;
+    assert_eq!(scene.render.quality.samples, 16);
+    // Saved and read back.
+    let again = lightlab::io::parse_scene(&lightlab::io::scene_to_toml(&scene), "again.toml")
+        .expect("round trip")
+        .scene;
+    assert_eq!(again, scene);
+    // Rendered with 16 samples: the same as the supersampling path, and
+    // different from one sample at the silhouette.
+    let mut r = Renderer::new(2);
+    let f = lightlab::render::quality::render_frame(&mut r, &scene, 48, 36);
+    let (lin, rays) = supersample::render_linear(&scene, 48, 36, 16);
+    assert_eq!(rays.primary, 48 * 36 * 16);
+    assert_eq!(f.stats.rays.primary, 48 * 36 * 16);
+    for (i, c) in lin.iter().enumerate() {
+        let b = lightlab::color::to_rgb8(*c, scene.render.transfer);
+        assert_eq!(&f.rgba[i * 4..i * 4 + 3], &b);
+    }
+    let mut one = scene.clone();
+    one.render.quality.samples = 1;
+    assert_ne!(
+        lightlab::render::quality::render_frame(&mut r, &one, 48, 36).rgba,
+        f.rgba
+    );
+    // Bad values are reported at the value.
+    for (bad, msg, col) in [
+        ("samples = 5", "samples = 5 is not a supported", 11),
+        ("arithmetic = \"f16\"", "not a precision", 14),
+    ] {
+        let text = format!("{base}\n[quality]\n{bad}\n");
+        let e = lightlab::io::parse_scene(&text, "bad.toml")
+            .expect_err("rejected")
+            .to_string();
+        let line = text.lines().position(|l| l == bad).expect("line") + 1;
+        assert!(
+            e.contains(&format!("bad.toml:{line}:{col}: error:")) && e.contains(msg),
+            "{e}"
+        );
+    }
+}

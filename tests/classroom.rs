@@ -287,5 +287,8 @@ fn the_accuracy_window_measures_a_knob_and_shows_the_lesson_line() {
     // The lesson line of the chosen setting is shown.
     let line = lightlab::accuracy::lesson_line(&rep.rows, 1);
     h.get_by_label(&line);
-    h.get_by_label("4 spp");
+    assert!(
+        h.get_all_by_label("4 spp").count() >= 2,
+        "the Model panel and the window both offer 4 spp"
+    );
 }

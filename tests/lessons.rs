@@ -10,7 +10,7 @@ use lightlab::lesson::{Progress, path};
 #[test]
 fn every_built_in_lesson_loads_and_every_task_is_achievable() {
     let lessons = builtin_lessons().expect("built-in lessons load");
-    assert_eq!(lessons.len(), 12);
+    assert_eq!(lessons.len(), 13);
     let mut tasks = 0;
     for l in &lessons {
         assert!(!l.steps.is_empty(), "{}", l.id);
@@ -43,7 +43,7 @@ fn lesson_files_on_disk_match_the_built_in_ones_and_pass_check() {
             n += 1;
         }
     }
-    assert_eq!(n, 12);
+    assert_eq!(n, 13);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
         .args(["check"])
         .arg(&dir)

@@ -37,7 +37,7 @@ fn gated(ui: &mut Ui, g: &Gate, group: &str, name: &str, add: impl FnOnce(&mut U
 pub fn controls(app: &mut LightLab, ui: &mut Ui) {
     let g = app.gate.clone();
     let any = |names: &[&str]| g.show.is_empty() || names.iter().any(|n| g.shows(n));
-    if any(&["model", "terms", "transfer", "effects"]) {
+    if any(&["model", "terms", "transfer", "effects", "quality"]) {
         egui::CollapsingHeader::new("Model")
             .default_open(true)
             .show(ui, |ui| model_panel(app, ui, &g));
@@ -112,6 +112,25 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         });
         ui.add(egui::Slider::new(&mut fx.max_depth, 0..=8).text("max depth"))
             .on_hover_text("bounces of mirror and refraction rays; 0 switches them off");
+    });
+    let q = &mut app.scene.render.quality;
+    gated(ui, g, "quality", "quality", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Samples per pixel:");
+            for n in [1u32, 4, 16, 64] {
+                ui.radio_value(&mut q.samples, n, format!("{n} spp"))
+                    .on_hover_text("more rays per pixel: smooth edges, more time");
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Arithmetic:");
+            ui.radio_value(&mut q.arithmetic, crate::scene::Arithmetic::F32, "f32");
+            ui.radio_value(
+                &mut q.arithmetic,
+                crate::scene::Arithmetic::F64,
+                "f64 reference",
+            );
+        });
     });
 }
 

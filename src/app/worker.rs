@@ -156,7 +156,7 @@ fn render_job(
     height: u32,
     lens: Option<Misconception>,
 ) -> Frame {
-    let mut frame = r.render(scene, width, height).clone();
+    let mut frame = crate::render::quality::render_frame(r, scene, width, height);
     if let Some(bug) = lens {
         frame.rgba = misconception::render(scene, frame.width, frame.height, bug);
     }

@@ -117,6 +117,10 @@ pub const LESSONS: &[(&str, &str)] = &[
         "12-shadows-reflection-refraction",
         include_str!("../../lessons/12-shadows-reflection-refraction.toml"),
     ),
+    (
+        "13-accuracy-costs-time",
+        include_str!("../../lessons/13-accuracy-costs-time.toml"),
+    ),
 ];
 
 /// The TOML text of the built-in scene with file stem or display name `name`.

@@ -12,8 +12,8 @@
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
 use crate::scene::rules::{self, Problem};
 use crate::scene::{
-    Camera, Effects, Light, LightKind, Material, Model, Object, RenderSettings, Scene, Shape,
-    Terms, Transfer,
+    Arithmetic, Camera, Effects, Light, LightKind, Material, Model, Object, Quality,
+    RenderSettings, Scene, Shape, Terms, Transfer,
 };
 use glam::Vec3;
 use indexmap::IndexMap;
@@ -33,6 +33,8 @@ struct RawScene {
     render: Option<RawRender>,
     #[serde(default)]
     effects: Option<RawEffects>,
+    #[serde(default)]
+    quality: Option<RawQuality>,
     #[serde(default)]
     materials: IndexMap<String, Spanned<RawMaterial>>,
     #[serde(default)]
@@ -74,6 +76,15 @@ struct RawEffects {
     max_depth: Option<Spanned<i64>>,
     #[serde(default)]
     fresnel: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawQuality {
+    #[serde(default)]
+    samples: Option<Spanned<i64>>,
+    #[serde(default)]
+    arithmetic: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -385,6 +396,39 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                         "0 turns reflection and refraction off; 1 to 8 is plenty for a lecture scene",
                     ),
                 );
+            }
+        }
+    }
+
+    // [quality]
+    if let Some(q) = &raw.quality {
+        if let Some(n) = &q.samples {
+            let v = *n.get_ref();
+            match u32::try_from(v)
+                .ok()
+                .filter(|v| Quality::SAMPLES.contains(v))
+            {
+                Some(v) => render.quality.samples = v,
+                None => ck.error(
+                    n.span(),
+                    Problem::new(
+                        format!("samples = {v} is not a supported sample count"),
+                        "use 1, 4, 16, 64 or 256 rays per pixel (a square grid)",
+                    ),
+                ),
+            }
+        }
+        if let Some(a) = &q.arithmetic {
+            match a.get_ref().as_str() {
+                "f32" => render.quality.arithmetic = Arithmetic::F32,
+                "f64" => render.quality.arithmetic = Arithmetic::F64,
+                other => ck.error(
+                    a.span(),
+                    Problem::new(
+                        format!("arithmetic = \"{other}\" is not a precision"),
+                        "use arithmetic = \"f32\" (fast) or \"f64\" (the reference path)",
+                    ),
+                ),
             }
         }
     }
@@ -771,6 +815,16 @@ pub fn scene_to_toml(scene: &Scene) -> String {
     );
     let terms: Vec<String> = r.terms.names().iter().map(|t| format!("\"{t}\"")).collect();
     let _ = writeln!(s, "terms      = [{}]", terms.join(", "));
+    let quality = r.quality;
+    if !quality.is_default() {
+        let _ = writeln!(s, "\n[quality]");
+        let _ = writeln!(s, "samples    = {}", quality.samples);
+        let a = match quality.arithmetic {
+            Arithmetic::F32 => "f32",
+            Arithmetic::F64 => "f64",
+        };
+        let _ = writeln!(s, "arithmetic = \"{a}\"");
+    }
     let _ = writeln!(s, "\n[effects]");
     let _ = writeln!(s, "shadows   = {}", scene.effects.shadows);
     let _ = writeln!(s, "max_depth = {}", scene.effects.max_depth);

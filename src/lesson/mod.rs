@@ -26,6 +26,7 @@ pub const CONTROLS: &[&str] = &[
     "terms",
     "transfer",
     "effects",
+    "quality",
     "material",
     "ka",
     "kd",

@@ -71,6 +71,7 @@ enum Slot<'a> {
     U32(&'a mut u32),
     Model(&'a mut Model),
     Transfer(&'a mut Transfer),
+    Arithmetic(&'a mut crate::scene::Arithmetic),
 }
 
 fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
@@ -99,6 +100,8 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
         ["effects", "shadows"] => Ok(Slot::Bool(&mut scene.effects.shadows)),
         ["effects", "fresnel"] => Ok(Slot::Bool(&mut scene.effects.fresnel)),
         ["effects", "max_depth"] => Ok(Slot::U32(&mut scene.effects.max_depth)),
+        ["quality", "samples"] => Ok(Slot::U32(&mut scene.render.quality.samples)),
+        ["quality", "arithmetic"] => Ok(Slot::Arithmetic(&mut scene.render.quality.arithmetic)),
         ["materials", name, rest @ ..] => {
             let known: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
             let m = scene
@@ -149,7 +152,7 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
             }
         }
         _ => Err(format!(
-            "'{path}' is not a scene value; names start with camera, render, effects, materials.NAME or lights[I]"
+            "'{path}' is not a scene value; names start with camera, render, effects, quality, materials.NAME or lights[I]"
         )),
     }
 }
@@ -171,6 +174,10 @@ pub fn get(scene: &Scene, path: &str) -> Result<Value, String> {
         Slot::Transfer(t) => Value::Text(match t {
             Transfer::Linear => "linear".into(),
             Transfer::Srgb => "srgb".into(),
+        }),
+        Slot::Arithmetic(a) => Value::Text(match a {
+            crate::scene::Arithmetic::F32 => "f32".into(),
+            crate::scene::Arithmetic::F64 => "f64".into(),
         }),
     })
 }
@@ -196,6 +203,13 @@ pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
                 "linear" => Transfer::Linear,
                 "srgb" => Transfer::Srgb,
                 _ => return Err(format!("'{path}' is \"linear\" or \"srgb\"")),
+            }
+        }
+        (Slot::Arithmetic(a), Value::Text(t)) => {
+            *a = match t.as_str() {
+                "f32" => crate::scene::Arithmetic::F32,
+                "f64" => crate::scene::Arithmetic::F64,
+                _ => return Err(format!("'{path}' is \"f32\" or \"f64\"")),
             }
         }
         (_, v) => return Err(format!("'{path}' cannot be set to {v}")),

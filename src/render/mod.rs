@@ -20,6 +20,7 @@
 //! a later SIMD path can load 8 or 16 pixels at once.
 
 mod plan;
+pub mod quality;
 pub mod reference;
 mod stats;
 pub mod supersample;

@@ -96,6 +96,46 @@ impl Terms {
     }
 }
 
+/// The arithmetic a frame is computed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Arithmetic {
+    /// Single precision: the fast renderer.
+    #[default]
+    F32,
+    /// Double precision: the independent reference path (slower).
+    F64,
+}
+
+/// The `[quality]` table: settings that trade time for accuracy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Quality {
+    /// Rays per pixel: 1, 4, 16, 64 or 256 (a square grid, jittered).
+    pub samples: u32,
+    /// f32 or the f64 reference path.
+    pub arithmetic: Arithmetic,
+}
+
+impl Default for Quality {
+    fn default() -> Self {
+        Self {
+            samples: 1,
+            arithmetic: Arithmetic::F32,
+        }
+    }
+}
+
+impl Quality {
+    /// The sample counts the format accepts.
+    pub const SAMPLES: [u32; 5] = [1, 4, 16, 64, 256];
+
+    /// True for the fast default (one f32 sample per pixel).
+    #[must_use]
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// The `[render]` table.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RenderSettings {
@@ -107,6 +147,8 @@ pub struct RenderSettings {
     pub transfer: Transfer,
     /// Which terms are summed.
     pub terms: Terms,
+    /// The `[quality]` table (kept here with the other render settings).
+    pub quality: Quality,
 }
 
 impl Default for RenderSettings {
@@ -116,6 +158,7 @@ impl Default for RenderSettings {
             model: Model::Phong,
             transfer: Transfer::Linear,
             terms: Terms::ALL,
+            quality: Quality::default(),
         }
     }
 }

@@ -207,6 +207,16 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
         ),
     );
     push("camera.fov_y".into(), fov(f64::from(c.fov_y)));
+    let samples = scene.render.quality.samples;
+    if !super::Quality::SAMPLES.contains(&samples) {
+        push(
+            "quality.samples".into(),
+            Err(Problem::new(
+                format!("samples = {samples} is not a supported sample count"),
+                "use 1, 4, 16, 64 or 256 rays per pixel",
+            )),
+        );
+    }
     for m in &scene.materials {
         let p = format!("materials.{}", m.name);
         for (k, v) in [

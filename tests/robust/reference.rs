@@ -510,6 +510,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                 diffuse: di,
                 specular: sp,
             },
+            quality: lightlab::scene::Quality::default(),
         });
     (
         camera,

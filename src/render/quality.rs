@@ -1,0 +1,72 @@
+//! Frames with the `[quality]` settings: more samples per pixel, or the
+//! f64 reference path.
+//!
+//! The default (one f32 sample per pixel) goes through the cached passes of
+//! [`Renderer`]. More samples or f64 arithmetic need a ray per sample and
+//! no cache can help, so they take the supersampling or reference path and
+//! cost what they cost: the status bar and `--stats` say how much.
+
+use super::{Frame, PassStats, Plan, Renderer, Stats, reference, supersample};
+use crate::color;
+use crate::scene::{Arithmetic, Scene};
+use std::time::Instant;
+
+/// Renders `scene` honouring its `[quality]` table.
+pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32) -> Frame {
+    let q = scene.render.quality;
+    if q.is_default() {
+        return renderer.render(scene, width, height).clone();
+    }
+    let (w, h) = (width.max(1), height.max(1));
+    let t0 = Instant::now();
+    let n = supersample::grid_of(q.samples).pow(2);
+    let (linear, name, rays) = match q.arithmetic {
+        Arithmetic::F64 => (
+            reference::render_linear(scene, w, h, n),
+            "f64 reference",
+            None,
+        ),
+        Arithmetic::F32 => {
+            let (lin, rays) = supersample::render_linear(scene, w, h, n);
+            (lin, "supersample", Some(rays))
+        }
+    };
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let transfer = scene.render.transfer;
+    let mut rgba = Vec::with_capacity(linear.len() * 4);
+    let mut non_finite = 0;
+    for c in &linear {
+        if !c.is_finite() {
+            non_finite += 1;
+        }
+        let b = color::to_rgb8(*c, transfer);
+        rgba.extend_from_slice(&[b[0], b[1], b[2], 255]);
+    }
+    let plan = Plan::for_scene(scene);
+    let mut stats = Stats {
+        size: [w, h],
+        threads: renderer.threads(),
+        passes: vec![PassStats {
+            name: name.into(),
+            ran: true,
+            ms,
+            why: format!("[quality] samples = {n}, arithmetic = {:?}", q.arithmetic).to_lowercase(),
+        }],
+        non_finite,
+        plan: plan.decisions,
+        total_ms: ms,
+        ..Stats::default()
+    };
+    stats.rays = rays.unwrap_or_default();
+    if rays.is_none() {
+        stats.rays.primary = u64::from(w) * u64::from(h) * u64::from(n);
+    }
+    stats.hit_pixels = 0;
+    Frame {
+        width: w,
+        height: h,
+        rgba,
+        linear,
+        stats,
+    }
+}
