@@ -237,3 +237,37 @@ fn a_student_answers_a_quiz_question_in_the_ui() {
     h.run();
     assert_eq!(h.state().quiz.index, 1);
 }
+
+#[test]
+fn the_file_dialog_opens_a_scene_from_a_folder() {
+    let dir = std::env::temp_dir().join(format!("lightlab-dialog-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("sub")).expect("mkdir");
+    let text = lightlab::cli::DEFAULT_SCENE.replace("ks = 0.3", "ks = 0.55");
+    std::fs::write(dir.join("sub/picked.toml"), text).expect("write");
+    let mut h = harness();
+    h.get_by_label("Open…").click();
+    h.run();
+    h.state_mut().file_dialog.as_mut().expect("dialog open").dir = dir.clone();
+    h.run();
+    h.get_by_label("[folder] sub").click();
+    h.run();
+    h.get_by_label("picked.toml").click();
+    h.run();
+    h.get_by_label("Open file").click();
+    h.run();
+    assert!(h.state().file_dialog.is_none());
+    assert_eq!(h.state().scene.materials[0].ks, 0.55);
+    // Save through the dialog, then the file loads again.
+    h.get_by_label("Save…").click();
+    h.run();
+    h.state_mut().file_dialog.as_mut().expect("dialog").name = "saved.toml".into();
+    h.run();
+    h.get_by_label("Save file").click();
+    h.run();
+    let saved = h.state().scene_path.clone().expect("saved path");
+    let back = lightlab::io::load_scene(&saved)
+        .expect("saved file loads")
+        .scene;
+    assert_eq!(back, h.state().scene);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -20,6 +20,7 @@ pub mod accuracy_panel;
 pub mod classroom;
 pub mod compare;
 pub mod computation;
+pub mod files;
 pub mod lesson_panel;
 pub mod markdown;
 pub mod panels;
@@ -177,6 +178,8 @@ pub struct LightLab {
     pub help: bool,
     /// The A/B compare view, when open.
     pub compare: Option<compare::Compare>,
+    /// The file dialog, when open.
+    pub file_dialog: Option<files::FileDialog>,
     /// The "Accuracy vs time" window.
     pub accuracy: accuracy_panel::AccuracyPanel,
     /// The panels edit B instead of A.
@@ -282,6 +285,7 @@ impl LightLab {
             help: false,
             compare: None,
             accuracy: accuracy_panel::AccuracyPanel::default(),
+            file_dialog: None,
             edit_b: false,
             compare_toggle_requested: false,
             synchronous: false,
@@ -585,6 +589,7 @@ impl LightLab {
         }
         classroom::help_window(self, &ctx);
         accuracy_panel::window(self, &ctx);
+        files::window(self, &ctx);
         self.screenshot_step(&ctx);
     }
 
@@ -746,6 +751,16 @@ impl LightLab {
                 }
             }
             ui.separator();
+            let current = self.scene_path.clone();
+            for (label, purpose) in [
+                ("Open…", files::Purpose::Open),
+                ("Save…", files::Purpose::Save),
+                ("Export…", files::Purpose::Export),
+            ] {
+                if ui.button(label).clicked() {
+                    self.file_dialog = Some(files::FileDialog::new(purpose, current.as_deref()));
+                }
+            }
             ui.label("File:");
             ui.add(
                 egui::TextEdit::singleline(&mut self.path_input)

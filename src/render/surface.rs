@@ -93,7 +93,11 @@ pub fn evaluate_light(
     let (occluder, shadow_ray) = if planned.shadows && n_dot_l > 0.0 && !inc.l_fallback {
         let origin = geometry::leave(point, n, offset, inc.l);
         let t_max = match planned.kind {
-            LightKind::Point { position, .. } => (position - origin).length() * (1.0 - 1e-6),
+            // In f64: a light more than ~1.8e19 away would overflow f32 here
+            // and let objects beyond the light block it.
+            LightKind::Point { position, .. } => {
+                ((position.as_dvec3() - origin.as_dvec3()).length() * (1.0 - 1e-6)) as f32
+            }
             _ => f32::INFINITY,
         };
         let ray = Ray { origin, dir: inc.l };
