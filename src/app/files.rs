@@ -101,10 +101,10 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
         .default_width(460.0)
         .show(ctx, |ui| {
             ui.horizontal(|ui| {
-                if ui.button("Up").clicked() {
-                    if let Some(p) = dialog.dir.parent() {
-                        dialog.dir = p.to_path_buf();
-                    }
+                if ui.button("Up").clicked()
+                    && let Some(p) = dialog.dir.parent()
+                {
+                    dialog.dir = p.to_path_buf();
                 }
                 ui.monospace(dialog.dir.display().to_string());
             });
