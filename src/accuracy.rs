@@ -17,8 +17,10 @@
 //!   whose display bytes differ by more than one code.
 //!
 //! The knobs: samples per pixel (1, 4, 16, 64: anti-aliasing), arithmetic
-//! (the f32 renderer or the f64 reference path at one sample), and the
-//! reflection depth (for scenes with mirrors or glass).
+//! (the f32 renderer or the f64 reference path at one sample), the
+//! reflection depth (for scenes with mirrors or glass), the specular power
+//! (exact `powf` or `exp2(n log2 x)` polynomials) and the sRGB encoding
+//! (exact curve or a 4096-entry table; measured on the displayed bytes).
 
 use crate::render::{Renderer, reference, supersample};
 use crate::scene::{Scene, Transfer};
@@ -37,6 +39,10 @@ pub enum Setting {
     F64,
     /// The f32 renderer with this reflection/refraction depth.
     Depth(u32),
+    /// The f32 renderer with the fast (true) or exact (false) power.
+    Power(bool),
+    /// The f32 renderer with the sRGB table (true) or the exact curve.
+    Srgb(bool),
 }
 
 impl Setting {
@@ -47,6 +53,8 @@ impl Setting {
             Setting::Samples(_) => "samples",
             Setting::F32 | Setting::F64 => "arithmetic",
             Setting::Depth(_) => "depth",
+            Setting::Power(_) => "power",
+            Setting::Srgb(_) => "srgb",
         }
     }
 
@@ -58,12 +66,16 @@ impl Setting {
             Setting::F32 => "f32".into(),
             Setting::F64 => "f64".into(),
             Setting::Depth(d) => format!("depth {d}"),
+            Setting::Power(true) => "fast pow".into(),
+            Setting::Power(false) => "exact pow".into(),
+            Setting::Srgb(true) => "sRGB table".into(),
+            Setting::Srgb(false) => "exact sRGB".into(),
         }
     }
 }
 
 /// The knobs, by name.
-pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth"];
+pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth", "power", "srgb"];
 
 /// The settings of a knob for a scene (`depth` only for scenes with kr or kt).
 #[must_use]
@@ -71,6 +83,8 @@ pub fn settings(knob: &str, scene: &Scene) -> Vec<Setting> {
     match knob {
         "samples" => [1, 4, 16, 64].into_iter().map(Setting::Samples).collect(),
         "arithmetic" => vec![Setting::F32, Setting::F64],
+        "power" => vec![Setting::Power(false), Setting::Power(true)],
+        "srgb" => vec![Setting::Srgb(false), Setting::Srgb(true)],
         "depth" => {
             let mirrors = (0..scene.objects.len()).any(|i| {
                 let m = scene.material_of(i);
@@ -228,11 +242,29 @@ pub fn knob_reference(
                 reference::render_linear(&s, w, h, 1),
             )
         }
+        "srgb" => {
+            // This knob changes only the bytes: compare what is displayed.
+            let lin = reference::render_linear(scene, w, h, 1);
+            (
+                "f64 path, 1 spp, exact sRGB bytes".into(),
+                encoded(&lin, Transfer::Srgb, false),
+            )
+        }
         _ => (
             "f64 path, 1 spp".into(),
             reference::render_linear(scene, w, h, 1),
         ),
     }
+}
+
+/// Display bytes / 255 (for the srgb knob, which changes only the bytes).
+fn encoded(lin: &[Vec3], transfer: Transfer, table: bool) -> Vec<Vec3> {
+    lin.iter()
+        .map(|c| {
+            let b = crate::color::to_rgb8_with(*c, transfer, table);
+            Vec3::new(f32::from(b[0]), f32::from(b[1]), f32::from(b[2])) / 255.0
+        })
+        .collect()
 }
 
 /// Renders `scene` with one setting; returns linear intensities.
@@ -258,6 +290,25 @@ pub fn render_setting(
             renderer.keep_linear = true;
             renderer.invalidate();
             renderer.render(&s, w, h).linear.clone()
+        }
+        Setting::Power(fast) => {
+            let mut s = scene.clone();
+            s.render.quality.fast_power = *fast;
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(&s, w, h).linear.clone()
+        }
+        Setting::Srgb(table) => {
+            let mut s = scene.clone();
+            s.render.transfer = Transfer::Srgb;
+            s.render.quality.srgb_table = *table;
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            let f = renderer.render(&s, w, h);
+            f.rgba
+                .chunks(4)
+                .map(|p| Vec3::new(f32::from(p[0]), f32::from(p[1]), f32::from(p[2])) / 255.0)
+                .collect()
         }
     }
 }
@@ -317,13 +368,21 @@ pub fn measure(
                 Setting::F32 => true,
                 Setting::F64 => false,
                 Setting::Depth(d) => *d == scene.effects.max_depth,
+                Setting::Power(fast) => *fast == scene.render.quality.fast_power,
+                Setting::Srgb(table) => *table == scene.render.quality.srgb_table,
+            };
+            // The srgb knob's images are display bytes already.
+            let transfer = if *knob == "srgb" {
+                Transfer::Linear
+            } else {
+                scene.render.transfer
             };
             report.rows.push(Row {
                 knob: s.knob(),
                 reference: desc.clone(),
                 setting: s.name(),
                 ms: Timing::of(times),
-                error: error(&img, &reference_img, scene.render.transfer),
+                error: error(&img, &reference_img, transfer),
                 current,
             });
             done += 1;

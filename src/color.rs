@@ -64,6 +64,36 @@ pub fn to_byte(v: f32, transfer: Transfer) -> u8 {
     (e * 255.0 + 0.5) as u8
 }
 
+/// The sRGB encoding by table lookup: 4096 entries over [0, 1], nearest
+/// entry (the `[quality] srgb = "table"` knob). Off by at most one code
+/// from [`srgb_encode`] except in the darkest tones.
+#[must_use]
+pub fn srgb_byte_table(v: f32) -> u8 {
+    static TABLE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    let t = TABLE.get_or_init(|| {
+        (0..=4095)
+            .map(|i| (srgb_encode(i as f32 / 4095.0) * 255.0 + 0.5) as u8)
+            .collect()
+    });
+    let i = (clamp01(v) * 4095.0 + 0.5) as usize;
+    t.get(i).copied().unwrap_or(255)
+}
+
+/// A linear RGB colour's display bytes, with the sRGB table when `table`.
+#[inline]
+#[must_use]
+pub fn to_rgb8_with(c: Vec3, transfer: Transfer, table: bool) -> [u8; 3] {
+    if table && transfer == Transfer::Srgb {
+        [
+            srgb_byte_table(c.x),
+            srgb_byte_table(c.y),
+            srgb_byte_table(c.z),
+        ]
+    } else {
+        to_rgb8(c, transfer)
+    }
+}
+
 /// A linear RGB colour's display bytes.
 #[inline]
 #[must_use]

@@ -252,6 +252,60 @@ pub fn specular_power(base: f32, n: f32) -> f32 {
     }
 }
 
+/// `log2(x)` for a normal `x > 0`, to about 1e-7: the exponent bits give
+/// the integer part; for the mantissa m (moved into [0.71, 1.41)),
+/// `ln m = 2 atanh(s)` with `s = (m - 1)/(m + 1)`, `|s| < 0.18`, summed to
+/// the s^7 term. No library call, so it vectorizes.
+#[inline]
+#[must_use]
+pub fn fast_log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let mut exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        exponent += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let ln = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0))));
+    exponent as f32 + ln * std::f32::consts::LOG2_E
+}
+
+/// `2^x` for `x <= 0`, to about 3e-6 relative: the nearest integer goes
+/// into the exponent bits, the rest (in [-0.5, 0.5]) through the Taylor
+/// polynomial of `e^(f ln 2)`. Below -126 it returns exactly 0 (never a
+/// denormal).
+#[inline]
+#[must_use]
+pub fn fast_exp2(x: f32) -> f32 {
+    if !(x > -126.0) {
+        return 0.0;
+    }
+    let x = x.min(0.0);
+    let i = x.round();
+    let f = x - i;
+    let p = 1.0
+        + f * (0.693_147_2
+            + f * (0.240_226_5 + f * (0.055_504_11 + f * (0.009_618_13 + f * 0.001_333_36))));
+    f32::from_bits((((i as i32) + 127) as u32) << 23) * p
+}
+
+/// `cos^n(phi)` the fast way: `exp2(n log2(base))` with short polynomials
+/// (the `[quality] power = "fast"` knob). Like [`specular_power`] it is
+/// exactly 0 for a base of 0 and exactly 1 for a base of 1.
+#[inline]
+#[must_use]
+pub fn fast_power(base: f32, n: f32) -> f32 {
+    if base < f32::MIN_POSITIVE {
+        0.0
+    } else if base >= 1.0 {
+        1.0
+    } else {
+        fast_exp2(n.max(1.0) * fast_log2(base))
+    }
+}
+
 /// One light's diffuse and specular terms.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Contribution {
@@ -266,6 +320,20 @@ pub struct Contribution {
 #[inline]
 #[must_use]
 pub fn contribution(m: &Material, strength: Vec3, f: LightFactors, terms: Terms) -> Contribution {
+    contribution_with(m, strength, f, terms, false)
+}
+
+/// [`contribution`] with a choice of power: `fast` uses [`fast_power`]
+/// (the `[quality] power = "fast"` knob), otherwise the exact `powf`.
+#[inline]
+#[must_use]
+pub fn contribution_with(
+    m: &Material,
+    strength: Vec3,
+    f: LightFactors,
+    terms: Terms,
+    fast: bool,
+) -> Contribution {
     let diffuse = if terms.diffuse && f.diffuse > 0.0 && f.weight > 0.0 {
         let s = (m.kd * f.diffuse).min(1.0) * f.weight;
         mul_sat(strength, mul_sat(m.color, Vec3::splat(s)))
@@ -273,7 +341,12 @@ pub fn contribution(m: &Material, strength: Vec3, f: LightFactors, terms: Terms)
         Vec3::ZERO
     };
     let specular = if terms.specular && f.spec_base > 0.0 && f.weight > 0.0 && m.ks > 0.0 {
-        let s = (m.ks * specular_power(f.spec_base, m.n)) * f.weight;
+        let power = if fast {
+            fast_power(f.spec_base, m.n)
+        } else {
+            specular_power(f.spec_base, m.n)
+        };
+        let s = (m.ks * power) * f.weight;
         mul_sat(strength, mul_sat(m.specular, Vec3::splat(s)))
     } else {
         Vec3::ZERO

@@ -106,8 +106,8 @@ fn measurement_rows_and_json_schema_are_stable() {
             true
         },
     );
-    assert_eq!(refs.len(), 3, "samples, arithmetic, depth");
-    assert_eq!(rep.rows.len(), 4 + 2 + 6);
+    assert_eq!(refs.len(), 5, "samples, arithmetic, depth, power, srgb");
+    assert_eq!(rep.rows.len(), 4 + 2 + 6 + 2 + 2);
     assert!(calls >= rep.rows.len());
     let json = serde_json::to_value(&rep).expect("json");
     for f in ["size", "reference_samples", "reference_ms", "runs", "rows"] {
@@ -216,7 +216,7 @@ fn bench_accuracy_cli_prints_the_table_and_json() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
-    assert!(v["rows"].as_array().is_some_and(|r| r.len() == 6));
+    assert!(v["rows"].as_array().is_some_and(|r| r.len() == 10), "{v}");
     let plot = temp_path("cli-plot", "png");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
         .args([
@@ -289,4 +289,93 @@ fn the_quality_table_is_read_checked_saved_and_rendered() {
             "{e}"
         );
     }
+}
+
+#[test]
+fn fast_power_and_its_polynomials_are_accurate() {
+    use lightlab::shading::{fast_exp2, fast_log2, fast_power, specular_power};
+    let mut worst_log = 0.0f64;
+    let mut x = 1e-30f32;
+    while x < 1e30 {
+        // Absolute error, less the half ulp of rounding the result to f32.
+        let exact = f64::from(x).log2();
+        let e =
+            (f64::from(fast_log2(x)) - exact).abs() - 0.6 * f64::from(f32::EPSILON) * exact.abs();
+        worst_log = worst_log.max(e);
+        x *= 1.37;
+    }
+    assert!(worst_log < 2e-6, "log2 error {worst_log}");
+    let mut worst_exp = 0.0f64;
+    for i in 0..12590 {
+        let x = -f64::from(i) * 0.01;
+        let exact = 2f64.powf(x);
+        let rel = ((f64::from(fast_exp2(x as f32)) - exact) / exact).abs();
+        worst_exp = worst_exp.max(rel);
+    }
+    assert!(worst_exp < 1e-5, "exp2 relative error {worst_exp}");
+    assert_eq!(fast_exp2(-130.0), 0.0, "no denormals");
+    // The power: exact at 0 and 1, close elsewhere, never above 1, n up to 1e7.
+    for n in [1.0f32, 2.0, 32.0, 200.0, 1e4, 1e7] {
+        assert_eq!(fast_power(0.0, n), 0.0);
+        assert_eq!(fast_power(1.0, n), 1.0);
+        for b in [1e-6f32, 0.1, 0.5, 0.9, 0.99, 0.999_999] {
+            let (f, e) = (fast_power(b, n), specular_power(b, n));
+            assert!(f.is_finite() && (0.0..=1.0).contains(&f));
+            assert!(
+                (f - e).abs() <= 1e-4 * e.max(1e-3) + 1e-6,
+                "{b}^{n}: {f} vs {e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_srgb_table_is_within_one_code_of_the_curve() {
+    use lightlab::color::{srgb_byte_table, to_byte};
+    use lightlab::scene::Transfer;
+    let mut worst = 0u8;
+    for i in 0..=100_000 {
+        let v = i as f32 / 100_000.0;
+        worst = worst.max(srgb_byte_table(v).abs_diff(to_byte(v, Transfer::Srgb)));
+    }
+    assert!(worst <= 1, "worst difference {worst} codes");
+    assert_eq!(srgb_byte_table(f32::NAN), 0);
+    assert_eq!(srgb_byte_table(2.0), 255);
+}
+
+#[test]
+fn the_fast_knobs_change_the_renderer_by_at_most_a_code() {
+    for name in ["default", "shiny", "two-lights"] {
+        let mut scene = preset(name);
+        let exact = lightlab::render::render(&scene, 96, 72).rgba;
+        scene.render.quality.fast_power = true;
+        let fast = lightlab::render::render(&scene, 96, 72).rgba;
+        let worst = exact
+            .iter()
+            .zip(&fast)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0);
+        assert!(worst <= 1, "{name}: fast power differs by {worst}");
+        scene.render.transfer = lightlab::scene::Transfer::Srgb;
+        scene.render.quality.srgb_table = false;
+        let curve = lightlab::render::render(&scene, 96, 72).rgba;
+        scene.render.quality.srgb_table = true;
+        let table = lightlab::render::render(&scene, 96, 72).rgba;
+        let worst = curve
+            .iter()
+            .zip(&table)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0);
+        assert!(worst <= 1, "{name}: sRGB table differs by {worst}");
+    }
+    // Saved and read back with the knobs set.
+    let mut scene = preset("default");
+    scene.render.quality.fast_power = true;
+    scene.render.quality.srgb_table = true;
+    let back = lightlab::io::parse_scene(&lightlab::io::scene_to_toml(&scene), "k.toml")
+        .expect("loads")
+        .scene;
+    assert_eq!(back, scene);
 }

@@ -131,6 +131,12 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 "f64 reference",
             );
         });
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut q.fast_power, "fast power")
+                .on_hover_text("cos^n by exp2(n log2 x) polynomials instead of powf");
+            ui.checkbox(&mut q.srgb_table, "sRGB table")
+                .on_hover_text("sRGB encoding by a 4096-entry table instead of the exact curve");
+        });
     });
 }
 

@@ -85,6 +85,10 @@ struct RawQuality {
     samples: Option<Spanned<i64>>,
     #[serde(default)]
     arithmetic: Option<Spanned<String>>,
+    #[serde(default)]
+    power: Option<Spanned<String>>,
+    #[serde(default)]
+    srgb: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -427,6 +431,35 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                     Problem::new(
                         format!("arithmetic = \"{other}\" is not a precision"),
                         "use arithmetic = \"f32\" (fast) or \"f64\" (the reference path)",
+                    ),
+                ),
+            }
+        }
+    }
+
+    if let Some(q) = &raw.quality {
+        if let Some(p) = &q.power {
+            match p.get_ref().as_str() {
+                "exact" => render.quality.fast_power = false,
+                "fast" => render.quality.fast_power = true,
+                other => ck.error(
+                    p.span(),
+                    Problem::new(
+                        format!("power = \"{other}\" is not a way to compute the specular power"),
+                        "use power = \"exact\" (powf) or \"fast\" (exp2/log2 polynomials)",
+                    ),
+                ),
+            }
+        }
+        if let Some(t) = &q.srgb {
+            match t.get_ref().as_str() {
+                "exact" => render.quality.srgb_table = false,
+                "table" => render.quality.srgb_table = true,
+                other => ck.error(
+                    t.span(),
+                    Problem::new(
+                        format!("srgb = \"{other}\" is not a way to encode sRGB"),
+                        "use srgb = \"exact\" or \"table\" (a 4096-entry lookup table)",
                     ),
                 ),
             }
@@ -824,6 +857,16 @@ pub fn scene_to_toml(scene: &Scene) -> String {
             Arithmetic::F64 => "f64",
         };
         let _ = writeln!(s, "arithmetic = \"{a}\"");
+        let _ = writeln!(
+            s,
+            "power      = \"{}\"",
+            if quality.fast_power { "fast" } else { "exact" }
+        );
+        let _ = writeln!(
+            s,
+            "srgb       = \"{}\"",
+            if quality.srgb_table { "table" } else { "exact" }
+        );
     }
     let _ = writeln!(s, "\n[effects]");
     let _ = writeln!(s, "shadows   = {}", scene.effects.shadows);

@@ -505,6 +505,8 @@ fn shade_pass(
         })
         .collect();
     let terms = plan.terms;
+    let fast_power = scene.render.quality.fast_power;
+    let srgb_table = scene.render.quality.srgb_table;
     let shade_row = |y: usize, row: &mut [u8], mut lin: Option<&mut [Vec3]>| {
         let mut c = TermCounts::default();
         for x in 0..w {
@@ -526,7 +528,10 @@ fn shade_pass(
                         weight: fb.weight[i],
                     };
                     c.count(m, f, terms);
-                    value = shading::accumulate(value, shading::contribution(m, s, f, terms));
+                    value = shading::accumulate(
+                        value,
+                        shading::contribution_with(m, s, f, terms, fast_power),
+                    );
                 }
                 if let Some(&s) = secondary.get(i) {
                     value = shading::add_sat(value, s);
@@ -534,7 +539,7 @@ fn shade_pass(
                 if !value.is_finite() {
                     c.non_finite += 1;
                 }
-                (color::to_rgb8(value, transfer), value)
+                (color::to_rgb8_with(value, transfer, srgb_table), value)
             };
             row[x * 4..x * 4 + 3].copy_from_slice(&rgb);
             row[x * 4 + 3] = 255;

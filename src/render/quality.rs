@@ -14,7 +14,9 @@ use std::time::Instant;
 /// Renders `scene` honouring its `[quality]` table.
 pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32) -> Frame {
     let q = scene.render.quality;
-    if q.is_default() {
+    // One f32 sample per pixel (with or without the fast power and the
+    // sRGB table) is the cached renderer's job.
+    if q.samples == 1 && q.arithmetic == Arithmetic::F32 {
         return renderer.render(scene, width, height).clone();
     }
     let (w, h) = (width.max(1), height.max(1));

@@ -114,6 +114,11 @@ pub struct Quality {
     pub samples: u32,
     /// f32 or the f64 reference path.
     pub arithmetic: Arithmetic,
+    /// The specular power: exact `powf`, or `exp2(n log2 x)` with short
+    /// polynomials (`power = "fast"`).
+    pub fast_power: bool,
+    /// The sRGB encoding: exact, or a 4096-entry table (`srgb = "table"`).
+    pub srgb_table: bool,
 }
 
 impl Default for Quality {
@@ -121,6 +126,8 @@ impl Default for Quality {
         Self {
             samples: 1,
             arithmetic: Arithmetic::F32,
+            fast_power: false,
+            srgb_table: false,
         }
     }
 }
