@@ -178,6 +178,10 @@ pub struct LightLab {
     pub help: bool,
     /// The A/B compare view, when open.
     pub compare: Option<compare::Compare>,
+    /// Print every received frame to stderr (`LIGHTLAB_FRAME_LOG=1`), to
+    /// measure the frame rate while dragging.
+    frame_log: bool,
+    started: std::time::Instant,
     /// The file dialog, when open.
     pub file_dialog: Option<files::FileDialog>,
     /// The "Accuracy vs time" window.
@@ -286,6 +290,8 @@ impl LightLab {
             compare: None,
             accuracy: accuracy_panel::AccuracyPanel::default(),
             file_dialog: None,
+            frame_log: std::env::var_os("LIGHTLAB_FRAME_LOG").is_some(),
+            started: std::time::Instant::now(),
             edit_b: false,
             compare_toggle_requested: false,
             synchronous: false,
@@ -662,6 +668,16 @@ impl LightLab {
     fn receive_frame(&mut self, ctx: &egui::Context) {
         if let Some(done) = self.worker.poll() {
             self.received = done.id;
+            if self.frame_log {
+                let s = &done.frame.stats;
+                eprintln!(
+                    "frame {:.3} s {}x{} {}",
+                    self.started.elapsed().as_secs_f64(),
+                    done.frame.width,
+                    done.frame.height,
+                    s.summary()
+                );
+            }
             let size_changed = self
                 .frame
                 .as_ref()

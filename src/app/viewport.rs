@@ -38,6 +38,8 @@ pub enum Drag {
 pub struct ViewState {
     /// The drag in progress.
     pub drag: Drag,
+    /// Milliseconds per pixel of the last frame that cast rays.
+    pub ms_per_pixel: f64,
 }
 
 /// A frame time above which camera drags render at half resolution.
@@ -97,9 +99,36 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         ((rect.width() * ppp).round() as u32).max(1),
         ((rect.height() * ppp).round() as u32).max(1),
     );
-    let slow = app.stats().is_some_and(|s| s.total_ms > SLOW_FRAME_MS);
-    app.viewport_px = if app.view_state.drag == Drag::Orbit && slow {
-        ((full_wanted.0 / 2).max(1), (full_wanted.1 / 2).max(1))
+    // While the camera (or a light) is dragged, every frame recasts rays.
+    // From the last recast's cost per pixel, predict the full-size frame
+    // and, if it would take longer than SLOW_FRAME_MS, render fewer pixels
+    // (scaled down evenly); the release of the drag renders full size again.
+    if let Some(s) = app.stats() {
+        let recast = s
+            .passes
+            .iter()
+            .any(|p| (p.name == "primary" || p.name == "lighting") && p.ran);
+        let px = f64::from(s.size[0]) * f64::from(s.size[1]);
+        if recast && px > 0.0 && s.total_ms.is_finite() {
+            // A running average: one slow frame must not halve the picture.
+            let now = s.total_ms / px;
+            let old = app.view_state.ms_per_pixel;
+            app.view_state.ms_per_pixel = if old > 0.0 {
+                0.7 * old + 0.3 * now
+            } else {
+                now
+            };
+        }
+    }
+    let dragging = matches!(app.view_state.drag, Drag::Orbit | Drag::Light(_));
+    let predicted =
+        app.view_state.ms_per_pixel * f64::from(full_wanted.0) * f64::from(full_wanted.1);
+    app.viewport_px = if dragging && predicted > SLOW_FRAME_MS {
+        let k = (SLOW_FRAME_MS / predicted).sqrt().clamp(0.25, 1.0);
+        (
+            ((f64::from(full_wanted.0) * k) as u32).max(1),
+            ((f64::from(full_wanted.1) * k) as u32).max(1),
+        )
     } else {
         full_wanted
     };
