@@ -271,3 +271,71 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     assert_eq!(back, h.state().scene);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
+    let mut h = harness();
+    h.get_by_label("Quiz").click();
+    h.run();
+    // Seed 1 cycles the kinds; the sixth question is a predict question.
+    h.get_by_label("Start quiz").click();
+    h.run();
+    let before = h.state().scene.clone();
+    let i = h
+        .state()
+        .quiz
+        .questions
+        .iter()
+        .position(|q| q.kind == lightlab::lesson::quiz::Kind::Predict)
+        .expect("a predict question");
+    h.state_mut().quiz.index = i;
+    h.run();
+    assert!(
+        !h.state().scene.render.terms.specular,
+        "the highlight is hidden"
+    );
+    let lightlab::lesson::quiz::Answer::Point { u, v, .. } = h.state().quiz.questions[i].answer
+    else {
+        panic!("point answer");
+    };
+    // Click the right point in the viewport.
+    let r = h.state().viewport_rect;
+    click_at(
+        &mut h,
+        egui::Pos2::new(r.min.x + u * r.width(), r.min.y + v * r.height()),
+    );
+    h.get_by_label("Submit").click();
+    h.run();
+    assert!(h.state().scene.render.terms.specular, "revealed");
+    assert_eq!(h.state().quiz.score(), 1);
+    // Leaving the question gives the viewport its scene back.
+    h.get_by_label("Next question").click();
+    h.run();
+    h.state_mut().quiz.index = h.state().quiz.questions.len();
+    h.run();
+    assert_eq!(h.state().scene, before);
+}
+
+#[test]
+fn every_lesson_step_and_quiz_kind_renders_with_the_app_fonts() {
+    // kittest fails on a glyph the fonts lack: show every step of every
+    // lesson and one question of every kind.
+    let mut h = harness();
+    h.state_mut().mode = lightlab::app::Mode::Lesson;
+    let n = h.state().player.lessons.len();
+    for i in 0..n {
+        h.state_mut().open_lesson(i);
+        let steps = h.state().player.lessons[i].steps.len();
+        for s in 0..steps {
+            h.state_mut().go_to_step(s);
+            h.run();
+        }
+    }
+    h.state_mut().mode = lightlab::app::Mode::Quiz;
+    h.state_mut().quiz.count = 12;
+    h.state_mut().quiz.start();
+    for k in 0..12 {
+        h.state_mut().quiz.index = k;
+        h.run();
+    }
+}

@@ -219,6 +219,7 @@ fn grading_right_wrong_and_within_tolerance() {
                 assert!(!q.grade(&Response::Number(value + tolerance * 1.5)).correct);
                 assert!(!q.grade(&Response::Number(f64::NAN)).correct);
             }
+            Answer::Point { .. } => panic!("generate(.., &[]) has no predict questions"),
         }
     }
 }
@@ -397,4 +398,38 @@ fn misconception_renders_differ_from_the_correct_image() {
             .count();
         assert!(differing > 30, "{bug:?} changes only {differing} pixels");
     }
+}
+
+#[test]
+fn predict_questions_grade_by_the_angle_between_normals() {
+    for q in quiz::generate(21, 6, &[Kind::Predict]) {
+        let Answer::Point { u, v, degrees } = q.answer else {
+            panic!("a point answer");
+        };
+        assert!(q.grade(&Response::Point(u, v)).correct);
+        let scene = &q.pictures[0].scene;
+        // The peak is where N is half-way between L and V.
+        let p = lightlab::lesson::probe_at(scene, [u, v]);
+        let n = glam::Vec3::from(p.normal.expect("on the ball"));
+        let l = glam::Vec3::from(p.lights[0].l);
+        let view = glam::Vec3::from(p.view.expect("V"));
+        let half = (l + view).normalize();
+        assert!(n.dot(half) > 0.99, "N.H = {}", n.dot(half));
+        // A click on the other side of the ball is wrong.
+        let far = [1.0 - u, 1.0 - v];
+        if let Some(a) = quiz::angle_between_points(scene, [u, v], far) {
+            assert_eq!(
+                q.grade(&Response::Point(far[0], far[1])).correct,
+                a <= degrees
+            );
+        }
+        assert!(
+            !q.grade(&Response::Point(0.01, 0.01)).correct,
+            "the background is wrong"
+        );
+    }
+    // LMS exports leave predict questions out.
+    let qs = quiz::generate(21, 4, &[Kind::Predict, Kind::LightStruct]);
+    let xml = lightlab::io::quiz::moodle_xml(&qs).expect("moodle");
+    assert_eq!(xml.matches("<question ").count(), 2);
 }

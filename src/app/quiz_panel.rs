@@ -26,6 +26,12 @@ pub struct QuizState {
     pub submitted: bool,
     /// Where "Export CSV" writes.
     pub csv_path: String,
+    /// The clicked point of a predict question.
+    pub point: Option<(f32, f32)>,
+    /// The question whose scene is in the viewport (predict questions).
+    staged: Option<usize>,
+    /// The scene the viewport showed before a predict question took it.
+    saved_scene: Option<crate::scene::Scene>,
     pictures: Vec<(usize, egui::TextureHandle)>,
 }
 
@@ -41,6 +47,9 @@ impl Default for QuizState {
             number: String::new(),
             submitted: false,
             csv_path: "quiz-scores.csv".into(),
+            point: None,
+            staged: None,
+            saved_scene: None,
             pictures: Vec::new(),
         }
     }
@@ -49,7 +58,13 @@ impl Default for QuizState {
 impl QuizState {
     /// Starts a new quiz from the seed.
     pub fn start(&mut self) {
-        self.questions = quiz::generate(self.seed, self.count.clamp(1, 100), &[]);
+        // The app adds the predict questions, which need a click.
+        let kinds: Vec<quiz::Kind> = quiz::Kind::ALL
+            .iter()
+            .copied()
+            .chain([quiz::Kind::Predict])
+            .collect();
+        self.questions = quiz::generate(self.seed, self.count.clamp(1, 100), &kinds);
         self.responses = vec![None; self.questions.len()];
         self.index = 0;
         self.reset_answer();
@@ -57,6 +72,7 @@ impl QuizState {
     }
 
     fn reset_answer(&mut self) {
+        self.point = None;
         self.choice = None;
         self.number.clear();
         self.submitted = false;
@@ -66,6 +82,9 @@ impl QuizState {
     #[must_use]
     pub fn response(&self) -> Option<Response> {
         let q = self.questions.get(self.index)?;
+        if matches!(q.answer, quiz::Answer::Point { .. }) {
+            return self.point.map(|(u, v)| Response::Point(u, v));
+        }
         if q.choices.is_empty() {
             self.number
                 .trim()
@@ -108,8 +127,56 @@ impl QuizState {
     }
 }
 
+/// A predict question shows its scene in the viewport, without the
+/// highlight, and takes the clicked point as the answer; other questions
+/// give the viewport back.
+fn stage_predict(app: &mut LightLab) {
+    let current = app.quiz.questions.get(app.quiz.index).cloned();
+    match current {
+        Some(question) if question.kind == quiz::Kind::Predict => {
+            if app.quiz.staged != Some(app.quiz.index) {
+                app.quiz.staged = Some(app.quiz.index);
+                if app.quiz.saved_scene.is_none() {
+                    app.quiz.saved_scene = Some(app.scene.clone());
+                }
+                if let Some(p) = question.pictures.first() {
+                    let mut s = p.scene.clone();
+                    s.render.terms.specular = false;
+                    app.home_camera = s.camera;
+                    app.scene = s;
+                }
+                app.select(None);
+            }
+            if !app.quiz.submitted {
+                app.quiz.point = app.selection.map(|s| (s.u, s.v));
+            }
+        }
+        _ => {
+            app.quiz.staged = None;
+            if let Some(saved) = app.quiz.saved_scene.take() {
+                app.home_camera = saved.camera;
+                app.scene = saved;
+                app.select(None);
+            }
+        }
+    }
+}
+
+/// Reveals a predict question's answer: the highlight, and the probe at its peak.
+fn reveal_predict(app: &mut LightLab) {
+    let Some(question) = app.quiz.questions.get(app.quiz.index) else {
+        return;
+    };
+    if let quiz::Answer::Point { u, v, .. } = question.answer {
+        app.scene.render.terms.specular = true;
+        app.select(Some(super::Selection { u, v }));
+    }
+}
+
 /// The quiz panel.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
+    stage_predict(app);
+    let mut revealed = false;
     let q = &mut app.quiz;
     ui.horizontal(|ui| {
         let l = ui.label("Seed");
@@ -140,7 +207,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             ));
         }
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0));
+            let l = ui.label("CSV file:");
+            ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0))
+                .labelled_by(l.id);
             if ui.button("Export CSV").clicked() {
                 let csv = quiz::scores_csv(&q.questions, &q.responses);
                 app.notice = match std::fs::write(q.csv_path.trim(), csv) {
@@ -162,7 +231,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if let Some(code) = &question.code {
         ui.add(egui::Label::new(egui::RichText::new(code).monospace()));
     }
-    if !question.pictures.is_empty() {
+    // A predict question's picture is the viewport itself (without the
+    // highlight); showing the finished picture would give the answer away.
+    if !question.pictures.is_empty() && question.kind != quiz::Kind::Predict {
         if q.pictures.len() != question.pictures.len() {
             q.pictures = question
                 .pictures
@@ -191,8 +262,18 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             }
         });
     }
+    if question.kind == quiz::Kind::Predict && !q.submitted {
+        ui.label(match q.point {
+            Some((u, v)) => {
+                format!("Your point: ({u:.2}, {v:.2}). Click again to change it, then Submit.")
+            }
+            None => "Click the ball in the picture.".into(),
+        });
+    }
     ui.add_enabled_ui(!q.submitted, |ui| {
-        if question.choices.is_empty() {
+        if question.kind == quiz::Kind::Predict {
+            // The answer is the point clicked in the viewport.
+        } else if question.choices.is_empty() {
             ui.horizontal(|ui| {
                 let l = ui.label("Your answer:");
                 ui.add(egui::TextEdit::singleline(&mut q.number).desired_width(100.0))
@@ -231,5 +312,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         .clicked()
     {
         q.submit();
+        revealed = true;
+    }
+    if revealed && question.kind == quiz::Kind::Predict {
+        reveal_predict(app);
     }
 }

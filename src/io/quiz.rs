@@ -100,11 +100,13 @@ fn html_body(q: &Question, img: &dyn Fn(usize) -> String) -> String {
 pub fn moodle_xml(questions: &[Question]) -> Result<String, String> {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<quiz>\n");
     for q in questions {
-        let pngs = pictures_png(q)?;
         let qtype = match q.answer {
             Answer::Choice(_) => "multichoice",
             Answer::Number { .. } => "numerical",
+            // Clicking a point needs the app; LMS exports leave it out.
+            Answer::Point { .. } => continue,
         };
+        let pngs = pictures_png(q)?;
         let file = |i: usize| format!("lightlab-q{}-{}.png", q.number, i + 1);
         let body = html_body(q, &|i| {
             format!(
@@ -149,6 +151,7 @@ pub fn moodle_xml(questions: &[Question]) -> Result<String, String> {
                     "    <answer fraction=\"100\"><text>{value:.4}</text><tolerance>{tolerance}</tolerance></answer>\n"
                 );
             }
+            Answer::Point { .. } => {}
         }
         s += "  </question>\n";
     }
@@ -174,6 +177,9 @@ fn gift_escape(s: &str) -> String {
 pub fn gift(questions: &[Question]) -> Result<String, String> {
     let mut s = String::new();
     for q in questions {
+        if matches!(q.answer, Answer::Point { .. }) {
+            continue;
+        }
         let pngs = pictures_png(q)?;
         let body = html_body(q, &|i| {
             pngs.get(i).map_or(String::new(), |png| {
@@ -200,6 +206,7 @@ pub fn gift(questions: &[Question]) -> Result<String, String> {
             Answer::Number { value, tolerance } => {
                 s += &format!("  #{value:.4}:{tolerance}\n");
             }
+            Answer::Point { .. } => {}
         }
         s += "}\n\n";
     }

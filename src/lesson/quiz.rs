@@ -82,6 +82,9 @@ pub enum Kind {
     Numeric,
     /// Name the mistake in a rendered image.
     SpotTheBug,
+    /// Click where the highlight will be, then see it (app only: it needs
+    /// a click, so the LMS exports leave it out).
+    Predict,
 }
 
 impl Kind {
@@ -103,13 +106,17 @@ impl Kind {
             Kind::LightBehaviour => "light-behaviour",
             Kind::Numeric => "numeric",
             Kind::SpotTheBug => "spot-the-bug",
+            Kind::Predict => "predict",
         }
     }
 
     /// The kind called `name`.
     #[must_use]
     pub fn from_name(name: &str) -> Option<Kind> {
-        Kind::ALL.into_iter().find(|k| k.name() == name)
+        Kind::ALL
+            .into_iter()
+            .chain([Kind::Predict])
+            .find(|k| k.name() == name)
     }
 }
 
@@ -128,6 +135,17 @@ pub enum Answer {
         value: f64,
         /// Accepted absolute difference.
         tolerance: f64,
+    },
+    /// A point of the picture (fractions of width and height), accepted
+    /// when the surface normal there is within `degrees` of the normal at
+    /// the right point.
+    Point {
+        /// The right point, 0..1 from the left.
+        u: f32,
+        /// The right point, 0..1 from the top.
+        v: f32,
+        /// Accepted angle between the normals, degrees.
+        degrees: f32,
     },
 }
 
@@ -174,6 +192,8 @@ pub enum Response {
     Choice(usize),
     /// A number.
     Number(f64),
+    /// A clicked point (fractions of width and height).
+    Point(f32, f32),
 }
 
 /// Grading.
@@ -208,6 +228,28 @@ impl Question {
                     ),
                 }
             }
+            (Answer::Point { u, v, degrees }, Response::Point(pu, pv)) => {
+                match self
+                    .pictures
+                    .first()
+                    .and_then(|p| angle_between_points(&p.scene, [*u, *v], [*pu, *pv]))
+                {
+                    Some(angle) => {
+                        let ok = angle <= *degrees;
+                        Grade {
+                            correct: ok,
+                            feedback: format!(
+                                "{}: the normals differ by {angle:.1}° (accepted up to {degrees}°)",
+                                if ok { "right" } else { "wrong" }
+                            ),
+                        }
+                    }
+                    None => Grade {
+                        correct: false,
+                        feedback: "wrong: that point is not on the ball".into(),
+                    },
+                }
+            }
             _ => Grade {
                 correct: false,
                 feedback: "this question expects another kind of answer".into(),
@@ -221,6 +263,7 @@ impl Question {
         match &self.answer {
             Answer::Choice(i) => self.choices.get(*i).cloned().unwrap_or_default(),
             Answer::Number { value, .. } => format!("{value:.4}"),
+            Answer::Point { u, v, .. } => format!("({u:.3}, {v:.3})"),
         }
     }
 }
@@ -577,6 +620,82 @@ fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
     }
 }
 
+/// The size the predict questions are computed at.
+pub const PREDICT_SIZE: (u32, u32) = (160, 120);
+
+/// The pixel (as fractions) where the specular term of object 0 (the ball)
+/// is largest: the highlight's peak.
+#[must_use]
+pub fn highlight_peak(scene: &Scene) -> Option<[f32; 2]> {
+    let (w, h) = PREDICT_SIZE;
+    let mut best: Option<(f32, u32, u32)> = None;
+    for y in 0..h {
+        for x in 0..w {
+            let p = probe::probe(scene, w, h, x, y);
+            if p.object != Some(0) {
+                continue;
+            }
+            let s: f32 = p
+                .lights
+                .iter()
+                .map(|l| l.specular.iter().copied().fold(0.0, f32::max))
+                .sum();
+            if best.is_none_or(|b| s > b.0) {
+                best = Some((s, x, y));
+            }
+        }
+    }
+    best.filter(|b| b.0 > 0.0)
+        .map(|(_, x, y)| [(x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32])
+}
+
+/// The angle in degrees between the ball's normals at two image points, or
+/// None when a point misses the ball.
+#[must_use]
+pub fn angle_between_points(scene: &Scene, a: [f32; 2], b: [f32; 2]) -> Option<f32> {
+    let (w, h) = PREDICT_SIZE;
+    let at = |p: [f32; 2]| {
+        let pr = probe::probe_at(scene, w, h, p[0] * w as f32, p[1] * h as f32);
+        (pr.object == Some(0))
+            .then_some(pr.normal)
+            .flatten()
+            .map(Vec3::from)
+    };
+    let (na, nb) = (at(a)?, at(b)?);
+    Some(na.dot(nb).clamp(-1.0, 1.0).acos().to_degrees())
+}
+
+/// "Click where the highlight will be": the picture is shown without its
+/// specular term; the answer is the highlight's peak.
+fn predict(rng: &mut Rng, number: usize) -> Question {
+    let mut scene = base_scene();
+    scene.materials[0].n = 60.0;
+    scene.materials[0].ks = 0.8;
+    let p = Vec3::new(
+        rng.range(-3.0, 3.0),
+        rng.range(1.5, 4.0),
+        rng.range(1.0, 4.0),
+    );
+    scene.lights = vec![Light::ambient(0.2), Light::point(p, 0.9)];
+    let (u, v) = highlight_peak(&scene).map_or((0.5, 0.4), |[u, v]| (u, v));
+    Question {
+        number,
+        kind: Kind::Predict,
+        prompt: format!(
+            "The bulb is at P = ({:.1}, {:.1}, {:.1}); the eye looks from (0, 1.5, 5). The picture shows the \
+             ball without its highlight. Click where the highlight's brightest point will be.",
+            p.x, p.y, p.z
+        ),
+        code: None,
+        pictures: vec![Picture { scene, bug: None }],
+        choices: Vec::new(),
+        answer: Answer::Point { u, v, degrees: 10.0 },
+        asked: None,
+        solution: "The highlight is where R = 2(N·L)N − L points at the eye, i.e. where N is half-way between L and V, so N is parallel to L + V.".into(),
+        probe: None,
+    }
+}
+
 /// Generates `count` questions of the given kinds (all kinds if empty),
 /// cycling through them, from `seed`.
 #[must_use]
@@ -592,6 +711,7 @@ pub fn generate(seed: u64, count: usize, kinds: &[Kind]) -> Vec<Question> {
                 Kind::LightBehaviour => light_behaviour(&mut rng, number),
                 Kind::Numeric => numeric(&mut rng, number),
                 Kind::SpotTheBug => spot_the_bug(&mut rng, number),
+                Kind::Predict => predict(&mut rng, number),
             }
         })
         .collect()
@@ -605,6 +725,7 @@ pub fn scores_csv(questions: &[Question], responses: &[Option<Response>]) -> Str
         let yours = match r {
             Some(Response::Choice(i)) => q.choices.get(*i).cloned().unwrap_or_default(),
             Some(Response::Number(x)) => format!("{x}"),
+            Some(Response::Point(u, v)) => format!("({u:.3}, {v:.3})"),
             None => String::new(),
         };
         let ok = r.as_ref().is_some_and(|r| q.grade(r).correct);
