@@ -15,6 +15,8 @@ pub enum Purpose {
     Save,
     /// Export the viewport as PNG.
     Export,
+    /// Export the viewport and the computation panel as PNG.
+    ExportWithComputation,
 }
 
 /// The dialog's state.
@@ -43,7 +45,7 @@ impl FileDialog {
             Purpose::Save => current
                 .and_then(Path::file_name)
                 .map_or_else(|| "scene.toml".into(), |n| n.to_string_lossy().into_owned()),
-            Purpose::Export => "light-lab.png".into(),
+            Purpose::Export | Purpose::ExportWithComputation => "light-lab.png".into(),
         };
         Self { purpose, dir, name }
     }
@@ -68,7 +70,9 @@ impl FileDialog {
                     let wanted = match self.purpose {
                         Purpose::Open => matches!(ext.as_deref(), Some("toml" | "png")),
                         Purpose::Save => ext.as_deref() == Some("toml"),
-                        Purpose::Export => ext.as_deref() == Some("png"),
+                        Purpose::Export | Purpose::ExportWithComputation => {
+                            ext.as_deref() == Some("png")
+                        }
                     };
                     if wanted {
                         files.push((name, false));
@@ -92,6 +96,7 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
         Purpose::Open => "Open a scene, lesson or PNG",
         Purpose::Save => "Save the scene",
         Purpose::Export => "Export the picture as PNG",
+        Purpose::ExportWithComputation => "Export the picture and the computation as PNG",
     };
     let mut open = true;
     let mut chosen: Option<PathBuf> = None;
@@ -139,7 +144,7 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
                 let verb = match dialog.purpose {
                     Purpose::Open => "Open file",
                     Purpose::Save => "Save file",
-                    Purpose::Export => "Export file",
+                    Purpose::Export | Purpose::ExportWithComputation => "Export file",
                 };
                 if ui
                     .add_enabled(!dialog.name.trim().is_empty(), egui::Button::new(verb))
@@ -170,6 +175,14 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
                     path.with_extension("png")
                 };
                 app.export_png(&p);
+            }
+            Purpose::ExportWithComputation => {
+                let p = if path.extension().is_some_and(|e| e == "png") {
+                    path
+                } else {
+                    path.with_extension("png")
+                };
+                app.export_with_computation(&p, ctx);
             }
         }
     } else if !open {

@@ -182,6 +182,11 @@ pub struct LightLab {
     /// measure the frame rate while dragging.
     frame_log: bool,
     started: std::time::Instant,
+    /// Where the computation panel was drawn last frame.
+    pub computation_rect: egui::Rect,
+    /// A pending "export with the computation panel": the file it goes to.
+    export_with_panel: Option<PathBuf>,
+    export_result: std::sync::Arc<std::sync::Mutex<Option<Result<(), String>>>>,
     /// The file dialog, when open.
     pub file_dialog: Option<files::FileDialog>,
     /// The "Accuracy vs time" window.
@@ -290,6 +295,9 @@ impl LightLab {
             compare: None,
             accuracy: accuracy_panel::AccuracyPanel::default(),
             file_dialog: None,
+            computation_rect: egui::Rect::NOTHING,
+            export_with_panel: None,
+            export_result: std::sync::Arc::default(),
             frame_log: std::env::var_os("LIGHTLAB_FRAME_LOG").is_some(),
             started: std::time::Instant::now(),
             edit_b: false,
@@ -399,6 +407,34 @@ impl LightLab {
             Ok(()) => self.notice = format!("exported {}", path.display()),
             Err(e) => self.error = Some(e),
         }
+    }
+
+    /// Exports the viewport and the computation panel beside it, as seen
+    /// on screen (a window capture, cropped), with the scene embedded.
+    pub fn export_with_computation(&mut self, path: &Path, ctx: &egui::Context) {
+        let area = self.viewport_rect.union(self.computation_rect);
+        let ppp = ctx.pixels_per_point();
+        let toml = io::scene_to_toml(&self.scene);
+        let path = path.to_path_buf();
+        let shared = self.export_result.clone();
+        self.export_with_panel = Some(path.clone());
+        ctx.request_screenshot(move |img| {
+            let [w, h] = img.size;
+            let x0 = ((area.min.x * ppp).max(0.0) as usize).min(w);
+            let y0 = ((area.min.y * ppp).max(0.0) as usize).min(h);
+            let x1 = ((area.max.x * ppp) as usize).clamp(x0, w);
+            let y1 = ((area.max.y * ppp) as usize).clamp(y0, h);
+            let mut rgba = Vec::with_capacity((x1 - x0) * (y1 - y0) * 4);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    rgba.extend_from_slice(&img.pixels[y * w + x].to_array());
+                }
+            }
+            let r = io::png_scene::write(&path, (x1 - x0) as u32, (y1 - y0) as u32, &rgba, &toml);
+            if let Ok(mut s) = shared.lock() {
+                *s = Some(r);
+            }
+        });
     }
 
     /// The frame's pixels with the probe overlay drawn on.
@@ -561,13 +597,14 @@ impl LightLab {
                 });
             });
         if self.gate.shows("computation") || self.mode != Mode::Lesson {
-            egui::Panel::right("computation")
+            let r = egui::Panel::right("computation")
                 .resizable(true)
                 .default_size(400.0)
                 .size_range(260.0..=700.0)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
                 });
+            self.computation_rect = r.response.rect;
         }
         egui::CentralPanel::default().show(ui, |ui| viewport::ui(self, ui));
 
@@ -602,6 +639,17 @@ impl LightLab {
     /// `--screenshot`: once the first frame is on screen, capture the
     /// window, write it as PNG (with the scene embedded) and close.
     fn screenshot_step(&mut self, ctx: &egui::Context) {
+        let exported = self.export_result.lock().ok().and_then(|mut s| s.take());
+        if let Some(r) = exported {
+            let path = self.export_with_panel.take().unwrap_or_default();
+            match r {
+                Ok(()) => self.notice = format!("exported {}", path.display()),
+                Err(e) => self.error = Some(e),
+            }
+        }
+        if self.export_with_panel.is_some() {
+            ctx.request_repaint();
+        }
         let Some(path) = self.screenshot.clone() else {
             return;
         };
@@ -772,6 +820,7 @@ impl LightLab {
                 ("Open…", files::Purpose::Open),
                 ("Save…", files::Purpose::Save),
                 ("Export…", files::Purpose::Export),
+                ("Export with computation…", files::Purpose::ExportWithComputation),
             ] {
                 if ui.button(label).clicked() {
                     self.file_dialog = Some(files::FileDialog::new(purpose, current.as_deref()));

@@ -42,8 +42,8 @@ pub struct ViewState {
     pub ms_per_pixel: f64,
 }
 
-/// A frame time above which camera drags render at half resolution.
-const SLOW_FRAME_MS: f64 = 25.0;
+/// The frame time a drag aims at (60 frames per second).
+const SLOW_FRAME_MS: f64 = 16.0;
 
 /// Draws the viewport and handles its input.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
