@@ -412,7 +412,7 @@ fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
         for (c, axis) in [(&mut v.x, "x"), (&mut v.y, "y"), (&mut v.z, "z")] {
             named_drag(ui, c, format!("{label} {axis}"), 0.02, None);
         }
-        if direction && v.try_normalize().is_none() {
+        if direction && crate::geometry::unit_vector(*v, v.as_dvec3()).is_none() {
             *v = before;
         }
         if !v.is_finite() {
