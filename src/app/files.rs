@@ -168,24 +168,23 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
                 };
                 app.save_to(&p);
             }
-            Purpose::Export => {
-                let p = if path.extension().is_some_and(|e| e == "png") {
-                    path
-                } else {
-                    path.with_extension("png")
-                };
-                app.export_png(&p);
-            }
-            Purpose::ExportWithComputation => {
-                let p = if path.extension().is_some_and(|e| e == "png") {
-                    path
-                } else {
-                    path.with_extension("png")
-                };
-                app.export_with_computation(&p, ctx);
-            }
+            Purpose::Export => app.export_png(&png_path(path)),
+            Purpose::ExportWithComputation => app.export_with_computation(&png_path(path), ctx),
         }
     } else if !open {
         app.file_dialog = None;
+    }
+}
+
+/// `path` if it ends in `.png`, else `path` with that extension.
+#[must_use]
+pub fn png_path(path: PathBuf) -> PathBuf {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        path
+    } else {
+        path.with_extension("png")
     }
 }

@@ -87,11 +87,7 @@ impl LightLab {
         self.scene = step.scene.clone();
         self.home_camera = step.scene.camera;
         self.material = 0;
-        self.gate = super::Gate {
-            show: step.show.clone(),
-            highlight: step.highlight.clone(),
-            lock: step.lock.clone(),
-        };
+        self.gate = step.controls.clone();
         self.player.verdict = None;
         self.set_progress(p);
         self.select(step.probe.map(|[u, v]| Selection { u, v }));

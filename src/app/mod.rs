@@ -72,35 +72,8 @@ pub enum Mode {
     Quiz,
 }
 
-/// Which controls a lesson step shows, highlights and locks (all shown,
-/// none locked outside lessons).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Gate {
-    /// Controls shown (empty: all).
-    pub show: Vec<String>,
-    /// Controls highlighted.
-    pub highlight: Vec<String>,
-    /// Controls locked.
-    pub lock: Vec<String>,
-}
-
-impl Gate {
-    /// Whether `c` is shown.
-    #[must_use]
-    pub fn shows(&self, c: &str) -> bool {
-        self.show.is_empty() || self.show.iter().any(|s| s == c)
-    }
-    /// Whether `c` is locked.
-    #[must_use]
-    pub fn locks(&self, c: &str) -> bool {
-        self.lock.iter().any(|s| s == c)
-    }
-    /// Whether `c` is highlighted.
-    #[must_use]
-    pub fn highlights(&self, c: &str) -> bool {
-        self.highlight.iter().any(|s| s == c)
-    }
-}
+/// Which controls the current lesson step shows, highlights and locks.
+pub use crate::lesson::Controls as Gate;
 
 /// The selected surface point: a position in the image, as a fraction of
 /// its width and height (so it survives a window resize).
@@ -846,11 +819,7 @@ impl LightLab {
                 .on_hover_text("The viewport image with the vectors, as PNG (use a .png path)")
                 .clicked()
             {
-                let p = if path.extension().is_some_and(|e| e == "png") {
-                    path
-                } else {
-                    path.with_extension("png")
-                };
+                let p = files::png_path(path);
                 self.export_png(&p);
             }
             ui.separator();

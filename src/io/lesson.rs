@@ -292,9 +292,11 @@ fn convert_step(
         title: r.title.clone(),
         text: r.text.clone(),
         scene,
-        show: names(&r.show),
-        highlight: names(&r.highlight),
-        lock: names(&r.lock),
+        controls: crate::lesson::Controls {
+            show: names(&r.show),
+            highlight: names(&r.highlight),
+            lock: names(&r.lock),
+        },
         probe,
         task: None,
     };

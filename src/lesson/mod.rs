@@ -38,6 +38,36 @@ pub const CONTROLS: &[&str] = &[
     "computation",
 ];
 
+/// Which controls are shown, highlighted and locked (all shown, none
+/// locked or highlighted by default: free exploration).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Controls {
+    /// Controls shown (empty: all).
+    pub show: Vec<String>,
+    /// Controls highlighted.
+    pub highlight: Vec<String>,
+    /// Controls locked (visible but not editable).
+    pub lock: Vec<String>,
+}
+
+impl Controls {
+    /// Whether `control` is shown.
+    #[must_use]
+    pub fn shows(&self, control: &str) -> bool {
+        self.show.is_empty() || self.show.iter().any(|c| c == control)
+    }
+    /// Whether `control` is locked.
+    #[must_use]
+    pub fn locks(&self, control: &str) -> bool {
+        self.lock.iter().any(|c| c == control)
+    }
+    /// Whether `control` is highlighted.
+    #[must_use]
+    pub fn highlights(&self, control: &str) -> bool {
+        self.highlight.iter().any(|c| c == control)
+    }
+}
+
 /// How a condition compares.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Check {
@@ -87,12 +117,8 @@ pub struct Step {
     pub text: String,
     /// The scene the step starts from (overrides applied).
     pub scene: Scene,
-    /// Controls shown (empty: all).
-    pub show: Vec<String>,
-    /// Controls highlighted.
-    pub highlight: Vec<String>,
-    /// Controls locked (visible but not editable).
-    pub lock: Vec<String>,
+    /// Which controls the step shows, highlights and locks.
+    pub controls: Controls,
     /// A probe point as fractions of the image (0..1 from the left, from the top).
     pub probe: Option<[f32; 2]>,
     /// An optional task.
@@ -252,24 +278,6 @@ impl Step {
             }
         }
         Ok(s)
-    }
-
-    /// Whether `control` is shown in this step.
-    #[must_use]
-    pub fn shows(&self, control: &str) -> bool {
-        self.show.is_empty() || self.show.iter().any(|c| c == control)
-    }
-
-    /// Whether `control` is locked in this step.
-    #[must_use]
-    pub fn locks(&self, control: &str) -> bool {
-        self.lock.iter().any(|c| c == control)
-    }
-
-    /// Whether `control` is highlighted in this step.
-    #[must_use]
-    pub fn highlights(&self, control: &str) -> bool {
-        self.highlight.iter().any(|c| c == control)
     }
 }
 
