@@ -5,7 +5,7 @@ use crate::io::{self, LoadError};
 use crate::lesson::quiz::{self, Kind};
 use crate::overlay::{self, OverlayOptions};
 use crate::probe;
-use crate::render::Renderer;
+use crate::render::{RenderPath, Renderer, SimdLevel};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -210,10 +210,37 @@ pub enum BenchWhat {
         /// Render threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Which implementation of the passes: the SIMD fast path or the
+        /// scalar reference.
+        #[arg(long, value_enum, default_value = "fast")]
+        path: PathArg,
+        /// The fast path's kernels (default: the best this CPU has).
+        #[arg(long, value_enum)]
+        simd: Option<SimdArg>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// `--path` of `bench speed`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PathArg {
+    /// SIMD packets with run-time CPU dispatch (the default renderer).
+    Fast,
+    /// One pixel at a time: the readable reference.
+    Scalar,
+}
+
+/// `--simd` of `bench speed`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SimdArg {
+    /// 16 lanes, AVX-512.
+    Avx512,
+    /// 8 lanes, AVX2 and FMA.
+    Avx2,
+    /// 8 lanes, the target's baseline instructions.
+    Baseline,
 }
 
 /// The built-in default scene (also `assets/scenes/default.toml`).
@@ -313,8 +340,20 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 size,
                 runs,
                 threads,
+                path,
+                simd,
                 json: j,
-            }) => bench_speed(scene.as_deref(), size, runs, threads, json || j),
+            }) => bench_speed(
+                scene.as_deref(),
+                size,
+                runs,
+                SpeedOptions {
+                    threads,
+                    path,
+                    simd,
+                },
+                json || j,
+            ),
             Some(BenchWhat::Accuracy {
                 scene,
                 size,
@@ -334,7 +373,7 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 plot,
                 heatmaps,
             }),
-            None => bench_speed(None, Size(1920, 1080), 15, 0, json),
+            None => bench_speed(None, Size(1920, 1080), 15, SpeedOptions::default(), json),
         },
     }
 }
@@ -773,11 +812,43 @@ fn summary(mut v: Vec<f64>) -> serde_json::Value {
     })
 }
 
+/// `bench speed` options besides the scene and size.
+#[derive(Clone, Copy, Debug)]
+pub struct SpeedOptions {
+    /// Render threads (0: one per core).
+    pub threads: usize,
+    /// Fast or scalar passes.
+    pub path: PathArg,
+    /// The fast path's kernels (None: the best available).
+    pub simd: Option<SimdArg>,
+}
+
+impl Default for SpeedOptions {
+    fn default() -> Self {
+        Self {
+            threads: 0,
+            path: PathArg::Fast,
+            simd: None,
+        }
+    }
+}
+
+/// Times `f` once per run, in milliseconds.
+fn time_runs(runs: usize, mut f: impl FnMut(usize)) -> Vec<f64> {
+    (0..runs)
+        .map(|i| {
+            let t0 = Instant::now();
+            f(i);
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect()
+}
+
 fn bench_speed(
     scene: Option<&Path>,
     size: Size,
     runs: usize,
-    threads: usize,
+    opts: SpeedOptions,
     json: bool,
 ) -> ExitCode {
     let scene = match scene {
@@ -794,54 +865,99 @@ fn bench_speed(
         },
     };
     let runs = runs.max(1);
-    let mut r = Renderer::new(threads);
-    let mut full = Vec::with_capacity(runs);
-    let mut reshade = Vec::with_capacity(runs);
+    let mut r = Renderer::new(opts.threads);
+    r.set_path(match opts.path {
+        PathArg::Fast => RenderPath::Fast,
+        PathArg::Scalar => RenderPath::Scalar,
+    });
+    if let Some(level) = opts.simd {
+        let want = match level {
+            SimdArg::Avx512 => SimdLevel::Avx512,
+            SimdArg::Avx2 => SimdLevel::Avx2,
+            SimdArg::Baseline => SimdLevel::Baseline,
+        };
+        if r.set_simd(want) != want {
+            eprintln!(
+                "lightlab: this CPU cannot run the {} kernels; using {}",
+                want.name(),
+                r.simd().name()
+            );
+        }
+    }
+    let (w, h) = (size.0, size.1);
     // Warm-up: allocates the buffers once.
-    r.render(&scene, size.0, size.1);
-    let mut edited = scene.clone();
-    for i in 0..runs {
+    r.render(&scene, w, h);
+    let path = r.frame().stats.path.clone();
+
+    // Every pass: invalidate() forgets the caches.
+    let full = time_runs(runs, |_| {
         r.invalidate();
-        let t0 = Instant::now();
-        r.render(&scene, size.0, size.1);
-        full.push(t0.elapsed().as_secs_f64() * 1e3);
-        // A material edit: only the shade pass reruns.
+        r.render(&scene, w, h);
+    });
+    // A material edit (the first material's ks): only the shade pass reruns.
+    let mut edited = scene.clone();
+    r.render(&edited, w, h);
+    let reshade = time_runs(runs, |i| {
         if let Some(m) = edited.materials.first_mut() {
             m.ks = if i % 2 == 0 { 0.31 } else { 0.29 };
         }
-        let t0 = Instant::now();
-        r.render(&edited, size.0, size.1);
-        reshade.push(t0.elapsed().as_secs_f64() * 1e3);
-    }
+        r.render(&edited, w, h);
+    });
+    // A light-colour edit (every light's colour): only the shade pass.
+    let mut edited = scene.clone();
+    let reshade_light = time_runs(runs, |i| {
+        let k = if i % 2 == 0 { 0.9 } else { 1.0 / 0.9 };
+        for l in &mut edited.lights {
+            l.color *= k;
+        }
+        r.render(&edited, w, h);
+    });
+    // A light move (every point light, sideways): lighting and shade.
+    let mut edited = scene.clone();
+    let relight = time_runs(runs, |i| {
+        let dx = if i % 2 == 0 { 0.05 } else { -0.05 };
+        for l in &mut edited.lights {
+            if let crate::scene::LightKind::Point { position, .. } = &mut l.kind {
+                position.x += dx;
+            }
+        }
+        r.render(&edited, w, h);
+    });
     let out = serde_json::json!({
-        "size": [size.0, size.1],
+        "size": [w, h],
         "threads": r.threads(),
         "runs": runs,
+        "path": path,
         "full_frame_ms": summary(full),
         "reshade_ms": summary(reshade),
+        "reshade_light_ms": summary(reshade_light),
+        "relight_ms": summary(relight),
+        "cache_mb": r.cache_bytes() as f64 / 1e6,
     });
     if json {
         say(&out.to_string());
     } else {
-        let f = &out["full_frame_ms"];
-        let s = &out["reshade_ms"];
         say(&format!(
-            "{}x{} on {} threads, {runs} runs",
-            size.0,
-            size.1,
+            "{w}x{h} on {} threads, {runs} runs, {path} path",
             r.threads()
         ));
+        for (key, what) in [
+            ("full_frame_ms", "full frame        "),
+            ("reshade_ms", "re-shade material "),
+            ("reshade_light_ms", "re-shade lights   "),
+            ("relight_ms", "move a light      "),
+        ] {
+            let v = &out[key];
+            say(&format!(
+                "{what} median {:8.2} ms   (min {:.2}, max {:.2})",
+                v["median"].as_f64().unwrap_or(0.0),
+                v["min"].as_f64().unwrap_or(0.0),
+                v["max"].as_f64().unwrap_or(0.0)
+            ));
+        }
         say(&format!(
-            "full frame      median {:8.2} ms   (min {:.2}, max {:.2})",
-            f["median"].as_f64().unwrap_or(0.0),
-            f["min"].as_f64().unwrap_or(0.0),
-            f["max"].as_f64().unwrap_or(0.0)
-        ));
-        say(&format!(
-            "re-shade only   median {:8.2} ms   (min {:.2}, max {:.2})",
-            s["median"].as_f64().unwrap_or(0.0),
-            s["min"].as_f64().unwrap_or(0.0),
-            s["max"].as_f64().unwrap_or(0.0)
+            "caches and frame: {:.1} MB",
+            r.cache_bytes() as f64 / 1e6
         ));
     }
     ExitCode::SUCCESS

@@ -57,14 +57,28 @@ fn one_and_two_threads_give_identical_bytes() {
 
 #[test]
 fn linear_values_match_the_probe() {
+    // The scalar reference path keeps the probe's very floats; the fast path
+    // (polynomial powers, f32 geometry) is within a few ulps of them.
     let scene = preset("two-lights");
-    let mut r = Renderer::new(2);
+    let mut r = Renderer::with_path(2, lightlab::render::RenderPath::Scalar);
     r.keep_linear = true;
     let frame = r.render(&scene, 64, 48).clone();
+    let mut fast = Renderer::new(2);
+    fast.keep_linear = true;
+    let fast = fast.render(&scene, 64, 48).clone();
     assert_eq!(frame.linear.len(), 64 * 48);
+    assert_eq!(fast.linear.len(), 64 * 48);
     for (x, y) in [(32, 24), (10, 40), (50, 30), (0, 0)] {
         let p = probe(&scene, 64, 48, x, y);
-        assert_eq!(frame.linear[(y * 64 + x) as usize].to_array(), p.color);
+        let i = (y * 64 + x) as usize;
+        assert_eq!(frame.linear[i].to_array(), p.color);
+        let d = (fast.linear[i] - Vec3::from(p.color)).abs().max_element();
+        assert!(
+            d < 1e-4,
+            "({x}, {y}): fast {} vs probe {:?}",
+            fast.linear[i],
+            p.color
+        );
     }
 }
 
@@ -310,8 +324,11 @@ fn a_point_in_the_shadow_gets_ambient_only() {
     assert_eq!(p.color, ambient);
     // round(255 * 0.036) = round(9.18) = 9
     assert_eq!(p.display, [9, 9, 9]);
-    let f = fresh(&scene, w, h);
+    let f = crate::util::scalar_frame(&scene, w, h);
     assert_eq!(f.pixel(x, y), p.display, "the renderer agrees");
+    assert!(f.stats.rays.shadow > 0);
+    let f = fresh(&scene, w, h);
+    crate::util::within_one_code(f.pixel(x, y), p.display, "the fast path");
     assert!(f.stats.rays.shadow > 0);
 
     // Without shadows the same point is lit by both lights.
@@ -321,7 +338,8 @@ fn a_point_in_the_shadow_gets_ambient_only() {
     assert!(p.color[0] > 0.5, "{:?}", p.color);
     let f = fresh(&lit, w, h);
     assert_eq!(f.stats.rays.shadow, 0);
-    assert_eq!(f.pixel(x, y), p.display);
+    crate::util::within_one_code(f.pixel(x, y), p.display, "the fast path");
+    assert_eq!(crate::util::scalar_frame(&lit, w, h).pixel(x, y), p.display);
 
     // A point on the floor far from the sphere is not in shadow.
     let far = View::new(&scene.camera, w, h)

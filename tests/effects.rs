@@ -112,7 +112,9 @@ fn a_point_in_shadow_gets_ambient_only() {
         assert_eq!(l.occluder, Some(0));
     }
     assert_eq!(p.color, p.ambient.expect("ambient"));
-    assert_eq!(p.display, f.pixel(p.pixel[0], p.pixel[1]));
+    crate::util::within_one_code(p.display, f.pixel(p.pixel[0], p.pixel[1]), "fast path");
+    let s = crate::util::scalar_frame(&scene, w, h);
+    assert_eq!(p.display, s.pixel(p.pixel[0], p.pixel[1]));
 }
 
 /// A floor, a ball, a point light above the ball, and `blocker` somewhere.
@@ -198,7 +200,8 @@ fn reflection_and_refraction_directions_obey_the_laws() {
 fn refraction_through_the_glass_sphere_matches_snell_at_a_probed_pixel() {
     let scene = preset("glass");
     let (w, h) = (160, 120);
-    let f = render(&scene, w, h);
+    let f = crate::util::scalar_frame(&scene, w, h);
+    let fast = render(&scene, w, h);
     // A pixel off the sphere's centre, so the incidence angle is large.
     let mut checked = 0;
     for (x, y) in [(70u32, 45u32), (90, 50), (80, 60), (65, 65)] {
@@ -222,6 +225,7 @@ fn refraction_through_the_glass_sphere_matches_snell_at_a_probed_pixel() {
         assert!((refl - 0.9 * fres).abs() < 1e-6);
         assert!((sec.refraction.expect("refracted").weight - 0.9 * (1.0 - fres)).abs() < 1e-6);
         assert_eq!(p.display, f.pixel(x, y), "probe and render agree on glass");
+        crate::util::within_one_code(p.display, fast.pixel(x, y), "fast path on glass");
         checked += 1;
     }
     assert!(checked >= 2);
@@ -283,15 +287,15 @@ fn probe_and_render_agree_on_every_effect_preset() {
     for name in ["shadows", "mirror", "glass", "attenuation", "all-effects"] {
         let scene = preset(name);
         let (w, h) = (80, 60);
-        let f = render(&scene, w, h);
+        let f = crate::util::scalar_frame(&scene, w, h);
+        let fast = render(&scene, w, h);
         assert_eq!(f.stats.non_finite, 0);
+        assert_eq!(fast.stats.non_finite, 0);
         for y in (0..h).step_by(5) {
             for x in (0..w).step_by(5) {
-                assert_eq!(
-                    probe(&scene, w, h, x, y).display,
-                    f.pixel(x, y),
-                    "{name} at {x},{y}"
-                );
+                let p = probe(&scene, w, h, x, y);
+                assert_eq!(p.display, f.pixel(x, y), "{name} at {x},{y}");
+                crate::util::within_one_code(p.display, fast.pixel(x, y), name);
             }
         }
     }

@@ -6,6 +6,7 @@ mod classroom;
 mod cli;
 mod determinism;
 mod effects;
+mod fast;
 mod golden;
 mod lessons;
 mod probe;

@@ -1,10 +1,11 @@
-//! The probe and the renderer agree byte for byte, and the probe's JSON has
-//! every field of SPEC section 4.
+//! The probe and the renderer agree byte for byte (the scalar reference
+//! path; the fast path, the default, within one display code), and the
+//! probe's JSON has every field of SPEC section 4.
 
 use crate::util::{preset, presets};
 use lightlab::color;
 use lightlab::probe::probe;
-use lightlab::render::Renderer;
+use lightlab::render::{RenderPath, Renderer};
 use serde_json::Value;
 
 /// A grid of pixels covering the image, corners and edges included.
@@ -25,13 +26,16 @@ fn grid(width: u32, height: u32) -> Vec<(u32, u32)> {
 
 #[test]
 fn probe_matches_render_on_every_preset() {
-    let mut renderer = Renderer::new(2);
+    let mut renderer = Renderer::with_path(2, RenderPath::Scalar);
+    let mut fast = Renderer::new(2);
     let mut all_misses = 0;
     for (name, path) in presets() {
         let scene = crate::util::load(&path);
         for (w, h) in [(96, 72), (160, 120)] {
             let frame = renderer.render(&scene, w, h).clone();
+            let fast_frame = fast.render(&scene, w, h).clone();
             assert_eq!(frame.stats.non_finite, 0, "{name} {w}x{h}");
+            assert_eq!(fast_frame.stats.non_finite, 0, "{name} {w}x{h}");
             let pixels = grid(w, h);
             assert!(pixels.len() >= 50);
             let (mut hits, mut misses) = (0, 0);
@@ -44,6 +48,11 @@ fn probe_matches_render_on_every_preset() {
                     frame.pixel(x, y),
                     "{name} {w}x{h}: probe and render differ at ({x}, {y}): {:?}",
                     p.color
+                );
+                crate::util::within_one_code(
+                    p.display,
+                    fast_frame.pixel(x, y),
+                    &format!("{name} {w}x{h} fast path at ({x}, {y})"),
                 );
                 if p.hit {
                     hits += 1;
@@ -65,14 +74,15 @@ fn probe_matches_render_on_every_preset() {
 fn probe_matches_every_pixel_of_a_small_image() {
     // Denser than the grid: every pixel of a 40x30 image of the default scene.
     let scene = preset("default");
-    let frame = Renderer::new(1).render(&scene, 40, 30).clone();
+    let frame = Renderer::with_path(1, RenderPath::Scalar)
+        .render(&scene, 40, 30)
+        .clone();
+    let fast = Renderer::new(1).render(&scene, 40, 30).clone();
     for y in 0..30 {
         for x in 0..40 {
-            assert_eq!(
-                probe(&scene, 40, 30, x, y).display,
-                frame.pixel(x, y),
-                "({x}, {y})"
-            );
+            let p = probe(&scene, 40, 30, x, y);
+            assert_eq!(p.display, frame.pixel(x, y), "({x}, {y})");
+            crate::util::within_one_code(p.display, fast.pixel(x, y), "fast path");
         }
     }
 }
@@ -206,7 +216,7 @@ mod properties {
     use crate::util::preset;
     use glam::Vec3;
     use lightlab::probe::probe;
-    use lightlab::render::Renderer;
+    use lightlab::render::{RenderPath, Renderer};
     use proptest::prelude::*;
 
     proptest! {
@@ -239,10 +249,18 @@ mod properties {
             }
             scene.effects.shadows = shadows;
             prop_assume!(scene.problems().is_empty());
-            let frame = Renderer::new(2).render(&scene, 48, 36).clone();
+            let frame = Renderer::with_path(2, RenderPath::Scalar).render(&scene, 48, 36).clone();
+            let fast = Renderer::new(2).render(&scene, 48, 36).clone();
             prop_assert_eq!(frame.stats.non_finite, 0);
+            prop_assert_eq!(fast.stats.non_finite, 0);
             for (x, y) in [(px, py), (24, 18), (0, 35), (47, 0)] {
-                prop_assert_eq!(probe(&scene, 48, 36, x, y).display, frame.pixel(x, y));
+                let p = probe(&scene, 48, 36, x, y);
+                prop_assert_eq!(p.display, frame.pixel(x, y));
+                let f = fast.pixel(x, y);
+                prop_assert!(
+                    p.display.iter().zip(&f).all(|(a, b)| a.abs_diff(*b) <= 1),
+                    "fast path {:?} vs probe {:?}", f, p.display
+                );
             }
         }
     }

@@ -27,9 +27,12 @@ fn probe_s(scene: &Scene) -> Probe {
     assert!(p.hit, "the centre pixel must see the plane");
     close3(p.point.expect("hit point"), Vec3::ZERO, 1e-5);
     close3(p.normal.expect("normal"), N, 1e-6);
-    let frame = render::render(scene, 3, 3);
+    let frame = crate::util::scalar_frame(scene, 3, 3);
     assert_eq!(frame.pixel(1, 1), p.display, "probe and render disagree");
     assert_eq!(frame.stats.non_finite, 0);
+    let fast = render::render(scene, 3, 3);
+    crate::util::within_one_code(fast.pixel(1, 1), p.display, "fast path");
+    assert_eq!(fast.stats.non_finite, 0);
     p
 }
 

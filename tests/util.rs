@@ -118,3 +118,20 @@ pub fn close3(actual: impl Into<Vec3>, expected: impl Into<Vec3>, tol: f32) {
         "expected {e}, got {a} (tolerance {tol})"
     );
 }
+
+/// A frame of the scalar reference path, whose bytes are the probe's bit
+/// for bit (the fast path, the default, is within one code of them).
+pub fn scalar_frame(scene: &Scene, width: u32, height: u32) -> lightlab::render::Frame {
+    lightlab::render::Renderer::with_path(2, lightlab::render::RenderPath::Scalar)
+        .render(scene, width, height)
+        .clone()
+}
+
+/// Asserts that two display colours are at most one code apart per channel.
+#[track_caller]
+pub fn within_one_code(a: [u8; 3], b: [u8; 3], what: &str) {
+    assert!(
+        a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= 1),
+        "{what}: {a:?} and {b:?} differ by more than one code"
+    );
+}

@@ -16,9 +16,21 @@
 //! are shared among threads, but no value depends on which thread computed
 //! it, so the output is identical for any thread count.
 //!
-//! The buffers are structures of arrays (one `Vec<f32>` per component), so
-//! a later SIMD path can load 8 or 16 pixels at once.
+//! The buffers are structures of arrays (one `Vec<f32>` per component).
+//!
+//! Two implementations of these passes exist, chosen with
+//! [`Renderer::set_path`]:
+//!
+//! * [`RenderPath::Scalar`], the functions below: one pixel at a time,
+//!   through the same [`surface`] and [`crate::shading`] functions the probe
+//!   calls. This is the readable reference, and the probe's numbers are its
+//!   numbers, bit for bit.
+//! * [`RenderPath::Fast`] (the default), in [`fast`]: the same passes on
+//!   packets of 8 or 16 pixels with SIMD instructions picked at run time. Its
+//!   display bytes are within one code per channel of the scalar path's
+//!   (`tests/fast.rs` checks every preset), at a fraction of the cost.
 
+pub mod fast;
 mod plan;
 pub mod quality;
 pub mod reference;
@@ -27,6 +39,7 @@ pub mod supersample;
 pub mod surface;
 pub mod trace;
 
+pub use fast::SimdLevel;
 pub use plan::{Decision, Plan, PlannedLight};
 pub use stats::{PassStats, RayCounts, Stats, TermCounts};
 
@@ -131,19 +144,68 @@ struct LightingKey {
     specular: bool,
 }
 
+/// Which implementation of the passes a [`Renderer`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RenderPath {
+    /// One pixel at a time through the probe's functions: the reference.
+    Scalar,
+    /// SIMD packets ([`fast`]): within one display code of the reference.
+    #[default]
+    Fast,
+}
+
+impl RenderPath {
+    /// `"scalar"` or `"fast"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            RenderPath::Scalar => "scalar",
+            RenderPath::Fast => "fast",
+        }
+    }
+}
+
 /// A renderer with its caches and its own thread pool.
 pub struct Renderer {
     pool: Option<rayon::ThreadPool>,
     threads: usize,
     /// Also keep the linear (unclamped) intensities in [`Frame::linear`].
     pub keep_linear: bool,
+    path: RenderPath,
+    simd: SimdLevel,
     gbuffer: GBuffer,
     factors: Vec<FactorBuffer>,
+    fast_scene: fast::FastScene,
+    fast: fast::FastBuffers,
     secondary: Vec<Vec3>,
     geometry_key: Option<GeometryKey>,
     lighting_key: Option<LightingKey>,
+    /// The path whose buffers hold the cached passes.
+    cached_path: Option<RenderPath>,
     frame: Frame,
 }
+
+/// Where the secondary pass finds each pixel's object.
+#[derive(Clone, Copy)]
+enum ObjectIds<'a> {
+    Scalar(&'a [u32]),
+    Fast(&'a [u16]),
+}
+
+impl ObjectIds<'_> {
+    fn get(&self, i: usize) -> Option<usize> {
+        match *self {
+            ObjectIds::Scalar(v) => v.get(i).filter(|&&o| o != MISS).map(|&o| o as usize),
+            ObjectIds::Fast(v) => v
+                .get(i)
+                .filter(|&&o| o != fast::MISS16)
+                .map(|&o| usize::from(o)),
+        }
+    }
+}
+
+type Run<'a> = &'a dyn Fn(&mut (dyn FnMut() + Send));
 
 impl Default for Renderer {
     fn default() -> Self {
@@ -167,13 +229,80 @@ impl Renderer {
             pool,
             threads,
             keep_linear: false,
+            path: RenderPath::default(),
+            simd: SimdLevel::detect(),
             gbuffer: GBuffer::default(),
             factors: Vec::new(),
+            fast_scene: fast::FastScene::default(),
+            fast: fast::FastBuffers::default(),
             secondary: Vec::new(),
             geometry_key: None,
             lighting_key: None,
+            cached_path: None,
             frame: Frame::default(),
         }
+    }
+
+    /// A renderer using `threads` threads and the given path.
+    #[must_use]
+    pub fn with_path(threads: usize, path: RenderPath) -> Self {
+        let mut r = Self::new(threads);
+        r.set_path(path);
+        r
+    }
+
+    /// Chooses the implementation of the passes (the caches of the other
+    /// one are dropped at the next frame).
+    pub fn set_path(&mut self, path: RenderPath) {
+        self.path = path;
+    }
+
+    /// The implementation chosen with [`Renderer::set_path`].
+    #[must_use]
+    pub fn path(&self) -> RenderPath {
+        self.path
+    }
+
+    /// Chooses the fast path's kernels; a level this CPU cannot run falls
+    /// back to the best one it can. Returns the level in use.
+    pub fn set_simd(&mut self, level: SimdLevel) -> SimdLevel {
+        self.simd = if level.available() {
+            level
+        } else {
+            SimdLevel::detect()
+        };
+        self.simd
+    }
+
+    /// The fast path's kernels (detected at construction).
+    #[must_use]
+    pub fn simd(&self) -> SimdLevel {
+        self.simd
+    }
+
+    /// Bytes held by the caches and the frame (for memory budgets).
+    #[must_use]
+    pub fn cache_bytes(&self) -> usize {
+        let g = &self.gbuffer;
+        let gb = g.object.capacity() * 4
+            + (g.px.capacity()
+                + g.py.capacity()
+                + g.pz.capacity()
+                + g.nx.capacity()
+                + g.ny.capacity()
+                + g.nz.capacity()
+                + g.offset.capacity())
+                * 4;
+        let fac: usize = self
+            .factors
+            .iter()
+            .map(|f| (f.diffuse.capacity() + f.spec_base.capacity() + f.weight.capacity()) * 4)
+            .sum();
+        gb + fac
+            + self.fast.bytes()
+            + self.secondary.capacity() * 12
+            + self.frame.rgba.capacity()
+            + self.frame.linear.capacity() * 12
     }
 
     /// The number of threads rendering uses.
@@ -188,7 +317,8 @@ impl Renderer {
         self.lighting_key = None;
     }
 
-    /// The G-buffer of the last frame.
+    /// The G-buffer of the last frame (scalar path only; empty after a
+    /// frame of the fast path, which keeps [`fast::FastBuffers`] instead).
     #[must_use]
     pub fn gbuffer(&self) -> &GBuffer {
         &self.gbuffer
@@ -220,24 +350,81 @@ impl Renderer {
             model: plan.model,
             specular: plan.terms.specular,
         };
-        let recast = self.geometry_key.as_ref() != Some(&gkey);
+        let fast = self.path == RenderPath::Fast && self.fast_scene.prepare(scene, &plan, &view);
+        let used = if fast {
+            RenderPath::Fast
+        } else {
+            RenderPath::Scalar
+        };
+        stats.path = if fast {
+            format!("fast ({})", self.simd.name())
+        } else {
+            "scalar".to_string()
+        };
+        let recast = self.geometry_key.as_ref() != Some(&gkey) || self.cached_path != Some(used);
         let relight = recast || self.lighting_key.as_ref() != Some(&lkey);
+        if recast {
+            // Only one path's caches are kept.
+            if fast {
+                self.gbuffer = GBuffer::default();
+                self.factors = Vec::new();
+            } else {
+                self.fast.release();
+            }
+        }
+
+        self.frame.width = width;
+        self.frame.height = height;
+        self.frame.rgba.resize(n * 4, 255);
+        if self.keep_linear {
+            self.frame.linear.resize(n, Vec3::ZERO);
+        } else {
+            self.frame.linear = Vec::new();
+        }
 
         let pool = self.pool.take();
         let run = |f: &mut (dyn FnMut() + Send)| match &pool {
             Some(p) => p.install(f),
             None => f(),
         };
+        if fast {
+            self.fast_passes(scene, &plan, &view, &mut stats, recast, relight, &run);
+        } else {
+            self.scalar_passes(scene, &plan, &view, &mut stats, recast, relight, &run);
+        }
+        self.pool = pool;
+        if recast {
+            self.geometry_key = Some(gkey);
+            self.cached_path = Some(used);
+        }
+        if relight {
+            self.lighting_key = Some(lkey);
+        }
+        self.frame.stats = stats;
+        &self.frame
+    }
 
+    /// The reference passes, one pixel at a time.
+    #[allow(clippy::too_many_arguments)]
+    fn scalar_passes(
+        &mut self,
+        scene: &Scene,
+        plan: &Plan,
+        view: &View,
+        stats: &mut Stats,
+        recast: bool,
+        relight: bool,
+        run: Run<'_>,
+    ) {
+        let n = (view.width as usize) * (view.height as usize);
         if recast {
             let t0 = Instant::now();
             self.gbuffer.resize(n);
             let mut hits = 0u64;
-            run(&mut || hits = primary_pass(&mut self.gbuffer, &scene.objects, &view));
+            run(&mut || hits = primary_pass(&mut self.gbuffer, &scene.objects, view));
             stats.rays.primary = n as u64;
             stats.hit_pixels = hits;
             stats.pass("primary", true, t0, "camera, objects or size changed");
-            self.geometry_key = Some(gkey);
         } else {
             stats.hit_pixels = self.gbuffer.object.iter().filter(|&&o| o != MISS).count() as u64;
             stats.skip("primary", "cached: camera, objects and size unchanged");
@@ -252,38 +439,69 @@ impl Renderer {
                 let gb = &self.gbuffer;
                 let c = &mut counts;
                 run(&mut || {
-                    let r = lighting_pass(buf, gb, scene, planned, &plan, &view);
+                    let r = lighting_pass(buf, gb, scene, planned, plan, view);
                     c.0 += r.0;
                     c.1 += r.1;
                 });
             }
             stats.rays.shadow = counts.0;
             stats.light_evaluations = counts.1;
-            let why = if plan.lights.is_empty() {
-                "no light to evaluate"
-            } else if recast {
-                "new G-buffer"
-            } else {
-                "a light's position, direction or set changed"
-            };
-            stats.pass("lighting", !plan.lights.is_empty(), t0, why);
-            self.lighting_key = Some(lkey);
+            stats.pass(
+                "lighting",
+                !plan.lights.is_empty(),
+                t0,
+                lighting_why(plan, recast),
+            );
         } else {
             stats.skip("lighting", "cached: no light moved");
         }
 
-        // Reflection and refraction depend on every material and light, so
-        // this pass reruns every frame, but only when the plan has it and
-        // only for pixels whose material has kr or kt.
+        Self::secondary_step(
+            &mut self.secondary,
+            scene,
+            plan,
+            view,
+            stats,
+            ObjectIds::Scalar(&self.gbuffer.object),
+            run,
+        );
+
+        let t0 = Instant::now();
+        let mut counts = TermCounts::default();
+        {
+            let frame = &mut self.frame;
+            let gb = &self.gbuffer;
+            let factors = &self.factors;
+            let secondary = &self.secondary;
+            let c = &mut counts;
+            run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, plan));
+        }
+        stats.non_finite = counts.non_finite;
+        stats.terms = counts;
+        stats.pass("shade", true, t0, "material and light colours applied");
+    }
+
+    /// Reflection and refraction (scalar on both paths): they depend on every
+    /// material and light, so this pass reruns every frame, but only when the
+    /// plan has it and only for pixels whose material has kr or kt.
+    fn secondary_step(
+        secondary: &mut Vec<Vec3>,
+        scene: &Scene,
+        plan: &Plan,
+        view: &View,
+        stats: &mut Stats,
+        ids: ObjectIds<'_>,
+        run: Run<'_>,
+    ) {
+        let n = (view.width as usize) * (view.height as usize);
         if plan.secondary {
             let t0 = Instant::now();
-            self.secondary.resize(n, Vec3::ZERO);
+            secondary.resize(n, Vec3::ZERO);
             let mut rays = RayCounts::default();
             {
-                let buf = &mut self.secondary;
-                let gb = &self.gbuffer;
+                let buf = &mut *secondary;
                 let r = &mut rays;
-                run(&mut || *r = secondary_pass(buf, gb, scene, &plan, &view));
+                run(&mut || *r = secondary_pass(buf, ids, scene, plan, view));
             }
             stats.rays.reflection = rays.reflection;
             stats.rays.refraction = rays.refraction;
@@ -295,7 +513,7 @@ impl Renderer {
                 "a material has kr or kt, max_depth > 0",
             );
         } else {
-            self.secondary.clear();
+            *secondary = Vec::new();
             stats.skip(
                 "secondary",
                 if scene.effects.max_depth == 0 {
@@ -305,31 +523,146 @@ impl Renderer {
                 },
             );
         }
+    }
 
-        let t0 = Instant::now();
-        self.frame.width = width;
-        self.frame.height = height;
-        self.frame.rgba.resize(n * 4, 255);
-        if self.keep_linear {
-            self.frame.linear.resize(n, Vec3::ZERO);
+    /// The same passes on SIMD packets ([`fast`]). Without reflection or
+    /// refraction (and without [`Renderer::keep_linear`]) the shading is
+    /// fused into the packet loop of the primary or lighting pass.
+    #[allow(clippy::too_many_arguments)]
+    fn fast_passes(
+        &mut self,
+        scene: &Scene,
+        plan: &Plan,
+        view: &View,
+        stats: &mut Stats,
+        recast: bool,
+        relight: bool,
+        run: Run<'_>,
+    ) {
+        let n = (view.width as usize) * (view.height as usize);
+        let fs = &self.fast_scene;
+        let level = self.simd;
+        let fuse = !plan.secondary && !self.keep_linear;
+        let mut shaded = None;
+        if relight {
+            let t0 = Instant::now();
+            let bufs = &mut self.fast;
+            if recast {
+                bufs.obj.resize(n, fast::MISS16);
+                bufs.t.resize(n, 0.0);
+            }
+            bufs.factors.resize(fs.planes.max(1) * n, 0.0);
+            let rgba = &mut self.frame.rgba;
+            let mut counts = fast::RowCounts::default();
+            {
+                let c = &mut counts;
+                run(&mut || {
+                    *c =
+                        fast::geometry_pass(level, fs, bufs, recast, fuse.then_some(&mut rgba[..]));
+                });
+            }
+            if recast {
+                bufs.hits = counts.hits;
+                stats.rays.primary = n as u64;
+            }
+            stats.hit_pixels = bufs.hits;
+            stats.rays.shadow = counts.shadow_rays;
+            stats.light_evaluations = counts.evals;
+            let fused = if fuse {
+                " (lighting and shade fused in)"
+            } else {
+                " (lighting fused in)"
+            };
+            if recast {
+                stats.pass(
+                    "primary",
+                    true,
+                    t0,
+                    &format!("camera, objects or size changed{fused}"),
+                );
+                stats.pass(
+                    "lighting",
+                    !plan.lights.is_empty(),
+                    Instant::now(),
+                    "fused into the primary pass",
+                );
+            } else {
+                stats.skip("primary", "cached: camera, objects and size unchanged");
+                let why = lighting_why(plan, recast);
+                let why = if fuse {
+                    format!("{why} (shade fused in)")
+                } else {
+                    why.to_string()
+                };
+                stats.pass("lighting", !plan.lights.is_empty(), t0, &why);
+            }
+            if fuse {
+                shaded = Some(counts);
+            }
         } else {
-            self.frame.linear.clear();
+            stats.hit_pixels = self.fast.hits;
+            stats.skip("primary", "cached: camera, objects and size unchanged");
+            stats.skip("lighting", "cached: no light moved");
         }
-        let mut counts = TermCounts::default();
-        {
-            let frame = &mut self.frame;
-            let gb = &self.gbuffer;
-            let factors = &self.factors;
-            let secondary = &self.secondary;
-            let c = &mut counts;
-            run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, &plan));
-        }
+
+        Self::secondary_step(
+            &mut self.secondary,
+            scene,
+            plan,
+            view,
+            stats,
+            ObjectIds::Fast(&self.fast.obj),
+            run,
+        );
+
+        let counts = if let Some(c) = shaded {
+            stats.pass(
+                "shade",
+                true,
+                Instant::now(),
+                "fused into the previous pass",
+            );
+            c
+        } else {
+            let t0 = Instant::now();
+            let mut counts = fast::RowCounts::default();
+            {
+                let fs = &self.fast_scene;
+                let bufs = &self.fast;
+                let secondary = &self.secondary;
+                let frame = &mut self.frame;
+                let c = &mut counts;
+                run(&mut || {
+                    *c = fast::shade_pass(
+                        level,
+                        fs,
+                        bufs,
+                        secondary,
+                        &mut frame.rgba,
+                        &mut frame.linear,
+                    );
+                });
+            }
+            stats.pass("shade", true, t0, "material and light colours applied");
+            counts
+        };
+        stats.terms = TermCounts {
+            ambient: counts.ambient,
+            diffuse: counts.diffuse,
+            specular: counts.specular,
+            non_finite: counts.non_finite,
+        };
         stats.non_finite = counts.non_finite;
-        stats.terms = counts;
-        stats.pass("shade", true, t0, "material and light colours applied");
-        self.pool = pool;
-        self.frame.stats = stats;
-        &self.frame
+    }
+}
+
+fn lighting_why(plan: &Plan, recast: bool) -> &'static str {
+    if plan.lights.is_empty() {
+        "no light to evaluate"
+    } else if recast {
+        "new G-buffer"
+    } else {
+        "a light's position, direction or set changed"
     }
 }
 
@@ -442,7 +775,7 @@ fn lighting_pass(
 /// them; returns the rays cast.
 fn secondary_pass(
     buf: &mut [Vec3],
-    gb: &GBuffer,
+    ids: ObjectIds<'_>,
     scene: &Scene,
     plan: &Plan,
     view: &View,
@@ -460,8 +793,10 @@ fn secondary_pass(
             let mut counts = RayCounts::default();
             for (x, out) in row.iter_mut().enumerate() {
                 *out = Vec3::ZERO;
-                let o = gb.object[y * w + x];
-                if o == MISS || !needs.get(o as usize).copied().unwrap_or(false) {
+                let Some(o) = ids.get(y * w + x) else {
+                    continue;
+                };
+                if !needs.get(o).copied().unwrap_or(false) {
                     continue;
                 }
                 // The same primary ray as the G-buffer's, re-cast for the

@@ -106,6 +106,9 @@ pub struct Stats {
     pub plan: Vec<Decision>,
     /// Total wall time of the frame, milliseconds.
     pub total_ms: f64,
+    /// Which implementation made the frame: `"scalar"`, or `"fast (avx512)"`,
+    /// `"fast (avx2)"`, `"fast (baseline)"` (see [`super::RenderPath`]).
+    pub path: String,
 }
 
 impl Stats {

@@ -1,0 +1,166 @@
+//! Run-time CPU dispatch: each kernel compiled three times, for AVX-512
+//! (16 lanes, FMA), AVX2 + FMA (8 lanes) and the baseline of the target (8
+//! lanes, no FMA; SSE2 on x86-64, NEON or scalar elsewhere).
+//!
+//! The shipped build stays generic (no `-C target-cpu`): the AVX code
+//! lives in `#[target_feature]` functions, which may only be called once
+//! the CPU is known to have those features. This is the one module of the
+//! crate that needs `unsafe`, and only for those calls; every call is
+//! preceded by the run-time feature check that makes it sound.
+
+#![allow(unsafe_code)]
+
+use super::kernel;
+use super::{FastScene, RowCounts, SimdLevel};
+use glam::Vec3;
+
+/// Whether the CPU can run the kernels of `level`.
+#[must_use]
+pub fn available(level: SimdLevel) -> bool {
+    match level {
+        SimdLevel::Baseline => true,
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+                && std::arch::is_x86_feature_detected!("bmi1")
+                && std::arch::is_x86_feature_detected!("bmi2")
+                && std::arch::is_x86_feature_detected!("popcnt")
+                && std::arch::is_x86_feature_detected!("lzcnt")
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512bw")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && available(SimdLevel::Avx2)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => false,
+    }
+}
+
+/// The RGBA8 bytes of a frame as one `u32` per pixel (in memory order, so
+/// a pixel is `u32::from_le_bytes([r, g, b, a])`), or `None` if the buffer is
+/// not aligned for `u32` (the caller then renders into a temporary).
+pub fn pixels_mut(rgba: &mut [u8]) -> Option<&mut [u32]> {
+    // SAFETY: every bit pattern is a valid `u32` and a valid `u8`, so
+    // viewing the bytes as `u32`s (and writing any `u32`) is sound;
+    // `align_to_mut` itself only yields the correctly aligned middle part.
+    let (head, mid, tail) = unsafe { rgba.align_to_mut::<u32>() };
+    (head.is_empty() && tail.is_empty()).then_some(mid)
+}
+
+/// The primary and lighting passes (and optionally the shading) of one row.
+#[allow(clippy::too_many_arguments)]
+pub fn geometry_row(
+    level: SimdLevel,
+    fs: &FastScene,
+    y: usize,
+    recast: bool,
+    obj: &mut [u16],
+    t: &mut [f32],
+    fb: &mut [f32],
+    rgba: Option<&mut [u32]>,
+) -> RowCounts {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
+            // SAFETY: the CPU has every feature `x86::geometry_avx512`
+            // enables; `available` checked them just above.
+            return unsafe { x86::geometry_avx512(fs, y, recast, obj, t, fb, rgba) };
+        }
+        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { x86::geometry_avx2(fs, y, recast, obj, t, fb, rgba) };
+        }
+    }
+    let _ = level;
+    kernel::geometry_row::<16, false>(fs, y, recast, obj, t, fb, rgba)
+}
+
+/// The shade pass of one row.
+pub fn shade_row(
+    level: SimdLevel,
+    fs: &FastScene,
+    obj: &[u16],
+    fb: &[f32],
+    secondary: Option<&[Vec3]>,
+    rgba: &mut [u32],
+    lin: Option<&mut [Vec3]>,
+) -> RowCounts {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
+            // SAFETY: the CPU has every feature `x86::shade_avx512` enables;
+            // `available` checked them just above.
+            return unsafe { x86::shade_avx512(fs, obj, fb, secondary, rgba, lin) };
+        }
+        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { x86::shade_avx2(fs, obj, fb, secondary, rgba, lin) };
+        }
+    }
+    let _ = level;
+    kernel::shade_row::<16, false>(fs, obj, fb, secondary, rgba, lin)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::super::kernel;
+    use super::{FastScene, RowCounts};
+    use glam::Vec3;
+
+    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+    #[allow(clippy::too_many_arguments)]
+    pub fn geometry_avx512(
+        fs: &FastScene,
+        y: usize,
+        recast: bool,
+        obj: &mut [u16],
+        t: &mut [f32],
+        fb: &mut [f32],
+        rgba: Option<&mut [u32]>,
+    ) -> RowCounts {
+        kernel::geometry_row::<16, true>(fs, y, recast, obj, t, fb, rgba)
+    }
+
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+    #[allow(clippy::too_many_arguments)]
+    pub fn geometry_avx2(
+        fs: &FastScene,
+        y: usize,
+        recast: bool,
+        obj: &mut [u16],
+        t: &mut [f32],
+        fb: &mut [f32],
+        rgba: Option<&mut [u32]>,
+    ) -> RowCounts {
+        kernel::geometry_row::<16, true>(fs, y, recast, obj, t, fb, rgba)
+    }
+
+    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+    pub fn shade_avx512(
+        fs: &FastScene,
+        obj: &[u16],
+        fb: &[f32],
+        secondary: Option<&[Vec3]>,
+        rgba: &mut [u32],
+        lin: Option<&mut [Vec3]>,
+    ) -> RowCounts {
+        kernel::shade_row::<16, true>(fs, obj, fb, secondary, rgba, lin)
+    }
+
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+    pub fn shade_avx2(
+        fs: &FastScene,
+        obj: &[u16],
+        fb: &[f32],
+        secondary: Option<&[Vec3]>,
+        rgba: &mut [u32],
+        lin: Option<&mut [Vec3]>,
+    ) -> RowCounts {
+        kernel::shade_row::<16, true>(fs, obj, fb, secondary, rgba, lin)
+    }
+}

@@ -1,0 +1,740 @@
+//! The packet kernels: one image row at a time, `W` pixels per packet.
+//!
+//! Generic over the packet width `W` and over `FMA`; `dispatch` compiles
+//! each kernel once per CPU level (AVX-512: 16 lanes with FMA, AVX2: 8 lanes
+//! with FMA, baseline: 8 lanes without) and picks one at run time. Every
+//! function here is `#[inline(always)]`, so the whole row loop is compiled
+//! with the features of the dispatching function.
+//!
+//! A packet is branch-free per lane: each object is intersected by every
+//! lane and the closest hit kept with masked selects. The only branches are
+//! per packet: no lane hits the object (skip it), no lane hits anything
+//! (write the background), no lane needs a shadow ray, a rare lane needs the
+//! careful path (a point light extremely near or far, a shadow ray starting
+//! on another surface). Lanes that are masked off still compute, on
+//! sanitised inputs, so that no NaN or infinity is ever formed.
+
+// Lane loops index several arrays at once, on purpose.
+#![allow(clippy::needless_range_loop)]
+
+use super::math::{self, LS_ZERO};
+use super::simd::{F, M, U, V3};
+use super::{FastScene, LightGeo, RowCounts, ShapeC};
+use crate::geometry::{self, Ray};
+use glam::Vec3;
+
+/// Object id of a pixel that hit nothing.
+pub const MISS16: u16 = u16::MAX;
+const MISS: u32 = MISS16 as u32;
+/// Shadow-ray origins are pushed off the surface by this fraction of the
+/// magnitude of the coordinates involved (about 32 ulps).
+const OFFSET_REL: f32 = 1.0 / 524_288.0;
+
+/// What one row counted (popcounts of the packets' masks).
+#[derive(Default)]
+pub(crate) struct Tally {
+    hits: u64,
+    shadow_rays: u64,
+    diffuse: u64,
+    specular: u64,
+    non_finite: u64,
+}
+
+impl Tally {
+    #[inline(always)]
+    fn add<const W: usize>(v: &mut u64, m: M<W>) {
+        *v += u64::from(m.count());
+    }
+
+    #[inline(always)]
+    fn finish(self, fs: &FastScene) -> RowCounts {
+        RowCounts {
+            hits: self.hits,
+            shadow_rays: self.shadow_rays,
+            evals: self.hits * fs.lights.len() as u64,
+            ambient: if fs.ambient { self.hits } else { 0 },
+            diffuse: self.diffuse,
+            specular: self.specular,
+            non_finite: self.non_finite,
+        }
+    }
+}
+
+/// The range of object ids to visit for the hit lanes of a packet: all of
+/// them for small scenes (cheaper than reducing), else the lanes' min..=max.
+#[inline(always)]
+fn object_range<const W: usize>(fs: &FastScene, obj: U<W>, hit: M<W>) -> (u32, u32) {
+    let n = fs.objects.len() as u32;
+    if n <= 8 {
+        (0, n.saturating_sub(1))
+    } else {
+        (obj.min_where(hit), obj.max_where(hit))
+    }
+}
+
+/// Plane `p` of a row's factor buffer (empty if out of range).
+#[inline(always)]
+fn plane(fb: &[f32], p: usize, w: usize) -> &[f32] {
+    fb.get(p * w..(p + 1) * w).unwrap_or(&[])
+}
+
+/// Plane `p` of a row's factor buffer, mutable (empty if out of range).
+#[inline(always)]
+fn plane_mut(fb: &mut [f32], p: usize, w: usize) -> &mut [f32] {
+    fb.get_mut(p * w..(p + 1) * w).unwrap_or(&mut [])
+}
+
+/// The camera ray directions of packet `x0` in row `y` (unit vectors),
+/// bit for bit those of [`crate::camera::View::ray`]: the same image-plane
+/// coordinates (`px` from a per-frame table), the same sums in the same
+/// order, no fused multiply-add, and the same `1 / sqrt` normalization.
+#[inline(always)]
+fn ray_dirs<const W: usize, const FMA: bool>(fs: &FastScene, y: usize, x0: usize) -> V3<W> {
+    let c = &fs.cam;
+    let sy = y as f32 + 0.5;
+    let py = F::splat((1.0 - 2.0 * sy / c.height) * c.half_h);
+    let px = F::load(&fs.px, x0, 0.0);
+    let comp = |f: f32, r: f32, u: f32| (F::splat(f) + F::splat(r) * px) + F::splat(u) * py;
+    let d = V3 {
+        x: comp(c.forward[0], c.right[0], c.up[0]),
+        y: comp(c.forward[1], c.right[1], c.up[1]),
+        z: comp(c.forward[2], c.right[2], c.up[2]),
+    };
+    let len2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
+    let inv = F::splat(1.0) / len2.sqrt();
+    d.scale(inv)
+}
+
+/// Closest hit of the camera rays `d`: (object id or MISS, t).
+#[inline(always)]
+fn primary<const W: usize, const FMA: bool>(fs: &FastScene, d: V3<W>) -> (U<W>, F<W>) {
+    let mut tbest = F::splat(f32::INFINITY);
+    let mut obj = U::splat(MISS);
+    let zero = F::splat(0.0);
+    // Each arm updates the closest hit itself: no value of a packet is
+    // merged from two arms (such merges defeat the vectorizer).
+    for (k, o) in fs.objects.iter().enumerate() {
+        let kk = U::splat(k as u32);
+        match o.shape {
+            ShapeC::Sphere { f, cc, r2, .. } => {
+                let f = V3::splat(f);
+                let b = f.dot::<FMA>(d);
+                let l = f.add_scaled::<FMA>(d, -b);
+                let disc = F::splat(r2) - l.dot::<FMA>(l);
+                let m = disc.ge(zero);
+                if !m.any() {
+                    continue;
+                }
+                let sq = disc.max(zero).sqrt();
+                let q = -b - sq.copysign(b);
+                let qnz = q.ne(zero);
+                let t0 = F::splat(cc) / F::select(qnz, q, F::splat(1.0));
+                let tn = t0.min(q);
+                let tf = t0.max(q);
+                let t = F::select(tn.gt(zero), tn, tf);
+                let hit = m & qnz & t.gt(zero) & t.lt(tbest);
+                tbest = F::select(hit, t, tbest);
+                obj = U::select(hit, kk, obj);
+            }
+            ShapeC::Plane { n, num, .. } => {
+                let den = V3::splat(n).dot::<FMA>(d);
+                let dnz = den.ne(zero);
+                let t = F::splat(num) / F::select(dnz, den, F::splat(1.0));
+                let hit = dnz & t.gt(zero) & t.lt(tbest);
+                tbest = F::select(hit, t, tbest);
+                obj = U::select(hit, kk, obj);
+            }
+        }
+    }
+    (obj, F::select(obj.eq(MISS), zero, tbest))
+}
+
+/// S, N (facing the viewer), V, N.V, whether N was flipped, and the shadow
+/// ray offset, for the hit lanes `hit` of objects `obj` at distances `t`.
+struct Surface<const W: usize> {
+    s: V3<W>,
+    n: V3<W>,
+    v: V3<W>,
+    nv: F<W>,
+    flip: M<W>,
+    off: F<W>,
+}
+
+#[inline(always)]
+fn surface<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    d: V3<W>,
+    t: F<W>,
+    obj: U<W>,
+    hit: M<W>,
+) -> Surface<W> {
+    let eye = V3::splat(fs.cam.eye);
+    let s0 = eye.add_scaled::<FMA>(d, t);
+    let mut s = s0;
+    let mut n = V3::splat([0.0; 3]);
+    let mut scale = F::splat(0.0);
+    let (lo, hi) = object_range(fs, obj, hit);
+    if lo <= hi && !fs.objects.is_empty() {
+        for k in lo..=hi {
+            let mk = obj.eq(k) & hit;
+            if !mk.any() {
+                continue;
+            }
+            let Some(o) = fs.objects.get(k as usize) else {
+                continue;
+            };
+            match o.shape {
+                ShapeC::Sphere {
+                    c, f, r, scale: sc, ..
+                } => {
+                    let radial = V3::splat(f).add_scaled::<FMA>(d, t);
+                    let rr = radial.dot::<FMA>(radial).max(F::splat(f32::MIN_POSITIVE));
+                    let nk = radial.scale(F::splat(1.0) / rr.sqrt());
+                    let sk = V3::splat(c).add_scaled::<FMA>(nk, F::splat(r));
+                    s = V3::select(mk, sk, s);
+                    n = V3::select(mk, nk, n);
+                    scale = F::select(mk, F::splat(sc), scale);
+                }
+                ShapeC::Plane {
+                    n: pn,
+                    d: pd,
+                    scale: sc,
+                    ..
+                } => {
+                    let pn = V3::splat(pn);
+                    let res = pn.dot::<FMA>(s0) + pd;
+                    let sk = s0.add_scaled::<FMA>(pn, -res);
+                    s = V3::select(mk, sk, s);
+                    n = V3::select(mk, pn, n);
+                    scale = F::select(mk, F::splat(sc), scale);
+                }
+            }
+        }
+    }
+    let v = d.neg();
+    let nv0 = n.dot::<FMA>(v);
+    let flip = nv0.lt(F::splat(0.0));
+    let n = V3::select(flip, n.neg(), n);
+    let off = (s.norm1() + scale) * OFFSET_REL;
+    Surface {
+        s,
+        n,
+        v,
+        nv: nv0.abs(),
+        flip,
+        off,
+    }
+}
+
+/// Which of the lanes `test` have their segment `o + t l`, `0 < t < tmax`,
+/// blocked by an object (hard shadows). Convex surfaces cannot shadow
+/// themselves from outside, so the object a lane sits on is skipped unless
+/// it is a sphere seen from inside.
+#[inline(always)]
+fn occluded<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    sf: &Surface<W>,
+    obj: U<W>,
+    l: V3<W>,
+    tmax: F<W>,
+    need: M<W>,
+) -> M<W> {
+    let zero = F::splat(0.0);
+    let o = sf.s.add_scaled::<FMA>(sf.n, sf.off);
+    let mut blocked = M::splat(false);
+    for (k, ob) in fs.objects.iter().enumerate() {
+        let own = obj.eq(k as u32);
+        let skip = match ob.shape {
+            ShapeC::Sphere { .. } => own & !sf.flip,
+            ShapeC::Plane { .. } => own,
+        };
+        let test = need & !blocked & !skip;
+        if !test.any() {
+            continue;
+        }
+        let hitk = match ob.shape {
+            ShapeC::Sphere { c, r, r2, .. } => {
+                let f = o.sub(V3::splat(c));
+                let b = f.dot::<FMA>(l);
+                let lp = f.add_scaled::<FMA>(l, -b);
+                let disc = F::splat(r2) - lp.dot::<FMA>(lp);
+                let ff = f.dot::<FMA>(f);
+                let cc = ff - r2;
+                let m = disc.ge(zero);
+                let sq = disc.max(zero).sqrt();
+                let q = -b - sq.copysign(b);
+                let qnz = q.ne(zero);
+                let t0 = cc / F::select(qnz, q, F::splat(1.0));
+                let tn = t0.min(q);
+                let tf = t0.max(q);
+                let inside = |t: F<W>| t.gt(zero) & t.lt(tmax);
+                let mut h = m & qnz & (inside(tn) | inside(tf));
+                // The origin lies on (or very near) this sphere: |f|^2 - r^2
+                // lost its digits to cancellation; decide those lanes in f64.
+                let ill = test & cc.abs().lt(ff * (1.0 / 262_144.0));
+                if ill.any() {
+                    for i in 0..W {
+                        if ill.get(i) {
+                            let ray = Ray {
+                                origin: Vec3::new(o.x.0[i], o.y.0[i], o.z.0[i]),
+                                dir: Vec3::new(l.x.0[i], l.y.0[i], l.z.0[i]),
+                            };
+                            h.0[i] =
+                                if geometry::intersect_sphere(Vec3::from(c), r, &ray, tmax.0[i])
+                                    .is_some()
+                                {
+                                    u32::MAX
+                                } else {
+                                    0
+                                };
+                        }
+                    }
+                }
+                h
+            }
+            ShapeC::Plane { n, d, .. } => {
+                let n = V3::splat(n);
+                let den = n.dot::<FMA>(l);
+                let dnz = den.ne(zero);
+                let tp = -(n.dot::<FMA>(o) + d) / F::select(dnz, den, F::splat(1.0));
+                dnz & tp.gt(zero) & tp.lt(tmax)
+            }
+        };
+        blocked = blocked | (test & hitk);
+        if !(need & !blocked).any() {
+            break;
+        }
+    }
+    blocked
+}
+
+/// L and the distance to a point light, with the careful path for lanes
+/// where `|P - S|^2` would leave the normal range of `f32`. `fallback`
+/// marks lanes where the light sits on S (L = N, as the scalar path does).
+#[inline(always)]
+fn point_dir<const W: usize, const FMA: bool>(
+    p: [f32; 3],
+    sf: &Surface<W>,
+    hit: M<W>,
+) -> (V3<W>, F<W>, M<W>) {
+    let to = V3::splat(p).sub(sf.s);
+    let d2 = to.dot::<FMA>(to);
+    let ok = d2.ge(F::splat(1e-30)) & d2.le(F::splat(1e30));
+    let inv = F::splat(1.0) / F::select(ok, d2, F::splat(1.0)).sqrt();
+    let mut l = to.scale(inv);
+    let mut dist = d2 * inv;
+    let mut fallback = M::splat(false);
+    let bad = hit & !ok;
+    if bad.any() {
+        let m = to.x.abs().max(to.y.abs()).max(to.z.abs());
+        let tiny = m.lt(F::splat(1e-30));
+        let u = to.scale(F::splat(1.0) / F::select(tiny, F::splat(1.0), m));
+        let ul = u.dot::<FMA>(u).max(F::splat(1.0)).sqrt();
+        let lr = V3::select(tiny, sf.n, u.scale(F::splat(1.0) / ul));
+        let dr = F::select(tiny, F::splat(0.0), m * ul);
+        l = V3::select(bad, lr, l);
+        dist = F::select(bad, dr, dist);
+        fallback = bad & tiny;
+    }
+    (l, dist, fallback)
+}
+
+/// Evaluates every planned light for the hit lanes and stores the factors
+/// of packet `x0` into the row buffer `fb`.
+#[inline(always)]
+fn lighting<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    sf: &Surface<W>,
+    obj: U<W>,
+    hit: M<W>,
+    fb: &mut [f32],
+    x0: usize,
+    counts: &mut Tally,
+) {
+    for lt in &fs.lights {
+        // The rest of the evaluation is called from each arm, so that no
+        // vector value is merged from the two (see `primary`).
+        match lt.geo {
+            LightGeo::Directional { l } => light_factors::<W, FMA>(
+                fs,
+                lt,
+                sf,
+                obj,
+                hit,
+                (V3::splat(l), F::splat(f32::INFINITY), M::splat(false)),
+                fb,
+                x0,
+                counts,
+            ),
+            LightGeo::Point { p } => {
+                let ldf = point_dir::<W, FMA>(p, sf, hit);
+                light_factors::<W, FMA>(fs, lt, sf, obj, hit, ldf, fb, x0, counts);
+            }
+        }
+    }
+}
+
+/// One light's factors for the hit lanes, given L, the distance to the
+/// light and the lanes where L fell back to N.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn light_factors<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    lt: &super::LightC,
+    sf: &Surface<W>,
+    obj: U<W>,
+    hit: M<W>,
+    (l, dist, fallback): (V3<W>, F<W>, M<W>),
+    fb: &mut [f32],
+    x0: usize,
+    counts: &mut Tally,
+) {
+    let w = fs.cam.w;
+    let zero = F::splat(0.0);
+    let nl = sf.n.dot::<FMA>(l);
+    let lit = nl.gt(zero) & hit;
+    let mut wt = match lt.att {
+        Some([kc, kl, kq]) => {
+            let den = F::fma::<FMA>(
+                F::splat(kq) * dist,
+                dist,
+                F::fma::<FMA>(F::splat(kl), dist, F::splat(kc)),
+            );
+            let fin = den.le(F::splat(f32::MAX));
+            F::select(fin, F::splat(1.0) / den.max(F::splat(1e-6)), zero)
+        }
+        None => F::splat(1.0),
+    };
+    if lt.shadows {
+        let need = lit & !fallback;
+        if need.any() {
+            Tally::add(&mut counts.shadow_rays, need);
+            let tmax = dist * (1.0 - 1e-6);
+            let blocked = occluded::<W, FMA>(fs, sf, obj, l, tmax, need);
+            wt = F::select(blocked, zero, wt);
+        }
+    }
+    if let Some(p) = lt.plane_dw {
+        let dw = F::select(lit, nl.min(F::splat(1.0)) * wt, zero);
+        dw.store(plane_mut(fb, p, w), x0);
+    }
+    if let Some(p) = lt.plane_ls {
+        let base = if fs.blinn {
+            let h = l.add(sf.v);
+            let h2 = h.dot::<FMA>(h);
+            let ok = h2.gt(F::splat(1e-30));
+            let nh = sf.n.dot::<FMA>(h) / F::select(ok, h2, F::splat(1.0)).sqrt();
+            F::select(ok, nh, zero)
+        } else {
+            let lv = l.dot::<FMA>(sf.v);
+            F::fma::<FMA>(nl + nl, sf.nv, -lv)
+        };
+        let s = base.max(zero).min(F::splat(1.0));
+        let valid = lit & s.gt(zero) & wt.gt(zero);
+        // spec_log(0) = LS_ZERO: the select is on the input, not on the
+        // logarithm.
+        let ls = F::select(valid, s, zero).map(math::spec_log::<FMA>);
+        ls.store(plane_mut(fb, p, w), x0);
+        if let Some(pw) = lt.plane_w {
+            F::select(lit, wt, zero).store(plane_mut(fb, pw, w), x0);
+        }
+    }
+}
+
+/// The linear colour of the hit lanes of packet `x0` from the factors in
+/// the row buffer `fb` (plus the reflection/refraction colours, if any).
+#[inline(always)]
+fn shade_packet<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    obj: U<W>,
+    hit: M<W>,
+    fb: &[f32],
+    x0: usize,
+    secondary: Option<&[Vec3]>,
+    counts: &mut Tally,
+) -> V3<W> {
+    let w = fs.cam.w;
+    let zero = F::splat(0.0);
+    let max = F::splat(f32::MAX);
+    let mut out = V3::splat([0.0; 3]);
+    let (lo, hi) = object_range(fs, obj, hit);
+    if lo <= hi && !fs.objects.is_empty() {
+        for k in lo..=hi {
+            let mk = obj.eq(k) & hit;
+            if !mk.any() {
+                continue;
+            }
+            let Some(o) = fs.objects.get(k as usize) else {
+                continue;
+            };
+            let mut acc = V3::splat(o.ambient);
+            for (li, lt) in fs.lights.iter().enumerate() {
+                let coef = &fs.coef[k as usize * fs.lights.len() + li];
+                if let (Some(p), true) = (lt.plane_dw, fs.diffuse) {
+                    let dw = F::load(plane(fb, p, w), x0, 0.0);
+                    Tally::add(&mut counts.diffuse, mk & dw.gt(zero));
+                    acc = acc.add_scaled::<FMA>(V3::splat(coef.kd), dw);
+                }
+                if let (Some(p), true) = (lt.plane_ls, o.ks_pos) {
+                    let ls = F::load(plane(fb, p, w), x0, LS_ZERO);
+                    let nls = ls * o.n;
+                    let mut sp = nls.map(math::exp2::<FMA>);
+                    let mut lit = ls.gt(F::splat(LS_ZERO));
+                    if let Some(pw) = lt.plane_w {
+                        let wt = F::load(plane(fb, pw, w), x0, 0.0);
+                        sp = sp * wt;
+                        lit = lit & wt.gt(zero);
+                    }
+                    Tally::add(&mut counts.specular, mk & lit);
+                    acc = acc.add_scaled::<FMA>(V3::splat(coef.ks), sp);
+                }
+                acc = V3 {
+                    x: acc.x.min(max),
+                    y: acc.y.min(max),
+                    z: acc.z.min(max),
+                };
+            }
+            out = V3::select(mk, acc, out);
+        }
+    }
+    if let Some(sec) = secondary {
+        let mut s = V3::splat([0.0; 3]);
+        for i in 0..W {
+            if let Some(v) = sec.get(x0 + i) {
+                s.x.0[i] = v.x;
+                s.y.0[i] = v.y;
+                s.z.0[i] = v.z;
+            }
+        }
+        out = V3 {
+            x: (out.x + s.x).min(max),
+            y: (out.y + s.y).min(max),
+            z: (out.z + s.z).min(max),
+        };
+    }
+    let fin = out.x.le(max) & out.y.le(max) & out.z.le(max);
+    Tally::add(&mut counts.non_finite, hit & !fin);
+    out
+}
+
+/// One display byte per lane (truncating `e * 255 + 0.5`, as the scalar
+/// path does).
+#[inline(always)]
+fn bytes<const W: usize, const FMA: bool>(fs: &FastScene, v: F<W>) -> U<W> {
+    let e = if fs.srgb {
+        v.map(math::srgb_encode::<FMA>)
+    } else {
+        v.max(F::splat(0.0)).min(F::splat(1.0))
+    };
+    let x = e * 255.0 + 0.5;
+    // trunc(x) for x in [0, 2^22) without a conversion instruction: adding
+    // 2^23 rounds to an integer (to nearest), one less if that rounded up;
+    // the integer is then in the low mantissa bits.
+    let mut o = [0u32; W];
+    for i in 0..W {
+        let r = x.0[i] + 8_388_608.0;
+        let r = if r - 8_388_608.0 > x.0[i] { r - 1.0 } else { r };
+        o[i] = r.to_bits().wrapping_sub(0x4b00_0000);
+    }
+    U(o)
+}
+
+/// Writes the RGBA pixels of packet `x0` (background where `!hit`), each
+/// as one little-endian `u32`.
+#[inline(always)]
+fn store_rgba<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    c: V3<W>,
+    hit: M<W>,
+    rgba: &mut [u32],
+    x0: usize,
+) {
+    let r = bytes::<W, FMA>(fs, c.x);
+    let g = bytes::<W, FMA>(fs, c.y);
+    let b = bytes::<W, FMA>(fs, c.z);
+    let bg = fs.background_rgba;
+    let mut packed = [0u32; W];
+    for i in 0..W {
+        let p = (r.0[i] | (g.0[i] << 8) | (b.0[i] << 16) | 0xff00_0000).to_le();
+        packed[i] = (p & hit.0[i]) | (bg & !hit.0[i]);
+    }
+    U(packed).store(rgba, x0);
+}
+
+#[inline(always)]
+fn store_linear<const W: usize>(fs: &FastScene, c: V3<W>, hit: M<W>, lin: &mut [Vec3], x0: usize) {
+    for i in 0..W {
+        if let Some(p) = lin.get_mut(x0 + i) {
+            *p = if hit.get(i) {
+                Vec3::new(c.x.0[i], c.y.0[i], c.z.0[i])
+            } else {
+                fs.background
+            };
+        }
+    }
+}
+
+/// One packet of [`geometry_row`]; `valid` marks the lanes inside the row
+/// (all of them but in the last packet of a row).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn geometry_packet<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    y: usize,
+    x0: usize,
+    valid: M<W>,
+    recast: bool,
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    fb: &mut [f32],
+    rgba: Option<&mut [u32]>,
+    counts: &mut Tally,
+) {
+    let d = ray_dirs::<W, FMA>(fs, y, x0);
+    let (obj, t) = if recast {
+        let (obj, t) = primary::<W, FMA>(fs, d);
+        let obj = U::select(valid, obj, U::splat(MISS));
+        obj.store_u16(obj_row, x0);
+        t.store(t_row, x0);
+        (obj, t)
+    } else {
+        (U::load_u16(obj_row, x0, MISS16), F::load(t_row, x0, 0.0))
+    };
+    let hit = !obj.eq(MISS) & valid;
+    Tally::add(&mut counts.hits, hit);
+    if !hit.any() {
+        if let Some(rgba) = rgba {
+            store_rgba::<W, FMA>(fs, V3::splat([0.0; 3]), hit, rgba, x0);
+        }
+        return;
+    }
+    if !fs.lights.is_empty() {
+        let sf = surface::<W, FMA>(fs, d, t, obj, hit);
+        lighting::<W, FMA>(fs, &sf, obj, hit, fb, x0, counts);
+    }
+    if let Some(rgba) = rgba {
+        let c = shade_packet::<W, FMA>(fs, obj, hit, fb, x0, None, counts);
+        store_rgba::<W, FMA>(fs, c, hit, rgba, x0);
+    }
+}
+
+/// Primary (when `recast`; otherwise the cached object ids and distances
+/// are read back) and lighting for row `y`; with `rgba`, also the shading,
+/// fused into the same packet loop.
+#[inline(always)]
+pub fn geometry_row<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    y: usize,
+    recast: bool,
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    fb: &mut [f32],
+    mut rgba: Option<&mut [u32]>,
+) -> RowCounts {
+    let w = fs.cam.w;
+    let mut counts = Tally::default();
+    let mut x0 = 0;
+    while x0 + W <= w {
+        geometry_packet::<W, FMA>(
+            fs,
+            y,
+            x0,
+            M::splat(true),
+            recast,
+            obj_row,
+            t_row,
+            fb,
+            rgba.as_deref_mut(),
+            &mut counts,
+        );
+        x0 += W;
+    }
+    if x0 < w {
+        geometry_packet::<W, FMA>(
+            fs,
+            y,
+            x0,
+            M::first(w - x0),
+            recast,
+            obj_row,
+            t_row,
+            fb,
+            rgba,
+            &mut counts,
+        );
+    }
+    counts.finish(fs)
+}
+
+/// One packet of [`shade_row`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn shade_row_packet<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    x0: usize,
+    valid: M<W>,
+    obj_row: &[u16],
+    fb: &[f32],
+    secondary: Option<&[Vec3]>,
+    rgba: &mut [u32],
+    lin: Option<&mut [Vec3]>,
+    counts: &mut Tally,
+) {
+    let obj = U::load_u16(obj_row, x0, MISS16);
+    let hit = !obj.eq(MISS) & valid;
+    Tally::add(&mut counts.hits, hit);
+    let c = if hit.any() {
+        shade_packet::<W, FMA>(fs, obj, hit, fb, x0, secondary, counts)
+    } else {
+        V3::splat([0.0; 3])
+    };
+    store_rgba::<W, FMA>(fs, c, hit, rgba, x0);
+    if let Some(l) = lin {
+        store_linear(fs, c, hit, l, x0);
+    }
+}
+
+/// The shade pass for row `y` from the cached object ids and factors.
+#[inline(always)]
+pub fn shade_row<const W: usize, const FMA: bool>(
+    fs: &FastScene,
+    obj_row: &[u16],
+    fb: &[f32],
+    secondary: Option<&[Vec3]>,
+    rgba: &mut [u32],
+    mut lin: Option<&mut [Vec3]>,
+) -> RowCounts {
+    let w = fs.cam.w;
+    let mut counts = Tally::default();
+    let mut x0 = 0;
+    while x0 + W <= w {
+        shade_row_packet::<W, FMA>(
+            fs,
+            x0,
+            M::splat(true),
+            obj_row,
+            fb,
+            secondary,
+            rgba,
+            lin.as_deref_mut(),
+            &mut counts,
+        );
+        x0 += W;
+    }
+    if x0 < w {
+        shade_row_packet::<W, FMA>(
+            fs,
+            x0,
+            M::first(w - x0),
+            obj_row,
+            fb,
+            secondary,
+            rgba,
+            lin,
+            &mut counts,
+        );
+    }
+    let mut c = counts.finish(fs);
+    c.evals = 0;
+    c
+}

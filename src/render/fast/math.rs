@@ -1,0 +1,167 @@
+//! Branch-free approximations of the few transcendental functions the fast
+//! shader needs, written per lane so that a loop over a packet of lanes
+//! compiles to vector instructions (no libm call, no table, no branch).
+//!
+//! * [`log2`]: `x = 2^e m` with `m` in `[sqrt(1/2), sqrt(2))`, then a
+//!   degree-7 polynomial in `t = m - 1` (`log2(1 + t) = t P(t)`), so the
+//!   result is exactly 0 for `x = 1` and keeps its relative accuracy near 1,
+//!   where the specular power needs it.
+//! * [`exp2`]: `y = k + f` with `k` an integer (rounded with the `1.5 * 2^23`
+//!   trick) and `f` in `[-1/2, 1/2]`, `2^f = 1 + f Q(f)` with a degree-4 `Q`,
+//!   times `2^k` built from its bits. Exactly 1 for `y = 0`; 0 for `y < -126`,
+//!   so no denormal is ever produced.
+//! * [`pow`]: `x^n = exp2(n log2 x)` for `x` in `[0, 1]`, `n >= 1`: exactly 0
+//!   for `x = 0` and exactly 1 for `x = 1`; `n` up to `1e7` (and beyond)
+//!   cannot overflow because `n log2 x <= 0`.
+//! * [`srgb_encode`]: the sRGB curve with `v^(1/2.4) = exp2(log2(v) / 2.4)`.
+//!
+//! The coefficients are minimax fits (relative error) rounded to `f32`.
+//! Measured errors against `f64` references, asserted in `tests/fast.rs`:
+//! `exp2` relative error below `3e-7` on `[-126, 0]`; `log2` absolute error
+//! below `2.5e-7 * max(1, |log2 x|)` and relative error below `4e-7` near 1;
+//! `pow` relative error below `3e-7 * (4 + |n log2 x|)`; `srgb_encode` within
+//! `1e-6` of the exact curve (a 4000th of a display code).
+//!
+//! `FMA` selects fused multiply-adds (for CPUs that have them); results then
+//! differ from the unfused ones in the last bit, never by more.
+
+/// The stored `log2` of a zero specular base: `exp2(n * LS_ZERO)` is 0 for
+/// every `n >= 1`.
+pub const LS_ZERO: f32 = -1.0e30;
+
+const SQRT_HALF_BITS: u32 = 0x3f35_04f3;
+const ROUND_MAGIC: f32 = 12_582_912.0; // 1.5 * 2^23
+const ROUND_MAGIC_BITS: i32 = 0x4b40_0000;
+
+/// `log2(1 + t) / t` on `[sqrt(1/2) - 1, sqrt(2) - 1]`, lowest degree first
+/// (fitted coefficients, not the constants they resemble).
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
+const LOG2_P: [f32; 8] = [
+    1.442_695_0,
+    -0.721_352_8,
+    0.480_923_24,
+    -0.360_239_6,
+    0.287_099_15,
+    -0.248_877_91,
+    0.234_039_16,
+    -0.145_804_21,
+];
+
+/// `(2^f - 1) / f` on `[-1/2, 1/2]`, lowest degree first (fitted).
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
+const EXP2_Q: [f32; 5] = [
+    0.693_147,
+    0.240_222_42,
+    0.055_507_34,
+    0.009_671_513,
+    0.001_326_472,
+];
+
+/// `a * b + c`, fused when `FMA`.
+#[inline(always)]
+#[must_use]
+pub fn fma<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// `a < b ? a : b` (one instruction; `b` when either is NaN).
+#[inline(always)]
+#[must_use]
+pub fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// `a > b ? a : b` (one instruction; `b` when either is NaN).
+#[inline(always)]
+#[must_use]
+pub fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+/// `log2(x)` for a normal, positive, finite `x` (other inputs give a finite
+/// but meaningless value).
+#[inline(always)]
+#[must_use]
+pub fn log2<const FMA: bool>(x: f32) -> f32 {
+    let bits = x.to_bits();
+    // Subtracting the bits of sqrt(1/2) moves the exponent boundary there:
+    // the exponent of the difference is e, and m = x / 2^e is in
+    // [sqrt(1/2), sqrt(2)).
+    let e = (bits.wrapping_sub(SQRT_HALF_BITS) as i32) >> 23;
+    let m = f32::from_bits((bits as i32).wrapping_sub(e << 23) as u32);
+    let t = m - 1.0;
+    let mut p = LOG2_P[7];
+    for &c in LOG2_P[..7].iter().rev() {
+        p = fma::<FMA>(p, t, c);
+    }
+    fma::<FMA>(t, p, e as f32)
+}
+
+/// `2^y` for `y <= 0` (larger `y` are treated as 0): exactly 1 at 0, 0 below
+/// -126, never a denormal, never NaN (NaN gives 0).
+///
+/// There is no select on the result (a compiler may turn such a select
+/// into a branch per lane and give up vectorizing): inputs below -126 are
+/// moved to -127, whose power of two is built as the bit pattern 0.
+#[inline(always)]
+#[must_use]
+pub fn exp2<const FMA: bool>(y: f32) -> f32 {
+    let yc = if y >= -126.0 { min(y, 0.0) } else { -127.0 };
+    let r = yc + ROUND_MAGIC;
+    let k = r - ROUND_MAGIC;
+    let f = yc - k;
+    let mut q = EXP2_Q[4];
+    for &c in EXP2_Q[..4].iter().rev() {
+        q = fma::<FMA>(q, f, c);
+    }
+    let p = fma::<FMA>(f, q, 1.0);
+    let ki = (r.to_bits() as i32).wrapping_sub(ROUND_MAGIC_BITS);
+    let scale = f32::from_bits((ki.wrapping_add(127).max(0) << 23) as u32);
+    p * scale
+}
+
+/// The cached form of a specular base `s` in `[0, 1]`: `log2(s)`, or
+/// [`LS_ZERO`] for `s = 0` (and for denormal `s`, whose powers are below
+/// every display code).
+#[inline(always)]
+#[must_use]
+pub fn spec_log<const FMA: bool>(s: f32) -> f32 {
+    // log2(max(s, MIN_POSITIVE)) >= -126, so adding LS_ZERO for the zero
+    // (or denormal) bases gives exactly LS_ZERO, without a select on the
+    // logarithm.
+    let zero = if s >= f32::MIN_POSITIVE { 0.0 } else { LS_ZERO };
+    log2::<FMA>(min(max(s, f32::MIN_POSITIVE), 1.0)) + zero
+}
+
+/// `s^n` from `ls = spec_log(s)`: `exp2(n * ls)`.
+#[inline(always)]
+#[must_use]
+pub fn pow_from_log<const FMA: bool>(ls: f32, n: f32) -> f32 {
+    exp2::<FMA>(n * ls)
+}
+
+/// `x^n` for `x` in `[0, 1]` and `n >= 1`: exactly 0 for `x = 0`, exactly 1
+/// for `x = 1`.
+#[inline(always)]
+#[must_use]
+pub fn pow<const FMA: bool>(x: f32, n: f32) -> f32 {
+    pow_from_log::<FMA>(spec_log::<FMA>(x), n)
+}
+
+/// The sRGB encoding of `clamp(v, 0, 1)` (NaN gives 0).
+#[inline(always)]
+#[must_use]
+pub fn srgb_encode<const FMA: bool>(v: f32) -> f32 {
+    let v = min(max(v, 0.0), 1.0);
+    let lin = 12.92 * v;
+    let g = exp2::<FMA>(log2::<FMA>(max(v, 0.003)) * (1.0 / 2.4));
+    let gam = fma::<FMA>(1.055, g, -0.055);
+    // An exact blend (1 * x + 0 * y = x for finite x, y) instead of a
+    // select, which could become a branch per lane.
+    let (a, b) = if v <= 0.003_130_8 {
+        (1.0, 0.0)
+    } else {
+        (0.0, 1.0)
+    };
+    fma::<FMA>(lin, a, gam * b)
+}

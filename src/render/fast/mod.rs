@@ -1,0 +1,515 @@
+//! The fast path: the same frame as the scalar passes, computed in packets
+//! of 8 or 16 pixels with SIMD instructions chosen at run time.
+//!
+//! The scalar passes in `render/mod.rs` are the readable reference: one
+//! pixel at a time, in `f64` where the geometry needs it, through the very
+//! functions the probe calls. This module computes the same image within
+//! one display code per channel (`tests/fast.rs` checks every preset), up to
+//! twenty times faster:
+//!
+//! * **Packets, not pixels.** A row is cut into packets of `W` lanes
+//!   (16 with AVX-512, 8 with AVX2 or the baseline). Every lane runs the same
+//!   straight-line code; `if`s become masked selects ([`simd`]), and only
+//!   whole packets branch (an object no lane hits is skipped, a packet that
+//!   is all background is written at once).
+//! * **`f64` once per frame, `f32` per pixel.** Everything a primary ray
+//!   shares with the others (for a sphere `f = Q - C` and `c = |f|^2 - r^2`,
+//!   for a plane the numerator of `t`) is computed in `f64` when the frame
+//!   starts, so a camera one unit above a sphere of radius 1e6 keeps its
+//!   digits; per pixel the arithmetic is `f32`, with the same cancellation-free
+//!   formulas as [`crate::geometry`] and the same re-projection of hit points.
+//! * **No libm per pixel.** Powers are `exp2(n log2 x)` and the sRGB curve
+//!   `exp2(log2(v) / 2.4)`, with short polynomials ([`math`]).
+//! * **A cache made for re-shading.** The lighting pass stores, per pixel
+//!   and light, `N.L` times the light's weight and `log2` of the specular
+//!   base (and the weight itself for attenuated lights), not S and N: a
+//!   material or light-colour edit then costs one multiply-add and one
+//!   `exp2` per light and pixel. Object ids are `u16`, the primary hit
+//!   distance `t` is kept so that moving a light does not recast rays.
+//! * **Fused passes.** When nothing has to happen between them (no
+//!   reflection or refraction), the primary, lighting and shade passes run in
+//!   one packet loop, so the factors are read back from L1, not from memory.
+//! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
+//!   baseline kernels; the shipped binary stays generic.
+//!
+//! Reflection and refraction stay on the scalar secondary pass, which the
+//! fast shade pass adds in. Scenes the fast path does not take (more than
+//! 65534 objects, or magnitudes beyond 1e15 whose squares would overflow
+//! `f32`) are rendered by the scalar passes; [`crate::render::Stats::path`]
+//! says which path made a frame.
+
+mod dispatch;
+mod kernel;
+pub mod math;
+pub mod simd;
+
+pub use kernel::MISS16;
+
+use super::plan::Plan;
+use crate::camera::View;
+use crate::color;
+use crate::scene::{LightKind, Model, Scene, Shape, Transfer};
+use crate::shading;
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Which kernels the fast path runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimdLevel {
+    /// The target's baseline (SSE2 on x86-64): 8 lanes, no FMA.
+    Baseline,
+    /// AVX2 and FMA: 8 lanes.
+    Avx2,
+    /// AVX-512 (F, BW, DQ, VL): 16 lanes.
+    Avx512,
+}
+
+impl SimdLevel {
+    /// The best level this CPU supports.
+    #[must_use]
+    pub fn detect() -> Self {
+        [SimdLevel::Avx512, SimdLevel::Avx2]
+            .into_iter()
+            .find(|&l| dispatch::available(l))
+            .unwrap_or(SimdLevel::Baseline)
+    }
+
+    /// Whether this CPU can run the kernels of this level.
+    #[must_use]
+    pub fn available(self) -> bool {
+        dispatch::available(self)
+    }
+
+    /// `"avx512"`, `"avx2"` or `"baseline"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Baseline => "baseline",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+
+    /// Lanes per packet.
+    #[must_use]
+    pub fn lanes(self) -> usize {
+        match self {
+            SimdLevel::Avx512 => 16,
+            _ => 8,
+        }
+    }
+}
+
+/// What one row (or a whole pass) counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RowCounts {
+    /// Pixels whose primary ray hit.
+    pub hits: u64,
+    /// Shadow rays cast.
+    pub shadow_rays: u64,
+    /// Light evaluations (hit pixels x planned lights).
+    pub evals: u64,
+    /// Ambient terms.
+    pub ambient: u64,
+    /// Diffuse terms with a non-zero factor.
+    pub diffuse: u64,
+    /// Specular powers computed.
+    pub specular: u64,
+    /// Pixels with a non-finite value (must be 0).
+    pub non_finite: u64,
+}
+
+impl RowCounts {
+    /// The sum of two counts.
+    #[must_use]
+    pub fn merged(self, o: Self) -> Self {
+        Self {
+            hits: self.hits + o.hits,
+            shadow_rays: self.shadow_rays + o.shadow_rays,
+            evals: self.evals + o.evals,
+            ambient: self.ambient + o.ambient,
+            diffuse: self.diffuse + o.diffuse,
+            specular: self.specular + o.specular,
+            non_finite: self.non_finite + o.non_finite,
+        }
+    }
+}
+
+/// The camera, prepared for the packets.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct CamC {
+    pub eye: [f32; 3],
+    pub forward: [f32; 3],
+    pub right: [f32; 3],
+    pub up: [f32; 3],
+    pub half_h: f32,
+    pub height: f32,
+    pub w: usize,
+}
+
+/// One shape with its per-frame constants.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum ShapeC {
+    Sphere {
+        /// Centre.
+        c: [f32; 3],
+        /// `Q - C` (rounded from `f64`).
+        f: [f32; 3],
+        /// `|Q - C|^2 - r^2`, computed in `f64` as `(|f| - r)(|f| + r)`.
+        cc: f32,
+        r: f32,
+        r2: f32,
+        /// `|C|_1 + r`, for shadow-ray offsets.
+        scale: f32,
+    },
+    Plane {
+        /// Unit normal.
+        n: [f32; 3],
+        /// `D / |(A, B, C)|`.
+        d: f32,
+        /// `-(n.Q + d)`: a primary ray's `t` is `num / n.dir`.
+        num: f32,
+        /// `|d|`, for shadow-ray offsets.
+        scale: f32,
+    },
+}
+
+/// One object: its shape and its material's constant terms.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ObjC {
+    pub shape: ShapeC,
+    /// `ka Ia Cd` (zero when the ambient term is off).
+    pub ambient: [f32; 3],
+    /// Whether the material has `ks > 0`.
+    pub ks_pos: bool,
+    /// The specular exponent (at least 1).
+    pub n: f32,
+}
+
+/// Per object and light: `kd Is Cd` and `ks Is Cs`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Coef {
+    pub kd: [f32; 3],
+    pub ks: [f32; 3],
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum LightGeo {
+    Directional { l: [f32; 3] },
+    Point { p: [f32; 3] },
+}
+
+/// One planned light and where its factors live in a row of the cache.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LightC {
+    pub geo: LightGeo,
+    pub att: Option<[f32; 3]>,
+    pub shadows: bool,
+    /// Plane of `min(N.L, 1) * weight`.
+    pub plane_dw: Option<usize>,
+    /// Plane of `log2(spec base)` (only when specular is planned).
+    pub plane_ls: Option<usize>,
+    /// Plane of the weight (attenuated lights with specular only).
+    pub plane_w: Option<usize>,
+}
+
+/// Everything the packet kernels need about one frame: computed once per
+/// frame from the scene, the plan and the view.
+#[derive(Clone, Debug, Default)]
+pub struct FastScene {
+    pub(crate) cam: CamC,
+    /// The image-plane x of each column, as [`View::direction_at`] computes it.
+    pub(crate) px: Vec<f32>,
+    pub(crate) objects: Vec<ObjC>,
+    pub(crate) coef: Vec<Coef>,
+    pub(crate) lights: Vec<LightC>,
+    /// Factor planes per row.
+    pub(crate) planes: usize,
+    pub(crate) blinn: bool,
+    pub(crate) srgb: bool,
+    pub(crate) ambient: bool,
+    pub(crate) diffuse: bool,
+    pub(crate) background: Vec3,
+    pub(crate) background_rgba: u32,
+}
+
+/// The largest magnitude the fast path takes (squares stay finite in `f32`).
+const MAX_MAGNITUDE: f64 = 1e15;
+/// The smallest sphere radius it takes (squares stay normal in `f32`).
+const MIN_RADIUS: f64 = 1e-15;
+
+fn arr(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
+}
+
+fn sat(v: Vec3) -> [f32; 3] {
+    v.min(Vec3::splat(f32::MAX)).to_array()
+}
+
+impl FastScene {
+    /// Prepares `scene` for the kernels; false when the fast path does not
+    /// take it (the frame is then rendered by the scalar passes).
+    pub fn prepare(&mut self, scene: &Scene, plan: &Plan, view: &View) -> bool {
+        self.objects.clear();
+        self.coef.clear();
+        self.lights.clear();
+        if scene.objects.len() >= usize::from(MISS16) {
+            return false;
+        }
+        let eye = view.eye.as_dvec3();
+        if !(eye.abs().max_element() <= MAX_MAGNITUDE) {
+            return false;
+        }
+        self.cam = CamC {
+            eye: view.eye.to_array(),
+            forward: view.forward.to_array(),
+            right: view.right.to_array(),
+            up: view.up.to_array(),
+            half_h: view.half_h,
+            height: view.height as f32,
+            w: view.width as usize,
+        };
+        self.px.clear();
+        self.px.extend((0..view.width).map(|x| {
+            let sx = x as f32 + 0.5;
+            (2.0 * sx / view.width as f32 - 1.0) * view.half_w
+        }));
+        let terms = plan.terms;
+        self.blinn = plan.model == Model::Blinn;
+        self.srgb = scene.render.transfer == Transfer::Srgb;
+        self.ambient = terms.ambient;
+        self.diffuse = terms.diffuse;
+        self.background = scene.render.background;
+        let [r, g, b] = color::to_rgb8(scene.render.background, scene.render.transfer);
+        self.background_rgba = u32::from_le_bytes([r, g, b, 255]).to_le();
+
+        for o in &scene.objects {
+            let shape = match o.shape {
+                Shape::Sphere { center, radius } => {
+                    let c = center.as_dvec3();
+                    let r = f64::from(radius);
+                    let f = eye - c;
+                    let fl = f.length();
+                    if !(c.abs().max_element() <= MAX_MAGNITUDE
+                        && (MIN_RADIUS..=MAX_MAGNITUDE).contains(&r)
+                        && fl <= MAX_MAGNITUDE)
+                    {
+                        return false;
+                    }
+                    ShapeC::Sphere {
+                        c: center.to_array(),
+                        f: arr(f),
+                        cc: ((fl - r) * (fl + r)) as f32,
+                        r: radius,
+                        r2: (r * r) as f32,
+                        scale: (c.abs().element_sum() + r) as f32,
+                    }
+                }
+                Shape::Plane { coefficients: k } => {
+                    let n = DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2]));
+                    let len = n.length();
+                    let d = f64::from(k[3]) / len;
+                    if !(len > 0.0 && d.abs() <= MAX_MAGNITUDE) {
+                        return false;
+                    }
+                    let nu = n / len;
+                    ShapeC::Plane {
+                        n: arr(nu),
+                        d: d as f32,
+                        num: (-(nu.dot(eye) + d)) as f32,
+                        scale: d.abs() as f32,
+                    }
+                }
+            };
+            self.objects.push(ObjC {
+                shape,
+                ambient: [0.0; 3],
+                ks_pos: false,
+                n: 1.0,
+            });
+        }
+
+        let mut planes = 0;
+        for pl in &plan.lights {
+            let geo = match pl.kind {
+                LightKind::Directional { direction } => {
+                    let l = (-direction.as_dvec3()).normalize_or_zero();
+                    if l == DVec3::ZERO {
+                        return false;
+                    }
+                    LightGeo::Directional { l: arr(l) }
+                }
+                LightKind::Point { position, .. } => {
+                    if !(position.as_dvec3().abs().max_element() <= MAX_MAGNITUDE) {
+                        return false;
+                    }
+                    LightGeo::Point {
+                        p: position.to_array(),
+                    }
+                }
+                LightKind::Ambient => return false,
+            };
+            let att = match pl.kind {
+                LightKind::Point {
+                    attenuation: Some(a),
+                    ..
+                } => Some(a),
+                _ => None,
+            };
+            let plane_dw = Some(planes);
+            planes += 1;
+            let plane_ls = terms.specular.then(|| {
+                planes += 1;
+                planes - 1
+            });
+            let plane_w = (terms.specular && att.is_some()).then(|| {
+                planes += 1;
+                planes - 1
+            });
+            self.lights.push(LightC {
+                geo,
+                att,
+                shadows: pl.shadows,
+                plane_dw,
+                plane_ls,
+                plane_w,
+            });
+        }
+        self.planes = planes;
+
+        let ia = shading::ambient_strength(&scene.lights);
+        for (i, o) in self.objects.iter_mut().enumerate() {
+            let m = scene.material_of(i);
+            o.ambient = shading::ambient(m, ia, terms).to_array();
+            o.ks_pos = m.ks > 0.0;
+            o.n = m.n.max(1.0);
+            for pl in &plan.lights {
+                let is = scene
+                    .lights
+                    .get(pl.index)
+                    .map_or(Vec3::ZERO, shading::strength);
+                self.coef.push(Coef {
+                    kd: sat(is * m.color * m.kd),
+                    ks: sat(is * m.specular * m.ks),
+                });
+            }
+        }
+        true
+    }
+}
+
+/// The fast path's cache: object id and `t` per pixel, and the light
+/// factors, row by row (`planes` planes of `width` floats per row).
+#[derive(Clone, Debug, Default)]
+pub struct FastBuffers {
+    /// Object id per pixel, [`MISS16`] for background.
+    pub obj: Vec<u16>,
+    /// Primary hit distance per pixel.
+    pub t: Vec<f32>,
+    /// The factor planes, row-interleaved.
+    pub factors: Vec<f32>,
+    /// Pixels whose primary ray hit (from the last primary pass).
+    pub hits: u64,
+}
+
+impl FastBuffers {
+    /// Bytes held.
+    #[must_use]
+    pub fn bytes(&self) -> usize {
+        self.obj.capacity() * 2 + (self.t.capacity() + self.factors.capacity()) * 4
+    }
+
+    /// Frees everything.
+    pub fn release(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// Runs `f` on the frame's bytes viewed as one `u32` per pixel.
+fn with_pixels<R>(rgba: &mut [u8], f: impl FnOnce(&mut [u32]) -> R) -> R {
+    if let Some(px) = dispatch::pixels_mut(rgba) {
+        return f(px);
+    }
+    let mut tmp = vec![0u32; rgba.len() / 4];
+    let r = f(&mut tmp);
+    for (d, p) in rgba.chunks_exact_mut(4).zip(&tmp) {
+        d.copy_from_slice(&p.to_ne_bytes());
+    }
+    r
+}
+
+/// Runs the primary (when `recast`) and lighting passes over every row,
+/// with the shading fused in when `rgba` is given.
+pub(crate) fn geometry_pass(
+    level: SimdLevel,
+    fs: &FastScene,
+    bufs: &mut FastBuffers,
+    recast: bool,
+    rgba: Option<&mut [u8]>,
+) -> RowCounts {
+    let w = fs.cam.w;
+    let stride = fs.planes.max(1) * w;
+    let rows = bufs
+        .obj
+        .par_chunks_mut(w)
+        .zip(bufs.t.par_chunks_mut(w))
+        .zip(bufs.factors.par_chunks_mut(stride))
+        .enumerate();
+    match rgba {
+        Some(rgba) => with_pixels(rgba, |px| {
+            rows.zip(px.par_chunks_mut(w))
+                .map(|((y, ((obj, t), fb)), px)| {
+                    dispatch::geometry_row(level, fs, y, recast, obj, t, fb, Some(px))
+                })
+                .reduce(RowCounts::default, RowCounts::merged)
+        }),
+        None => rows
+            .map(|(y, ((obj, t), fb))| {
+                dispatch::geometry_row(level, fs, y, recast, obj, t, fb, None)
+            })
+            .reduce(RowCounts::default, RowCounts::merged),
+    }
+}
+
+/// Runs the shade pass over every row.
+pub(crate) fn shade_pass(
+    level: SimdLevel,
+    fs: &FastScene,
+    bufs: &FastBuffers,
+    secondary: &[Vec3],
+    rgba: &mut [u8],
+    linear: &mut [Vec3],
+) -> RowCounts {
+    let w = fs.cam.w;
+    let stride = fs.planes.max(1) * w;
+    let sec = |y: usize| secondary.get(y * w..(y + 1) * w);
+    let row = |y: usize| {
+        (
+            bufs.obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
+            bufs.factors
+                .get(y * stride..(y + 1) * stride)
+                .unwrap_or(&[]),
+        )
+    };
+    with_pixels(rgba, |px| {
+        if linear.is_empty() {
+            px.par_chunks_mut(w)
+                .enumerate()
+                .map(|(y, px)| {
+                    let (obj, fb) = row(y);
+                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, None)
+                })
+                .reduce(RowCounts::default, RowCounts::merged)
+        } else {
+            px.par_chunks_mut(w)
+                .zip(linear.par_chunks_mut(w))
+                .enumerate()
+                .map(|(y, (px, lin))| {
+                    let (obj, fb) = row(y);
+                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, Some(lin))
+                })
+                .reduce(RowCounts::default, RowCounts::merged)
+        }
+    })
+}

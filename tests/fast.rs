@@ -1,0 +1,411 @@
+//! The fast path (SIMD packets, `render::fast`) against the scalar
+//! reference: every preset within one display code per channel, at sizes
+//! that leave partial packets, with every kernel level this CPU can run;
+//! the caches of the fast path give the same bytes as a fresh frame; and
+//! the polynomial `exp2`, `log2`, power and sRGB curve stay within their
+//! stated error bounds.
+
+use crate::util::{preset, presets};
+use glam::Vec3;
+use lightlab::render::fast::math;
+use lightlab::render::{Frame, RenderPath, Renderer, SimdLevel};
+use lightlab::scene::{Model, Scene, Transfer};
+
+const LEVELS: [SimdLevel; 3] = [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Baseline];
+
+fn levels() -> Vec<SimdLevel> {
+    LEVELS.into_iter().filter(|l| l.available()).collect()
+}
+
+fn scalar(scene: &Scene, w: u32, h: u32) -> Frame {
+    Renderer::with_path(2, RenderPath::Scalar)
+        .render(scene, w, h)
+        .clone()
+}
+
+fn fast(scene: &Scene, w: u32, h: u32, level: SimdLevel) -> Frame {
+    let mut r = Renderer::with_path(2, RenderPath::Fast);
+    assert_eq!(r.set_simd(level), level);
+    r.render(scene, w, h).clone()
+}
+
+/// (largest difference of a channel, pixels that differ at all).
+fn difference(a: &Frame, b: &Frame) -> (u8, usize) {
+    assert_eq!(a.rgba.len(), b.rgba.len());
+    let mut max = 0;
+    let mut pixels = 0;
+    for (p, q) in a.rgba.chunks_exact(4).zip(b.rgba.chunks_exact(4)) {
+        let d = p
+            .iter()
+            .zip(q)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        max = max.max(d);
+        pixels += usize::from(d > 0);
+    }
+    (max, pixels)
+}
+
+#[track_caller]
+fn assert_close(name: &str, scene: &Scene, w: u32, h: u32) {
+    let reference = scalar(scene, w, h);
+    assert_eq!(reference.stats.path, "scalar");
+    for level in levels() {
+        let f = fast(scene, w, h, level);
+        assert_eq!(f.stats.path, format!("fast ({})", level.name()), "{name}");
+        assert_eq!(f.stats.non_finite, 0, "{name} {w}x{h} {level:?}");
+        assert!(f.rgba.chunks_exact(4).all(|p| p[3] == 255), "{name}: alpha");
+        let (max, pixels) = difference(&f, &reference);
+        assert!(
+            max <= 1,
+            "{name} {w}x{h} {level:?}: fast and scalar differ by {max} codes ({pixels} pixels)"
+        );
+        // Differences are rare rounding ties, not a systematic shift.
+        assert!(
+            pixels * 200 <= (w * h) as usize,
+            "{name} {w}x{h} {level:?}: {pixels} pixels differ"
+        );
+        assert!(
+            f.stats.hit_pixels.abs_diff(reference.stats.hit_pixels) <= 2,
+            "{name}: hit pixels"
+        );
+    }
+}
+
+#[test]
+fn fast_matches_scalar_on_every_preset() {
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        for (w, h) in [(160, 120), (333, 197)] {
+            assert_close(&name, &scene, w, h);
+        }
+    }
+}
+
+#[test]
+fn fast_matches_scalar_with_blinn_srgb_and_shadows() {
+    for name in [
+        "default",
+        "two-lights",
+        "attenuation",
+        "shiny",
+        "point-only",
+    ] {
+        let base = preset(name);
+        for (blinn, srgb, shadows) in [
+            (true, false, false),
+            (false, true, false),
+            (false, false, true),
+            (true, true, true),
+        ] {
+            let mut scene = base.clone();
+            if blinn {
+                scene.render.model = Model::Blinn;
+            }
+            if srgb {
+                scene.render.transfer = Transfer::Srgb;
+            }
+            scene.effects.shadows = shadows;
+            assert_close(
+                &format!("{name} blinn={blinn} srgb={srgb} shadows={shadows}"),
+                &scene,
+                161,
+                83,
+            );
+        }
+    }
+}
+
+#[test]
+fn fast_matches_scalar_with_terms_switched_off() {
+    let base = preset("default");
+    for (a, d, s) in [
+        (true, false, false),
+        (false, true, false),
+        (false, false, true),
+        (true, true, false),
+    ] {
+        let mut scene = base.clone();
+        scene.render.terms.ambient = a;
+        scene.render.terms.diffuse = d;
+        scene.render.terms.specular = s;
+        assert_close(&format!("terms {a} {d} {s}"), &scene, 97, 61);
+    }
+}
+
+#[test]
+fn fast_path_is_the_default_and_counts_like_the_scalar_path() {
+    let scene = preset("shadows");
+    let r = Renderer::new(2);
+    assert_eq!(r.path(), RenderPath::Fast);
+    let f = fast(&scene, 160, 120, SimdLevel::detect());
+    let s = scalar(&scene, 160, 120);
+    assert_eq!(f.stats.rays.primary, s.stats.rays.primary);
+    // Counts can differ only where a rounding decides a threshold (the
+    // terminator, a shadow's edge).
+    let close = |a: u64, b: u64| a.abs_diff(b) <= 1 + b / 200;
+    assert!(close(f.stats.hit_pixels, s.stats.hit_pixels));
+    assert!(close(f.stats.rays.shadow, s.stats.rays.shadow));
+    assert!(close(f.stats.light_evaluations, s.stats.light_evaluations));
+    assert!(close(f.stats.terms.ambient, s.stats.terms.ambient));
+    assert!(close(f.stats.terms.diffuse, s.stats.terms.diffuse));
+    assert!(close(f.stats.terms.specular, s.stats.terms.specular));
+}
+
+#[test]
+fn fast_caches_give_the_bytes_of_a_fresh_frame() {
+    for level in levels() {
+        let mut scene = preset("attenuation");
+        scene.effects.shadows = true;
+        let mut r = Renderer::with_path(2, RenderPath::Fast);
+        r.set_simd(level);
+        r.render(&scene, 123, 77);
+        // A material edit: shade only.
+        scene.materials[0].ks = 0.77;
+        scene.materials[0].n = 9.0;
+        let f = r.render(&scene, 123, 77).clone();
+        assert_eq!(f.stats.passes.iter().filter(|p| p.ran).count(), 1);
+        assert!(
+            f.rgba == fast(&scene, 123, 77, level).rgba,
+            "{level:?} reshade"
+        );
+        // A light colour edit: shade only.
+        scene.lights[1].color = Vec3::new(0.2, 1.0, 0.4);
+        let f = r.render(&scene, 123, 77).clone();
+        assert!(
+            f.rgba == fast(&scene, 123, 77, level).rgba,
+            "{level:?} colour"
+        );
+        // A light move: lighting (+ fused shade), no primary.
+        if let lightlab::scene::LightKind::Point { position, .. } = &mut scene.lights[1].kind {
+            *position += Vec3::new(0.5, 0.25, 0.0);
+        }
+        let f = r.render(&scene, 123, 77).clone();
+        let ran = |p: &str| f.stats.passes.iter().any(|s| s.name == p && s.ran);
+        assert!(!ran("primary") && ran("lighting") && ran("shade"));
+        assert!(
+            f.rgba == fast(&scene, 123, 77, level).rgba,
+            "{level:?} relight"
+        );
+        // Linear values kept: the same bytes, and each byte is its value's.
+        r.keep_linear = true;
+        let f = r.render(&scene, 123, 77).clone();
+        assert!(
+            f.rgba == fast(&scene, 123, 77, level).rgba,
+            "{level:?} linear"
+        );
+        for (i, v) in f.linear.iter().enumerate() {
+            assert!(v.is_finite());
+            // The bytes are the linear value's (the fast sRGB curve, if used,
+            // may round a tie the other way).
+            let px = f.pixel(i as u32 % 123, i as u32 / 123);
+            let want = lightlab::color::to_rgb8(*v, scene.render.transfer);
+            crate::util::within_one_code(px, want, &format!("pixel {i}"));
+        }
+    }
+}
+
+#[test]
+fn fast_frames_are_identical_for_one_and_two_threads() {
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        let a = Renderer::with_path(1, RenderPath::Fast)
+            .render(&scene, 101, 67)
+            .clone();
+        let b = Renderer::with_path(2, RenderPath::Fast)
+            .render(&scene, 101, 67)
+            .clone();
+        assert!(a.rgba == b.rgba, "{name}");
+    }
+}
+
+#[test]
+fn fast_path_agrees_with_the_probe_within_one_code() {
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        let (w, h) = (96, 72);
+        let f = fast(&scene, w, h, SimdLevel::detect());
+        for y in (0..h).step_by(5) {
+            for x in (0..w).step_by(3) {
+                let p = lightlab::probe::probe(&scene, w, h, x, y);
+                let px = f.pixel(x, y);
+                for c in 0..3 {
+                    assert!(
+                        px[c].abs_diff(p.display[c]) <= 1,
+                        "{name} ({x}, {y}): fast {px:?}, probe {:?}",
+                        p.display
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn camera_one_unit_above_a_huge_sphere_stays_accurate() {
+    let mut scene = preset("default");
+    scene.objects.truncate(1);
+    scene.objects[0].shape = lightlab::scene::Shape::Sphere {
+        center: Vec3::new(0.0, -1.0e6, 0.0),
+        radius: 1.0e6,
+    };
+    scene.camera.eye = Vec3::new(0.0, 1.0, 5.0);
+    scene.camera.target = Vec3::new(0.0, 0.0, 0.0);
+    let (w, h) = (120, 90);
+    let f = fast(&scene, w, h, SimdLevel::detect());
+    assert_eq!(f.stats.non_finite, 0);
+    let s = scalar(&scene, w, h);
+    // Below the horizon every pixel sees the sphere, as in the scalar path.
+    assert!(f.stats.hit_pixels.abs_diff(s.stats.hit_pixels) <= w as u64);
+    // The sphere looks like a floor: its lit pixels agree with the scalar
+    // path's (whose V is less accurate here, so a few codes are allowed).
+    let (max, _) = difference(&f, &s);
+    assert!(max <= 3, "{max}");
+}
+
+// ---- the polynomials ---------------------------------------------------
+
+fn ulp_steps(lo: f32, hi: f32, n: u32) -> impl Iterator<Item = f32> {
+    let (a, b) = (lo.to_bits(), hi.to_bits());
+    let step = ((b - a) / n).max(1);
+    (a..=b).step_by(step as usize).map(f32::from_bits)
+}
+
+#[test]
+fn exp2_is_within_3e_7_relative_and_exact_at_0() {
+    for fma in [false, true] {
+        let e = |y: f32| {
+            if fma {
+                math::exp2::<true>(y)
+            } else {
+                math::exp2::<false>(y)
+            }
+        };
+        assert_eq!(e(0.0), 1.0);
+        assert_eq!(e(-0.0), 1.0);
+        assert_eq!(e(-1.0), 0.5);
+        assert_eq!(e(-126.5), 0.0);
+        assert_eq!(e(f32::NEG_INFINITY), 0.0);
+        assert_eq!(e(f32::NAN), 0.0);
+        let mut worst = 0.0f64;
+        for i in 0..=400_000 {
+            let y = -126.0 * f64::from(i) / 400_000.0;
+            let y32 = y as f32;
+            let want = 2f64.powf(f64::from(y32));
+            let got = e(y32);
+            assert!(got >= f32::MIN_POSITIVE, "no denormal at {y32}");
+            worst = worst.max(((f64::from(got) - want) / want).abs());
+        }
+        assert!(worst < 3e-7, "exp2 relative error {worst:e}");
+    }
+}
+
+#[test]
+fn log2_is_within_its_bounds_and_exact_at_1() {
+    for fma in [false, true] {
+        let l = |x: f32| {
+            if fma {
+                math::log2::<true>(x)
+            } else {
+                math::log2::<false>(x)
+            }
+        };
+        assert_eq!(l(1.0), 0.0);
+        assert_eq!(l(0.5), -1.0);
+        assert_eq!(l(0.25), -2.0);
+        let mut worst = 0.0f64;
+        for x in ulp_steps(f32::MIN_POSITIVE, 1.0, 2_000_000) {
+            let want = f64::from(x).log2();
+            let err = (f64::from(l(x)) - want).abs();
+            worst = worst.max(err / want.abs().max(1.0));
+        }
+        assert!(worst < 2.5e-7, "log2 error {worst:e}");
+        // Near 1, relative to the value (what large exponents need).
+        let mut worst = 0.0f64;
+        for x in ulp_steps(0.9, 1.0, 1_000_000) {
+            if x == 1.0 {
+                continue;
+            }
+            let want = f64::from(x).log2();
+            worst = worst.max(((f64::from(l(x)) - want) / want).abs());
+        }
+        assert!(worst < 4e-7, "log2 relative error near 1: {worst:e}");
+    }
+}
+
+#[test]
+fn pow_is_exact_at_0_and_1_and_close_elsewhere() {
+    for n in [1.0f32, 2.0, 8.0, 32.0, 400.0, 1e4, 1e7, 1e30] {
+        assert_eq!(math::pow::<false>(0.0, n), 0.0);
+        assert_eq!(math::pow::<true>(0.0, n), 0.0);
+        assert_eq!(math::pow::<false>(1.0, n), 1.0);
+        assert_eq!(math::pow::<true>(1.0, n), 1.0);
+        let mut worst = 0.0f64;
+        for x in ulp_steps(1e-6, 1.0, 200_000) {
+            for (got, fma) in [
+                (math::pow::<false>(x, n), false),
+                (math::pow::<true>(x, n), true),
+            ] {
+                assert!(
+                    got.is_finite() && (0.0..=1.0).contains(&got),
+                    "{x}^{n} = {got} ({fma})"
+                );
+                assert!(got == 0.0 || got >= f32::MIN_POSITIVE, "denormal {x}^{n}");
+                let want = f64::from(x).powf(f64::from(n));
+                let y = f64::from(n) * f64::from(x).log2();
+                if want < 1e-36 {
+                    // Near the bottom of the normal range: 0 is allowed.
+                    assert!(f64::from(got) < 1e-36, "{x}^{n}: {got} vs {want:e}");
+                    continue;
+                }
+                // The error grows with |n log2 x| (the rounding of the
+                // product): bounded by 3e-7 (4 + |y|).
+                let rel = (f64::from(got) - want).abs() / want / (4.0 + y.abs());
+                worst = worst.max(rel);
+            }
+        }
+        assert!(worst < 3e-7, "pow(x, {n}) relative error {worst:e}");
+    }
+    // The power lib of the scalar path agrees on the hand values.
+    assert_eq!(math::pow::<false>(0.5, 2.0), 0.25);
+    assert!((math::pow::<false>(0.9, 32.0) - 0.9f32.powf(32.0)).abs() < 1e-7);
+}
+
+#[test]
+fn srgb_is_within_1e_6_of_the_curve() {
+    for fma in [false, true] {
+        let s = |v: f32| {
+            if fma {
+                math::srgb_encode::<true>(v)
+            } else {
+                math::srgb_encode::<false>(v)
+            }
+        };
+        assert_eq!(s(0.0), 0.0);
+        assert_eq!(s(-1.0), 0.0);
+        assert_eq!(s(f32::NAN), 0.0);
+        assert!((s(1.0) - 1.0).abs() < 1e-7);
+        assert!((s(2.0) - 1.0).abs() < 1e-7);
+        let mut worst = 0.0f64;
+        let mut codes = 0;
+        for v in ulp_steps(1e-9, 1.0, 2_000_000) {
+            let exact = lightlab::color::srgb_encode(v);
+            let want = if f64::from(v) <= 0.003_130_8 {
+                12.92 * f64::from(v)
+            } else {
+                1.055 * f64::from(v).powf(1.0 / 2.4) - 0.055
+            };
+            worst = worst.max((f64::from(s(v)) - want).abs());
+            let a = (s(v) * 255.0 + 0.5) as u8;
+            let b = (exact * 255.0 + 0.5) as u8;
+            assert!(a.abs_diff(b) <= 1);
+            codes += usize::from(a != b);
+        }
+        assert!(worst < 1e-6, "sRGB error {worst:e}");
+        assert!(
+            codes < 50,
+            "{codes} display codes differ from the scalar curve"
+        );
+    }
+}
