@@ -540,7 +540,12 @@ impl Renderer {
         run: Run<'_>,
     ) {
         let n = (view.width as usize) * (view.height as usize);
-        let fs = &self.fast_scene;
+        let fs = &fast::Ctx {
+            fs: &self.fast_scene,
+            scene,
+            plan,
+            view,
+        };
         let level = self.simd;
         let fuse = !plan.secondary && !self.keep_linear;
         let mut shaded = None;
@@ -627,7 +632,12 @@ impl Renderer {
             let t0 = Instant::now();
             let mut counts = fast::RowCounts::default();
             {
-                let fs = &self.fast_scene;
+                let fs = &fast::Ctx {
+                    fs: &self.fast_scene,
+                    scene,
+                    plan,
+                    view,
+                };
                 let bufs = &self.fast;
                 let secondary = &self.secondary;
                 let frame = &mut self.frame;

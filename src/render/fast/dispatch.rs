@@ -11,7 +11,7 @@
 #![allow(unsafe_code)]
 
 use super::kernel;
-use super::{FastScene, RowCounts, SimdLevel};
+use super::{Ctx, RowCounts, SimdLevel};
 use glam::Vec3;
 
 /// Whether the CPU can run the kernels of `level`.
@@ -56,7 +56,7 @@ pub fn pixels_mut(rgba: &mut [u8]) -> Option<&mut [u32]> {
 #[allow(clippy::too_many_arguments)]
 pub fn geometry_row(
     level: SimdLevel,
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     y: usize,
     recast: bool,
     obj: &mut [u16],
@@ -83,7 +83,7 @@ pub fn geometry_row(
 /// The shade pass of one row.
 pub fn shade_row(
     level: SimdLevel,
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     obj: &[u16],
     fb: &[f32],
     secondary: Option<&[Vec3]>,
@@ -109,13 +109,13 @@ pub fn shade_row(
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::kernel;
-    use super::{FastScene, RowCounts};
+    use super::{Ctx, RowCounts};
     use glam::Vec3;
 
     #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
     #[allow(clippy::too_many_arguments)]
     pub fn geometry_avx512(
-        fs: &FastScene,
+        fs: &Ctx<'_>,
         y: usize,
         recast: bool,
         obj: &mut [u16],
@@ -129,7 +129,7 @@ mod x86 {
     #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
     #[allow(clippy::too_many_arguments)]
     pub fn geometry_avx2(
-        fs: &FastScene,
+        fs: &Ctx<'_>,
         y: usize,
         recast: bool,
         obj: &mut [u16],
@@ -142,7 +142,7 @@ mod x86 {
 
     #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
     pub fn shade_avx512(
-        fs: &FastScene,
+        fs: &Ctx<'_>,
         obj: &[u16],
         fb: &[f32],
         secondary: Option<&[Vec3]>,
@@ -154,7 +154,7 @@ mod x86 {
 
     #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
     pub fn shade_avx2(
-        fs: &FastScene,
+        fs: &Ctx<'_>,
         obj: &[u16],
         fb: &[f32],
         secondary: Option<&[Vec3]>,

@@ -19,8 +19,7 @@
 
 use super::math::{self, LS_ZERO};
 use super::simd::{F, M, U, V3};
-use super::{FastScene, LightGeo, RowCounts, ShapeC};
-use crate::geometry::{self, Ray};
+use super::{Ctx, LightGeo, RowCounts, ShapeC};
 use glam::Vec3;
 
 /// Object id of a pixel that hit nothing.
@@ -47,7 +46,7 @@ impl Tally {
     }
 
     #[inline(always)]
-    fn finish(self, fs: &FastScene) -> RowCounts {
+    fn finish(self, fs: &Ctx<'_>) -> RowCounts {
         RowCounts {
             hits: self.hits,
             shadow_rays: self.shadow_rays,
@@ -63,7 +62,7 @@ impl Tally {
 /// The range of object ids to visit for the hit lanes of a packet: all of
 /// them for small scenes (cheaper than reducing), else the lanes' min..=max.
 #[inline(always)]
-fn object_range<const W: usize>(fs: &FastScene, obj: U<W>, hit: M<W>) -> (u32, u32) {
+fn object_range<const W: usize>(fs: &Ctx<'_>, obj: U<W>, hit: M<W>) -> (u32, u32) {
     let n = fs.objects.len() as u32;
     if n <= 8 {
         (0, n.saturating_sub(1))
@@ -89,7 +88,7 @@ fn plane_mut(fb: &mut [f32], p: usize, w: usize) -> &mut [f32] {
 /// coordinates (`px` from a per-frame table), the same sums in the same
 /// order, no fused multiply-add, and the same `1 / sqrt` normalization.
 #[inline(always)]
-fn ray_dirs<const W: usize, const FMA: bool>(fs: &FastScene, y: usize, x0: usize) -> V3<W> {
+fn ray_dirs<const W: usize, const FMA: bool>(fs: &Ctx<'_>, y: usize, x0: usize) -> V3<W> {
     let c = &fs.cam;
     let sy = y as f32 + 0.5;
     let py = F::splat((1.0 - 2.0 * sy / c.height) * c.half_h);
@@ -107,7 +106,7 @@ fn ray_dirs<const W: usize, const FMA: bool>(fs: &FastScene, y: usize, x0: usize
 
 /// Closest hit of the camera rays `d`: (object id or MISS, t).
 #[inline(always)]
-fn primary<const W: usize, const FMA: bool>(fs: &FastScene, d: V3<W>) -> (U<W>, F<W>) {
+fn primary<const W: usize, const FMA: bool>(fs: &Ctx<'_>, d: V3<W>) -> (U<W>, F<W>) {
     let mut tbest = F::splat(f32::INFINITY);
     let mut obj = U::splat(MISS);
     let zero = F::splat(0.0);
@@ -162,7 +161,7 @@ struct Surface<const W: usize> {
 
 #[inline(always)]
 fn surface<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     d: V3<W>,
     t: F<W>,
     obj: U<W>,
@@ -231,13 +230,16 @@ fn surface<const W: usize, const FMA: bool>(
 /// themselves from outside, so the object a lane sits on is skipped unless
 /// it is a sphere seen from inside.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn occluded<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     sf: &Surface<W>,
     obj: U<W>,
     l: V3<W>,
     tmax: F<W>,
     need: M<W>,
+    side: Option<&[f32]>,
+    (y, x0, li): (usize, usize, usize),
 ) -> M<W> {
     let zero = F::splat(0.0);
     let o = sf.s.add_scaled::<FMA>(sf.n, sf.off);
@@ -253,7 +255,7 @@ fn occluded<const W: usize, const FMA: bool>(
             continue;
         }
         let hitk = match ob.shape {
-            ShapeC::Sphere { c, r, r2, .. } => {
+            ShapeC::Sphere { c, r2, .. } => {
                 let f = o.sub(V3::splat(c));
                 let b = f.dot::<FMA>(l);
                 let lp = f.add_scaled::<FMA>(l, -b);
@@ -270,34 +272,38 @@ fn occluded<const W: usize, const FMA: bool>(
                 let inside = |t: F<W>| t.gt(zero) & t.lt(tmax);
                 let mut h = m & qnz & (inside(tn) | inside(tf));
                 // The origin lies on (or very near) this sphere: |f|^2 - r^2
-                // lost its digits to cancellation; decide those lanes in f64.
+                // lost its digits to cancellation; the scalar path decides.
                 let ill = test & cc.abs().lt(ff * (1.0 / 262_144.0));
                 if ill.any() {
-                    for i in 0..W {
-                        if ill.get(i) {
-                            let ray = Ray {
-                                origin: Vec3::new(o.x.0[i], o.y.0[i], o.z.0[i]),
-                                dir: Vec3::new(l.x.0[i], l.y.0[i], l.z.0[i]),
-                            };
-                            h.0[i] =
-                                if geometry::intersect_sphere(Vec3::from(c), r, &ray, tmax.0[i])
-                                    .is_some()
-                                {
-                                    u32::MAX
-                                } else {
-                                    0
-                                };
-                        }
-                    }
+                    h = scalar_decides(fs, ill, h, y, x0, li);
                 }
                 h
             }
             ShapeC::Plane { n, d, .. } => {
                 let n = V3::splat(n);
-                let den = n.dot::<FMA>(l);
-                let dnz = den.ne(zero);
-                let tp = -(n.dot::<FMA>(o) + d) / F::select(dnz, den, F::splat(1.0));
-                dnz & tp.gt(zero) & tp.lt(tmax)
+                let so = n.dot::<FMA>(o) + d;
+                match side {
+                    // A point light: blocked when the light is strictly on
+                    // the other side of the plane.
+                    Some(side) => {
+                        let sp = side.get(k).copied().unwrap_or(0.0);
+                        let h = (so * sp).lt(zero);
+                        if sp == 0.0 {
+                            // The light lies exactly on the plane: whether
+                            // the segment touches it is rounding; the scalar
+                            // path decides (rare).
+                            scalar_decides(fs, test & so.ne(zero), h, y, x0, li)
+                        } else {
+                            h
+                        }
+                    }
+                    None => {
+                        let den = n.dot::<FMA>(l);
+                        let dnz = den.ne(zero);
+                        let tp = -so / F::select(dnz, den, F::splat(1.0));
+                        dnz & tp.gt(zero) & tp.lt(tmax)
+                    }
+                }
             }
         };
         blocked = blocked | (test & hitk);
@@ -306,6 +312,32 @@ fn occluded<const W: usize, const FMA: bool>(
         }
     }
     blocked
+}
+
+/// For the lanes of `lanes`, whether the scalar path finds light `li`
+/// blocked at pixel (x0 + i, y); the other lanes keep `h`. For the few
+/// shadow rays whose answer is decided by rounding, so that both paths
+/// agree on them.
+#[cold]
+#[inline(never)]
+fn scalar_decides<const W: usize>(
+    fs: &Ctx<'_>,
+    lanes: M<W>,
+    mut h: M<W>,
+    y: usize,
+    x0: usize,
+    li: usize,
+) -> M<W> {
+    for i in 0..W {
+        if lanes.get(i) {
+            h.0[i] = if fs.scalar_occluded(x0 + i, y, li) {
+                u32::MAX
+            } else {
+                0
+            };
+        }
+    }
+    h
 }
 
 /// L and the distance to a point light, with the careful path for lanes
@@ -343,32 +375,33 @@ fn point_dir<const W: usize, const FMA: bool>(
 /// of packet `x0` into the row buffer `fb`.
 #[inline(always)]
 fn lighting<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     sf: &Surface<W>,
     obj: U<W>,
     hit: M<W>,
     fb: &mut [f32],
-    x0: usize,
+    (y, x0): (usize, usize),
     counts: &mut Tally,
 ) {
-    for lt in &fs.lights {
+    for (li, lt) in fs.lights.iter().enumerate() {
         // The rest of the evaluation is called from each arm, so that no
         // vector value is merged from the two (see `primary`).
         match lt.geo {
             LightGeo::Directional { l } => light_factors::<W, FMA>(
                 fs,
+                li,
                 lt,
                 sf,
                 obj,
                 hit,
                 (V3::splat(l), F::splat(f32::INFINITY), M::splat(false)),
                 fb,
-                x0,
+                (y, x0),
                 counts,
             ),
             LightGeo::Point { p } => {
                 let ldf = point_dir::<W, FMA>(p, sf, hit);
-                light_factors::<W, FMA>(fs, lt, sf, obj, hit, ldf, fb, x0, counts);
+                light_factors::<W, FMA>(fs, li, lt, sf, obj, hit, ldf, fb, (y, x0), counts);
             }
         }
     }
@@ -379,14 +412,15 @@ fn lighting<const W: usize, const FMA: bool>(
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn light_factors<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
+    li: usize,
     lt: &super::LightC,
     sf: &Surface<W>,
     obj: U<W>,
     hit: M<W>,
     (l, dist, fallback): (V3<W>, F<W>, M<W>),
     fb: &mut [f32],
-    x0: usize,
+    (y, x0): (usize, usize),
     counts: &mut Tally,
 ) {
     let w = fs.cam.w;
@@ -409,8 +443,18 @@ fn light_factors<const W: usize, const FMA: bool>(
         let need = lit & !fallback;
         if need.any() {
             Tally::add(&mut counts.shadow_rays, need);
-            let tmax = dist * (1.0 - 1e-6);
-            let blocked = occluded::<W, FMA>(fs, sf, obj, l, tmax, need);
+            // The segment ends just short of the light, measured from the
+            // pushed-off origin (|P - o| >= |P - S| - off), so a surface
+            // through the light itself does not block it.
+            let tmax = (dist - sf.off) * (1.0 - 1e-6);
+            let side = match lt.geo {
+                LightGeo::Point { .. } => {
+                    let n = fs.objects.len();
+                    fs.light_side.get(li * n..(li + 1) * n)
+                }
+                LightGeo::Directional { .. } => None,
+            };
+            let blocked = occluded::<W, FMA>(fs, sf, obj, l, tmax, need, side, (y, x0, li));
             wt = F::select(blocked, zero, wt);
         }
     }
@@ -445,7 +489,7 @@ fn light_factors<const W: usize, const FMA: bool>(
 /// the row buffer `fb` (plus the reflection/refraction colours, if any).
 #[inline(always)]
 fn shade_packet<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     obj: U<W>,
     hit: M<W>,
     fb: &[f32],
@@ -489,9 +533,9 @@ fn shade_packet<const W: usize, const FMA: bool>(
                     acc = acc.add_scaled::<FMA>(V3::splat(coef.ks), sp);
                 }
                 acc = V3 {
-                    x: acc.x.min(max),
-                    y: acc.y.min(max),
-                    z: acc.z.min(max),
+                    x: acc.x.cap(f32::MAX),
+                    y: acc.y.cap(f32::MAX),
+                    z: acc.z.cap(f32::MAX),
                 };
             }
             out = V3::select(mk, acc, out);
@@ -507,9 +551,9 @@ fn shade_packet<const W: usize, const FMA: bool>(
             }
         }
         out = V3 {
-            x: (out.x + s.x).min(max),
-            y: (out.y + s.y).min(max),
-            z: (out.z + s.z).min(max),
+            x: (out.x + s.x).cap(f32::MAX),
+            y: (out.y + s.y).cap(f32::MAX),
+            z: (out.z + s.z).cap(f32::MAX),
         };
     }
     let fin = out.x.le(max) & out.y.le(max) & out.z.le(max);
@@ -520,7 +564,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
 /// One display byte per lane (truncating `e * 255 + 0.5`, as the scalar
 /// path does).
 #[inline(always)]
-fn bytes<const W: usize, const FMA: bool>(fs: &FastScene, v: F<W>) -> U<W> {
+fn bytes<const W: usize, const FMA: bool>(fs: &Ctx<'_>, v: F<W>) -> U<W> {
     let e = if fs.srgb {
         v.map(math::srgb_encode::<FMA>)
     } else {
@@ -543,7 +587,7 @@ fn bytes<const W: usize, const FMA: bool>(fs: &FastScene, v: F<W>) -> U<W> {
 /// as one little-endian `u32`.
 #[inline(always)]
 fn store_rgba<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     c: V3<W>,
     hit: M<W>,
     rgba: &mut [u32],
@@ -562,7 +606,7 @@ fn store_rgba<const W: usize, const FMA: bool>(
 }
 
 #[inline(always)]
-fn store_linear<const W: usize>(fs: &FastScene, c: V3<W>, hit: M<W>, lin: &mut [Vec3], x0: usize) {
+fn store_linear<const W: usize>(fs: &Ctx<'_>, c: V3<W>, hit: M<W>, lin: &mut [Vec3], x0: usize) {
     for i in 0..W {
         if let Some(p) = lin.get_mut(x0 + i) {
             *p = if hit.get(i) {
@@ -579,7 +623,7 @@ fn store_linear<const W: usize>(fs: &FastScene, c: V3<W>, hit: M<W>, lin: &mut [
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn geometry_packet<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     y: usize,
     x0: usize,
     valid: M<W>,
@@ -610,7 +654,7 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     }
     if !fs.lights.is_empty() {
         let sf = surface::<W, FMA>(fs, d, t, obj, hit);
-        lighting::<W, FMA>(fs, &sf, obj, hit, fb, x0, counts);
+        lighting::<W, FMA>(fs, &sf, obj, hit, fb, (y, x0), counts);
     }
     if let Some(rgba) = rgba {
         let c = shade_packet::<W, FMA>(fs, obj, hit, fb, x0, None, counts);
@@ -623,7 +667,7 @@ fn geometry_packet<const W: usize, const FMA: bool>(
 /// fused into the same packet loop.
 #[inline(always)]
 pub fn geometry_row<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     y: usize,
     recast: bool,
     obj_row: &mut [u16],
@@ -670,7 +714,7 @@ pub fn geometry_row<const W: usize, const FMA: bool>(
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn shade_row_packet<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     x0: usize,
     valid: M<W>,
     obj_row: &[u16],
@@ -697,7 +741,7 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
 /// The shade pass for row `y` from the cached object ids and factors.
 #[inline(always)]
 pub fn shade_row<const W: usize, const FMA: bool>(
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     obj_row: &[u16],
     fb: &[f32],
     secondary: Option<&[Vec3]>,

@@ -71,6 +71,14 @@ pub fn min(a: f32, b: f32) -> f32 {
     if a < b { a } else { b }
 }
 
+/// `a` capped at `cap`, NaN kept (one instruction): the saturation of the
+/// scalar path's sums.
+#[inline(always)]
+#[must_use]
+pub fn cap(a: f32, cap: f32) -> f32 {
+    if cap < a { cap } else { a }
+}
+
 /// `a > b ? a : b` (one instruction; `b` when either is NaN).
 #[inline(always)]
 #[must_use]

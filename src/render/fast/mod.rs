@@ -224,6 +224,12 @@ pub struct FastScene {
     pub(crate) objects: Vec<ObjC>,
     pub(crate) coef: Vec<Coef>,
     pub(crate) lights: Vec<LightC>,
+    /// Per point light and object: the side of the plane the light is on
+    /// (+1, -1, or 0 when exactly on it), from the plane's own coefficients
+    /// in `f64`; 0 for spheres and directional lights. A shadow ray towards
+    /// a point light is blocked by a plane only when the light is strictly
+    /// on the other side, so a light on a plane is never hidden by it.
+    pub(crate) light_side: Vec<f32>,
     /// Factor planes per row.
     pub(crate) planes: usize,
     pub(crate) blinn: bool,
@@ -232,6 +238,50 @@ pub struct FastScene {
     pub(crate) diffuse: bool,
     pub(crate) background: Vec3,
     pub(crate) background_rgba: u32,
+}
+
+/// A frame's [`FastScene`] with the scene, plan and view it was made from
+/// (for the rare lanes the scalar path decides).
+pub struct Ctx<'a> {
+    /// The packet constants.
+    pub fs: &'a FastScene,
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its plan.
+    pub plan: &'a Plan,
+    /// The view.
+    pub view: &'a View,
+}
+
+impl std::ops::Deref for Ctx<'_> {
+    type Target = FastScene;
+    fn deref(&self) -> &FastScene {
+        self.fs
+    }
+}
+
+impl Ctx<'_> {
+    /// Whether the scalar path finds planned light `li` blocked at pixel
+    /// (x, y), through the very functions the probe uses.
+    pub(crate) fn scalar_occluded(&self, x: usize, y: usize, li: usize) -> bool {
+        let Some(planned) = self.plan.lights.get(li) else {
+            return false;
+        };
+        let ray = self.view.ray(x as u32, y as u32);
+        let Some(sp) = super::surface::surface_at(&self.scene.objects, self.view.eye, &ray) else {
+            return false;
+        };
+        super::surface::evaluate_light(
+            self.scene,
+            planned,
+            self.plan.model,
+            sp.point,
+            sp.normal,
+            sp.view,
+            sp.offset,
+        )
+        .is_some_and(|e| e.occluder.is_some())
+    }
 }
 
 /// The largest magnitude the fast path takes (squares stay finite in `f32`).
@@ -243,8 +293,10 @@ fn arr(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
 }
 
-fn sat(v: Vec3) -> [f32; 3] {
-    v.min(Vec3::splat(f32::MAX)).to_array()
+/// `a * b * c`, saturated at `f32::MAX` with NaN kept (as the scalar path's
+/// [`shading::mul_sat`]: a broken input is counted, not hidden).
+fn sat3(a: Vec3, b: Vec3, c: f32) -> [f32; 3] {
+    shading::mul_sat(a, shading::mul_sat(b, Vec3::splat(c))).to_array()
 }
 
 impl FastScene {
@@ -254,6 +306,7 @@ impl FastScene {
         self.objects.clear();
         self.coef.clear();
         self.lights.clear();
+        self.light_side.clear();
         if scene.objects.len() >= usize::from(MISS16) {
             return false;
         }
@@ -317,7 +370,10 @@ impl FastScene {
                     ShapeC::Plane {
                         n: arr(nu),
                         d: d as f32,
-                        num: (-(nu.dot(eye) + d)) as f32,
+                        // As the scalar path: N.Q + D with the plane's own
+                        // coefficients, so an eye exactly on the plane gives
+                        // exactly t = 0 (no hit), then scaled to the unit normal.
+                        num: (-(n.dot(eye) + f64::from(k[3])) / len) as f32,
                         scale: d.abs() as f32,
                     }
                 }
@@ -377,6 +433,25 @@ impl FastScene {
             });
         }
         self.planes = planes;
+        for pl in &plan.lights {
+            for o in &scene.objects {
+                let side = match (pl.kind, o.shape) {
+                    (LightKind::Point { position, .. }, Shape::Plane { coefficients: k }) => {
+                        let n = DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2]));
+                        let v = n.dot(position.as_dvec3()) + f64::from(k[3]);
+                        if v > 0.0 {
+                            1.0
+                        } else if v < 0.0 {
+                            -1.0
+                        } else {
+                            0.0
+                        }
+                    }
+                    _ => 0.0,
+                };
+                self.light_side.push(side);
+            }
+        }
 
         let ia = shading::ambient_strength(&scene.lights);
         for (i, o) in self.objects.iter_mut().enumerate() {
@@ -390,8 +465,8 @@ impl FastScene {
                     .get(pl.index)
                     .map_or(Vec3::ZERO, shading::strength);
                 self.coef.push(Coef {
-                    kd: sat(is * m.color * m.kd),
-                    ks: sat(is * m.specular * m.ks),
+                    kd: sat3(is, m.color, m.kd),
+                    ks: sat3(is, m.specular, m.ks),
                 });
             }
         }
@@ -443,7 +518,7 @@ fn with_pixels<R>(rgba: &mut [u8], f: impl FnOnce(&mut [u32]) -> R) -> R {
 /// with the shading fused in when `rgba` is given.
 pub(crate) fn geometry_pass(
     level: SimdLevel,
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     bufs: &mut FastBuffers,
     recast: bool,
     rgba: Option<&mut [u8]>,
@@ -475,7 +550,7 @@ pub(crate) fn geometry_pass(
 /// Runs the shade pass over every row.
 pub(crate) fn shade_pass(
     level: SimdLevel,
-    fs: &FastScene,
+    fs: &Ctx<'_>,
     bufs: &FastBuffers,
     secondary: &[Vec3],
     rgba: &mut [u8],

@@ -122,6 +122,11 @@ impl<const W: usize> F<W> {
     pub fn min(self, b: Self) -> Self {
         self.zip(b, math::min)
     }
+    /// Each lane capped at `c` (NaN kept).
+    #[inline(always)]
+    pub fn cap(self, c: f32) -> Self {
+        self.map(|x| math::cap(x, c))
+    }
     /// Lane-wise maximum (`b` where either is NaN).
     #[inline(always)]
     pub fn max(self, b: Self) -> Self {
