@@ -93,11 +93,12 @@ fn ray_dirs<const W: usize, const FMA: bool>(fs: &Ctx<'_>, y: usize, x0: usize) 
     let sy = y as f32 + 0.5;
     let py = F::splat((1.0 - 2.0 * sy / c.height) * c.half_h);
     let px = F::load(&fs.px, x0, 0.0);
-    let comp = |f: f32, r: f32, u: f32| (F::splat(f) + F::splat(r) * px) + F::splat(u) * py;
+    // (No closures in the kernels: one that is not inlined would be
+    // compiled without the dispatching function's CPU features.)
     let d = V3 {
-        x: comp(c.forward[0], c.right[0], c.up[0]),
-        y: comp(c.forward[1], c.right[1], c.up[1]),
-        z: comp(c.forward[2], c.right[2], c.up[2]),
+        x: (F::splat(c.forward[0]) + F::splat(c.right[0]) * px) + F::splat(c.up[0]) * py,
+        y: (F::splat(c.forward[1]) + F::splat(c.right[1]) * px) + F::splat(c.up[1]) * py,
+        z: (F::splat(c.forward[2]) + F::splat(c.right[2]) * px) + F::splat(c.up[2]) * py,
     };
     let len2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
     let inv = F::splat(1.0) / len2.sqrt();
@@ -269,8 +270,9 @@ fn occluded<const W: usize, const FMA: bool>(
                 let t0 = cc / F::select(qnz, q, F::splat(1.0));
                 let tn = t0.min(q);
                 let tf = t0.max(q);
-                let inside = |t: F<W>| t.gt(zero) & t.lt(tmax);
-                let mut h = m & qnz & (inside(tn) | inside(tf));
+                let inside_n = tn.gt(zero) & tn.lt(tmax);
+                let inside_f = tf.gt(zero) & tf.lt(tmax);
+                let mut h = m & qnz & (inside_n | inside_f);
                 // The origin lies on (or very near) this sphere: |f|^2 - r^2
                 // lost its digits to cancellation; the scalar path decides.
                 let ill = test & cc.abs().lt(ff * (1.0 / 262_144.0));
@@ -618,8 +620,44 @@ fn store_linear<const W: usize>(fs: &Ctx<'_>, c: V3<W>, hit: M<W>, lin: &mut [Ve
     }
 }
 
-/// One packet of [`geometry_row`]; `valid` marks the lanes inside the row
-/// (all of them but in the last packet of a row).
+/// Pixels per chunk of a row: the row is processed in stages over chunks
+/// (ray directions, then hits, then surface, lighting and shading), so that
+/// each stage's packets are independent and the processor overlaps their
+/// long-latency square roots and divisions instead of waiting on one
+/// packet's chain. A chunk's scratch data (ray directions) stays in L1.
+const CHUNK: usize = 256;
+
+/// The ray directions of a chunk.
+struct Dirs {
+    x: [f32; CHUNK],
+    y: [f32; CHUNK],
+    z: [f32; CHUNK],
+}
+
+impl Dirs {
+    #[inline(always)]
+    fn load<const W: usize>(&self, i: usize) -> V3<W> {
+        V3 {
+            x: F::load(&self.x, i, 0.0),
+            y: F::load(&self.y, i, 0.0),
+            z: F::load(&self.z, i, 0.0),
+        }
+    }
+}
+
+/// The packets of `c0..c1` in row `w` wide: `(x0, valid)` for each, the
+/// last one masked if the row ends inside it.
+#[inline(always)]
+fn packet_valid<const W: usize>(x0: usize, w: usize) -> M<W> {
+    if x0 + W <= w {
+        M::splat(true)
+    } else {
+        M::first(w - x0)
+    }
+}
+
+/// Stage 3 of [`geometry_row`] for one packet: surface, lighting and (with
+/// `rgba`) shading, from the chunk's directions and the row's hits.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn geometry_packet<const W: usize, const FMA: bool>(
@@ -627,23 +665,15 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     y: usize,
     x0: usize,
     valid: M<W>,
-    recast: bool,
-    obj_row: &mut [u16],
-    t_row: &mut [f32],
+    d: V3<W>,
+    obj_row: &[u16],
+    t_row: &[f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
     counts: &mut Tally,
 ) {
-    let d = ray_dirs::<W, FMA>(fs, y, x0);
-    let (obj, t) = if recast {
-        let (obj, t) = primary::<W, FMA>(fs, d);
-        let obj = U::select(valid, obj, U::splat(MISS));
-        obj.store_u16(obj_row, x0);
-        t.store(t_row, x0);
-        (obj, t)
-    } else {
-        (U::load_u16(obj_row, x0, MISS16), F::load(t_row, x0, 0.0))
-    };
+    let obj = U::load_u16(obj_row, x0, MISS16);
+    let t = F::load(t_row, x0, 0.0);
     let hit = !obj.eq(MISS) & valid;
     Tally::add(&mut counts.hits, hit);
     if !hit.any() {
@@ -663,8 +693,10 @@ fn geometry_packet<const W: usize, const FMA: bool>(
 }
 
 /// Primary (when `recast`; otherwise the cached object ids and distances
-/// are read back) and lighting for row `y`; with `rgba`, also the shading,
-/// fused into the same packet loop.
+/// are read back) and lighting for row `y`; with `rgba`, also the shading.
+/// The row is processed in chunks, in stages: all ray directions of the
+/// chunk, then all its closest hits, then surface, lights and shading
+/// packet by packet.
 #[inline(always)]
 pub fn geometry_row<const W: usize, const FMA: bool>(
     fs: &Ctx<'_>,
@@ -677,35 +709,67 @@ pub fn geometry_row<const W: usize, const FMA: bool>(
 ) -> RowCounts {
     let w = fs.cam.w;
     let mut counts = Tally::default();
-    let mut x0 = 0;
-    while x0 + W <= w {
-        geometry_packet::<W, FMA>(
-            fs,
-            y,
-            x0,
-            M::splat(true),
-            recast,
-            obj_row,
-            t_row,
-            fb,
-            rgba.as_deref_mut(),
-            &mut counts,
-        );
-        x0 += W;
-    }
-    if x0 < w {
-        geometry_packet::<W, FMA>(
-            fs,
-            y,
-            x0,
-            M::first(w - x0),
-            recast,
-            obj_row,
-            t_row,
-            fb,
-            rgba,
-            &mut counts,
-        );
+    let mut dirs = Dirs {
+        x: [0.0; CHUNK],
+        y: [0.0; CHUNK],
+        z: [0.0; CHUNK],
+    };
+    let mut c0 = 0;
+    while c0 < w {
+        let c1 = (c0 + CHUNK).min(w);
+        // Stage 1: the camera rays.
+        let mut x0 = c0;
+        while x0 < c1 {
+            let d = ray_dirs::<W, FMA>(fs, y, x0);
+            d.x.store(&mut dirs.x, x0 - c0);
+            d.y.store(&mut dirs.y, x0 - c0);
+            d.z.store(&mut dirs.z, x0 - c0);
+            x0 += W;
+        }
+        // Stage 2: the closest hits.
+        if recast {
+            let mut x0 = c0;
+            while x0 < c1 {
+                let valid = packet_valid::<W>(x0, w);
+                let (obj, t) = primary::<W, FMA>(fs, dirs.load(x0 - c0));
+                let obj = U::select(valid, obj, U::splat(MISS));
+                obj.store_u16(obj_row, x0);
+                t.store(t_row, x0);
+                x0 += W;
+            }
+        }
+        // Stage 3: surface, lights, shading.
+        let mut x0 = c0;
+        while x0 + W <= c1 {
+            geometry_packet::<W, FMA>(
+                fs,
+                y,
+                x0,
+                M::splat(true),
+                dirs.load(x0 - c0),
+                obj_row,
+                t_row,
+                fb,
+                rgba.as_deref_mut(),
+                &mut counts,
+            );
+            x0 += W;
+        }
+        if x0 < c1 {
+            geometry_packet::<W, FMA>(
+                fs,
+                y,
+                x0,
+                M::first(c1 - x0),
+                dirs.load(x0 - c0),
+                obj_row,
+                t_row,
+                fb,
+                rgba.as_deref_mut(),
+                &mut counts,
+            );
+        }
+        c0 = c1;
     }
     counts.finish(fs)
 }

@@ -356,9 +356,10 @@ impl<const W: usize> M<W> {
     /// One bit per lane (lane `i` is bit `i`; `W <= 32`).
     #[inline(always)]
     pub fn bits(self) -> u32 {
+        // The sign bit of each lane, as a bitmask (one `movmsk` / `kmov`).
         let mut b = 0;
         for i in 0..W {
-            b |= (self.0[i] >> 31) << i;
+            b |= u32::from((self.0[i] as i32) < 0) << i;
         }
         b
     }
