@@ -1,22 +1,34 @@
-//! Renderer benchmarks (criterion): what a full frame costs, and what the
-//! cached passes save when only a material changes.
+//! Renderer benchmarks (criterion): the fast SIMD path and the scalar
+//! reference path side by side, on the default scene, at 640x480, 1280x720
+//! and 1920x1080, with the renderer's threads (one per core).
 //!
-//! * `full_frame/640x480`, `full_frame/1920x1080`: every pass runs
-//!   (`invalidate()` before each iteration).
-//! * `reshade/1920x1080`: a material's ks alternates between two values, so
-//!   only the shade pass runs on the cached G-buffer and light factors.
-//! * `interactive_1280x720/reshade_material` and `.../full_recast`: the
-//!   app's two common cases, a slider edit and an orbiting camera.
+//! * `full_frame/{fast,scalar}/WxH`: every pass runs (`invalidate()` before
+//!   each iteration).
+//! * `reshade/{fast,scalar}/WxH`: a material's ks alternates between two
+//!   values, so only the shade pass runs on the cached factors.
+//! * `reshade_light/{fast,scalar}/WxH`: a light's colour alternates, shade
+//!   pass only.
+//! * `relight/{fast,scalar}/1280x720`: a point light moves, so the lighting
+//!   and shade passes run (the app's light drag).
+//! * `orbit/{fast,scalar}/1280x720`: the eye alternates between two
+//!   positions, so every pass runs (the app's camera drag).
 //!
 //! Sample sizes are small so `cargo bench --bench render` finishes in a few
-//! minutes on two cores.
+//! minutes on two cores; `cargo bench --bench render -- fast` runs the fast
+//! path only. The llvmpipe peer (`../shared/peer/llvmpipe_peer.py`) and
+//! `lightlab bench speed` measure the same frames from the command line.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{
+    BenchmarkGroup, Criterion, criterion_group, criterion_main, measurement::WallTime,
+};
 use glam::Vec3;
-use lightlab::render::{Frame, Renderer};
-use lightlab::scene::Scene;
+use lightlab::render::{Frame, RenderPath, Renderer};
+use lightlab::scene::{LightKind, Scene};
 use std::hint::black_box;
 use std::time::Duration;
+
+const SIZES: [(u32, u32); 3] = [(640, 480), (1280, 720), (1920, 1080)];
+const PATHS: [RenderPath; 2] = [RenderPath::Fast, RenderPath::Scalar];
 
 fn default_scene() -> Scene {
     match lightlab::io::parse_scene(lightlab::cli::DEFAULT_SCENE, "assets/scenes/default.toml") {
@@ -31,80 +43,90 @@ fn passes(frame: &Frame) -> [bool; 3] {
         .map(|name| frame.stats.passes.iter().any(|p| p.name == name && p.ran))
 }
 
+/// Benchmarks `edit` (which changes the scene) followed by a render, for
+/// both paths at `sizes`, and checks which passes such a frame runs.
+fn edits(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    sizes: &[(u32, u32)],
+    expect: [bool; 3],
+    edit: fn(&mut Scene, bool),
+) {
+    for path in PATHS {
+        for &(w, h) in sizes {
+            let mut scene = default_scene();
+            let mut r = Renderer::with_path(0, path);
+            r.render(&scene, w, h);
+            let mut flip = false;
+            group.bench_function(format!("{}/{w}x{h}", path.name()), |b| {
+                b.iter(|| {
+                    flip = !flip;
+                    edit(&mut scene, flip);
+                    let f = r.render(black_box(&scene), w, h);
+                    black_box(f.rgba.len())
+                });
+            });
+            flip = !flip;
+            edit(&mut scene, flip);
+            assert_eq!(passes(r.render(&scene, w, h)), expect, "{path:?} {w}x{h}");
+        }
+    }
+}
+
 fn full_frame(c: &mut Criterion) {
     let scene = default_scene();
     let mut group = c.benchmark_group("full_frame");
-    for (w, h) in [(640u32, 480u32), (1920, 1080)] {
-        let mut r = Renderer::new(0);
-        r.render(&scene, w, h);
-        group.bench_function(format!("{w}x{h}"), |b| {
-            b.iter(|| {
-                r.invalidate();
-                let f = r.render(black_box(&scene), w, h);
-                black_box(f.rgba.len())
+    for path in PATHS {
+        for (w, h) in SIZES {
+            let mut r = Renderer::with_path(0, path);
+            r.render(&scene, w, h);
+            group.bench_function(format!("{}/{w}x{h}", path.name()), |b| {
+                b.iter(|| {
+                    r.invalidate();
+                    let f = r.render(black_box(&scene), w, h);
+                    black_box(f.rgba.len())
+                });
             });
-        });
-        r.invalidate();
-        assert_eq!(passes(r.render(&scene, w, h)), [true, true, true]);
+            r.invalidate();
+            assert_eq!(passes(r.render(&scene, w, h)), [true, true, true]);
+        }
     }
     group.finish();
 }
 
-/// Renders `scene` with material 0's ks toggled, so only the shade pass runs.
-fn reshade_iter(r: &mut Renderer, scene: &mut Scene, w: u32, h: u32, flip: &mut bool) -> usize {
-    *flip = !*flip;
-    scene.materials[0].ks = if *flip { 0.31 } else { 0.29 };
-    let f = r.render(black_box(scene), w, h);
-    black_box(f.rgba.len())
-}
-
 fn reshade(c: &mut Criterion) {
-    let mut scene = default_scene();
-    let (w, h) = (1920, 1080);
-    let mut r = Renderer::new(0);
-    r.render(&scene, w, h);
-    let mut flip = false;
-    reshade_iter(&mut r, &mut scene, w, h, &mut flip);
-    assert_eq!(passes(r.frame()), [false, false, true], "only shade reruns");
     let mut group = c.benchmark_group("reshade");
-    group.bench_function(format!("{w}x{h}"), |b| {
-        b.iter(|| reshade_iter(&mut r, &mut scene, w, h, &mut flip));
+    edits(&mut group, &SIZES, [false, false, true], |s, flip| {
+        s.materials[0].ks = if flip { 0.31 } else { 0.29 };
+    });
+    group.finish();
+    let mut group = c.benchmark_group("reshade_light");
+    edits(&mut group, &SIZES, [false, false, true], |s, flip| {
+        s.lights[2].color = if flip {
+            Vec3::new(1.0, 0.95, 0.9)
+        } else {
+            Vec3::new(0.9, 0.95, 1.0)
+        };
     });
     group.finish();
 }
 
 fn interactive(c: &mut Criterion) {
-    let (w, h) = (1280, 720);
-    let mut group = c.benchmark_group("interactive_1280x720");
-
-    let mut scene = default_scene();
-    let mut r = Renderer::new(0);
-    r.render(&scene, w, h);
-    let mut flip = false;
-    group.bench_function("reshade_material", |b| {
-        b.iter(|| reshade_iter(&mut r, &mut scene, w, h, &mut flip));
+    let mut group = c.benchmark_group("relight");
+    edits(
+        &mut group,
+        &[(1280, 720)],
+        [false, true, true],
+        |s, flip| {
+            if let LightKind::Point { position, .. } = &mut s.lights[2].kind {
+                position.x = if flip { 3.05 } else { 3.0 };
+            }
+        },
+    );
+    group.finish();
+    let mut group = c.benchmark_group("orbit");
+    edits(&mut group, &[(1280, 720)], [true, true, true], |s, flip| {
+        s.camera.eye.x = if flip { 0.05 } else { 0.0 };
     });
-
-    // Orbiting: the eye alternates between two positions, so the primary,
-    // lighting and shade passes all rerun.
-    let mut scene = default_scene();
-    let eyes = [
-        scene.camera.eye,
-        scene.camera.eye + Vec3::new(0.05, 0.0, 0.0),
-    ];
-    let mut r = Renderer::new(0);
-    r.render(&scene, w, h);
-    let mut i = 0usize;
-    group.bench_function("full_recast", |b| {
-        b.iter(|| {
-            i += 1;
-            scene.camera.eye = eyes[i % 2];
-            let f = r.render(black_box(&scene), w, h);
-            black_box(f.rgba.len())
-        });
-    });
-    scene.camera.eye = eyes[(i + 1) % 2];
-    assert_eq!(passes(r.render(&scene, w, h)), [true, true, true]);
     group.finish();
 }
 
@@ -112,7 +134,7 @@ fn config() -> Criterion {
     Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(5))
+        .measurement_time(Duration::from_secs(3))
 }
 
 criterion_group! {
