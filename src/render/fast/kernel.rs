@@ -107,20 +107,24 @@ fn ray_dirs<const W: usize, const FMA: bool>(fs: &Ctx<'_>, y: usize, x0: usize) 
 
 /// Closest hit of the camera rays `d`: (object id or MISS, t).
 #[inline(always)]
-fn primary<const W: usize, const FMA: bool>(fs: &Ctx<'_>, d: V3<W>) -> (U<W>, F<W>) {
+fn primary<const W: usize, const FMA: bool>(fs: &Ctx<'_>, d: V3<W>) -> (U<W>, F<W>, M<W>) {
     let mut tbest = F::splat(f32::INFINITY);
     let mut obj = U::splat(MISS);
     let zero = F::splat(0.0);
+    // Lanes whose answer `f32` cannot be sure of: a ray within rounding of
+    // a sphere's silhouette, or two surfaces within rounding of each other.
+    let mut unsure = M::splat(false);
     // Each arm updates the closest hit itself: no value of a packet is
     // merged from two arms (such merges defeat the vectorizer).
     for (k, o) in fs.objects.iter().enumerate() {
         let kk = U::splat(k as u32);
         match o.shape {
-            ShapeC::Sphere { f, cc, r2, .. } => {
+            ShapeC::Sphere { f, cc, r2, eps, .. } => {
                 let f = V3::splat(f);
                 let b = f.dot::<FMA>(d);
                 let l = f.add_scaled::<FMA>(d, -b);
                 let disc = F::splat(r2) - l.dot::<FMA>(l);
+                unsure = unsure | disc.abs().lt(F::splat(eps));
                 let m = disc.ge(zero);
                 if !m.any() {
                     continue;
@@ -132,7 +136,9 @@ fn primary<const W: usize, const FMA: bool>(fs: &Ctx<'_>, d: V3<W>) -> (U<W>, F<
                 let tn = t0.min(q);
                 let tf = t0.max(q);
                 let t = F::select(tn.gt(zero), tn, tf);
-                let hit = m & qnz & t.gt(zero) & t.lt(tbest);
+                let cand = m & qnz & t.gt(zero);
+                unsure = unsure | (cand & (t - tbest).abs().le(t * (1.0 / 65_536.0)));
+                let hit = cand & t.lt(tbest);
                 tbest = F::select(hit, t, tbest);
                 obj = U::select(hit, kk, obj);
             }
@@ -140,13 +146,36 @@ fn primary<const W: usize, const FMA: bool>(fs: &Ctx<'_>, d: V3<W>) -> (U<W>, F<
                 let den = V3::splat(n).dot::<FMA>(d);
                 let dnz = den.ne(zero);
                 let t = F::splat(num) / F::select(dnz, den, F::splat(1.0));
-                let hit = dnz & t.gt(zero) & t.lt(tbest);
+                let cand = dnz & t.gt(zero);
+                unsure = unsure | (cand & (t - tbest).abs().le(t * (1.0 / 65_536.0)));
+                let hit = cand & t.lt(tbest);
                 tbest = F::select(hit, t, tbest);
                 obj = U::select(hit, kk, obj);
             }
         }
     }
-    (obj, F::select(obj.eq(MISS), zero, tbest))
+    (obj, F::select(obj.eq(MISS), zero, tbest), unsure)
+}
+
+/// The closest hits of the lanes of `lanes` as the scalar path finds them
+/// (the rays are the same, bit for bit); the other lanes keep theirs.
+#[cold]
+#[inline(never)]
+fn scalar_hits<const W: usize>(
+    fs: &Ctx<'_>,
+    lanes: M<W>,
+    (mut obj, mut t): (U<W>, F<W>),
+    y: usize,
+    x0: usize,
+) -> (U<W>, F<W>) {
+    for i in 0..W {
+        if lanes.get(i) {
+            let (o, ti) = fs.scalar_hit(x0 + i, y);
+            obj.0[i] = o;
+            t.0[i] = ti;
+        }
+    }
+    (obj, t)
 }
 
 /// S, N (facing the viewer), V, N.V, whether N was flipped, and the shadow
@@ -256,7 +285,7 @@ fn occluded<const W: usize, const FMA: bool>(
             continue;
         }
         let hitk = match ob.shape {
-            ShapeC::Sphere { c, r2, .. } => {
+            ShapeC::Sphere { c, r, r2, .. } => {
                 let f = o.sub(V3::splat(c));
                 let b = f.dot::<FMA>(l);
                 let lp = f.add_scaled::<FMA>(l, -b);
@@ -275,7 +304,13 @@ fn occluded<const W: usize, const FMA: bool>(
                 let mut h = m & qnz & (inside_n | inside_f);
                 // The origin lies on (or very near) this sphere: |f|^2 - r^2
                 // lost its digits to cancellation; the scalar path decides.
-                let ill = test & cc.abs().lt(ff * (1.0 / 262_144.0));
+                // Or the ray grazes the sphere within rounding of its
+                // silhouette, or within the distance between this path's
+                // pushed-off origin and the scalar path's (a few `off`).
+                let graze = disc
+                    .abs()
+                    .lt((F::splat(6.0 * r2) + ff * 4.0) * (1.0 / 8_388_608.0) + sf.off * (8.0 * r));
+                let ill = test & (cc.abs().lt(ff * (1.0 / 262_144.0)) | graze);
                 if ill.any() {
                     h = scalar_decides(fs, ill, h, y, x0, li);
                 }
@@ -731,7 +766,13 @@ pub fn geometry_row<const W: usize, const FMA: bool>(
             let mut x0 = c0;
             while x0 < c1 {
                 let valid = packet_valid::<W>(x0, w);
-                let (obj, t) = primary::<W, FMA>(fs, dirs.load(x0 - c0));
+                let (obj, t, unsure) = primary::<W, FMA>(fs, dirs.load(x0 - c0));
+                let unsure = unsure & valid;
+                let (obj, t) = if unsure.any() {
+                    scalar_hits(fs, unsure, (obj, t), y, x0)
+                } else {
+                    (obj, t)
+                };
                 let obj = U::select(valid, obj, U::splat(MISS));
                 obj.store_u16(obj_row, x0);
                 t.store(t_row, x0);

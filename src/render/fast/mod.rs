@@ -162,6 +162,9 @@ pub(crate) enum ShapeC {
         r2: f32,
         /// `|C|_1 + r`, for shadow-ray offsets.
         scale: f32,
+        /// A bound on the rounding error of a primary ray's discriminant
+        /// `r^2 - |l|^2`: closer to 0 than this, the scalar path decides.
+        eps: f32,
     },
     Plane {
         /// Unit normal.
@@ -261,6 +264,16 @@ impl std::ops::Deref for Ctx<'_> {
 }
 
 impl Ctx<'_> {
+    /// The closest hit of pixel (x, y)'s camera ray as the scalar path
+    /// finds it: (object id or [`MISS16`], t).
+    pub(crate) fn scalar_hit(&self, x: usize, y: usize) -> (u32, f32) {
+        let ray = self.view.ray(x as u32, y as u32);
+        match crate::geometry::intersect(&self.scene.objects, &ray) {
+            Some(h) => (h.object as u32, h.surface.t),
+            None => (u32::from(MISS16), 0.0),
+        }
+    }
+
     /// Whether the scalar path finds planned light `li` blocked at pixel
     /// (x, y), through the very functions the probe uses.
     pub(crate) fn scalar_occluded(&self, x: usize, y: usize, li: usize) -> bool {
@@ -357,6 +370,7 @@ impl FastScene {
                         r: radius,
                         r2: (r * r) as f32,
                         scale: (c.abs().element_sum() + r) as f32,
+                        eps: ((8.0 * r * fl + 4.0 * r * r) / 8_388_608.0) as f32,
                     }
                 }
                 Shape::Plane { coefficients: k } => {
