@@ -161,14 +161,31 @@ fn fast_caches_give_the_bytes_of_a_fresh_frame() {
         let mut r = Renderer::with_path(2, RenderPath::Fast);
         r.set_simd(level);
         r.render(&scene, 123, 77);
-        // A material edit: shade only.
+        // A material edit: shade only, and only the pixels of the objects
+        // with that material; the same bytes and counts as a fresh frame.
         scene.materials[0].ks = 0.77;
         scene.materials[0].n = 9.0;
         let f = r.render(&scene, 123, 77).clone();
         assert_eq!(f.stats.passes.iter().filter(|p| p.ran).count(), 1);
+        let fresh = fast(&scene, 123, 77, level);
+        assert!(f.rgba == fresh.rgba, "{level:?} reshade");
+        assert_eq!(f.stats.terms, fresh.stats.terms);
+        assert_eq!(f.stats.hit_pixels, fresh.stats.hit_pixels);
+        // Nothing changed: the frame stands.
+        let f = r.render(&scene, 123, 77).clone();
+        assert!(f.rgba == fresh.rgba && f.stats.terms == fresh.stats.terms);
+        // ks to 0 (the specular count changes) and a colour: all pixels.
+        scene.materials[1].ks = 0.0;
+        scene.materials[0].color = Vec3::new(0.1, 0.8, 0.3);
+        let f = r.render(&scene, 123, 77).clone();
+        let fresh = fast(&scene, 123, 77, level);
+        assert!(f.rgba == fresh.rgba, "{level:?} ks = 0");
+        assert_eq!(f.stats.terms, fresh.stats.terms);
+        scene.materials[1].ks = 0.4;
+        let f = r.render(&scene, 123, 77).clone();
         assert!(
             f.rgba == fast(&scene, 123, 77, level).rgba,
-            "{level:?} reshade"
+            "{level:?} ks back"
         );
         // A light colour edit: shade only.
         scene.lights[1].color = Vec3::new(0.2, 1.0, 0.4);

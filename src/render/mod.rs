@@ -178,6 +178,8 @@ pub struct Renderer {
     factors: Vec<FactorBuffer>,
     fast_scene: fast::FastScene,
     fast: fast::FastBuffers,
+    /// What the fast path's last shade pass used (for partial re-shades).
+    fast_last: Option<fast::LastShade>,
     secondary: Vec<Vec3>,
     geometry_key: Option<GeometryKey>,
     lighting_key: Option<LightingKey>,
@@ -235,6 +237,7 @@ impl Renderer {
             factors: Vec::new(),
             fast_scene: fast::FastScene::default(),
             fast: fast::FastBuffers::default(),
+            fast_last: None,
             secondary: Vec::new(),
             geometry_key: None,
             lighting_key: None,
@@ -315,6 +318,7 @@ impl Renderer {
     pub fn invalidate(&mut self) {
         self.geometry_key = None;
         self.lighting_key = None;
+        self.fast_last = None;
     }
 
     /// The G-buffer of the last frame (scalar path only; empty after a
@@ -370,6 +374,7 @@ impl Renderer {
                 self.factors = Vec::new();
             } else {
                 self.fast.release();
+                self.fast_last = None;
             }
         }
 
@@ -620,6 +625,20 @@ impl Renderer {
             run,
         );
 
+        // A material edit with nothing else changed: only the packets that
+        // show an edited object are shaded again; the counts stay.
+        let partial = match (&self.fast_last, shaded.is_none() && fuse) {
+            (Some(last), true) => self
+                .fast_scene
+                .changed_since(last)
+                .map(|d| (d, last.counts)),
+            _ => None,
+        };
+        let all = if self.fast_scene.objects.len() >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << self.fast_scene.objects.len()) - 1
+        };
         let counts = if let Some(c) = shaded {
             stats.pass(
                 "shade",
@@ -628,6 +647,34 @@ impl Renderer {
                 "fused into the previous pass",
             );
             c
+        } else if let Some((dirty, last_counts)) = partial.filter(|&(d, _)| d != all) {
+            let t0 = Instant::now();
+            if dirty != 0 {
+                self.fast_scene.dirty = dirty;
+                let fs = &fast::Ctx {
+                    fs: &self.fast_scene,
+                    scene,
+                    plan,
+                    view,
+                };
+                let bufs = &self.fast;
+                let frame = &mut self.frame;
+                run(&mut || {
+                    fast::shade_pass(level, fs, bufs, &[], &mut frame.rgba, &mut []);
+                });
+                self.fast_scene.dirty = 0;
+            }
+            stats.pass(
+                "shade",
+                true,
+                t0,
+                if dirty == 0 {
+                    "nothing changed: the last frame's pixels stand"
+                } else {
+                    "only the pixels of the edited materials"
+                },
+            );
+            last_counts
         } else {
             let t0 = Instant::now();
             let mut counts = fast::RowCounts::default();
@@ -656,6 +703,11 @@ impl Renderer {
             stats.pass("shade", true, t0, "material and light colours applied");
             counts
         };
+        if fuse {
+            self.fast_scene.remember(&mut self.fast_last, counts);
+        } else {
+            self.fast_last = None;
+        }
         stats.terms = TermCounts {
             ambient: counts.ambient,
             diffuse: counts.diffuse,

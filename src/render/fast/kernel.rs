@@ -815,6 +815,20 @@ pub fn geometry_row<const W: usize, const FMA: bool>(
     counts.finish(fs)
 }
 
+/// Whether a hit lane of the packet shows an object of the bit set `dirty`.
+#[inline(always)]
+fn shows_dirty<const W: usize>(dirty: u64, obj: U<W>, hit: M<W>) -> bool {
+    let mut d = dirty;
+    while d != 0 {
+        let k = d.trailing_zeros();
+        if (obj.eq(k) & hit).any() {
+            return true;
+        }
+        d &= d - 1;
+    }
+    false
+}
+
 /// One packet of [`shade_row`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -831,6 +845,10 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
 ) {
     let obj = U::load_u16(obj_row, x0, MISS16);
     let hit = !obj.eq(MISS) & valid;
+    if fs.dirty != 0 && !shows_dirty(fs.dirty, obj, hit) {
+        // A partial re-shade: nothing on this packet changed.
+        return;
+    }
     Tally::add(&mut counts.hits, hit);
     let c = if hit.any() {
         shade_packet::<W, FMA>(fs, obj, hit, fb, x0, secondary, counts)

@@ -149,7 +149,7 @@ pub(crate) struct CamC {
 }
 
 /// One shape with its per-frame constants.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum ShapeC {
     Sphere {
         /// Centre.
@@ -179,7 +179,7 @@ pub(crate) enum ShapeC {
 }
 
 /// One object: its shape and its material's constant terms.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ObjC {
     pub shape: ShapeC,
     /// `ka Ia Cd` (zero when the ambient term is off).
@@ -191,7 +191,7 @@ pub(crate) struct ObjC {
 }
 
 /// Per object and light: `kd Is Cd` and `ks Is Cs`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Coef {
     pub kd: [f32; 3],
     pub ks: [f32; 3],
@@ -241,6 +241,77 @@ pub struct FastScene {
     pub(crate) diffuse: bool,
     pub(crate) background: Vec3,
     pub(crate) background_rgba: u32,
+    /// When not 0, the shade pass redoes only the packets that show an
+    /// object whose bit is set (the others keep last frame's pixels).
+    pub(crate) dirty: u64,
+}
+
+/// What the last fast shade pass used and counted: a later material edit
+/// reshades only the pixels of the objects whose constants changed.
+#[derive(Clone, Debug, Default)]
+pub struct LastShade {
+    objects: Vec<ObjC>,
+    coef: Vec<Coef>,
+    flags: (bool, bool, bool, bool, u32, usize, usize),
+    pub(crate) counts: RowCounts,
+}
+
+impl FastScene {
+    fn flags(&self) -> (bool, bool, bool, bool, u32, usize, usize) {
+        (
+            self.blinn,
+            self.srgb,
+            self.ambient,
+            self.diffuse,
+            self.background_rgba,
+            self.planes,
+            self.lights.len(),
+        )
+    }
+
+    /// Records what a shade pass of this scene used and counted.
+    pub(crate) fn remember(&self, last: &mut Option<LastShade>, counts: RowCounts) {
+        let l = last.get_or_insert_with(LastShade::default);
+        l.objects.clone_from(&self.objects);
+        l.coef.clone_from(&self.coef);
+        l.flags = self.flags();
+        l.counts = counts;
+    }
+
+    /// The objects whose shading changed since `last` (a bit each), when a
+    /// partial re-shade gives the same frame as a full one: same settings,
+    /// at most 64 objects, every constant finite, no object whose `ks` went
+    /// to or from 0 (so last frame's counts still hold), and last frame
+    /// clean. `None`: shade everything.
+    pub(crate) fn changed_since(&self, last: &LastShade) -> Option<u64> {
+        if self.flags() != last.flags
+            || self.objects.len() != last.objects.len()
+            || self.objects.len() > 64
+            || self.coef.len() != last.coef.len()
+            || last.counts.non_finite != 0
+        {
+            return None;
+        }
+        let nl = self.lights.len();
+        let mut dirty = 0u64;
+        for (k, (o, p)) in self.objects.iter().zip(&last.objects).enumerate() {
+            let coef = self.coef.get(k * nl..(k + 1) * nl).unwrap_or(&[]);
+            let old = last.coef.get(k * nl..(k + 1) * nl).unwrap_or(&[]);
+            if o == p && coef == old {
+                continue;
+            }
+            let finite = o.ambient.iter().all(|v| v.is_finite())
+                && o.n.is_finite()
+                && coef
+                    .iter()
+                    .all(|c| c.kd.iter().chain(&c.ks).all(|v| v.is_finite()));
+            if o.ks_pos != p.ks_pos || !finite {
+                return None;
+            }
+            dirty |= 1 << k;
+        }
+        Some(dirty)
+    }
 }
 
 /// A frame's [`FastScene`] with the scene, plan and view it was made from
@@ -320,6 +391,7 @@ impl FastScene {
         self.coef.clear();
         self.lights.clear();
         self.light_side.clear();
+        self.dirty = 0;
         if scene.objects.len() >= usize::from(MISS16) {
             return false;
         }
