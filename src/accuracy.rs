@@ -20,9 +20,11 @@
 //! (the f32 renderer or the f64 reference path at one sample), the
 //! reflection depth (for scenes with mirrors or glass), the specular power
 //! (exact `powf` or `exp2(n log2 x)` polynomials) and the sRGB encoding
-//! (exact curve or a 4096-entry table; measured on the displayed bytes).
+//! (exact curve or a 4096-entry table; measured on the displayed bytes) —
+//! these two on the scalar path, which implements them — and the render
+//! path itself (the SIMD fast path or the scalar reference path).
 
-use crate::render::{Renderer, reference, supersample};
+use crate::render::{RenderPath, Renderer, reference, supersample};
 use crate::scene::{Scene, Transfer};
 use glam::Vec3;
 use serde::Serialize;
@@ -43,6 +45,8 @@ pub enum Setting {
     Power(bool),
     /// The f32 renderer with the sRGB table (true) or the exact curve.
     Srgb(bool),
+    /// The renderer's fast SIMD path (true) or its scalar reference path.
+    Path(bool),
 }
 
 impl Setting {
@@ -55,6 +59,7 @@ impl Setting {
             Setting::Depth(_) => "depth",
             Setting::Power(_) => "power",
             Setting::Srgb(_) => "srgb",
+            Setting::Path(_) => "path",
         }
     }
 
@@ -70,12 +75,14 @@ impl Setting {
             Setting::Power(false) => "exact pow".into(),
             Setting::Srgb(true) => "sRGB table".into(),
             Setting::Srgb(false) => "exact sRGB".into(),
+            Setting::Path(true) => "fast path".into(),
+            Setting::Path(false) => "scalar path".into(),
         }
     }
 }
 
 /// The knobs, by name.
-pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth", "power", "srgb"];
+pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth", "power", "srgb", "path"];
 
 /// The settings of a knob for a scene (`depth` only for scenes with kr or kt).
 #[must_use]
@@ -85,6 +92,7 @@ pub fn settings(knob: &str, scene: &Scene) -> Vec<Setting> {
         "arithmetic" => vec![Setting::F32, Setting::F64],
         "power" => vec![Setting::Power(false), Setting::Power(true)],
         "srgb" => vec![Setting::Srgb(false), Setting::Srgb(true)],
+        "path" => vec![Setting::Path(true), Setting::Path(false)],
         "depth" => {
             let mirrors = (0..scene.objects.len()).any(|i| {
                 let m = scene.material_of(i);
@@ -292,16 +300,34 @@ pub fn render_setting(
             renderer.render(&s, w, h).linear.clone()
         }
         Setting::Power(fast) => {
+            // The knob belongs to the scalar path (the fast path always
+            // uses its own polynomials).
             let mut s = scene.clone();
             s.render.quality.fast_power = *fast;
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(&s, w, h).linear.clone()
+            let mut scalar = Renderer::with_path(0, RenderPath::Scalar);
+            scalar.keep_linear = true;
+            scalar.render(&s, w, h).linear.clone()
+        }
+        Setting::Path(fast) => {
+            let mut r = Renderer::with_path(
+                0,
+                if *fast {
+                    RenderPath::Fast
+                } else {
+                    RenderPath::Scalar
+                },
+            );
+            r.keep_linear = true;
+            // A warm render first: the path's buffers are allocated once.
+            r.render(scene, w, h);
+            r.invalidate();
+            r.render(scene, w, h).linear.clone()
         }
         Setting::Srgb(table) => {
             let mut s = scene.clone();
             s.render.transfer = Transfer::Srgb;
             s.render.quality.srgb_table = *table;
+            let mut renderer = Renderer::with_path(0, RenderPath::Scalar);
             renderer.keep_linear = true;
             renderer.invalidate();
             let f = renderer.render(&s, w, h);
@@ -370,6 +396,7 @@ pub fn measure(
                 Setting::Depth(d) => *d == scene.effects.max_depth,
                 Setting::Power(fast) => *fast == scene.render.quality.fast_power,
                 Setting::Srgb(table) => *table == scene.render.quality.srgb_table,
+                Setting::Path(fast) => *fast,
             };
             // The srgb knob's images are display bytes already.
             let transfer = if *knob == "srgb" {

@@ -106,8 +106,12 @@ fn measurement_rows_and_json_schema_are_stable() {
             true
         },
     );
-    assert_eq!(refs.len(), 5, "samples, arithmetic, depth, power, srgb");
-    assert_eq!(rep.rows.len(), 4 + 2 + 6 + 2 + 2);
+    assert_eq!(
+        refs.len(),
+        6,
+        "samples, arithmetic, depth, power, srgb, path"
+    );
+    assert_eq!(rep.rows.len(), 4 + 2 + 6 + 2 + 2 + 2);
     assert!(calls >= rep.rows.len());
     let json = serde_json::to_value(&rep).expect("json");
     for f in ["size", "reference_samples", "reference_ms", "runs", "rows"] {
@@ -216,7 +220,7 @@ fn bench_accuracy_cli_prints_the_table_and_json() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
-    assert!(v["rows"].as_array().is_some_and(|r| r.len() == 10), "{v}");
+    assert!(v["rows"].as_array().is_some_and(|r| r.len() == 12), "{v}");
     let plot = temp_path("cli-plot", "png");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
         .args([
@@ -345,23 +349,32 @@ fn the_srgb_table_is_within_one_code_of_the_curve() {
 
 #[test]
 fn the_fast_knobs_change_the_renderer_by_at_most_a_code() {
+    // The knobs select the scalar path with the fast power / the table.
+    let frame = |s: &lightlab::scene::Scene| {
+        let mut r = Renderer::new(2);
+        lightlab::render::quality::render_frame(&mut r, s, 96, 72)
+    };
     for name in ["default", "shiny", "two-lights"] {
         let mut scene = preset(name);
-        let exact = lightlab::render::render(&scene, 96, 72).rgba;
+        let exact = frame(&scene).rgba;
         scene.render.quality.fast_power = true;
-        let fast = lightlab::render::render(&scene, 96, 72).rgba;
+        let f = frame(&scene);
+        assert_eq!(
+            f.stats.path, "scalar",
+            "the knob renders on the scalar path"
+        );
         let worst = exact
             .iter()
-            .zip(&fast)
+            .zip(&f.rgba)
             .map(|(a, b)| a.abs_diff(*b))
             .max()
             .unwrap_or(0);
         assert!(worst <= 1, "{name}: fast power differs by {worst}");
+        scene.render.quality.fast_power = false;
         scene.render.transfer = lightlab::scene::Transfer::Srgb;
-        scene.render.quality.srgb_table = false;
-        let curve = lightlab::render::render(&scene, 96, 72).rgba;
+        let curve = frame(&scene).rgba;
         scene.render.quality.srgb_table = true;
-        let table = lightlab::render::render(&scene, 96, 72).rgba;
+        let table = frame(&scene).rgba;
         let worst = curve
             .iter()
             .zip(&table)
@@ -369,6 +382,10 @@ fn the_fast_knobs_change_the_renderer_by_at_most_a_code() {
             .max()
             .unwrap_or(0);
         assert!(worst <= 1, "{name}: sRGB table differs by {worst}");
+        assert_ne!(
+            curve, table,
+            "{name}: the table rounds some values differently"
+        );
     }
     // Saved and read back with the knobs set.
     let mut scene = preset("default");

@@ -17,6 +17,17 @@ pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: 
     // One f32 sample per pixel (with or without the fast power and the
     // sRGB table) is the cached renderer's job.
     if q.samples == 1 && q.arithmetic == Arithmetic::F32 {
+        // The fast power and the sRGB table are knobs of the scalar path (the
+        // fast path always uses its own polynomials): asking for either
+        // renders with the scalar path, so the knob shows what it does.
+        let wanted = if q.fast_power || q.srgb_table {
+            super::RenderPath::Scalar
+        } else {
+            super::RenderPath::Fast
+        };
+        if renderer.path() != wanted {
+            renderer.set_path(wanted);
+        }
         return renderer.render(scene, width, height).clone();
     }
     let (w, h) = (width.max(1), height.max(1));
