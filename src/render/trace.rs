@@ -145,6 +145,31 @@ pub fn trace(
     shading::add_sat(local, Vec3::from(sec.color))
 }
 
+/// Traces one secondary ray leaving `sp` in direction `dir` with `weight`
+/// (the mirror or the refracted ray): what it sees, before weighting.
+#[allow(clippy::too_many_arguments)]
+fn bounce(
+    scene: &Scene,
+    plan: &Plan,
+    sp: &SurfacePoint,
+    dir: Vec3,
+    weight: f32,
+    depth: u32,
+    throughput: f32,
+    counts: &mut RayCounts,
+) -> Bounce {
+    let ray = Ray {
+        origin: geometry::leave(sp.point, sp.normal, sp.offset, dir),
+        dir,
+    };
+    let c = trace(scene, plan, &ray, depth + 1, throughput * weight, counts);
+    Bounce {
+        weight,
+        dir: dir.to_array(),
+        color: c.to_array(),
+    }
+}
+
 /// The reflection and refraction at `sp`, reached by a ray with direction
 /// `incoming` after `depth` bounces. Zero for materials without `kr` or
 /// `kt`, beyond `max_depth`, or below [`MIN_THROUGHPUT`].
@@ -196,34 +221,18 @@ pub fn secondary(
     let mut color = Vec3::ZERO;
     if kr > 0.0 && throughput * kr >= MIN_THROUGHPUT {
         let r = reflect(d, n).try_normalize().unwrap_or(n);
-        let ray = Ray {
-            origin: geometry::leave(sp.point, n, sp.offset, r),
-            dir: r,
-        };
         counts.reflection += 1;
-        let c = trace(scene, plan, &ray, depth + 1, throughput * kr, counts);
-        color = shading::add_sat(color, c * kr);
-        out.reflection = Some(Bounce {
-            weight: kr,
-            dir: r.to_array(),
-            color: c.to_array(),
-        });
+        let b = bounce(scene, plan, sp, r, kr, depth, throughput, counts);
+        color = shading::add_sat(color, Vec3::from(b.color) * kr);
+        out.reflection = Some(b);
     }
     if let Some(t) = t_dir
         && throughput * kt >= MIN_THROUGHPUT
     {
-        let ray = Ray {
-            origin: geometry::leave(sp.point, n, sp.offset, t),
-            dir: t,
-        };
         counts.refraction += 1;
-        let c = trace(scene, plan, &ray, depth + 1, throughput * kt, counts);
-        color = shading::add_sat(color, c * kt);
-        out.refraction = Some(Bounce {
-            weight: kt,
-            dir: t.to_array(),
-            color: c.to_array(),
-        });
+        let b = bounce(scene, plan, sp, t, kt, depth, throughput, counts);
+        color = shading::add_sat(color, Vec3::from(b.color) * kt);
+        out.refraction = Some(b);
     }
     out.color = color.to_array();
     out
