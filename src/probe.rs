@@ -196,7 +196,7 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
         transfer,
         display: color::to_rgb8(scene.render.background, transfer),
     };
-    let Some(sp) = surface::surface_at(&scene.objects, view.eye, &ray) else {
+    let Some(sp) = surface::surface_at(scene, view.eye, &ray) else {
         return p;
     };
     let m = scene.material_of(sp.object);

@@ -14,9 +14,16 @@
 //! at any scene scale: a fixed epsilon would be too big for a scene scaled
 //! by 1e-6 and too small for one scaled by 1e6.
 
+pub mod formula;
+pub mod implicit;
+pub mod mesh;
+pub mod parametric;
 mod plane;
 mod sphere;
 
+pub use implicit::Implicit;
+pub use mesh::{Mesh, MeshSource};
+pub use parametric::Parametric;
 pub use plane::intersect_plane;
 pub use sphere::intersect_sphere;
 
@@ -44,6 +51,21 @@ pub struct SurfaceHit {
     pub normal: Vec3,
     /// A bound on the absolute rounding error of `point`, per axis.
     pub error: Vec3,
+    /// The length of the normal before it was normalized (sphere: r; plane:
+    /// |(A, B, C)|; triangle: |(V1 - V0) x (V2 - V0)|; implicit: |grad f|),
+    /// for the "forgot to normalize" mistake.
+    pub raw_length: f32,
+    /// Which triangle, and where in it, for meshes and tessellations.
+    pub patch: Option<Patch>,
+}
+
+/// A point inside a mesh triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Patch {
+    /// Index of the (kept) triangle in [`Mesh::triangles`].
+    pub triangle: u32,
+    /// Barycentric weights `(b1, b2)` of V1 and V2; V0 has `1 - b1 - b2`.
+    pub b: [f32; 2],
 }
 
 /// The closest hit of a ray in a scene.
@@ -66,9 +88,12 @@ pub const fn gamma(n: i32) -> f32 {
 /// Intersects one shape. `t_max` bounds the search (`f32::INFINITY` for none).
 #[must_use]
 pub fn intersect_shape(shape: &Shape, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
-    match *shape {
-        Shape::Sphere { center, radius } => intersect_sphere(center, radius, ray, t_max),
-        Shape::Plane { coefficients } => intersect_plane(coefficients, ray, t_max),
+    match shape {
+        &Shape::Sphere { center, radius } => intersect_sphere(center, radius, ray, t_max),
+        &Shape::Plane { coefficients } => intersect_plane(coefficients, ray, t_max),
+        Shape::Mesh(m) => m.intersect(ray, t_max, false),
+        Shape::Parametric(p) => p.mesh.intersect(ray, t_max, false),
+        Shape::Implicit(f) => f.intersect(ray, t_max),
     }
 }
 
@@ -93,9 +118,12 @@ pub fn intersect(objects: &[Object], ray: &Ray) -> Option<Hit> {
 /// (a shadow ray). Returns its index; no hit record is built.
 #[must_use]
 pub fn occluded(objects: &[Object], ray: &Ray, t_max: f32) -> Option<usize> {
-    objects
-        .iter()
-        .position(|o| intersect_shape(&o.shape, ray, t_max).is_some())
+    objects.iter().position(|o| match &o.shape {
+        // Any triangle in the way will do: no search for the closest.
+        Shape::Mesh(m) => m.intersect(ray, t_max, true).is_some(),
+        Shape::Parametric(p) => p.mesh.intersect(ray, t_max, true).is_some(),
+        s => intersect_shape(s, ray, t_max).is_some(),
+    })
 }
 
 /// The unit vector along `v`, where `wide` is the same vector computed in

@@ -42,5 +42,7 @@ pub fn intersect_plane(k: [f32; 4], ray: &Ray, t_max: f32) -> Option<SurfaceHit>
         error: point32.abs() * gamma(3)
             + Vec3::splat((point.abs().max_element() * 16.0 * f64::EPSILON) as f32)
             + Vec3::splat((d0.abs() / n2.sqrt()) as f32 * gamma(2)),
+        raw_length: n2.sqrt() as f32,
+        patch: None,
     })
 }

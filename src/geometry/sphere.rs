@@ -80,5 +80,7 @@ pub fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray, t_max: f32) -> Opt
         point: point32,
         normal: n.as_vec3().try_normalize().unwrap_or(Vec3::Y),
         error: error + Vec3::splat(curve),
+        raw_length: radius,
+        patch: None,
     })
 }

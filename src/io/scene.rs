@@ -11,10 +11,13 @@
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
 use crate::scene::rules::{self, Problem};
+use crate::geometry::formula::Formula;
+use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
 use crate::scene::{
-    Arithmetic, Camera, Effects, Light, LightKind, Material, Model, Object, Quality,
-    RenderSettings, Scene, Shape, Terms, Transfer,
+    Arithmetic, Camera, Effects, Light, LightKind, Material, Model, NormalMethod, Object,
+    Quality, RenderSettings, Scene, ShadingMode, Shape, Terms, Transfer,
 };
+use std::sync::Arc;
 use glam::Vec3;
 use indexmap::IndexMap;
 use serde::Deserialize;
@@ -35,6 +38,8 @@ struct RawScene {
     effects: Option<RawEffects>,
     #[serde(default)]
     quality: Option<RawQuality>,
+    #[serde(default)]
+    normals: Option<RawNormals>,
     #[serde(default)]
     materials: IndexMap<String, Spanned<RawMaterial>>,
     #[serde(default)]
@@ -65,6 +70,21 @@ struct RawRender {
     transfer: Option<Spanned<String>>,
     #[serde(default)]
     terms: Option<Spanned<Vec<Spanned<String>>>>,
+    #[serde(default)]
+    shading: Option<Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNormals {
+    #[serde(default)]
+    method: Option<Spanned<String>>,
+    #[serde(default)]
+    step: Option<Num>,
+    #[serde(default)]
+    normalize: Option<bool>,
+    #[serde(default)]
+    flip: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -153,6 +173,81 @@ struct RawObjectEntry {
     sphere: Option<Spanned<RawSphere>>,
     #[serde(default)]
     plane: Option<Spanned<RawPlane>>,
+    #[serde(default)]
+    mesh: Option<Spanned<RawMesh>>,
+    #[serde(default)]
+    tessellated_sphere: Option<Spanned<RawTessellatedSphere>>,
+    #[serde(default)]
+    cube: Option<Spanned<RawCube>>,
+    #[serde(default)]
+    implicit: Option<Spanned<RawImplicit>>,
+    #[serde(default)]
+    parametric: Option<Spanned<RawParametric>>,
+}
+
+type Index3 = Spanned<[Spanned<i64>; 3]>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMesh {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    vertices: Option<Spanned<Vec<V3>>>,
+    #[serde(default)]
+    triangles: Option<Spanned<Vec<Index3>>>,
+    #[serde(default)]
+    obj: Option<Spanned<String>>,
+    #[serde(default)]
+    smooth: Option<bool>,
+    material: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTessellatedSphere {
+    #[serde(default)]
+    name: Option<String>,
+    center: V3,
+    radius: Num,
+    slices: Spanned<i64>,
+    stacks: Spanned<i64>,
+    material: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCube {
+    #[serde(default)]
+    name: Option<String>,
+    center: V3,
+    size: Num,
+    material: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawImplicit {
+    #[serde(default)]
+    name: Option<String>,
+    f: Spanned<String>,
+    bounds: Spanned<[V3; 2]>,
+    material: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawParametric {
+    #[serde(default)]
+    name: Option<String>,
+    x: Spanned<String>,
+    y: Spanned<String>,
+    z: Spanned<String>,
+    u: Spanned<[Num; 2]>,
+    v: Spanned<[Num; 2]>,
+    #[serde(default)]
+    resolution: Option<Spanned<[Spanned<i64>; 2]>>,
+    material: Spanned<String>,
 }
 
 #[derive(Deserialize)]
@@ -187,6 +282,7 @@ pub struct Loaded {
 struct Checker<'a> {
     src: Source<'a>,
     out: Vec<Diagnostic>,
+    files: &'a dyn Fn(&str) -> Result<(String, String), String>,
 }
 
 impl Checker<'_> {
@@ -246,6 +342,49 @@ impl Checker<'_> {
         }
         Vec3::from_array(out)
     }
+    /// A formula in the variables `vars`; a syntax error points at the
+    /// character inside the string where it was found.
+    fn formula(&mut self, key: &str, v: &Spanned<String>, vars: &[&str]) -> Option<Formula> {
+        match Formula::parse(v.get_ref(), vars) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                let span = formula_span(self.src.text, v, e.position);
+                self.error(
+                    span,
+                    Problem::new(
+                        format!(
+                            "in {key} = \"{}\": {} (character {} of the formula)",
+                            v.get_ref(),
+                            e.message,
+                            e.position + 1
+                        ),
+                        e.hint,
+                    ),
+                );
+                None
+            }
+        }
+    }
+    /// A whole number in `range`.
+    fn count(&mut self, name: &str, v: &Spanned<i64>, range: std::ops::RangeInclusive<i64>, hint: &str) -> u32 {
+        let x = *v.get_ref();
+        if range.contains(&x) {
+            x as u32
+        } else {
+            self.error(
+                v.span(),
+                Problem::new(
+                    format!(
+                        "{name} = {x} is out of range; {name} must be in [{}, {}]",
+                        range.start(),
+                        range.end()
+                    ),
+                    hint,
+                ),
+            );
+            *range.start() as u32
+        }
+    }
     fn direction(&mut self, name: &str, v: &V3) -> Vec3 {
         let d = self.vec3(name, v);
         let raw = Self::raw3(v);
@@ -262,6 +401,24 @@ impl Checker<'_> {
 /// Every syntax error (the first one; TOML cannot be read past it) or every
 /// rule broken (all of them), each with file:line:col and a hint.
 pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
+    parse_scene_with(text, file, &|name| {
+        Err(format!(
+            "cannot read \"{name}\": this scene was not loaded from a file, so there is no folder to find it in"
+        ))
+    })
+}
+
+/// [`parse_scene`] for a scene that may name other files (a mesh's `obj`):
+/// `files(name)` returns the named file's text and the full path it was
+/// read from, or why it could not be read.
+///
+/// # Errors
+/// As [`parse_scene`].
+pub fn parse_scene_with(
+    text: &str,
+    file: &str,
+    files: &dyn Fn(&str) -> Result<(String, String), String>,
+) -> Result<Loaded, LoadError> {
     let src = Source::new(file, text);
     let raw: RawScene = match toml::from_str(text) {
         Ok(r) => r,
@@ -277,6 +434,7 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
     let mut ck = Checker {
         src,
         out: Vec::new(),
+        files,
     };
     let scene = convert(&raw, &mut ck);
     let errors: Vec<Diagnostic> = ck
@@ -381,6 +539,50 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             }
             render.terms = t;
         }
+        if let Some(sh) = &r.shading {
+            match ShadingMode::ALL.iter().find(|m| m.name() == sh.get_ref()) {
+                Some(&m) => render.shading = m,
+                None => ck.error(
+                    sh.span(),
+                    Problem::new(
+                        format!("shading = \"{}\" is not a shading frequency", sh.get_ref()),
+                        "use shading = \"flat\" (a normal per face), \"gouraud\" (light the vertices, blend colours) or \"phong\" (blend normals, light every pixel)",
+                    ),
+                ),
+            }
+        }
+    }
+    if let Some(nm) = &raw.normals {
+        let n = &mut render.normals;
+        if let Some(m) = &nm.method {
+            match m.get_ref().as_str() {
+                "exact" => n.method = NormalMethod::Exact,
+                "central" => n.method = NormalMethod::Central,
+                other => ck.error(
+                    m.span(),
+                    Problem::new(
+                        format!("method = \"{other}\" is not a way to compute a gradient"),
+                        "use method = \"exact\" (dual numbers) or \"central\" (central differences with step)",
+                    ),
+                ),
+            }
+        }
+        if let Some(st) = &nm.step {
+            let x = *st.get_ref();
+            if x.is_finite() && x > 0.0 && x <= 1.0 {
+                n.step = x;
+            } else {
+                ck.error(
+                    st.span(),
+                    Problem::new(
+                        format!("step = {x} is out of range; step must be in (0, 1]"),
+                        "the step is relative to the surface's size: 1e-4 is accurate, 0.2 too large, 1e-14 too small",
+                    ),
+                );
+            }
+        }
+        n.normalize = nm.normalize.unwrap_or(true);
+        n.flip = nm.flip.unwrap_or(false);
     }
 
     // [effects]
@@ -550,47 +752,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
     let mut objects = Vec::new();
     for entry in &raw.objects {
         let e = entry.get_ref();
-        let count = usize::from(e.sphere.is_some()) + usize::from(e.plane.is_some());
-        if count != 1 {
-            ck.error(
-                entry.span(),
-                Problem::new(
-                    format!("an [[objects]] entry must have exactly one of sphere, plane (found {count})"),
-                    "write e.g. sphere = { center = [0.0, 1.0, 0.0], radius = 1.0, material = \"red\" }",
-                ),
-            );
-            continue;
-        }
-        let (shape, material, name) = if let Some(s) = &e.sphere {
-            let r = s.get_ref();
-            let center = ck.vec3("center", &r.center);
-            let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
-            warn_tiny_sphere(ck, &r.radius, center, radius, camera.eye);
-            (
-                Shape::Sphere { center, radius },
-                &r.material,
-                r.name.clone(),
-            )
-        } else if let Some(p) = &e.plane {
-            let r = p.get_ref();
-            let k = r.coefficients.get_ref();
-            let mut c = [0.0f32; 4];
-            for (i, v) in k.iter().enumerate() {
-                c[i] = ck.num(["A", "B", "C", "D"][i], v);
-            }
-            let abc = [*k[0].get_ref(), *k[1].get_ref(), *k[2].get_ref()];
-            if abc.iter().all(|x| x.is_finite()) {
-                ck.check(
-                    r.coefficients.span(),
-                    rules::non_zero("plane normal (A, B, C)", abc),
-                );
-            }
-            (
-                Shape::Plane { coefficients: c },
-                &r.material,
-                r.name.clone(),
-            )
-        } else {
+        let Some((shape, material, name)) = convert_shape(entry, ck, camera.eye) else {
             continue;
         };
         let material_index = match materials.iter().position(|m| &m.name == material.get_ref()) {
@@ -631,6 +793,294 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
     };
     warn_lights_inside(&scene, raw, ck);
     scene
+}
+
+/// The object kinds, as keys of an `[[objects]]` entry.
+const OBJECT_KINDS: &str = "sphere, plane, mesh, tessellated_sphere, cube, implicit, parametric";
+
+/// The shape of one `[[objects]]` entry, its material name and its name.
+fn convert_shape<'r>(
+    entry: &'r Spanned<RawObjectEntry>,
+    ck: &mut Checker<'_>,
+    eye: Vec3,
+) -> Option<(Shape, &'r Spanned<String>, Option<String>)> {
+    let e = entry.get_ref();
+    let count = [
+        e.sphere.is_some(),
+        e.plane.is_some(),
+        e.mesh.is_some(),
+        e.tessellated_sphere.is_some(),
+        e.cube.is_some(),
+        e.implicit.is_some(),
+        e.parametric.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count();
+    if count != 1 {
+        ck.error(
+            entry.span(),
+            Problem::new(
+                format!("an [[objects]] entry must have exactly one of {OBJECT_KINDS} (found {count})"),
+                "write e.g. sphere = { center = [0.0, 1.0, 0.0], radius = 1.0, material = \"red\" }",
+            ),
+        );
+        return None;
+    }
+    if let Some(s) = &e.sphere {
+        let r = s.get_ref();
+        let center = ck.vec3("center", &r.center);
+        let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
+        warn_tiny_sphere(ck, &r.radius, center, radius, eye);
+        return Some((Shape::Sphere { center, radius }, &r.material, r.name.clone()));
+    }
+    if let Some(p) = &e.plane {
+        let r = p.get_ref();
+        let k = r.coefficients.get_ref();
+        let mut c = [0.0f32; 4];
+        for (i, v) in k.iter().enumerate() {
+            c[i] = ck.num(["A", "B", "C", "D"][i], v);
+        }
+        let abc = [*k[0].get_ref(), *k[1].get_ref(), *k[2].get_ref()];
+        if abc.iter().all(|x| x.is_finite()) {
+            ck.check(
+                r.coefficients.span(),
+                rules::non_zero("plane normal (A, B, C)", abc),
+            );
+        }
+        return Some((Shape::Plane { coefficients: c }, &r.material, r.name.clone()));
+    }
+    if let Some(m) = &e.mesh {
+        let r = m.get_ref();
+        let mesh = convert_mesh(m, ck)?;
+        return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
+    }
+    if let Some(t) = &e.tessellated_sphere {
+        let r = t.get_ref();
+        let center = ck.vec3("center", &r.center);
+        let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
+        let slices = ck.count(
+            "slices",
+            &r.slices,
+            3..=1024,
+            "slices divide the sphere around its axis: 3 is a prism, 64 looks round",
+        );
+        let stacks = ck.count(
+            "stacks",
+            &r.stacks,
+            2..=1024,
+            "stacks divide it from pole to pole: 2 is a double pyramid, 32 looks round",
+        );
+        let mesh = Mesh::tessellated_sphere(center, radius, slices, stacks);
+        return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
+    }
+    if let Some(c) = &e.cube {
+        let r = c.get_ref();
+        let center = ck.vec3("center", &r.center);
+        let size = ck.num_rule(&r.size, |x| rules::positive("size", x));
+        let mesh = Mesh::cube(center, size);
+        return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
+    }
+    if let Some(i) = &e.implicit {
+        let r = i.get_ref();
+        let f = ck.formula("f", &r.f, &["x", "y", "z"]);
+        let [a, b] = r.bounds.get_ref();
+        let (lo, hi) = (ck.vec3("bounds[0]", a), ck.vec3("bounds[1]", b));
+        if !(lo.cmplt(hi).all()) {
+            ck.error(
+                r.bounds.span(),
+                Problem::new(
+                    "bounds must be [[x_min, y_min, z_min], [x_max, y_max, z_max]] with every min below its max",
+                    "the box is where the surface is searched for; make it enclose the whole surface, e.g. [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]]",
+                ),
+            );
+            return None;
+        }
+        let f = f?;
+        let shape = Shape::Implicit(Arc::new(Implicit { f, bounds: (lo, hi) }));
+        return Some((shape, &r.material, r.name.clone()));
+    }
+    if let Some(p) = &e.parametric {
+        let r = p.get_ref();
+        let vars = ["u", "v"];
+        let fx = ck.formula("x", &r.x, &vars);
+        let fy = ck.formula("y", &r.y, &vars);
+        let fz = ck.formula("z", &r.z, &vars);
+        let u = param_range(ck, "u", &r.u);
+        let v = param_range(ck, "v", &r.v);
+        let res = match &r.resolution {
+            Some(res) => {
+                let [a, b] = res.get_ref();
+                let hint = "quads along u and v: 8 looks faceted, 64 looks smooth";
+                [
+                    ck.count("resolution[0]", a, 1..=1024, hint),
+                    ck.count("resolution[1]", b, 1..=1024, hint),
+                ]
+            }
+            None => [48, 24],
+        };
+        let (fx, fy, fz, u, v) = (fx?, fy?, fz?, u?, v?);
+        let surface = Parametric::new(fx, fy, fz, u, v, res);
+        if surface.mesh.triangles.is_empty() {
+            ck.error(
+                p.span(),
+                Problem::new(
+                    "the surface has no area: every triangle of its tessellation is degenerate",
+                    "x, y and z must depend on both u and v",
+                ),
+            );
+            return None;
+        }
+        let shape = Shape::Parametric(Arc::new(surface));
+        return Some((shape, &r.material, r.name.clone()));
+    }
+    None
+}
+
+/// `u = [lo, hi]` with `lo < hi`, both finite.
+fn param_range(ck: &mut Checker<'_>, name: &str, v: &Spanned<[Num; 2]>) -> Option<[f64; 2]> {
+    let a = v.get_ref();
+    let (lo, hi) = (*a[0].get_ref(), *a[1].get_ref());
+    let ok_lo = ck.check(a[0].span(), rules::finite(&format!("{name}[0]"), lo));
+    let ok_hi = ck.check(a[1].span(), rules::finite(&format!("{name}[1]"), hi));
+    if !(ok_lo && ok_hi) {
+        return None;
+    }
+    if lo < hi {
+        Some([lo, hi])
+    } else {
+        ck.error(
+            v.span(),
+            Problem::new(
+                format!("{name} = [{lo}, {hi}] is not a range; the first number must be the smaller"),
+                format!("e.g. {name} = [0.0, 6.283185] for a full turn"),
+            ),
+        );
+        None
+    }
+}
+
+/// `mesh = { vertices, triangles }` or `mesh = { obj = "file.obj" }`.
+fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
+    let r = m.get_ref();
+    let smooth = r.smooth.unwrap_or(false);
+    let (source, vertices, triangles, spans) = match (&r.obj, &r.vertices, &r.triangles) {
+        (Some(obj), None, None) => {
+            let (text, resolved) = match (ck.files)(obj.get_ref()) {
+                Ok(t) => t,
+                Err(why) => {
+                    ck.error(
+                        obj.span(),
+                        Problem::new(
+                            why,
+                            "the OBJ file is looked for next to the scene file; check its name",
+                        ),
+                    );
+                    return None;
+                }
+            };
+            let (v, t) = match super::obj::parse_obj(&text) {
+                Ok(vt) => vt,
+                Err(why) => {
+                    ck.error(
+                        obj.span(),
+                        Problem::new(
+                            format!("{}: {why}", obj.get_ref()),
+                            "the file must be a Wavefront OBJ with v and f lines",
+                        ),
+                    );
+                    return None;
+                }
+            };
+            (MeshSource::Obj { file: resolved }, v, t, None)
+        }
+        (None, Some(vs), Some(ts)) => {
+            let v: Vec<Vec3> = vs
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(i, p)| ck.vec3(&format!("vertices[{i}]"), p))
+                .collect();
+            let mut t = Vec::new();
+            let mut spans = Vec::new();
+            for (i, tri) in ts.get_ref().iter().enumerate() {
+                let mut idx = [0u32; 3];
+                for (k, x) in tri.get_ref().iter().enumerate() {
+                    let n = *x.get_ref();
+                    if n < 0 || n as usize >= v.len() {
+                        ck.error(
+                            x.span(),
+                            Problem::new(
+                                format!(
+                                    "triangles[{i}] names vertex {n}, but there are {} vertices (0 to {})",
+                                    v.len(),
+                                    v.len().saturating_sub(1)
+                                ),
+                                "vertices count from 0 in the order of the vertices list",
+                            ),
+                        );
+                    } else {
+                        idx[k] = n as u32;
+                    }
+                }
+                t.push(idx);
+                spans.push(tri.span());
+            }
+            (MeshSource::Inline, v, t, Some(spans))
+        }
+        _ => {
+            ck.error(
+                m.span(),
+                Problem::new(
+                    "a mesh needs either vertices and triangles, or obj (and not both)",
+                    "write mesh = { vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], triangles = [[0, 1, 2]], material = \"m\" } or mesh = { obj = \"model.obj\", material = \"m\" }",
+                ),
+            );
+            return None;
+        }
+    };
+    let mesh = Mesh::new(source, vertices, &triangles, smooth);
+    for &d in &mesh.degenerate {
+        let span = spans
+            .as_ref()
+            .and_then(|s| s.get(d as usize).cloned())
+            .unwrap_or_else(|| r.obj.as_ref().map_or_else(|| m.span(), Spanned::span));
+        ck.warn(
+            span,
+            format!(
+                "triangle {d} is degenerate (its vertices are collinear or repeated) and is skipped"
+            ),
+            "a triangle needs three distinct vertices that are not on one line; its cross product is zero, so it has no normal",
+        );
+    }
+    if mesh.triangles.is_empty() {
+        ck.error(
+            m.span(),
+            Problem::new(
+                "the mesh has no usable triangle",
+                "give at least one triangle of three distinct, non-collinear vertices",
+            ),
+        );
+        return None;
+    }
+    Some(mesh)
+}
+
+/// Where character `position` of a formula string stands in the file: the
+/// string's span starts at its opening quote.
+fn formula_span(text: &str, v: &Spanned<String>, position: usize) -> Range<usize> {
+    let span = v.span();
+    let raw = text.get(span.clone()).unwrap_or("");
+    let triple = raw.starts_with("\"\"\"") || raw.starts_with("'''");
+    let quote = if triple { 3 } else { 1 };
+    let inner = raw.get(quote..).unwrap_or("");
+    // Exact while the string has no escapes (a formula needs none).
+    let byte = inner
+        .char_indices()
+        .nth(position)
+        .map_or(inner.len().saturating_sub(quote), |(b, _)| b);
+    let start = (span.start + quote + byte).min(span.end);
+    start..(start + 1).min(span.end)
 }
 
 fn convert_light(
@@ -963,7 +1413,79 @@ pub fn scene_to_toml(scene: &Scene) -> String {
                     f(k[3])
                 );
             }
+            Shape::Mesh(ref m) => {
+                let _ = writeln!(s, "{}", mesh_toml(m, &mat));
+            }
+            Shape::Implicit(ref i) => {
+                let (lo, hi) = i.bounds;
+                let _ = writeln!(
+                    s,
+                    "implicit = {{ f = {}, bounds = [{}, {}], material = {mat} }}",
+                    q(&i.f.text),
+                    v(lo),
+                    v(hi)
+                );
+            }
+            Shape::Parametric(ref p) => {
+                let _ = writeln!(
+                    s,
+                    "parametric = {{ x = {}, y = {}, z = {}, u = [{:?}, {:?}], v = [{:?}, {:?}], resolution = [{}, {}], material = {mat} }}",
+                    q(&p.x.text),
+                    q(&p.y.text),
+                    q(&p.z.text),
+                    p.u[0],
+                    p.u[1],
+                    p.v[0],
+                    p.v[1],
+                    p.resolution[0],
+                    p.resolution[1]
+                );
+            }
         }
     }
     s
+}
+
+/// One mesh object as a scene-file line.
+fn mesh_toml(m: &Mesh, mat: &str) -> String {
+    let f = |x: f32| format!("{x:?}");
+    let v = |a: Vec3| format!("[{}, {}, {}]", f(a.x), f(a.y), f(a.z));
+    match &m.source {
+        MeshSource::TessellatedSphere {
+            center,
+            radius,
+            slices,
+            stacks,
+        } => format!(
+            "tessellated_sphere = {{ center = {}, radius = {}, slices = {slices}, stacks = {stacks}, material = {mat} }}",
+            v(*center),
+            f(*radius)
+        ),
+        MeshSource::Cube { center, size } => format!(
+            "cube = {{ center = {}, size = {}, material = {mat} }}",
+            v(*center),
+            f(*size)
+        ),
+        MeshSource::Obj { file } => format!(
+            "mesh = {{ obj = {}, smooth = {}, material = {mat} }}",
+            toml::Value::String(file.clone()),
+            m.vertex_normals.is_some()
+        ),
+        MeshSource::Inline | MeshSource::Parametric => {
+            let vs: Vec<String> = m.vertices.iter().map(|&p| v(p)).collect();
+            // Every input triangle, degenerate ones included, so that the
+            // file says what the teacher wrote.
+            let ts: Vec<String> = m
+                .input_triangles()
+                .iter()
+                .map(|t| format!("[{}, {}, {}]", t[0], t[1], t[2]))
+                .collect();
+            format!(
+                "mesh = {{ vertices = [{}], triangles = [{}], smooth = {}, material = {mat} }}",
+                vs.join(", "),
+                ts.join(", "),
+                m.vertex_normals.is_some()
+            )
+        }
+    }
 }

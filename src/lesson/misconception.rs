@@ -131,7 +131,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, bug: Misconception) -> Vec
     for y in 0..view.height {
         for x in 0..view.width {
             let ray = view.ray(x, y);
-            let c = match surface::surface_at(&scene.objects, view.eye, &ray) {
+            let c = match surface::surface_at(scene, view.eye, &ray) {
                 Some(sp) => shade(scene, &sp, bug),
                 None => scene.render.background,
             };

@@ -31,6 +31,7 @@
 //!   (`tests/fast.rs` checks every preset), at a fraction of the cost.
 
 pub mod fast;
+pub mod gouraud;
 mod plan;
 pub mod quality;
 pub mod reference;
@@ -426,7 +427,7 @@ impl Renderer {
             let t0 = Instant::now();
             self.gbuffer.resize(n);
             let mut hits = 0u64;
-            run(&mut || hits = primary_pass(&mut self.gbuffer, &scene.objects, view));
+            run(&mut || hits = primary_pass(&mut self.gbuffer, scene, view));
             stats.rays.primary = n as u64;
             stats.hit_pixels = hits;
             stats.pass("primary", true, t0, "camera, objects or size changed");
@@ -479,9 +480,10 @@ impl Renderer {
             let factors = &self.factors;
             let secondary = &self.secondary;
             let c = &mut counts;
-            run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, plan));
+            run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, plan, view));
         }
         stats.non_finite = counts.non_finite;
+        stats.rays.shadow += counts.shadow_rays;
         stats.terms = counts;
         stats.pass("shade", true, t0, "material and light colours applied");
     }
@@ -713,6 +715,7 @@ impl Renderer {
             diffuse: counts.diffuse,
             specular: counts.specular,
             non_finite: counts.non_finite,
+            shadow_rays: 0,
         };
         stats.non_finite = counts.non_finite;
     }
@@ -737,7 +740,7 @@ pub fn render(scene: &Scene, width: u32, height: u32) -> Frame {
 }
 
 /// Casts one ray per pixel; returns the number of hit pixels.
-fn primary_pass(gb: &mut GBuffer, objects: &[Object], view: &View) -> u64 {
+fn primary_pass(gb: &mut GBuffer, scene: &Scene, view: &View) -> u64 {
     let w = view.width as usize;
     let rows = gb
         .object
@@ -754,7 +757,7 @@ fn primary_pass(gb: &mut GBuffer, objects: &[Object], view: &View) -> u64 {
         let mut hits = 0u64;
         for x in 0..w {
             let ray = view.ray(x as u32, y as u32);
-            match surface::surface_at(objects, view.eye, &ray) {
+            match surface::surface_at(scene, view.eye, &ray) {
                 Some(sp) => {
                     obj[x] = sp.object as u32;
                     px[x] = sp.point.x;
@@ -864,7 +867,7 @@ fn secondary_pass(
                 // The same primary ray as the G-buffer's, re-cast for the
                 // few pixels that need the full hit record.
                 let ray = view.ray(x as u32, y as u32);
-                if let Some(sp) = surface::surface_at(&scene.objects, view.eye, &ray) {
+                if let Some(sp) = surface::surface_at(scene, view.eye, &ray) {
                     let s = trace::secondary(scene, plan, &sp, ray.dir, 0, 1.0, &mut counts);
                     *out = Vec3::from(s.color);
                 }
@@ -882,6 +885,7 @@ fn shade_pass(
     secondary: &[Vec3],
     scene: &Scene,
     plan: &Plan,
+    view: &View,
 ) -> TermCounts {
     let w = frame.width as usize;
     let transfer = scene.render.transfer;
@@ -909,8 +913,26 @@ fn shade_pass(
         for x in 0..w {
             let i = y * w + x;
             let o = gb.object[i];
+            let gouraud = if plan.gouraud && gouraud::mesh_of(scene, o as usize).is_some() {
+                // Gouraud pixels blend the colours lit at their triangle's
+                // corners; the ray is cast again for the triangle and the
+                // barycentric weights (the G-buffer keeps neither).
+                let ray = view.ray(x as u32, y as u32);
+                surface::surface_at(scene, view.eye, &ray)
+                    .and_then(|sp| gouraud::shade_point(scene, plan, &sp, view.eye))
+            } else {
+                None
+            };
             let (rgb, value) = if o == MISS {
                 (background, bg_linear)
+            } else if let Some(g) = gouraud {
+                c.shadow_rays += g.shadow_rays;
+                c.ambient += u64::from(terms.ambient) * 3;
+                let mut value = g.color;
+                if let Some(&s) = secondary.get(i) {
+                    value = shading::add_sat(value, s);
+                }
+                (color::to_rgb8_with(value, transfer, srgb_table), value)
             } else {
                 let m = materials
                     .get(o as usize)

@@ -49,6 +49,9 @@ pub struct Plan {
     /// Whether the secondary pass (mirror reflection, refraction) runs: only
     /// with `max_depth > 0` and a material with `kr > 0` or `kt > 0`.
     pub secondary: bool,
+    /// Whether some mesh is Gouraud-shaded (its pixels blend the colours
+    /// lit at the triangle's corners).
+    pub gouraud: bool,
     /// Every decision with its reason.
     pub decisions: Vec<Decision>,
 }
@@ -188,8 +191,25 @@ impl Plan {
             }
         }
         let secondary = depth > 0 && (mirror || glass);
+        let meshes = scene
+            .objects
+            .iter()
+            .any(|o| matches!(o.shape, crate::scene::Shape::Mesh(_) | crate::scene::Shape::Parametric(_)));
+        let gouraud = super::gouraud::any(scene);
+        decide(
+            "gouraud",
+            gouraud,
+            if gouraud {
+                "[render] shading = \"gouraud\": mesh pixels blend the colours lit at their triangle's corners".into()
+            } else if meshes {
+                format!("[render] shading = \"{}\"", scene.render.shading.name())
+            } else {
+                "no mesh or parametric surface in the scene".into()
+            },
+        );
         Plan {
             secondary,
+            gouraud,
             terms: Terms {
                 ambient,
                 diffuse,

@@ -7,7 +7,8 @@
 //! "what accuracy costs in time" compares the fast `f32` images with it, and
 //! tests check that the two agree to within a display code.
 
-use crate::scene::{LightKind, Model, Object, Scene, Shape};
+use crate::geometry::{Implicit, Mesh};
+use crate::scene::{LightKind, Model, Object, Scene, Shape, ShadingMode};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
@@ -70,7 +71,71 @@ fn hit_plane(
     Some((t, p, n.normalize()))
 }
 
-fn closest(objects: &[Object], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<Hit> {
+/// Every triangle tested in turn (no BVH), Möller-Trumbore in f64; the
+/// normal is the face normal (flat) or the interpolated vertex normals
+/// (Gouraud and Phong: the reference is the smooth surface that Gouraud
+/// shading approximates).
+fn hit_mesh(
+    m: &Mesh,
+    shading: ShadingMode,
+    o: DVec3,
+    d: DVec3,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3, DVec3)> {
+    let mut best: Option<(f64, usize, f64, f64)> = None;
+    let mut limit = t_max;
+    for (i, tri) in m.triangles.iter().enumerate() {
+        let [v0, v1, v2] = tri.map(|k| m.vertices[k as usize].as_dvec3());
+        let (e1, e2) = (v1 - v0, v2 - v0);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 {
+            continue;
+        }
+        let s = o - v0;
+        let b1 = s.dot(p) / det;
+        let q = s.cross(e1);
+        let b2 = d.dot(q) / det;
+        let t = e2.dot(q) / det;
+        if b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 && t > t_min && t < limit {
+            limit = t;
+            best = Some((t, i, b1, b2));
+        }
+    }
+    let (t, i, b1, b2) = best?;
+    let tri = m.triangles[i];
+    let [v0, v1, v2] = tri.map(|k| m.vertices[k as usize].as_dvec3());
+    let face = (v1 - v0).cross(v2 - v0).normalize();
+    let n = match (&m.vertex_normals, shading) {
+        (Some(vn), ShadingMode::Gouraud | ShadingMode::Phong) => {
+            let [n0, n1, n2] = tri.map(|k| vn[k as usize].as_dvec3());
+            let n = n0 * (1.0 - b1 - b2) + n1 * b1 + n2 * b2;
+            let n = n.try_normalize().unwrap_or(face);
+            // The interpolated normal on the side of the face normal.
+            if n.dot(face) < 0.0 { -n } else { n }
+        }
+        _ => face,
+    };
+    Some((t, v0 * (1.0 - b1 - b2) + v1 * b1 + v2 * b2, n))
+}
+
+/// The implicit surface's own root finder (there is no second one), with
+/// the exact gradient normal.
+fn hit_implicit(f: &Implicit, o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<(f64, DVec3, DVec3)> {
+    let start = o + d * t_min;
+    let ray = crate::geometry::Ray {
+        origin: start.as_vec3(),
+        dir: d.as_vec3(),
+    };
+    let limit = if t_max.is_finite() { (t_max - t_min) as f32 } else { f32::INFINITY };
+    let h = f.intersect(&ray, limit)?;
+    let p = h.point.as_dvec3();
+    let n = f.gradient(p).grad.try_normalize().unwrap_or(h.normal.as_dvec3());
+    Some((t_min + f64::from(h.t), p, n))
+}
+
+fn closest(objects: &[Object], shading: ShadingMode, o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     let mut limit = t_max;
     for (i, obj) in objects.iter().enumerate() {
@@ -79,6 +144,11 @@ fn closest(objects: &[Object], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Op
                 hit_sphere(center.as_dvec3(), f64::from(radius), o, d, t_min, limit)
             }
             Shape::Plane { coefficients } => hit_plane(coefficients, o, d, t_min, limit),
+            Shape::Mesh(ref m) => hit_mesh(m, shading, o, d, t_min, limit),
+            Shape::Parametric(ref p) => {
+                hit_mesh(&p.mesh, shading, o, d, t_min, limit)
+            }
+            Shape::Implicit(ref f) => hit_implicit(f, o, d, t_min, limit),
         };
         if let Some((t, p, n)) = h {
             limit = t;
@@ -94,7 +164,7 @@ fn eps(p: DVec3) -> f64 {
 }
 
 fn shade(scene: &Scene, o: DVec3, d: DVec3, depth: u32, throughput: f64) -> DVec3 {
-    let Some(h) = closest(&scene.objects, o, d, 0.0, f64::INFINITY) else {
+    let Some(h) = closest(&scene.objects, scene.render.shading, o, d, 0.0, f64::INFINITY) else {
         return scene.render.background.as_dvec3();
     };
     let _ = h.t;
@@ -151,7 +221,7 @@ fn shade(scene: &Scene, o: DVec3, d: DVec3, depth: u32, throughput: f64) -> DVec
             } else {
                 f64::INFINITY
             };
-            if closest(&scene.objects, start, lv, 0.0, limit).is_some() {
+            if closest(&scene.objects, scene.render.shading, start, lv, 0.0, limit).is_some() {
                 continue;
             }
         }

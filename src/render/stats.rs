@@ -60,6 +60,10 @@ pub struct TermCounts {
     /// Pixels whose linear value was not finite (must be 0).
     #[serde(skip)]
     pub non_finite: u64,
+    /// Shadow rays cast by the shade pass (from the corners of
+    /// Gouraud-shaded triangles); added to the frame's shadow rays.
+    #[serde(skip)]
+    pub shadow_rays: u64,
 }
 
 impl TermCounts {
@@ -79,6 +83,7 @@ impl TermCounts {
             diffuse: self.diffuse + o.diffuse,
             specular: self.specular + o.specular,
             non_finite: self.non_finite + o.non_finite,
+            shadow_rays: self.shadow_rays + o.shadow_rays,
         }
     }
 }

@@ -71,7 +71,7 @@ pub fn render_linear(scene: &Scene, w: u32, h: u32, samples: u32) -> (Vec<Vec3>,
                             let (ox, oy) = offset(x, y, i, j, g);
                             let ray = view.ray_at(x as f32 + ox as f32, y as f32 + oy as f32);
                             counts.primary += 1;
-                            let c = match surface::surface_at(&scene.objects, view.eye, &ray) {
+                            let c = match surface::surface_at(scene, view.eye, &ray) {
                                 Some(sp) => {
                                     let local = trace::local_color(scene, &plan, &sp, &mut counts);
                                     let s = trace::secondary(

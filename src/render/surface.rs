@@ -7,7 +7,8 @@
 
 use super::plan::PlannedLight;
 use crate::geometry::{self, Ray};
-use crate::scene::{LightKind, Model, Object, Scene};
+use crate::geometry::Mesh;
+use crate::scene::{LightKind, Model, NormalMethod, NormalSettings, Scene, ShadingMode, Shape};
 use crate::shading::{self, Incidence, LightGeometry};
 use glam::Vec3;
 
@@ -31,6 +32,8 @@ pub struct SurfacePoint {
     /// How far a ray leaving S must start from it to clear S's rounding
     /// error (see [`geometry::leave`]).
     pub offset: f32,
+    /// The triangle and barycentric weights, on a mesh or tessellation.
+    pub patch: Option<geometry::Patch>,
 }
 
 /// V = (Q - S)/|Q - S|. If S rounds onto the eye, the reversed ray
@@ -41,22 +44,104 @@ pub fn view_vector(eye: Vec3, s: Vec3, ray_dir: impl FnOnce() -> Vec3) -> Vec3 {
     (eye - s).try_normalize().unwrap_or_else(|| -ray_dir())
 }
 
-/// S, N and V for the primary ray `ray` from `eye`.
+/// S, N and V for the ray `ray` seen from `eye` (the camera's eye for a
+/// primary ray, the ray's origin for a reflected one).
 #[must_use]
-pub fn surface_at(objects: &[Object], eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
-    let hit = geometry::intersect(objects, ray)?;
+pub fn surface_at(scene: &Scene, eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
+    let hit = geometry::intersect(&scene.objects, ray)?;
     let s = hit.surface;
     let view = view_vector(eye, s.point, || ray.dir);
-    let normal = geometry::face_forward(s.normal, view);
+    let shape = &scene.objects.get(hit.object)?.shape;
+    let settings = &scene.render;
+    let sn = shading_normal(shape, &s, settings.shading, &settings.normals);
+    let ns = settings.normals;
+    // Which side faces the viewer is decided by the geometric normal (for
+    // a mesh, the face's); the shading normal follows it.
+    let (normal, flipped) = if ns.flip {
+        (-sn.unit, true)
+    } else if s.normal.dot(view) < 0.0 {
+        (-sn.unit, true)
+    } else {
+        (sn.unit, false)
+    };
+    let offset = geometry::offset_distance(s.error, normal);
+    let (normal, offset) = if ns.normalize || !(sn.length > 0.0) {
+        (normal, offset)
+    } else {
+        // The "forgot to normalize" mistake: N keeps its raw length. Rays
+        // leaving S are still pushed off by the same distance.
+        (normal * sn.length, offset / sn.length)
+    };
     Some(SurfacePoint {
         object: hit.object,
         t: s.t,
         point: s.point,
         geometric_normal: s.normal,
         normal,
-        flipped: normal != s.normal,
+        flipped,
         view,
-        offset: geometry::offset_distance(s.error, normal),
+        offset,
+        patch: s.patch,
+    })
+}
+
+/// The normal the lighting uses, before face-forwarding, and the length
+/// it had before normalizing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadingNormal {
+    /// Unit normal.
+    pub unit: Vec3,
+    /// Length of the raw normal (1 for a normal that is unit by nature).
+    pub length: f32,
+}
+
+/// The shading normal at a hit: the formula's normal for spheres, planes
+/// and implicit surfaces (exact or central-difference gradient); for a
+/// mesh or tessellation, the face normal (flat) or the barycentric blend of
+/// the corner normals, renormalized (Gouraud and Phong), on the face's side.
+#[must_use]
+pub fn shading_normal(
+    shape: &Shape,
+    s: &geometry::SurfaceHit,
+    mode: ShadingMode,
+    ns: &NormalSettings,
+) -> ShadingNormal {
+    let exact = ShadingNormal {
+        unit: s.normal,
+        length: s.raw_length,
+    };
+    match shape {
+        Shape::Implicit(f) if ns.method == NormalMethod::Central => {
+            let g = f.central_gradient(s.point.as_dvec3(), ns.step).grad;
+            match g.try_normalize().and_then(|n| n.as_vec3().try_normalize()) {
+                Some(unit) => ShadingNormal {
+                    unit,
+                    length: g.length() as f32,
+                },
+                None => exact,
+            }
+        }
+        Shape::Mesh(m) => mesh_normal(m, s, mode).unwrap_or(exact),
+        Shape::Parametric(p) => mesh_normal(&p.mesh, s, mode).unwrap_or(exact),
+        _ => exact,
+    }
+}
+
+fn mesh_normal(m: &Mesh, s: &geometry::SurfaceHit, mode: ShadingMode) -> Option<ShadingNormal> {
+    let patch = s.patch?;
+    if mode == ShadingMode::Flat {
+        return None;
+    }
+    let [n0, n1, n2] = m.corner_normals(patch.triangle as usize);
+    let [b1, b2] = patch.b;
+    let blend = n0 * (1.0 - b1 - b2) + n1 * b1 + n2 * b2;
+    let unit = blend.try_normalize()?;
+    // Vertex normals of a consistently wound mesh lie on the face's side;
+    // keep it so even where they do not (a badly made OBJ).
+    let unit = if unit.dot(s.normal) < 0.0 { -unit } else { unit };
+    Some(ShadingNormal {
+        unit,
+        length: blend.length(),
     })
 }
 

@@ -111,6 +111,15 @@ pub fn schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
 /// value through the cached passes; this is for points seen in mirrors.
 #[must_use]
 pub fn local_color(scene: &Scene, plan: &Plan, sp: &SurfacePoint, counts: &mut RayCounts) -> Vec3 {
+    // A Gouraud-shaded mesh blends its corners' colours, lit from where
+    // this ray came from.
+    if plan.gouraud {
+        let eye = sp.point + sp.view * sp.t;
+        if let Some(g) = super::gouraud::shade_point(scene, plan, sp, eye) {
+            counts.shadow += g.shadow_rays;
+            return g.color;
+        }
+    }
     let m = scene.material_of(sp.object);
     let ia = shading::ambient_strength(&scene.lights);
     let mut value = shading::ambient(m, ia, plan.terms);
@@ -137,7 +146,7 @@ pub fn trace(
     throughput: f32,
     counts: &mut RayCounts,
 ) -> Vec3 {
-    let Some(sp) = surface::surface_at(&scene.objects, ray.origin, ray) else {
+    let Some(sp) = surface::surface_at(scene, ray.origin, ray) else {
         return scene.render.background;
     };
     let local = local_color(scene, plan, &sp, counts);

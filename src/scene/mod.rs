@@ -16,7 +16,9 @@
 
 pub mod rules;
 
+use crate::geometry::{Implicit, Mesh, Parametric};
 use glam::Vec3;
+use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 /// A pinhole camera (SPEC section 3).
@@ -156,6 +158,93 @@ pub struct RenderSettings {
     pub terms: Terms,
     /// The `[quality]` table (kept here with the other render settings).
     pub quality: Quality,
+    /// `[render] shading`: how meshes and tessellations are shaded.
+    pub shading: ShadingMode,
+    /// The `[normals]` table: how normals are computed, and the mistakes a
+    /// lesson may switch on on purpose.
+    pub normals: NormalSettings,
+}
+
+/// Shading frequency for polygon meshes and parametric tessellations
+/// (spheres, planes and implicit surfaces always get their exact normal
+/// at every pixel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadingMode {
+    /// One normal per face: every triangle is one flat colour (with a
+    /// point light, V and L still vary a little across it).
+    Flat,
+    /// Lighting computed at the three vertices with their normals, the
+    /// colours interpolated across the triangle (Gouraud 1971). A highlight
+    /// that falls inside a triangle is lost or smeared.
+    Gouraud,
+    /// The vertex normals interpolated across the triangle and renormalized,
+    /// lighting per pixel (Phong 1975).
+    #[default]
+    Phong,
+}
+
+impl ShadingMode {
+    /// Every mode, in the order the app lists them.
+    pub const ALL: [ShadingMode; 3] = [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong];
+
+    /// The name used in the scene file.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadingMode::Flat => "flat",
+            ShadingMode::Gouraud => "gouraud",
+            ShadingMode::Phong => "phong",
+        }
+    }
+}
+
+/// How the gradient of an implicit surface is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalMethod {
+    /// Exactly, by automatic differentiation (dual numbers).
+    #[default]
+    Exact,
+    /// By central differences with the step [`NormalSettings::step`].
+    Central,
+}
+
+/// The `[normals]` table.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NormalSettings {
+    /// Exact or central-difference gradients (implicit surfaces).
+    pub method: NormalMethod,
+    /// The central-difference step, relative to the surface's size
+    /// (its bounding box diagonal). Default `1e-4`.
+    pub step: f64,
+    /// Normalize N (default). Off shows the mistake of lighting with the
+    /// raw normal: a sphere's `S - C`, a triangle's cross product, `grad f`,
+    /// or an interpolated normal that was not renormalized.
+    pub normalize: bool,
+    /// Reverse the winding (negate every normal) and stop face-forwarding,
+    /// as a renderer that trusts the normal's sign does: the mistake of a
+    /// mesh listed clockwise.
+    pub flip: bool,
+}
+
+impl Default for NormalSettings {
+    fn default() -> Self {
+        Self {
+            method: NormalMethod::Exact,
+            step: 1e-4,
+            normalize: true,
+            flip: false,
+        }
+    }
+}
+
+impl NormalSettings {
+    /// True when nothing is changed from the correct computation.
+    #[must_use]
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 impl Default for RenderSettings {
@@ -166,6 +255,8 @@ impl Default for RenderSettings {
             transfer: Transfer::Linear,
             terms: Terms::ALL,
             quality: Quality::default(),
+            shading: ShadingMode::Phong,
+            normals: NormalSettings::default(),
         }
     }
 }
@@ -322,7 +413,11 @@ impl Light {
 }
 
 /// The geometry of an object.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// Spheres and planes are a few numbers; meshes and the surfaces given by
+/// formulas carry their data (triangles, BVH, parsed formulas) behind an
+/// `Arc`, so cloning a scene (the app does, for every edit) stays cheap.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// A sphere with centre C and radius r > 0. Normal `(S - C)/r`.
     Sphere {
@@ -336,21 +431,33 @@ pub enum Shape {
         /// `[A, B, C, D]`; `(A, B, C)` is non-zero.
         coefficients: [f32; 4],
     },
+    /// A triangle mesh (inline, from an OBJ file, or generated). Face normal
+    /// `normalize((V1 - V0) x (V2 - V0))`.
+    Mesh(Arc<Mesh>),
+    /// An implicit surface `f(x, y, z) = 0`. Normal `grad f / |grad f|`.
+    Implicit(Arc<Implicit>),
+    /// A parametric surface `P(u, v)`. Normal `normalize(dP/du x dP/dv)`.
+    Parametric(Arc<Parametric>),
 }
 
 impl Shape {
-    /// `"sphere"` or `"plane"`, as in the scene file and the probe JSON.
+    /// `"sphere"`, `"plane"`, `"mesh"`, `"implicit"` or `"parametric"`, as
+    /// in the probe JSON (generated meshes, `tessellated_sphere` and `cube`
+    /// in the file, are `"mesh"`).
     #[must_use]
     pub fn kind_name(&self) -> &'static str {
         match self {
             Shape::Sphere { .. } => "sphere",
             Shape::Plane { .. } => "plane",
+            Shape::Mesh(_) => "mesh",
+            Shape::Implicit(_) => "implicit",
+            Shape::Parametric(_) => "parametric",
         }
     }
 }
 
 /// One `[[objects]]` entry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Object {
     /// Optional display name.
     pub name: Option<String>,
@@ -361,7 +468,7 @@ pub struct Object {
 }
 
 /// A whole validated scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// The observer.
     pub camera: Camera,

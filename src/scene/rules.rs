@@ -292,6 +292,22 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
                 );
                 push(format!("{p}.coefficients"), finite("D", f64::from(k[3])));
             }
+            Shape::Mesh(ref m) => {
+                if m.triangles.is_empty() {
+                    push(
+                        format!("{p}.triangles"),
+                        Err(Problem::new(
+                            "the mesh has no usable triangle",
+                            "give at least one triangle of three distinct, non-collinear vertices",
+                        )),
+                    );
+                }
+                if m.vertices.iter().any(|v| !v.is_finite()) {
+                    push(format!("{p}.vertices"), Err(Problem::new("a vertex is not finite", "use finite coordinates")));
+                }
+            }
+            // Checked when the formulas were parsed.
+            Shape::Implicit(_) | Shape::Parametric(_) => {}
         }
     }
     out

@@ -352,7 +352,7 @@ impl Ctx<'_> {
             return false;
         };
         let ray = self.view.ray(x as u32, y as u32);
-        let Some(sp) = super::surface::surface_at(&self.scene.objects, self.view.eye, &ray) else {
+        let Some(sp) = super::surface::surface_at(self.scene, self.view.eye, &ray) else {
             return false;
         };
         super::surface::evaluate_light(
@@ -424,6 +424,9 @@ impl FastScene {
 
         for o in &scene.objects {
             let shape = match o.shape {
+                // Meshes and formula surfaces are rendered by the scalar
+                // passes only.
+                Shape::Mesh(_) | Shape::Implicit(_) | Shape::Parametric(_) => return false,
                 Shape::Sphere { center, radius } => {
                     let c = center.as_dvec3();
                     let r = f64::from(radius);
@@ -521,8 +524,8 @@ impl FastScene {
         self.planes = planes;
         for pl in &plan.lights {
             for o in &scene.objects {
-                let side = match (pl.kind, o.shape) {
-                    (LightKind::Point { position, .. }, Shape::Plane { coefficients: k }) => {
+                let side = match (pl.kind, &o.shape) {
+                    (LightKind::Point { position, .. }, &Shape::Plane { coefficients: k }) => {
                         let n = DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2]));
                         let v = n.dot(position.as_dvec3()) + f64::from(k[3]);
                         if v > 0.0 {

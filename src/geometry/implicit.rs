@@ -1,0 +1,269 @@
+//! Implicit surfaces `f(x, y, z) = 0`, such as `x^2 + y^2/4 + z^2 - 1`.
+//!
+//! **Normal.** The gradient `grad f = (df/dx, df/dy, df/dz)` is
+//! perpendicular to the level set `f = 0`, so `N = +- grad f / |grad f|`
+//! (the sign is settled by face-forwarding, as for every surface). It is
+//! computed *exactly* with dual numbers ([`super::formula::Dual`]): one
+//! evaluation of `f` on `(x + e1, y + e2, z + e3)` returns the three partial
+//! derivatives, with no step size to choose. For comparison, the
+//! central-difference gradient `(f(S + h ex) - f(S - h ex)) / 2h` (and so
+//! on) is offered with a step `h` relative to the surface's size: too large
+//! a step blurs the shape (truncation error `~h^2`), too small a step
+//! drowns the difference in rounding (error `~eps |f| / h`).
+//!
+//! **Intersection.** `f` is not assumed to be a distance bound (sphere
+//! tracing would need that), so the ray is searched by *interval
+//! subdivision*: over a piece of the ray, interval arithmetic bounds every
+//! value `f` can take; if the bounds exclude 0, that piece holds no surface
+//! and is skipped whole. Pieces that may hold it are halved, nearest half
+//! first, down to a small length; there a sign change of `f` between the
+//! ends is refined by bisection. The first root found is the closest.
+//! Touching the surface without crossing it (a tangent ray) is not a hit.
+
+use super::formula::{Dual, Formula, Interval};
+use super::{Ray, SurfaceHit, gamma};
+use glam::{DVec3, Vec3};
+
+/// Pieces of the ray shorter than `diagonal / LEAF_DIVISIONS` are not
+/// halved further but tested for a sign change.
+pub const LEAF_DIVISIONS: f64 = 128.0;
+
+/// Points a leaf piece is sampled at for a sign change.
+pub const LEAF_SAMPLES: u32 = 4;
+
+/// An implicit surface inside a bounding box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Implicit {
+    /// `f(x, y, z)`; the surface is `f = 0`.
+    pub f: Formula,
+    /// The box corners (min, max) the surface is searched in.
+    pub bounds: (Vec3, Vec3),
+}
+
+/// The gradient at a point, with the values that make it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gradient {
+    /// `f` at the point (about 0 on the surface).
+    pub value: f64,
+    /// `(df/dx, df/dy, df/dz)`.
+    pub grad: DVec3,
+}
+
+impl Implicit {
+    /// The length of the box's diagonal: the surface's scale.
+    #[must_use]
+    pub fn scale(&self) -> f64 {
+        (self.bounds.1 - self.bounds.0).as_dvec3().length()
+    }
+
+    /// `f` at `p`.
+    #[must_use]
+    pub fn value(&self, p: DVec3) -> f64 {
+        self.f.eval(&[p.x, p.y, p.z])
+    }
+
+    /// The exact gradient at `p` by forward-mode automatic differentiation.
+    #[must_use]
+    pub fn gradient(&self, p: DVec3) -> Gradient {
+        let r: Dual<3> = self
+            .f
+            .eval(&[Dual::var(p.x, 0), Dual::var(p.y, 1), Dual::var(p.z, 2)]);
+        Gradient {
+            value: r.v,
+            grad: DVec3::from_array(r.d),
+        }
+    }
+
+    /// The central-difference gradient at `p` with step `h = relative *
+    /// scale` (six evaluations of `f`).
+    #[must_use]
+    pub fn central_gradient(&self, p: DVec3, relative: f64) -> Gradient {
+        let h = relative * self.scale();
+        let g = DVec3::new(
+            self.value(p + DVec3::X * h) - self.value(p - DVec3::X * h),
+            self.value(p + DVec3::Y * h) - self.value(p - DVec3::Y * h),
+            self.value(p + DVec3::Z * h) - self.value(p - DVec3::Z * h),
+        ) / (2.0 * h);
+        Gradient {
+            value: self.value(p),
+            grad: g,
+        }
+    }
+
+    /// The range of `f` over the box spanned by `a` and `b`.
+    fn range(&self, a: DVec3, b: DVec3) -> Interval {
+        self.f.eval(&[
+            Interval::new(a.x, b.x),
+            Interval::new(a.y, b.y),
+            Interval::new(a.z, b.z),
+        ])
+    }
+
+    /// The first crossing of `f = 0` with `0 < t < t_max`.
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let o = ray.origin.as_dvec3();
+        let d = ray.dir.as_dvec3();
+        let (lo, hi) = (self.bounds.0.as_dvec3(), self.bounds.1.as_dvec3());
+        let (mut t0, mut t1) = (0.0f64, f64::from(t_max).min(f64::MAX));
+        let inv = d.recip();
+        for a in 0..3 {
+            let (n, f) = ((lo[a] - o[a]) * inv[a], (hi[a] - o[a]) * inv[a]);
+            let (n, f) = if n > f { (f, n) } else { (n, f) };
+            if n.is_nan() || f.is_nan() {
+                // The ray lies in a face plane: keep the range when inside.
+                if o[a] < lo[a] || o[a] > hi[a] {
+                    return None;
+                }
+                continue;
+            }
+            t0 = t0.max(n);
+            t1 = t1.min(f);
+        }
+        if !(t0 < t1) {
+            return None;
+        }
+        let scale = self.scale();
+        let leaf = scale / LEAF_DIVISIONS;
+        let at = |t: f64| o + d * t;
+        // Depth-first, nearest piece first: the first root found is the
+        // closest one.
+        let mut stack = [(0.0f64, 0.0f64); 64];
+        stack[0] = (t0, t1);
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let (a, b) = stack[sp];
+            let (pa, pb) = (at(a), at(b));
+            if !self.range(pa.min(pb), pa.max(pb)).contains_zero() {
+                continue;
+            }
+            if b - a > leaf && sp + 2 <= stack.len() {
+                let m = 0.5 * (a + b);
+                stack[sp] = (m, b);
+                stack[sp + 1] = (a, m);
+                sp += 2;
+                continue;
+            }
+            if let Some(t) = self.crossing(o, d, a, b) {
+                if t > 0.0 && (t as f32) > 0.0 {
+                    return self.hit(o, d, t, scale);
+                }
+            }
+        }
+        None
+    }
+
+    /// The first sign change of `f` on `[a, b]`, looked for at
+    /// [`LEAF_SAMPLES`] steps (a surface may enter and leave inside one
+    /// piece), then refined by the Illinois variant of regula falsi: each
+    /// step cuts where the straight line through the bracket's ends meets
+    /// 0, and halves the weight of an end that stays, so it converges in a
+    /// few steps even where f is curved; it keeps a bracket, so it cannot
+    /// leave the piece.
+    fn crossing(&self, o: DVec3, d: DVec3, a: f64, b: f64) -> Option<f64> {
+        let f = |t: f64| self.value(o + d * t);
+        let mut t0 = a;
+        let mut f0 = f(a);
+        if f0 == 0.0 {
+            return Some(a);
+        }
+        for k in 1..=LEAF_SAMPLES {
+            let t1 = if k == LEAF_SAMPLES {
+                b
+            } else {
+                a + (b - a) * f64::from(k) / f64::from(LEAF_SAMPLES)
+            };
+            let f1 = f(t1);
+            if sign_change(f0, f1) {
+                return Some(refine(&f, t0, f0, t1, f1));
+            }
+            t0 = t1;
+            f0 = f1;
+        }
+        None
+    }
+
+    fn hit(&self, o: DVec3, d: DVec3, t: f64, scale: f64) -> Option<SurfaceHit> {
+        let p = o + d * t;
+        let point = p.as_vec3();
+        if !point.is_finite() {
+            return None;
+        }
+        let (normal, raw) = self.unit_normal(p);
+        // Bisection stops within a few ulps of t; the point's error is that
+        // times the direction, plus the rounding of o + d t.
+        let error = point.abs() * gamma(4)
+            + Vec3::splat((t.abs() * 4.0 * f64::EPSILON + scale * 1e-12) as f32);
+        Some(SurfaceHit {
+            t: t as f32,
+            point,
+            normal,
+            error,
+            raw_length: raw as f32,
+            patch: None,
+        })
+    }
+
+    /// The unit gradient normal at `p` and the gradient's length. Where the
+    /// gradient vanishes (a singular point, such as a cone's apex), the
+    /// central-difference gradient with a coarse step stands in, and +y as
+    /// the last resort: never NaN.
+    #[must_use]
+    pub fn unit_normal(&self, p: DVec3) -> (Vec3, f64) {
+        let g = self.gradient(p).grad;
+        if let Some(n) = g.try_normalize().and_then(|n| n.as_vec3().try_normalize()) {
+            return (n, g.length());
+        }
+        let c = self.central_gradient(p, 1e-3).grad;
+        let n = c
+            .try_normalize()
+            .and_then(|n| n.as_vec3().try_normalize())
+            .unwrap_or(Vec3::Y);
+        (n, c.length())
+    }
+}
+
+/// Illinois regula falsi on a bracket `[lo, hi]` with `f(lo) = flo` and
+/// `f(hi) = fhi` of opposite signs.
+fn refine(f: &impl Fn(f64) -> f64, mut lo: f64, mut flo: f64, mut hi: f64, mut fhi: f64) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..60 {
+        let t = if flo == fhi {
+            0.5 * (lo + hi)
+        } else {
+            (lo * fhi - hi * flo) / (fhi - flo)
+        };
+        let t = if t > lo && t < hi { t } else { 0.5 * (lo + hi) };
+        if !(t > lo && t < hi) {
+            break; // the bracket is two adjacent floats
+        }
+        let ft = f(t);
+        if ft == 0.0 {
+            return t;
+        }
+        if sign_change(flo, ft) {
+            hi = t;
+            fhi = ft;
+            if side == -1 {
+                flo *= 0.5;
+            }
+            side = -1;
+        } else {
+            lo = t;
+            flo = ft;
+            if side == 1 {
+                fhi *= 0.5;
+            }
+            side = 1;
+        }
+        if (hi - lo) <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()) {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn sign_change(a: f64, b: f64) -> bool {
+    (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0)
+}
