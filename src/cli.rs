@@ -92,6 +92,10 @@ pub enum Command {
         /// Render threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Draw the normal field (short normals on a grid), and dP/du, dP/dv
+        /// at the probed point of a parametric surface.
+        #[arg(long)]
+        normal_field: bool,
     },
     /// Print every intermediate value of the lighting at one pixel.
     Probe {
@@ -310,7 +314,8 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
             probe,
             stats,
             threads,
-        }) => render(&scene, &output, size, probe, stats, threads),
+            normal_field,
+        }) => render(&scene, &output, size, probe, stats, threads, normal_field),
         Some(Command::Probe {
             scene,
             pixel,
@@ -404,6 +409,7 @@ fn render(
     probe_px: Option<(u32, u32)>,
     stats: bool,
     threads: usize,
+    normal_field: bool,
 ) -> ExitCode {
     let scene = match load(scene) {
         Ok(s) => s,
@@ -417,6 +423,9 @@ fn render(
     let mut r = Renderer::new(threads);
     let frame = crate::render::quality::render_frame(&mut r, &scene, size.0, size.1);
     let mut rgba = frame.rgba.clone();
+    if normal_field {
+        overlay::draw_normal_field(&mut rgba, size.0, size.1, &scene, (size.1 / 16).max(12));
+    }
     if let Some((x, y)) = probe_px {
         let p = probe::probe(&scene, size.0, size.1, x, y);
         overlay::draw_probe(
@@ -425,7 +434,10 @@ fn render(
             size.1,
             &scene,
             &p,
-            &OverlayOptions::default(),
+            &OverlayOptions {
+                tangents: normal_field,
+                ..OverlayOptions::default()
+            },
         );
     }
     if let Err(e) = io::write_png(output, size.0, size.1, &rgba) {

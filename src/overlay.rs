@@ -52,6 +52,11 @@ pub fn style_of(name: &str) -> ArrowStyle {
             rgb: [204, 121, 167],
             dash: &[1.0, 1.5],
         },
+        // PU, PV: the tangents dP/du and dP/dv of a parametric surface.
+        Some('P') => ArrowStyle {
+            rgb: [86, 180, 233],
+            dash: &[2.0, 1.0],
+        },
         _ => ArrowStyle {
             rgb: [230, 159, 0],
             dash: &[4.0, 1.5, 1.0, 1.5],
@@ -68,6 +73,9 @@ pub struct OverlayOptions {
     pub arrow_length: f32,
     /// Label height as a share of the image height (a floor of 9 px applies).
     pub label_size: f32,
+    /// Also draw the tangents dP/du (PU) and dP/dv (PV) at a probed point
+    /// of a parametric surface (goes with [`draw_normal_field`]).
+    pub tangents: bool,
 }
 
 impl Default for OverlayOptions {
@@ -76,6 +84,7 @@ impl Default for OverlayOptions {
             line_width: 0.006,
             arrow_length: 0.2,
             label_size: 0.035,
+            tangents: false,
         }
     }
 }
@@ -186,7 +195,22 @@ pub fn draw_probe(
         return;
     };
     let mut placed: Vec<Vec2> = vec![s2];
-    for a in arrows(probe) {
+    let mut all = arrows(probe);
+    if opt.tangents
+        && let Some(crate::probe::NormalDerivation::Parametric { du, dv, .. }) =
+            &probe.normal_derivation
+    {
+        for (label, t) in [("PU", du), ("PV", dv)] {
+            let d = glam::DVec3::from_array(*t).normalize_or_zero().as_vec3();
+            if d != Vec3::ZERO {
+                all.push(Arrow {
+                    label: label.into(),
+                    dir: d,
+                });
+            }
+        }
+    }
+    for a in all {
         let st = style_of(&a.label);
         let Some((p0, p1)) = screen_arrow(&view, s, a.dir, length) else {
             continue;
@@ -212,6 +236,47 @@ pub fn draw_probe(
         text(&mut pixmap, &a.label, at, label, st.rgb, lw * 0.9);
     }
     dot(&mut pixmap, s2, lw * 1.6);
+    rgba.copy_from_slice(pixmap.data());
+}
+
+/// Draws the normal field: the shading normal N (face-forwarded, as the
+/// lighting uses it) at surface points on a grid `spacing` pixels apart,
+/// as short arrows. On a mesh in flat mode the arrows of one triangle are
+/// parallel; in Phong mode they turn smoothly; a flipped normal points into
+/// the surface.
+pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene, spacing: u32) {
+    let Some(mut pixmap) = Pixmap::new(width, height) else {
+        return;
+    };
+    if rgba.len() != pixmap.data().len() {
+        return;
+    }
+    pixmap.data_mut().copy_from_slice(rgba);
+    let view = View::new(&scene.camera, width, height);
+    let spacing = spacing.max(8);
+    let h = height as f32;
+    let lw = (0.0025 * h).max(1.0);
+    let length = spacing as f32 * 0.8;
+    let st = style_of("N");
+    let mut y = spacing / 2;
+    while y < height {
+        let mut x = spacing / 2;
+        while x < width {
+            let ray = view.ray(x, y);
+            if let Some(sp) = crate::render::surface::surface_at(scene, view.eye, &ray) {
+                let n = sp.normal.normalize_or_zero();
+                if let Some((p0, p1)) = screen_arrow(&view, sp.point, n, length) {
+                    if (p1 - p0).length() < lw * 3.0 {
+                        dot(&mut pixmap, p0, lw);
+                    } else {
+                        arrow(&mut pixmap, p0, p1, lw, st);
+                    }
+                }
+            }
+            x += spacing;
+        }
+        y += spacing;
+    }
     rgba.copy_from_slice(pixmap.data());
 }
 

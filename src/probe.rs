@@ -11,10 +11,11 @@
 
 use crate::camera::View;
 use crate::color;
+use crate::render::surface::SurfacePoint;
 use crate::render::{Plan, PlannedLight, surface};
-use crate::scene::{LightKind, Model, Scene, Transfer};
+use crate::scene::{LightKind, Model, NormalMethod, Scene, ShadingMode, Shape, Transfer};
 use crate::shading;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use serde::Serialize;
 
 /// One light at the probed point (ambient lights are summed into `ambient`).
@@ -139,6 +140,14 @@ pub struct Probe {
     /// Mirror reflection and refraction at S (when the scene has them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub secondary: Option<crate::render::trace::Secondary>,
+    /// How the normal at S was computed (`None` for a miss).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_derivation: Option<NormalDerivation>,
+    /// The Gouraud blend, for a Gouraud-shaded mesh (the colour then comes
+    /// from here, not from the per-pixel lights, which are listed for
+    /// comparison).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gouraud: Option<GouraudProbe>,
     /// The linear sum I (the background colour for a miss).
     pub color: [f32; 3],
     /// The display transfer.
@@ -192,6 +201,8 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
         material_specular: None,
         lights: Vec::new(),
         secondary: None,
+        normal_derivation: None,
+        gouraud: None,
         color: scene.render.background.to_array(),
         transfer,
         display: color::to_rgb8(scene.render.background, transfer),
@@ -279,6 +290,26 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
             specular: c.specular.to_array(),
         });
     }
+    p.normal_derivation = normal_derivation(scene, &sp);
+    if plan.gouraud
+        && let Some(g) = crate::render::gouraud::shade_point(scene, &plan, &sp, view.eye)
+    {
+        sum = g.color;
+        p.gouraud = Some(GouraudProbe {
+            weights: g.weights,
+            corners: g
+                .corners
+                .iter()
+                .map(|c| GouraudCorner {
+                    position: c.position.to_array(),
+                    normal: c.normal.to_array(),
+                    view: c.view.to_array(),
+                    color: c.color.to_array(),
+                })
+                .collect(),
+            blended: g.color.to_array(),
+        });
+    }
     if plan.secondary && (m.kr > 0.0 || m.kt > 0.0) {
         let mut counts = crate::render::RayCounts::default();
         let s = crate::render::trace::secondary(scene, &plan, &sp, ray.dir, 0, 1.0, &mut counts);
@@ -288,6 +319,407 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
     p.color = sum.to_array();
     p.display = color::to_rgb8(sum, transfer);
     p
+}
+
+/// How the normal at S was obtained, with every intermediate value: the
+/// lecture's five ways of computing a normal (`probe --json` prints it as
+/// `normal_derivation`, tagged by `kind`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum NormalDerivation {
+    /// `N = (S - C) / r`.
+    Sphere {
+        /// C
+        center: [f32; 3],
+        /// r
+        radius: f32,
+        /// `S - C` (length r).
+        s_minus_c: [f32; 3],
+        /// The unit normal.
+        normal: [f32; 3],
+    },
+    /// `N = (A, B, C) / |(A, B, C)|`.
+    Plane {
+        /// `(A, B, C)`
+        abc: [f32; 3],
+        /// `|(A, B, C)|`
+        length: f32,
+        /// The unit normal.
+        normal: [f32; 3],
+    },
+    /// A mesh triangle: `N = normalize((V1 - V0) x (V2 - V0))`, and for
+    /// Gouraud or Phong shading the blend of the vertex normals.
+    Triangle {
+        /// Index among the mesh's kept triangles.
+        triangle: u32,
+        /// Index in the input (the file's `triangles` list or the OBJ).
+        input_index: u32,
+        /// V0, V1, V2 in winding order.
+        vertices: [[f32; 3]; 3],
+        /// `V1 - V0`
+        edge1: [f32; 3],
+        /// `V2 - V0`
+        edge2: [f32; 3],
+        /// `(V1 - V0) x (V2 - V0)` (length: twice the area).
+        cross: [f32; 3],
+        /// `|cross|`
+        cross_length: f32,
+        /// The unit face normal.
+        face_normal: [f32; 3],
+        /// Barycentric weights `(w0, w1, w2)` of S.
+        barycentric: [f32; 3],
+        /// The corner normals (vertex normals of a smooth mesh, or the face
+        /// normal of a faceted one).
+        vertex_normals: [[f32; 3]; 3],
+        /// `w0 N0 + w1 N1 + w2 N2` before renormalizing.
+        blended: [f32; 3],
+        /// Its length (< 1 inside the triangle unless the normals agree).
+        blended_length: f32,
+        /// The shading frequency, which decides the normal used.
+        shading: &'static str,
+        /// The normal the lighting used (before face-forwarding).
+        used: [f32; 3],
+    },
+    /// An implicit surface: `N = grad f / |grad f|`.
+    Implicit {
+        /// `f(x, y, z)` as written.
+        formula: String,
+        /// `f(S)` (about 0).
+        value: f64,
+        /// `(df/dx, df/dy, df/dz)` at S, exact (dual numbers).
+        gradient: [f64; 3],
+        /// `|grad f|`
+        gradient_length: f64,
+        /// The exact unit normal.
+        normal: [f64; 3],
+        /// The central-difference step `h` (relative step times the box
+        /// diagonal).
+        step: f64,
+        /// The central-difference gradient with that step.
+        central_gradient: [f64; 3],
+        /// The angle between the exact and the central-difference normal,
+        /// in degrees.
+        central_error_degrees: f64,
+        /// `"exact"` or `"central"`: which one the lighting used.
+        method: &'static str,
+    },
+    /// A parametric surface: `N = normalize(dP/du x dP/dv)`.
+    Parametric {
+        /// `x(u, v)`, `y(u, v)`, `z(u, v)` as written.
+        formulas: [String; 3],
+        /// `(u, v)` at S (interpolated from the triangle's vertices).
+        uv: [f64; 2],
+        /// `P(u, v)` on the exact surface.
+        point: [f64; 3],
+        /// `dP/du`, exact.
+        du: [f64; 3],
+        /// `dP/dv`, exact.
+        dv: [f64; 3],
+        /// `dP/du x dP/dv`.
+        cross: [f64; 3],
+        /// `|dP/du x dP/dv|`
+        cross_length: f64,
+        /// The exact unit normal (the limit where the cross product is 0).
+        normal: [f64; 3],
+        /// True at a pole or fold, where the cross product vanishes.
+        degenerate: bool,
+        /// The tessellation's triangle and the normal the lighting used.
+        triangle: Box<NormalDerivation>,
+    },
+}
+
+fn f3(v: DVec3) -> [f64; 3] {
+    v.to_array()
+}
+
+/// The derivation of the normal at `sp`.
+#[must_use]
+pub fn normal_derivation(scene: &Scene, sp: &SurfacePoint) -> Option<NormalDerivation> {
+    let shape = &scene.objects.get(sp.object)?.shape;
+    let settings = &scene.render;
+    Some(match shape {
+        &Shape::Sphere { center, radius } => NormalDerivation::Sphere {
+            center: center.to_array(),
+            radius,
+            s_minus_c: (sp.point - center).to_array(),
+            normal: sp.geometric_normal.to_array(),
+        },
+        &Shape::Plane { coefficients: k } => {
+            let abc = Vec3::new(k[0], k[1], k[2]);
+            NormalDerivation::Plane {
+                abc: abc.to_array(),
+                length: abc.length(),
+                normal: sp.geometric_normal.to_array(),
+            }
+        }
+        Shape::Mesh(m) => triangle_derivation(m, sp, settings.shading)?,
+        Shape::Implicit(f) => {
+            let p = sp.point.as_dvec3();
+            let g = f.gradient(p);
+            let (n, _) = f.unit_normal(p);
+            let n = n.as_dvec3();
+            let c = f.central_gradient(p, settings.normals.step);
+            // The angle as atan2(|a x b|, a.b): acos of a dot product near 1
+            // would lose every digit of a small angle.
+            let exact = g.grad.try_normalize().unwrap_or(n);
+            let cn = c.grad.try_normalize().unwrap_or(DVec3::ZERO);
+            let angle = exact.cross(cn).length().atan2(exact.dot(cn)).to_degrees();
+            NormalDerivation::Implicit {
+                formula: f.f.text.clone(),
+                value: g.value,
+                gradient: f3(g.grad),
+                gradient_length: g.grad.length(),
+                normal: f3(n),
+                step: settings.normals.step * f.scale(),
+                central_gradient: f3(c.grad),
+                central_error_degrees: if angle.is_finite() { angle } else { 180.0 },
+                method: match settings.normals.method {
+                    NormalMethod::Exact => "exact",
+                    NormalMethod::Central => "central",
+                },
+            }
+        }
+        Shape::Parametric(ps) => {
+            let tri = triangle_derivation(&ps.mesh, sp, settings.shading)?;
+            let patch = sp.patch?;
+            let [u, v] = ps.uv_at(patch.triangle as usize, patch.b)?;
+            let t = ps.tangents(u, v);
+            NormalDerivation::Parametric {
+                formulas: [ps.x.text.clone(), ps.y.text.clone(), ps.z.text.clone()],
+                uv: [u, v],
+                point: f3(t.point),
+                du: f3(t.du),
+                dv: f3(t.dv),
+                cross: f3(t.cross),
+                cross_length: t.cross.length(),
+                normal: f3(t.normal),
+                degenerate: t.degenerate,
+                triangle: Box::new(tri),
+            }
+        }
+    })
+}
+
+fn triangle_derivation(
+    m: &crate::geometry::Mesh,
+    sp: &SurfacePoint,
+    mode: ShadingMode,
+) -> Option<NormalDerivation> {
+    let patch = sp.patch?;
+    let i = patch.triangle as usize;
+    let [v0, v1, v2] = m.corners(i)?;
+    let (e1, e2) = (v1 - v0, v2 - v0);
+    let cross = *m.face_cross.get(i)?;
+    let face = *m.face_normals.get(i)?;
+    let [b1, b2] = patch.b;
+    let w = [1.0 - b1 - b2, b1, b2];
+    let ns = m.corner_normals(i);
+    let blended = ns[0] * w[0] + ns[1] * w[1] + ns[2] * w[2];
+    let used = match mode {
+        ShadingMode::Flat => face,
+        _ => {
+            let u = blended.try_normalize().unwrap_or(face);
+            if u.dot(face) < 0.0 { -u } else { u }
+        }
+    };
+    Some(NormalDerivation::Triangle {
+        triangle: patch.triangle,
+        input_index: m.input_index.get(i).copied().unwrap_or(0),
+        vertices: [v0.to_array(), v1.to_array(), v2.to_array()],
+        edge1: e1.to_array(),
+        edge2: e2.to_array(),
+        cross: cross.to_array(),
+        cross_length: cross.length(),
+        face_normal: face.to_array(),
+        barycentric: w,
+        vertex_normals: ns.map(|n| n.to_array()),
+        blended: blended.to_array(),
+        blended_length: blended.length(),
+        shading: mode.name(),
+        used: used.to_array(),
+    })
+}
+
+/// The Gouraud computation at S: the three lit corners and the blend.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GouraudProbe {
+    /// Barycentric weights `(w0, w1, w2)`.
+    pub weights: [f32; 3],
+    /// Per corner: position, normal, V and the colour lit there.
+    pub corners: Vec<GouraudCorner>,
+    /// `w0 I0 + w1 I1 + w2 I2`.
+    pub blended: [f32; 3],
+}
+
+/// One corner of a Gouraud-shaded triangle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GouraudCorner {
+    /// The vertex.
+    pub position: [f32; 3],
+    /// Its normal (viewer's side).
+    pub normal: [f32; 3],
+    /// V at the vertex.
+    pub view: [f32; 3],
+    /// The Phong colour there.
+    pub color: [f32; 3],
+}
+
+fn d3(a: [f64; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", a[0], a[1], a[2])
+}
+
+impl NormalDerivation {
+    /// The derivation as lines of text for the computation panel.
+    #[must_use]
+    pub fn explain(&self) -> Vec<String> {
+        match self {
+            NormalDerivation::Sphere {
+                center,
+                radius,
+                s_minus_c,
+                normal,
+            } => vec![
+                format!("   sphere: C = {}, r = {radius}", v3(*center)),
+                format!("   S - C = {}", v3(*s_minus_c)),
+                format!("   N = (S - C)/r = {}", v3(*normal)),
+            ],
+            NormalDerivation::Plane {
+                abc,
+                length,
+                normal,
+            } => vec![
+                format!(
+                    "   plane: (A, B, C) = {}, |(A, B, C)| = {length:.4}",
+                    v3(*abc)
+                ),
+                format!("   N = (A, B, C)/|(A, B, C)| = {}", v3(*normal)),
+            ],
+            NormalDerivation::Triangle {
+                triangle,
+                input_index,
+                vertices,
+                edge1,
+                edge2,
+                cross,
+                cross_length,
+                face_normal,
+                barycentric,
+                vertex_normals,
+                blended,
+                blended_length,
+                shading,
+                used,
+            } => {
+                let mut v = vec![
+                    format!(
+                        "   triangle {input_index} (kept triangle {triangle}), vertices in winding order:"
+                    ),
+                    format!(
+                        "   V0 = {}, V1 = {}, V2 = {}",
+                        v3(vertices[0]),
+                        v3(vertices[1]),
+                        v3(vertices[2])
+                    ),
+                    format!("   V1 - V0 = {}, V2 - V0 = {}", v3(*edge1), v3(*edge2)),
+                    format!(
+                        "   (V1 - V0) x (V2 - V0) = {} (length {cross_length:.4} = 2 x area)",
+                        v3(*cross)
+                    ),
+                    format!("   face normal = cross/|cross| = {}", v3(*face_normal)),
+                ];
+                if *shading != "flat" {
+                    v.push(format!(
+                        "   S = {:.3} V0 + {:.3} V1 + {:.3} V2 (barycentric weights)",
+                        barycentric[0], barycentric[1], barycentric[2]
+                    ));
+                    v.push(format!(
+                        "   corner normals N0 = {}, N1 = {}, N2 = {}",
+                        v3(vertex_normals[0]),
+                        v3(vertex_normals[1]),
+                        v3(vertex_normals[2])
+                    ));
+                    v.push(format!(
+                        "   w0 N0 + w1 N1 + w2 N2 = {} (length {blended_length:.4}), renormalized = {}",
+                        v3(*blended),
+                        v3(*used)
+                    ));
+                }
+                v.push(format!("   shading = {shading}: N = {}", v3(*used)));
+                v
+            }
+            NormalDerivation::Implicit {
+                formula,
+                value,
+                gradient,
+                gradient_length,
+                normal,
+                step,
+                central_gradient,
+                central_error_degrees,
+                method,
+            } => vec![
+                format!("   implicit: f(x, y, z) = {formula}, f(S) = {value:.3e}"),
+                format!(
+                    "   df/dx = {:.4}, df/dy = {:.4}, df/dz = {:.4} (exact, dual numbers)",
+                    gradient[0], gradient[1], gradient[2]
+                ),
+                format!(
+                    "   |grad f| = {gradient_length:.4}, N = grad f/|grad f| = {}",
+                    d3(*normal)
+                ),
+                format!(
+                    "   central differences, h = {step:.3e}: grad f ~ {} ({central_error_degrees:.2e} degrees off)",
+                    d3(*central_gradient)
+                ),
+                format!("   the lighting uses the {method} gradient"),
+            ],
+            NormalDerivation::Parametric {
+                formulas,
+                uv,
+                point,
+                du,
+                dv,
+                cross,
+                cross_length,
+                normal,
+                degenerate,
+                triangle,
+            } => {
+                let mut v = vec![
+                    format!(
+                        "   parametric: x = {}, y = {}, z = {}",
+                        formulas[0], formulas[1], formulas[2]
+                    ),
+                    format!(
+                        "   (u, v) at S = ({:.4}, {:.4}), P(u, v) = {}",
+                        uv[0],
+                        uv[1],
+                        d3(*point)
+                    ),
+                    format!(
+                        "   dP/du = {}, dP/dv = {} (exact, dual numbers)",
+                        d3(*du),
+                        d3(*dv)
+                    ),
+                    format!(
+                        "   dP/du x dP/dv = {} (length {cross_length:.4})",
+                        d3(*cross)
+                    ),
+                ];
+                if *degenerate {
+                    v.push(format!(
+                        "   the cross product vanishes here (a pole): N is its limit from inside the domain, {}",
+                        d3(*normal)
+                    ));
+                } else {
+                    v.push(format!("   N = normalize(dP/du x dP/dv) = {}", d3(*normal)));
+                }
+                v.push("   rendered as a tessellation:".into());
+                v.extend(triangle.explain());
+                v
+            }
+        }
+    }
 }
 
 fn v3(a: [f32; 3]) -> String {
@@ -328,9 +760,18 @@ impl Probe {
         let _ = writeln!(s, "   S (point) = {}", v3(point));
         let _ = writeln!(s, "\n2. Unit vectors at S (all point away from S)");
         let _ = writeln!(s, "   V = (Q - S)/|Q - S| = {}", v3(view));
+        if let Some(d) = &self.normal_derivation {
+            let _ = writeln!(s, "   How N is computed here:");
+            for line in d.explain() {
+                let _ = writeln!(s, "{line}");
+            }
+        }
         let how = match kind {
             "sphere" => "(S - C)/r",
             "plane" => "normalize(A, B, C)",
+            "implicit" => "grad f/|grad f|",
+            "parametric" => "the tessellation's normal",
+            "mesh" => "the triangle's normal",
             _ => "the surface normal",
         };
         let _ = writeln!(

@@ -63,6 +63,11 @@ fn one_sample_supersampling_equals_the_renderer() {
 fn the_f64_path_agrees_with_the_f32_renderer_within_a_code() {
     for (name, _) in crate::util::presets() {
         let scene = preset(&name);
+        if lightlab::render::Plan::for_scene(&scene).gouraud {
+            // The reference is the smooth surface Gouraud shading only
+            // approximates (`gouraud_differs_from_the_smooth_reference`).
+            continue;
+        }
         let (w, h) = (96, 72);
         let r64 = reference::render_linear(&scene, w, h, 1);
         let frame = lightlab::render::render(&scene, w, h);

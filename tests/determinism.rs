@@ -418,6 +418,7 @@ fn scaled(mut scene: Scene, s: f32) -> Scene {
                 *radius *= s;
             }
             lightlab::scene::Shape::Plane { coefficients } => coefficients[3] *= s,
+            _ => {}
         }
     }
     scene

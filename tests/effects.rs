@@ -366,8 +366,11 @@ proptest! {
         let target = center + hit_dir * radius;
         let origin = target - incoming * radius * 3.0;
         let ray = Ray { origin, dir: incoming };
-        let objects = [Object { name: None, shape, material: 0 }];
-        let Some(sp) = surface::surface_at(&objects, origin, &ray) else {
+        let scene = Scene {
+            objects: vec![Object { name: None, shape: shape.clone(), material: 0 }],
+            ..lightlab::io::parse_scene(lightlab::io::presets::SCENES[0].2, "default").map(|l| l.scene).unwrap_or_else(|e| panic!("{e}"))
+        };
+        let Some(sp) = surface::surface_at(&scene, origin, &ray) else {
             return Ok(());
         };
         let n = sp.normal;

@@ -9,7 +9,7 @@ use crate::util::{preset, presets};
 use glam::Vec3;
 use lightlab::render::fast::math;
 use lightlab::render::{Frame, RenderPath, Renderer, SimdLevel};
-use lightlab::scene::{Model, Scene, Transfer};
+use lightlab::scene::{Model, Scene, Shape, Transfer};
 
 const LEVELS: [SimdLevel; 3] = [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Baseline];
 
@@ -51,6 +51,18 @@ fn difference(a: &Frame, b: &Frame) -> (u8, usize) {
 fn assert_close(name: &str, scene: &Scene, w: u32, h: u32) {
     let reference = scalar(scene, w, h);
     assert_eq!(reference.stats.path, "scalar");
+    let analytic = scene
+        .objects
+        .iter()
+        .all(|o| matches!(o.shape, Shape::Sphere { .. } | Shape::Plane { .. }));
+    if !analytic {
+        // Meshes and formula surfaces: the fast path hands the frame to the
+        // scalar passes, which must then make the very same bytes.
+        let f = fast(scene, w, h, SimdLevel::detect());
+        assert_eq!(f.stats.path, "scalar", "{name}");
+        assert_eq!(f.rgba, reference.rgba, "{name}");
+        return;
+    }
     for level in levels() {
         let f = fast(scene, w, h, level);
         assert_eq!(f.stats.path, format!("fast ({})", level.name()), "{name}");

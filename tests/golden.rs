@@ -134,3 +134,35 @@ fn golden_comparison_detects_a_change() {
     assert!(failure.contains("max difference"), "{failure}");
     assert!(wrote_actual && wrote_diff);
 }
+
+#[test]
+fn golden_images_of_surface_presets_in_each_shading_frequency() {
+    // Meshes and tessellations in flat, Gouraud and Phong shading: the
+    // three images of each preset must differ from each other, and each
+    // must match its golden file.
+    use lightlab::scene::ShadingMode;
+    let dir = root().join("tests/golden");
+    std::fs::create_dir_all(&dir).expect("tests/golden can be created");
+    let mut failures = Vec::new();
+    for name in ["mesh-coarse", "mesh-fine", "parametric", "surfaces"] {
+        let base = crate::util::preset(name);
+        let mut images = Vec::new();
+        for mode in ShadingMode::ALL {
+            let mut scene = base.clone();
+            scene.render.shading = mode;
+            let tag = format!("{name}-{}", mode.name());
+            failures.extend(check_golden(&tag, &scene, &dir, bless()));
+            images.push(render_rgb(&tag, &scene));
+        }
+        assert!(
+            images[0] != images[1],
+            "{name}: flat and Gouraud look alike"
+        );
+        assert!(
+            images[1] != images[2],
+            "{name}: Gouraud and Phong look alike"
+        );
+        assert!(images[0] != images[2], "{name}: flat and Phong look alike");
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

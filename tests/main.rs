@@ -13,4 +13,5 @@ mod probe;
 mod robust;
 mod scene_errors;
 mod shading;
+mod surfaces;
 mod util;

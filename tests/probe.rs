@@ -204,6 +204,16 @@ fn probe_sum_is_ambient_plus_lights() {
         }
         let p = probe(&scene, 96, 72, 48, 36);
         assert!(p.hit, "{name}: the centre sees the sphere");
+        if let Some(g) = &p.gouraud {
+            // Gouraud: the blend of the corners' colours, which are each the
+            // Phong sum at a vertex.
+            let mut i = glam::Vec3::ZERO;
+            for (c, w) in g.corners.iter().zip(g.weights) {
+                i += glam::Vec3::from(c.color) * w;
+            }
+            crate::util::close3(i, p.color, 1e-6);
+            continue;
+        }
         let mut i = glam::Vec3::from(p.ambient.expect("ambient"));
         for l in &p.lights {
             i += glam::Vec3::from(l.diffuse) + glam::Vec3::from(l.specular);

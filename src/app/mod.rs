@@ -142,6 +142,9 @@ pub struct LightLab {
     pub ui_scale: f32,
     /// Render with a typical mistake (the "misconception lens").
     pub lens: Option<Misconception>,
+    /// Draw small normals on a grid over the image (and dP/du, dP/dv at
+    /// the clicked point of a parametric surface).
+    pub normal_field: bool,
     /// The colour theme.
     pub theme: classroom::Theme,
     /// Presenter mode: full screen, large, high contrast.
@@ -261,6 +264,7 @@ impl LightLab {
             quiz: quiz_panel::QuizState::default(),
             ui_scale: 1.0,
             lens: None,
+            normal_field: false,
             theme: classroom::Theme::Dark,
             presenter: false,
             saved_look: None,
@@ -413,6 +417,12 @@ impl LightLab {
     /// The frame's pixels with the probe overlay drawn on.
     fn composed_rgba(&self, frame: &Frame) -> Vec<u8> {
         let mut rgba = frame.rgba.clone();
+        if self.normal_field
+            && let Some(s) = &self.frame_scene
+        {
+            let spacing = (frame.height / 16).max(12);
+            crate::overlay::draw_normal_field(&mut rgba, frame.width, frame.height, s, spacing);
+        }
         if let (Some(p), Some(s)) = (&self.probe, &self.frame_scene) {
             crate::overlay::draw_probe(
                 &mut rgba,
@@ -435,9 +445,13 @@ impl LightLab {
                 line_width: d.line_width * 2.0,
                 arrow_length: d.arrow_length * 1.2,
                 label_size: d.label_size * 1.8,
+                tangents: self.normal_field,
             }
         } else {
-            d
+            crate::overlay::OverlayOptions {
+                tangents: self.normal_field,
+                ..d
+            }
         }
     }
 

@@ -47,6 +47,17 @@ pub fn controls(app: &mut LightLab, ui: &mut Ui) {
             .default_open(true)
             .show(ui, |ui| material_panel(app, ui, &g));
     }
+    let has_surfaces = app.scene.objects.iter().any(|o| {
+        !matches!(
+            o.shape,
+            crate::scene::Shape::Sphere { .. } | crate::scene::Shape::Plane { .. }
+        )
+    });
+    if any(&["shading", "normals", "tessellation"]) {
+        egui::CollapsingHeader::new("Surfaces and normals")
+            .default_open(has_surfaces)
+            .show(ui, |ui| surfaces_panel(app, ui, &g));
+    }
     if any(&["lights"]) {
         egui::CollapsingHeader::new("Lights")
             .default_open(true)
@@ -419,4 +430,120 @@ fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
             *v = before;
         }
     });
+}
+
+/// Shading frequency, how normals are computed, the tessellation of
+/// generated meshes, and the normal mistakes a teacher can show on purpose.
+pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
+    use crate::scene::{NormalMethod, ShadingMode, Shape};
+    let r = &mut app.scene.render;
+    gated(ui, g, "shading", "shading", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Shading:");
+            for m in ShadingMode::ALL {
+                let tip = match m {
+                    ShadingMode::Flat => "one normal per triangle: facets",
+                    ShadingMode::Gouraud => {
+                        "light the vertices, blend the colours: a highlight inside a triangle is lost"
+                    }
+                    ShadingMode::Phong => "blend the normals, light every pixel",
+                };
+                ui.radio_value(&mut r.shading, m, m.name()).on_hover_text(tip);
+            }
+        });
+    });
+    gated(ui, g, "normals", "normals", |ui| {
+        let n = &mut r.normals;
+        ui.horizontal(|ui| {
+            ui.label("Gradient:");
+            ui.radio_value(&mut n.method, NormalMethod::Exact, "exact (dual numbers)");
+            ui.radio_value(&mut n.method, NormalMethod::Central, "central differences");
+        });
+        if n.method == NormalMethod::Central {
+            ui.add(
+                egui::Slider::new(&mut n.step, 1e-15..=0.5)
+                    .logarithmic(true)
+                    .text("step h (relative)"),
+            )
+            .on_hover_text(
+                "h = step x the surface's size; too large blurs, too small drowns in rounding",
+            );
+            ui.horizontal(|ui| {
+                if ui.button("step too large").clicked() {
+                    n.step = 0.2;
+                }
+                if ui.button("good step").clicked() {
+                    n.step = 1e-5;
+                }
+                if ui.button("step too small").clicked() {
+                    n.step = 1e-13;
+                }
+            });
+        }
+        ui.horizontal(|ui| {
+            ui.label("Mistakes:");
+            let mut raw = !n.normalize;
+            ui.checkbox(&mut raw, "unnormalized N")
+                .on_hover_text("light with S - C, (A, B, C), the raw cross product or grad f");
+            n.normalize = !raw;
+            ui.checkbox(&mut n.flip, "flipped N (reversed winding)")
+                .on_hover_text("negate N and trust its sign (no face-forwarding)");
+        });
+    });
+    gated(ui, g, "tessellation", "tessellation", |ui| {
+        for i in 0..app.scene.objects.len() {
+            let name = app.scene.objects[i]
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("object {i}"));
+            let rebuilt = match &app.scene.objects[i].shape {
+                Shape::Mesh(m) => match m.source {
+                    crate::geometry::MeshSource::TessellatedSphere {
+                        center,
+                        radius,
+                        mut slices,
+                        mut stacks,
+                    } => {
+                        let (s0, t0) = (slices, stacks);
+                        ui.add(
+                            egui::Slider::new(&mut slices, 3..=128).text(format!("{name} slices")),
+                        );
+                        ui.add(
+                            egui::Slider::new(&mut stacks, 2..=64).text(format!("{name} stacks")),
+                        );
+                        ((slices, stacks) != (s0, t0)).then(|| {
+                            Shape::Mesh(std::sync::Arc::new(
+                                crate::geometry::Mesh::tessellated_sphere(
+                                    center, radius, slices, stacks,
+                                ),
+                            ))
+                        })
+                    }
+                    _ => None,
+                },
+                Shape::Parametric(p) => {
+                    let [mut nu, mut nv] = p.resolution;
+                    let old = [nu, nv];
+                    ui.add(egui::Slider::new(&mut nu, 1..=256).text(format!("{name} u quads")));
+                    ui.add(egui::Slider::new(&mut nv, 1..=256).text(format!("{name} v quads")));
+                    ([nu, nv] != old).then(|| {
+                        Shape::Parametric(std::sync::Arc::new(crate::geometry::Parametric::new(
+                            p.x.clone(),
+                            p.y.clone(),
+                            p.z.clone(),
+                            p.u,
+                            p.v,
+                            [nu, nv],
+                        )))
+                    })
+                }
+                _ => None,
+            };
+            if let Some(s) = rebuilt {
+                app.scene.objects[i].shape = s;
+            }
+        }
+    });
+    ui.checkbox(&mut app.normal_field, "draw the normal field")
+        .on_hover_text("small normals on a grid of surface points; on a parametric surface, dP/du and dP/dv at the clicked point");
 }

@@ -414,10 +414,10 @@ impl Parser<'_> {
             self.at += 1;
             Ok(())
         } else {
-            let found = self
-                .tokens
-                .get(self.at)
-                .map_or_else(|| "the end of the formula".to_string(), |t| t.kind.describe());
+            let found = self.tokens.get(self.at).map_or_else(
+                || "the end of the formula".to_string(),
+                |t| t.kind.describe(),
+            );
             Err(FormulaError {
                 position: self.pos(),
                 message: format!("expected '{c}', found {found}"),
@@ -819,19 +819,14 @@ impl Number for Interval {
             return Self::constant(1.0) / self.powi(-k);
         }
         if k % 2 == 0 {
-            let (a, b) = (self.lo.powi(k), self.hi.powi(k));
-            let (a, b) = if k == 2 {
-                (self.lo * self.lo, self.hi * self.hi)
-            } else {
-                (a, b)
-            };
+            let (a, b) = (Number::powi(self.lo, k), Number::powi(self.hi, k));
             if self.contains(0.0) {
                 Self::new(0.0, a.max(b))
             } else {
                 Self::new(a, b)
             }
         } else {
-            self.monotone(|x| x.powi(k))
+            self.monotone(|x| Number::powi(x, k))
         }
     }
     fn pow(self, e: Self) -> Self {

@@ -56,7 +56,7 @@ pub enum MeshSource {
 }
 
 /// A triangle mesh, ready to be intersected.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Mesh {
     /// Where it came from.
     pub source: MeshSource,
@@ -83,6 +83,19 @@ pub struct Mesh {
     pub out_of_range: Vec<u32>,
     bvh: Vec<Node>,
     order: Vec<u32>,
+}
+
+impl std::fmt::Debug for Mesh {
+    /// A summary: a mesh's arrays are too long to read in a message.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mesh")
+            .field("source", &self.source)
+            .field("vertices", &self.vertices.len())
+            .field("triangles", &self.triangles.len())
+            .field("smooth", &self.vertex_normals.is_some())
+            .field("degenerate", &self.degenerate)
+            .finish_non_exhaustive()
+    }
 }
 
 impl PartialEq for Mesh {
@@ -116,12 +129,7 @@ impl Mesh {
     /// and triangles with out-of-range indices are skipped (and listed);
     /// `smooth` asks for area-weighted vertex normals.
     #[must_use]
-    pub fn new(
-        source: MeshSource,
-        vertices: Vec<Vec3>,
-        input: &[[u32; 3]],
-        smooth: bool,
-    ) -> Self {
+    pub fn new(source: MeshSource, vertices: Vec<Vec3>, input: &[[u32; 3]], smooth: bool) -> Self {
         let mut m = Self {
             source,
             vertices,
@@ -188,7 +196,11 @@ impl Mesh {
             let theta = std::f64::consts::PI * f64::from(j) / f64::from(stacks);
             for i in 0..slices {
                 let phi = std::f64::consts::TAU * f64::from(i) / f64::from(slices);
-                let d = DVec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+                let d = DVec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.cos(),
+                    -theta.sin() * phi.sin(),
+                );
                 v.push((c + d * r).as_vec3());
             }
         }
@@ -282,9 +294,9 @@ impl Mesh {
     /// The smallest box around every vertex.
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.bvh
-            .first()
-            .map_or((Vec3::ZERO, Vec3::ZERO), |n| (n.min.as_vec3(), n.max.as_vec3()))
+        self.bvh.first().map_or((Vec3::ZERO, Vec3::ZERO), |n| {
+            (n.min.as_vec3(), n.max.as_vec3())
+        })
     }
 
     fn build_bvh(&mut self) {
@@ -296,7 +308,10 @@ impl Mesh {
         }
         let boxes: Vec<(DVec3, DVec3)> = (0..n)
             .map(|i| {
-                let [a, b, c] = self.corners(i).unwrap_or([Vec3::ZERO; 3]).map(Vec3::as_dvec3);
+                let [a, b, c] = self
+                    .corners(i)
+                    .unwrap_or([Vec3::ZERO; 3])
+                    .map(Vec3::as_dvec3);
                 (a.min(b).min(c), a.max(b).max(c))
             })
             .collect();
@@ -309,7 +324,8 @@ impl Mesh {
         });
         let mut stack = vec![(0usize, 0usize, n)];
         while let Some((node, lo, hi)) = stack.pop() {
-            let (mut bmin, mut bmax) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+            let (mut bmin, mut bmax) =
+                (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
             let (mut cmin, mut cmax) = (bmin, bmax);
             for &t in &self.order[lo..hi] {
                 let (a, b) = boxes[t as usize];

@@ -68,7 +68,14 @@ impl Parametric {
     /// Builds the surface and tessellates it (`resolution` is clamped to at
     /// least 1 x 1 and at most 1024 x 1024).
     #[must_use]
-    pub fn new(x: Formula, y: Formula, z: Formula, u: [f64; 2], v: [f64; 2], resolution: [u32; 2]) -> Self {
+    pub fn new(
+        x: Formula,
+        y: Formula,
+        z: Formula,
+        u: [f64; 2],
+        v: [f64; 2],
+        resolution: [u32; 2],
+    ) -> Self {
         let resolution = resolution.map(|r| r.clamp(1, 1024));
         let mut s = Self {
             x,
@@ -86,7 +93,11 @@ impl Parametric {
     /// `P(u, v)`.
     #[must_use]
     pub fn point(&self, u: f64, v: f64) -> DVec3 {
-        DVec3::new(self.x.eval(&[u, v]), self.y.eval(&[u, v]), self.z.eval(&[u, v]))
+        DVec3::new(
+            self.x.eval(&[u, v]),
+            self.y.eval(&[u, v]),
+            self.z.eval(&[u, v]),
+        )
     }
 
     /// `P`, `dP/du`, `dP/dv` and their cross product, exactly.
@@ -202,7 +213,11 @@ impl Parametric {
     pub fn uv_at(&self, tri: usize, b: [f32; 2]) -> Option<[f64; 2]> {
         let uv = self.mesh.vertex_uv.as_ref()?;
         let t = self.mesh.triangles.get(tri)?;
-        let w = [1.0 - f64::from(b[0]) - f64::from(b[1]), f64::from(b[0]), f64::from(b[1])];
+        let w = [
+            1.0 - f64::from(b[0]) - f64::from(b[1]),
+            f64::from(b[0]),
+            f64::from(b[1]),
+        ];
         let mut out = [0.0; 2];
         for (k, &vi) in t.iter().enumerate() {
             let p = uv.get(vi as usize)?;

@@ -68,6 +68,31 @@ pub const SCENES: &[(&str, &str, &str)] = &[
         "all-effects",
         include_str!("../../assets/scenes/all-effects.toml"),
     ),
+    (
+        "mesh sphere, coarse",
+        "mesh-coarse",
+        include_str!("../../assets/scenes/mesh-coarse.toml"),
+    ),
+    (
+        "mesh sphere, fine",
+        "mesh-fine",
+        include_str!("../../assets/scenes/mesh-fine.toml"),
+    ),
+    (
+        "implicit surfaces",
+        "implicit",
+        include_str!("../../assets/scenes/implicit.toml"),
+    ),
+    (
+        "parametric surfaces",
+        "parametric",
+        include_str!("../../assets/scenes/parametric.toml"),
+    ),
+    (
+        "all surfaces",
+        "surfaces",
+        include_str!("../../assets/scenes/surfaces.toml"),
+    ),
 ];
 
 /// The built-in lessons: (file stem in `lessons/`, TOML text), in teaching order.

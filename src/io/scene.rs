@@ -10,19 +10,19 @@
 //! never half-loaded.
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
-use crate::scene::rules::{self, Problem};
 use crate::geometry::formula::Formula;
 use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
+use crate::scene::rules::{self, Problem};
 use crate::scene::{
-    Arithmetic, Camera, Effects, Light, LightKind, Material, Model, NormalMethod, Object,
-    Quality, RenderSettings, Scene, ShadingMode, Shape, Terms, Transfer,
+    Arithmetic, Camera, Effects, Light, LightKind, Material, Model, NormalMethod, Object, Quality,
+    RenderSettings, Scene, ShadingMode, Shape, Terms, Transfer,
 };
-use std::sync::Arc;
 use glam::Vec3;
 use indexmap::IndexMap;
 use serde::Deserialize;
 use std::fmt::Write as _;
 use std::ops::Range;
+use std::sync::Arc;
 use toml::Spanned;
 
 type Num = Spanned<f64>;
@@ -366,7 +366,13 @@ impl Checker<'_> {
         }
     }
     /// A whole number in `range`.
-    fn count(&mut self, name: &str, v: &Spanned<i64>, range: std::ops::RangeInclusive<i64>, hint: &str) -> u32 {
+    fn count(
+        &mut self,
+        name: &str,
+        v: &Spanned<i64>,
+        range: std::ops::RangeInclusive<i64>,
+        hint: &str,
+    ) -> u32 {
         let x = *v.get_ref();
         if range.contains(&x) {
             x as u32
@@ -576,7 +582,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                     st.span(),
                     Problem::new(
                         format!("step = {x} is out of range; step must be in (0, 1]"),
-                        "the step is relative to the surface's size: 1e-4 is accurate, 0.2 too large, 1e-14 too small",
+                        "the step is relative to the surface's size: 1e-5 is accurate, 0.2 too large, 1e-14 too small",
                     ),
                 );
             }
@@ -832,7 +838,11 @@ fn convert_shape<'r>(
         let center = ck.vec3("center", &r.center);
         let radius = ck.num_rule(&r.radius, |x| rules::positive("radius", x));
         warn_tiny_sphere(ck, &r.radius, center, radius, eye);
-        return Some((Shape::Sphere { center, radius }, &r.material, r.name.clone()));
+        return Some((
+            Shape::Sphere { center, radius },
+            &r.material,
+            r.name.clone(),
+        ));
     }
     if let Some(p) = &e.plane {
         let r = p.get_ref();
@@ -848,7 +858,11 @@ fn convert_shape<'r>(
                 rules::non_zero("plane normal (A, B, C)", abc),
             );
         }
-        return Some((Shape::Plane { coefficients: c }, &r.material, r.name.clone()));
+        return Some((
+            Shape::Plane { coefficients: c },
+            &r.material,
+            r.name.clone(),
+        ));
     }
     if let Some(m) = &e.mesh {
         let r = m.get_ref();
@@ -897,7 +911,10 @@ fn convert_shape<'r>(
             return None;
         }
         let f = f?;
-        let shape = Shape::Implicit(Arc::new(Implicit { f, bounds: (lo, hi) }));
+        let shape = Shape::Implicit(Arc::new(Implicit {
+            f,
+            bounds: (lo, hi),
+        }));
         return Some((shape, &r.material, r.name.clone()));
     }
     if let Some(p) = &e.parametric {
@@ -952,7 +969,9 @@ fn param_range(ck: &mut Checker<'_>, name: &str, v: &Spanned<[Num; 2]>) -> Optio
         ck.error(
             v.span(),
             Problem::new(
-                format!("{name} = [{lo}, {hi}] is not a range; the first number must be the smaller"),
+                format!(
+                    "{name} = [{lo}, {hi}] is not a range; the first number must be the smaller"
+                ),
                 format!("e.g. {name} = [0.0, 6.283185] for a full turn"),
             ),
         );
@@ -1298,6 +1317,21 @@ pub fn scene_to_toml(scene: &Scene) -> String {
     );
     let terms: Vec<String> = r.terms.names().iter().map(|t| format!("\"{t}\"")).collect();
     let _ = writeln!(s, "terms      = [{}]", terms.join(", "));
+    if r.shading != ShadingMode::Phong {
+        let _ = writeln!(s, "shading    = \"{}\"", r.shading.name());
+    }
+    if !r.normals.is_default() {
+        let n = r.normals;
+        let _ = writeln!(s, "\n[normals]");
+        let method = match n.method {
+            NormalMethod::Exact => "exact",
+            NormalMethod::Central => "central",
+        };
+        let _ = writeln!(s, "method    = \"{method}\"");
+        let _ = writeln!(s, "step      = {:?}", n.step);
+        let _ = writeln!(s, "normalize = {}", n.normalize);
+        let _ = writeln!(s, "flip      = {}", n.flip);
+    }
     let quality = r.quality;
     if !quality.is_default() {
         let _ = writeln!(s, "\n[quality]");

@@ -141,6 +141,11 @@ pub fn shade(
 
 /// [`shade`] at a surface point found by [`surface::surface_at`].
 #[must_use]
-pub fn shade_point(scene: &Scene, plan: &Plan, sp: &SurfacePoint, eye: Vec3) -> Option<GouraudPoint> {
+pub fn shade_point(
+    scene: &Scene,
+    plan: &Plan,
+    sp: &SurfacePoint,
+    eye: Vec3,
+) -> Option<GouraudPoint> {
     shade(scene, plan, sp.object, sp.patch?, sp.flipped, eye)
 }

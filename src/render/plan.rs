@@ -191,10 +191,12 @@ impl Plan {
             }
         }
         let secondary = depth > 0 && (mirror || glass);
-        let meshes = scene
-            .objects
-            .iter()
-            .any(|o| matches!(o.shape, crate::scene::Shape::Mesh(_) | crate::scene::Shape::Parametric(_)));
+        let meshes = scene.objects.iter().any(|o| {
+            matches!(
+                o.shape,
+                crate::scene::Shape::Mesh(_) | crate::scene::Shape::Parametric(_)
+            )
+        });
         let gouraud = super::gouraud::any(scene);
         decide(
             "gouraud",

@@ -8,7 +8,7 @@
 //! tests check that the two agree to within a display code.
 
 use crate::geometry::{Implicit, Mesh};
-use crate::scene::{LightKind, Model, Object, Scene, Shape, ShadingMode};
+use crate::scene::{LightKind, Model, Object, Scene, ShadingMode, Shape};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
@@ -122,20 +122,41 @@ fn hit_mesh(
 
 /// The implicit surface's own root finder (there is no second one), with
 /// the exact gradient normal.
-fn hit_implicit(f: &Implicit, o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<(f64, DVec3, DVec3)> {
+fn hit_implicit(
+    f: &Implicit,
+    o: DVec3,
+    d: DVec3,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3, DVec3)> {
     let start = o + d * t_min;
     let ray = crate::geometry::Ray {
         origin: start.as_vec3(),
         dir: d.as_vec3(),
     };
-    let limit = if t_max.is_finite() { (t_max - t_min) as f32 } else { f32::INFINITY };
+    let limit = if t_max.is_finite() {
+        (t_max - t_min) as f32
+    } else {
+        f32::INFINITY
+    };
     let h = f.intersect(&ray, limit)?;
     let p = h.point.as_dvec3();
-    let n = f.gradient(p).grad.try_normalize().unwrap_or(h.normal.as_dvec3());
+    let n = f
+        .gradient(p)
+        .grad
+        .try_normalize()
+        .unwrap_or(h.normal.as_dvec3());
     Some((t_min + f64::from(h.t), p, n))
 }
 
-fn closest(objects: &[Object], shading: ShadingMode, o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<Hit> {
+fn closest(
+    objects: &[Object],
+    shading: ShadingMode,
+    o: DVec3,
+    d: DVec3,
+    t_min: f64,
+    t_max: f64,
+) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     let mut limit = t_max;
     for (i, obj) in objects.iter().enumerate() {
@@ -145,9 +166,7 @@ fn closest(objects: &[Object], shading: ShadingMode, o: DVec3, d: DVec3, t_min: 
             }
             Shape::Plane { coefficients } => hit_plane(coefficients, o, d, t_min, limit),
             Shape::Mesh(ref m) => hit_mesh(m, shading, o, d, t_min, limit),
-            Shape::Parametric(ref p) => {
-                hit_mesh(&p.mesh, shading, o, d, t_min, limit)
-            }
+            Shape::Parametric(ref p) => hit_mesh(&p.mesh, shading, o, d, t_min, limit),
             Shape::Implicit(ref f) => hit_implicit(f, o, d, t_min, limit),
         };
         if let Some((t, p, n)) = h {
@@ -164,7 +183,14 @@ fn eps(p: DVec3) -> f64 {
 }
 
 fn shade(scene: &Scene, o: DVec3, d: DVec3, depth: u32, throughput: f64) -> DVec3 {
-    let Some(h) = closest(&scene.objects, scene.render.shading, o, d, 0.0, f64::INFINITY) else {
+    let Some(h) = closest(
+        &scene.objects,
+        scene.render.shading,
+        o,
+        d,
+        0.0,
+        f64::INFINITY,
+    ) else {
         return scene.render.background.as_dvec3();
     };
     let _ = h.t;

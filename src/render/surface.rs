@@ -6,8 +6,8 @@
 //! the numbers a student reads are the numbers that made the pixel.
 
 use super::plan::PlannedLight;
-use crate::geometry::{self, Ray};
 use crate::geometry::Mesh;
+use crate::geometry::{self, Ray};
 use crate::scene::{LightKind, Model, NormalMethod, NormalSettings, Scene, ShadingMode, Shape};
 use crate::shading::{self, Incidence, LightGeometry};
 use glam::Vec3;
@@ -138,7 +138,11 @@ fn mesh_normal(m: &Mesh, s: &geometry::SurfaceHit, mode: ShadingMode) -> Option<
     let unit = blend.try_normalize()?;
     // Vertex normals of a consistently wound mesh lie on the face's side;
     // keep it so even where they do not (a badly made OBJ).
-    let unit = if unit.dot(s.normal) < 0.0 { -unit } else { unit };
+    let unit = if unit.dot(s.normal) < 0.0 {
+        -unit
+    } else {
+        unit
+    };
     Some(ShadingNormal {
         unit,
         length: blend.length(),

@@ -18,8 +18,8 @@ pub mod rules;
 
 use crate::geometry::{Implicit, Mesh, Parametric};
 use glam::Vec3;
-use std::sync::Arc;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// A pinhole camera (SPEC section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -216,7 +216,7 @@ pub struct NormalSettings {
     /// Exact or central-difference gradients (implicit surfaces).
     pub method: NormalMethod,
     /// The central-difference step, relative to the surface's size
-    /// (its bounding box diagonal). Default `1e-4`.
+    /// (its bounding box diagonal). Default `1e-5`.
     pub step: f64,
     /// Normalize N (default). Off shows the mistake of lighting with the
     /// raw normal: a sphere's `S - C`, a triangle's cross product, `grad f`,
@@ -232,7 +232,7 @@ impl Default for NormalSettings {
     fn default() -> Self {
         Self {
             method: NormalMethod::Exact,
-            step: 1e-4,
+            step: 1e-5,
             normalize: true,
             flip: false,
         }

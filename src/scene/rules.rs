@@ -303,7 +303,13 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
                     );
                 }
                 if m.vertices.iter().any(|v| !v.is_finite()) {
-                    push(format!("{p}.vertices"), Err(Problem::new("a vertex is not finite", "use finite coordinates")));
+                    push(
+                        format!("{p}.vertices"),
+                        Err(Problem::new(
+                            "a vertex is not finite",
+                            "use finite coordinates",
+                        )),
+                    );
                 }
             }
             // Checked when the formulas were parsed.

@@ -253,7 +253,7 @@ fn camera_on_the_plane_renders_a_clean_frame() {
     for (i, mut scene) in scenes.into_iter().enumerate() {
         let k = match scene.objects[0].shape {
             Shape::Plane { coefficients } => coefficients,
-            Shape::Sphere { .. } => unreachable!(),
+            _ => unreachable!(),
         };
         let eye = scene.camera.eye;
         assert_eq!(

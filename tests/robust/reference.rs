@@ -54,6 +54,8 @@ fn roots(shape: &Shape, o: DVec3, dir: DVec3) -> (Vec<f64>, Option<f64>) {
             let thc = (margin * f64::from(radius).powi(2) / dir.length_squared()).sqrt();
             (vec![tca - thc, tca + thc], edge)
         }
+        // Only spheres and planes are generated here.
+        Shape::Mesh(_) | Shape::Implicit(_) | Shape::Parametric(_) => (vec![], None),
         Shape::Plane { coefficients: k } => {
             let n = DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2]));
             let denom = n.dot(dir);
@@ -107,6 +109,7 @@ fn reference_normal(shape: &Shape, s: DVec3) -> DVec3 {
         Shape::Plane { coefficients: k } => {
             DVec3::new(f64::from(k[0]), f64::from(k[1]), f64::from(k[2])).normalize()
         }
+        Shape::Mesh(_) | Shape::Implicit(_) | Shape::Parametric(_) => DVec3::Y,
     }
 }
 
@@ -511,6 +514,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                 specular: sp,
             },
             quality: lightlab::scene::Quality::default(),
+            ..RenderSettings::default()
         });
     (
         camera,

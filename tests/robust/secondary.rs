@@ -195,6 +195,7 @@ pub fn scaled(scene: &Scene, s: f32) -> Scene {
                 *radius *= s;
             }
             Shape::Plane { coefficients } => coefficients[3] *= s,
+            _ => {}
         }
     }
     for l in &mut out.lights {

@@ -422,6 +422,10 @@ impl FastScene {
         let [r, g, b] = color::to_rgb8(scene.render.background, scene.render.transfer);
         self.background_rgba = u32::from_le_bytes([r, g, b, 255]).to_le();
 
+        // The normal mistakes of `[normals]` live in the scalar passes only.
+        if !scene.render.normals.is_default() {
+            return false;
+        }
         for o in &scene.objects {
             let shape = match o.shape {
                 // Meshes and formula surfaces are rendered by the scalar
