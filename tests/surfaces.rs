@@ -624,7 +624,7 @@ fn an_obj_file_next_to_the_scene_is_loaded() {
     assert!(m.face_normals.iter().all(|n| *n == Vec3::Z));
     // It renders, and the saved scene names the file so it loads again.
     let f = Renderer::new(2).render(&loaded.scene, 32, 32).clone();
-    assert_eq!(f.pixel(16, 16)[0] > 30, true);
+    assert!(f.pixel(16, 16)[0] > 30, "the quad is lit");
     let toml = lightlab::io::scene_to_toml(&loaded.scene);
     std::fs::write(dir.join("saved.toml"), &toml).expect("saved");
     assert!(

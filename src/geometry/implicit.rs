@@ -145,10 +145,11 @@ impl Implicit {
                 sp += 2;
                 continue;
             }
-            if let Some(t) = self.crossing(o, d, a, b) {
-                if t > 0.0 && (t as f32) > 0.0 {
-                    return self.hit(o, d, t, scale);
-                }
+            if let Some(t) = self.crossing(o, d, a, b)
+                && t > 0.0
+                && (t as f32) > 0.0
+            {
+                return self.hit(o, d, t, scale);
             }
         }
         None

@@ -278,11 +278,15 @@ pub struct Loaded {
     pub warnings: Vec<Diagnostic>,
 }
 
+/// Reads a file a scene names (a mesh's `obj`): its text and the full path
+/// it was read from, or why it could not be read.
+pub type FileReader<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
+
 /// Collects diagnostics while converting raw values.
 struct Checker<'a> {
     src: Source<'a>,
     out: Vec<Diagnostic>,
-    files: &'a dyn Fn(&str) -> Result<(String, String), String>,
+    files: FileReader<'a>,
 }
 
 impl Checker<'_> {
@@ -423,7 +427,7 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
 pub fn parse_scene_with(
     text: &str,
     file: &str,
-    files: &dyn Fn(&str) -> Result<(String, String), String>,
+    files: FileReader<'_>,
 ) -> Result<Loaded, LoadError> {
     let src = Source::new(file, text);
     let raw: RawScene = match toml::from_str(text) {

@@ -57,9 +57,8 @@ pub fn surface_at(scene: &Scene, eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
     let ns = settings.normals;
     // Which side faces the viewer is decided by the geometric normal (for
     // a mesh, the face's); the shading normal follows it.
-    let (normal, flipped) = if ns.flip {
-        (-sn.unit, true)
-    } else if s.normal.dot(view) < 0.0 {
+    // (With the flip mistake, N is reversed and never turned back.)
+    let (normal, flipped) = if ns.flip || s.normal.dot(view) < 0.0 {
         (-sn.unit, true)
     } else {
         (sn.unit, false)
