@@ -36,6 +36,9 @@ pub const CONTROLS: &[&str] = &[
     "lights",
     "camera",
     "computation",
+    "shading",
+    "normals",
+    "tessellation",
 ];
 
 /// Which controls are shown, highlighted and locked (all shown, none

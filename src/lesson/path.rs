@@ -72,6 +72,7 @@ enum Slot<'a> {
     Model(&'a mut Model),
     Transfer(&'a mut Transfer),
     Arithmetic(&'a mut crate::scene::Arithmetic),
+    Shading(&'a mut crate::scene::ShadingMode),
 }
 
 fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
@@ -91,6 +92,9 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
         ["camera", "target", c] => vec_slot(&mut scene.camera.target, c),
         ["render", "model"] => Ok(Slot::Model(&mut scene.render.model)),
         ["render", "transfer"] => Ok(Slot::Transfer(&mut scene.render.transfer)),
+        ["render", "shading"] => Ok(Slot::Shading(&mut scene.render.shading)),
+        ["normals", "normalize"] => Ok(Slot::Bool(&mut scene.render.normals.normalize)),
+        ["normals", "flip"] => Ok(Slot::Bool(&mut scene.render.normals.flip)),
         ["render", "terms", t] => Ok(Slot::Bool(match *t {
             "ambient" => &mut scene.render.terms.ambient,
             "diffuse" => &mut scene.render.terms.diffuse,
@@ -179,6 +183,7 @@ pub fn get(scene: &Scene, path: &str) -> Result<Value, String> {
             crate::scene::Arithmetic::F32 => "f32".into(),
             crate::scene::Arithmetic::F64 => "f64".into(),
         }),
+        Slot::Shading(m) => Value::Text(m.name().into()),
     })
 }
 
@@ -211,6 +216,12 @@ pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
                 "f64" => crate::scene::Arithmetic::F64,
                 _ => return Err(format!("'{path}' is \"f32\" or \"f64\"")),
             }
+        }
+        (Slot::Shading(m), Value::Text(t)) => {
+            *m = crate::scene::ShadingMode::ALL
+                .into_iter()
+                .find(|s| s.name() == t)
+                .ok_or_else(|| format!("'{path}' is \"flat\", \"gouraud\" or \"phong\""))?;
         }
         (_, v) => return Err(format!("'{path}' cannot be set to {v}")),
     }
