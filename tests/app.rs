@@ -339,3 +339,33 @@ fn every_lesson_step_and_quiz_kind_renders_with_the_app_fonts() {
         h.run();
     }
 }
+
+#[test]
+fn the_surfaces_panel_switches_shading_and_retessellates() {
+    let scene = crate::util::preset("mesh-coarse");
+    let app = LightLab::new_synchronous(scene);
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1400.0, 1000.0))
+        .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
+    h.run();
+    assert_eq!(h.state().scene.render.shading, lightlab::scene::ShadingMode::Gouraud);
+    let gouraud = h.state().frame().expect("a frame").rgba.clone();
+    // Phong shading: the highlight comes back, the picture changes.
+    h.get_by_label("phong").click();
+    h.run();
+    assert_eq!(h.state().scene.render.shading, lightlab::scene::ShadingMode::Phong);
+    let phong = h.state().frame().expect("a frame").rgba.clone();
+    assert!(phong != gouraud, "switching to Phong must change the image");
+    // More slices: the mesh is rebuilt with more triangles.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "mesh ball slices")
+        .set_value_accesskit(48.0);
+    h.run();
+    let lightlab::scene::Shape::Mesh(m) = &h.state().scene.objects[0].shape else {
+        panic!("still a mesh");
+    };
+    assert_eq!(m.triangles.len(), 48 * 2 * (6 - 1));
+    // The reversed-winding mistake.
+    h.get_by_label("flipped N (reversed winding)").click();
+    h.run();
+    assert!(h.state().scene.render.normals.flip);
+}
