@@ -24,10 +24,12 @@
 //! these two on the scalar path, which implements them — and the render
 //! path itself (the SIMD fast path or the scalar reference path).
 
+use crate::geometry::{Mesh, MeshSource, Parametric};
 use crate::render::{RenderPath, Renderer, reference, supersample};
-use crate::scene::{Scene, Transfer};
+use crate::scene::{NormalMethod, Scene, ShadingMode, Shape, Transfer};
 use glam::Vec3;
 use serde::Serialize;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// One setting of a knob.
@@ -47,6 +49,14 @@ pub enum Setting {
     Srgb(bool),
     /// The renderer's fast SIMD path (true) or its scalar reference path.
     Path(bool),
+    /// Meshes and parametric surfaces tessellated this many times finer
+    /// (or coarser, below 1) than the scene says.
+    Tessellation(f32),
+    /// The shading frequency of meshes and tessellations.
+    Shading(ShadingMode),
+    /// Exact (false) or central-difference (true) gradients of implicit
+    /// surfaces, with this relative step.
+    Central(Option<f64>),
 }
 
 impl Setting {
@@ -60,6 +70,9 @@ impl Setting {
             Setting::Power(_) => "power",
             Setting::Srgb(_) => "srgb",
             Setting::Path(_) => "path",
+            Setting::Tessellation(_) => "tessellation",
+            Setting::Shading(_) => "shading",
+            Setting::Central(_) => "normals",
         }
     }
 
@@ -77,12 +90,91 @@ impl Setting {
             Setting::Srgb(false) => "exact sRGB".into(),
             Setting::Path(true) => "fast path".into(),
             Setting::Path(false) => "scalar path".into(),
+            Setting::Tessellation(k) => format!("{k}x finer"),
+            Setting::Shading(m) => m.name().into(),
+            Setting::Central(None) => "exact gradient".into(),
+            Setting::Central(Some(h)) => format!("central h = {h:e}"),
         }
     }
 }
 
 /// The knobs, by name.
-pub const KNOBS: &[&str] = &["samples", "arithmetic", "depth", "power", "srgb", "path"];
+pub const KNOBS: &[&str] = &[
+    "samples",
+    "arithmetic",
+    "depth",
+    "power",
+    "srgb",
+    "path",
+    "tessellation",
+    "shading",
+    "normals",
+];
+
+/// Whether the scene has a mesh or parametric tessellation that can be
+/// made finer (a generated sphere or a parametric surface).
+fn has_tessellation(scene: &Scene) -> bool {
+    scene.objects.iter().any(|o| match &o.shape {
+        Shape::Mesh(m) => matches!(m.source, MeshSource::TessellatedSphere { .. }),
+        Shape::Parametric(_) => true,
+        _ => false,
+    })
+}
+
+/// `scene` with every generated sphere and parametric surface tessellated
+/// `k` times finer along each parameter (at least 3 x 2 quads).
+#[must_use]
+pub fn retessellated(scene: &Scene, k: f32) -> Scene {
+    let mut s = scene.clone();
+    let scale = |n: u32, min: u32| ((n as f32 * k).round() as u32).clamp(min, 1024);
+    for o in &mut s.objects {
+        let new = match &o.shape {
+            Shape::Mesh(m) => match m.source {
+                MeshSource::TessellatedSphere {
+                    center,
+                    radius,
+                    slices,
+                    stacks,
+                } => Some(Shape::Mesh(Arc::new(Mesh::tessellated_sphere(
+                    center,
+                    radius,
+                    scale(slices, 3),
+                    scale(stacks, 2),
+                )))),
+                _ => None,
+            },
+            Shape::Parametric(p) => Some(Shape::Parametric(Arc::new(Parametric::new(
+                p.x.clone(),
+                p.y.clone(),
+                p.z.clone(),
+                p.u,
+                p.v,
+                [scale(p.resolution[0], 3), scale(p.resolution[1], 2)],
+            )))),
+            _ => None,
+        };
+        if let Some(n) = new {
+            o.shape = n;
+        }
+    }
+    s
+}
+
+/// `scene` with every tessellated sphere replaced by the analytic sphere it
+/// approximates, and parametric surfaces tessellated 8 times finer: the
+/// surface the meshes stand for.
+fn smooth_surfaces(scene: &Scene) -> Scene {
+    let mut s = retessellated(scene, 8.0);
+    for o in &mut s.objects {
+        if let Shape::Mesh(m) = &o.shape
+            && let MeshSource::TessellatedSphere { center, radius, .. } = m.source
+        {
+            o.shape = Shape::Sphere { center, radius };
+        }
+    }
+    s.render.shading = ShadingMode::Phong;
+    s
+}
 
 /// The settings of a knob for a scene (`depth` only for scenes with kr or kt).
 #[must_use]
@@ -93,6 +185,27 @@ pub fn settings(knob: &str, scene: &Scene) -> Vec<Setting> {
         "power" => vec![Setting::Power(false), Setting::Power(true)],
         "srgb" => vec![Setting::Srgb(false), Setting::Srgb(true)],
         "path" => vec![Setting::Path(true), Setting::Path(false)],
+        "tessellation" if has_tessellation(scene) => [0.25, 0.5, 1.0, 2.0, 4.0]
+            .into_iter()
+            .map(Setting::Tessellation)
+            .collect(),
+        "shading" if has_tessellation(scene) => {
+            ShadingMode::ALL.into_iter().map(Setting::Shading).collect()
+        }
+        "normals"
+            if scene
+                .objects
+                .iter()
+                .any(|o| matches!(o.shape, Shape::Implicit(_))) =>
+        {
+            vec![
+                Setting::Central(None),
+                Setting::Central(Some(1e-5)),
+                Setting::Central(Some(1e-2)),
+                Setting::Central(Some(0.2)),
+                Setting::Central(Some(1e-13)),
+            ]
+        }
         "depth" => {
             let mirrors = (0..scene.objects.len()).any(|i| {
                 let m = scene.material_of(i);
@@ -250,6 +363,10 @@ pub fn knob_reference(
                 reference::render_linear(&s, w, h, 1),
             )
         }
+        "tessellation" | "shading" => (
+            "f64 path, 1 spp, the smooth surfaces (analytic spheres, 8x finer parametric tessellations)".into(),
+            reference::render_linear(&smooth_surfaces(scene), w, h, 1),
+        ),
         "srgb" => {
             // This knob changes only the bytes: compare what is displayed.
             let lin = reference::render_linear(scene, w, h, 1);
@@ -322,6 +439,33 @@ pub fn render_setting(
             r.render(scene, w, h);
             r.invalidate();
             r.render(scene, w, h).linear.clone()
+        }
+        Setting::Tessellation(k) => {
+            // Building the finer mesh (and its BVH) is part of the cost.
+            let s = retessellated(scene, *k);
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(&s, w, h).linear.clone()
+        }
+        Setting::Shading(m) => {
+            let mut s = scene.clone();
+            s.render.shading = *m;
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(&s, w, h).linear.clone()
+        }
+        Setting::Central(step) => {
+            let mut s = scene.clone();
+            match step {
+                None => s.render.normals.method = NormalMethod::Exact,
+                Some(h) => {
+                    s.render.normals.method = NormalMethod::Central;
+                    s.render.normals.step = *h;
+                }
+            }
+            renderer.keep_linear = true;
+            renderer.invalidate();
+            renderer.render(&s, w, h).linear.clone()
         }
         Setting::Srgb(table) => {
             let mut s = scene.clone();
@@ -397,6 +541,15 @@ pub fn measure(
                 Setting::Power(fast) => *fast == scene.render.quality.fast_power,
                 Setting::Srgb(table) => *table == scene.render.quality.srgb_table,
                 Setting::Path(fast) => *fast,
+                Setting::Tessellation(k) => *k == 1.0,
+                Setting::Shading(m) => *m == scene.render.shading,
+                Setting::Central(step) => match step {
+                    None => scene.render.normals.method == NormalMethod::Exact,
+                    Some(h) => {
+                        scene.render.normals.method == NormalMethod::Central
+                            && *h == scene.render.normals.step
+                    }
+                },
             };
             // The srgb knob's images are display bytes already.
             let transfer = if *knob == "srgb" {

@@ -188,7 +188,8 @@ pub enum BenchWhat {
         /// Samples per pixel of the reference.
         #[arg(long, default_value_t = 256)]
         reference_samples: u32,
-        /// Knobs, comma separated: samples, arithmetic, depth (default: all).
+        /// Knobs, comma separated: samples, arithmetic, depth, power, srgb, path,
+        /// tessellation, shading, normals (default: all that apply to the scene).
         #[arg(long, value_delimiter = ',')]
         knobs: Vec<String>,
         /// Print JSON instead of the table.

@@ -401,3 +401,48 @@ fn the_fast_knobs_change_the_renderer_by_at_most_a_code() {
         .scene;
     assert_eq!(back, scene);
 }
+
+#[test]
+fn finer_tessellation_costs_time_and_buys_accuracy() {
+    // The tessellation knob against the analytic sphere the mesh stands
+    // for: the error falls with every refinement; the exact gradient of an
+    // implicit surface beats central differences with a too-large step.
+    let scene = preset("mesh-coarse");
+    let (report, _) = lightlab::accuracy::measure(
+        &scene,
+        64,
+        48,
+        &["tessellation", "shading"],
+        1,
+        1,
+        &mut |_, _| true,
+    );
+    let rmse: Vec<f64> = report
+        .rows
+        .iter()
+        .filter(|r| r.knob == "tessellation")
+        .map(|r| r.error.rmse)
+        .collect();
+    assert_eq!(rmse.len(), 5);
+    assert!(rmse.windows(2).all(|w| w[1] < w[0]), "{rmse:?}");
+    let shading: Vec<&str> = report
+        .rows
+        .iter()
+        .filter(|r| r.knob == "shading")
+        .map(|r| r.setting.as_str())
+        .collect();
+    assert_eq!(shading, ["flat", "gouraud", "phong"]);
+    let scene = preset("implicit");
+    let (report, _) =
+        lightlab::accuracy::measure(&scene, 48, 36, &["normals"], 1, 1, &mut |_, _| true);
+    let err = |name: &str| {
+        report
+            .rows
+            .iter()
+            .find(|r| r.setting == name)
+            .map(|r| r.error.rmse)
+            .unwrap_or_else(|| panic!("{name} measured"))
+    };
+    assert!(err("exact gradient") < 1e-3, "{}", err("exact gradient"));
+    assert!(err("central h = 2e-1") > 10.0 * err("central h = 1e-5").max(1e-6));
+}

@@ -348,12 +348,18 @@ fn the_surfaces_panel_switches_shading_and_retessellates() {
         .with_size(Vec2::new(1400.0, 1000.0))
         .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
     h.run();
-    assert_eq!(h.state().scene.render.shading, lightlab::scene::ShadingMode::Gouraud);
+    assert_eq!(
+        h.state().scene.render.shading,
+        lightlab::scene::ShadingMode::Gouraud
+    );
     let gouraud = h.state().frame().expect("a frame").rgba.clone();
     // Phong shading: the highlight comes back, the picture changes.
     h.get_by_label("phong").click();
     h.run();
-    assert_eq!(h.state().scene.render.shading, lightlab::scene::ShadingMode::Phong);
+    assert_eq!(
+        h.state().scene.render.shading,
+        lightlab::scene::ShadingMode::Phong
+    );
     let phong = h.state().frame().expect("a frame").rgba.clone();
     assert!(phong != gouraud, "switching to Phong must change the image");
     // More slices: the mesh is rebuilt with more triangles.
