@@ -133,13 +133,16 @@ fn measurement_rows_and_json_schema_are_stable() {
         assert!(row["error"].get(f).is_some(), "error.{f}");
     }
     // Exactly one current setting per knob.
+    // Exactly one current setting per knob that applies (the surface
+    // knobs have no settings for a scene of spheres and planes).
     for k in accuracy::KNOBS {
+        let surface = ["tessellation", "shading", "normals"].contains(k);
         assert_eq!(
             rep.rows
                 .iter()
                 .filter(|r| r.knob == *k && r.current)
                 .count(),
-            1,
+            usize::from(!surface),
             "{k}"
         );
     }

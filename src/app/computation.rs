@@ -13,7 +13,7 @@ use glam::Vec3;
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     ui.heading("The computation at S");
     let Some(p) = app.probe.clone() else {
-        ui.label("Click a point on the sphere or the plane to see how its colour is computed.");
+        ui.label("Click a point on a surface to see how its normal and its colour are computed.");
         return;
     };
     if !p.hit {

@@ -387,7 +387,9 @@ impl Mesh {
             let Some(node) = self.bvh.get(stack[sp] as usize) else {
                 continue;
             };
-            if !slab(node.min, node.max, o, inv, limit) {
+            // A box entered beyond the closest hit so far cannot hold a
+            // closer one.
+            if slab(node.min, node.max, o, inv, limit).is_none() {
                 continue;
             }
             if node.count > 0 {
@@ -405,8 +407,21 @@ impl Mesh {
                     break;
                 }
             } else if sp + 2 <= stack.len() {
-                stack[sp] = node.right;
-                stack[sp + 1] = node.first;
+                // The nearer child is visited first, so that the farther
+                // one is often skipped.
+                let entry = |i: u32| {
+                    self.bvh
+                        .get(i as usize)
+                        .and_then(|n| slab(n.min, n.max, o, inv, limit))
+                };
+                let (l, r) = (entry(node.first), entry(node.right));
+                let (near, far) = match (l, r) {
+                    (Some(a), Some(b)) if b < a => (node.right, node.first),
+                    (None, Some(_)) => (node.right, node.first),
+                    _ => (node.first, node.right),
+                };
+                stack[sp] = far;
+                stack[sp + 1] = near;
                 sp += 2;
             }
         }
@@ -461,10 +476,11 @@ impl Mesh {
     }
 }
 
-/// Whether the ray `o + t/inv` meets the box for some `0 <= t <= limit`.
-/// The far distance is enlarged by `1 + 2 gamma(3)` so rounding can never
-/// make a ray slip between a box and its triangles (pbrt's fix).
-fn slab(min: DVec3, max: DVec3, o: DVec3, inv: DVec3, limit: f64) -> bool {
+/// Where the ray `o + t/inv` enters the box, if it meets it for some
+/// `0 <= t <= limit`. The far distance is enlarged by `1 + 2 gamma(3)` so
+/// rounding can never make a ray slip between a box and its triangles
+/// (pbrt's fix).
+fn slab(min: DVec3, max: DVec3, o: DVec3, inv: DVec3, limit: f64) -> Option<f64> {
     let mut t0 = 0.0f64;
     let mut t1 = limit;
     for a in 0..3 {
@@ -475,8 +491,8 @@ fn slab(min: DVec3, max: DVec3, o: DVec3, inv: DVec3, limit: f64) -> bool {
         t0 = t0.max(n);
         t1 = t1.min(f * (1.0 + 2.0 * f64::from(gamma(3))));
         if t0 > t1 {
-            return false;
+            return None;
         }
     }
-    true
+    Some(t0)
 }
