@@ -682,3 +682,83 @@ fn every_formula_helper_evaluates_on_all_number_types() {
     assert!((a - b.v).abs() < 1e-15);
     assert!(c.lo <= a + 1e-12 && a - 1e-12 <= c.hi);
 }
+
+#[test]
+fn implicit_surfaces_render_the_same_at_tiny_and_huge_scales() {
+    // The same ellipsoid scene scaled by 1e-3 and 1e3: the same pixels hit
+    // (up to a few silhouette pixels), nothing non-finite.
+    let hits = |s: f32| {
+        let text = format!("x^2 + (y/2)^2 + z^2 - {:e}^2", f64::from(s));
+        let imp = Implicit {
+            f: f(&text),
+            bounds: (Vec3::splat(-2.5 * s), Vec3::splat(2.5 * s)),
+        };
+        let mut scene = one_object(Shape::Implicit(Arc::new(imp)));
+        scene.camera.eye = Vec3::new(0.0, 0.5, 6.0) * s;
+        scene.camera.target = Vec3::ZERO;
+        if let lightlab::scene::LightKind::Point { position, .. } = &mut scene.lights[2].kind {
+            *position *= s;
+        }
+        let f = Renderer::new(2).render(&scene, 64, 48).clone();
+        assert_eq!(f.stats.non_finite, 0, "scale {s}");
+        (f.stats.hit_pixels, f.rgba)
+    };
+    let (h1, img1) = hits(1.0);
+    for s in [1e-3, 1e3] {
+        let (h, img) = hits(s);
+        assert!(h.abs_diff(h1) <= 4, "scale {s}: {h} hit pixels vs {h1}");
+        let off = img
+            .chunks(4)
+            .zip(img1.chunks(4))
+            .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 2))
+            .count();
+        assert!(off <= 8, "scale {s}: {off} pixels differ");
+    }
+}
+
+#[test]
+fn bad_surface_entries_are_reported_where_they_are() {
+    let head = "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n\n[materials.m]\ncolor = [1.0, 1.0, 1.0]\nka = 0.1\nkd = 0.7\nks = 0.2\nn = 8.0\n\n[[objects]]\n";
+    let cases = [
+        (
+            "implicit = { f = \"x^2 + y^2 + z^2 - 1\", bounds = [[1.0, -1.0, -1.0], [-1.0, 1.0, 1.0]], material = \"m\" }",
+            "every min below its max",
+            "[[1.0, -1.0",
+        ),
+        (
+            "parametric = { x = \"u\", y = \"v\", z = \"w\", u = [0.0, 1.0], v = [0.0, 1.0], material = \"m\" }",
+            "unknown name \"w\"",
+            "w\", u",
+        ),
+        (
+            "parametric = { x = \"u\", y = \"v\", z = \"0\", u = [1.0, 0.0], v = [0.0, 1.0], material = \"m\" }",
+            "is not a range",
+            "[1.0, 0.0]",
+        ),
+        (
+            "tessellated_sphere = { center = [0.0, 0.0, 0.0], radius = 1.0, slices = 2, stacks = 8, material = \"m\" }",
+            "slices = 2 is out of range",
+            "2, stacks",
+        ),
+        (
+            "mesh = { vertices = [[0.0, 0.0, 0.0]], material = \"m\" }",
+            "either vertices and triangles, or obj",
+            "{ vertices",
+        ),
+        (
+            "cube = { center = [0.0, 0.0, 0.0], size = -1.0, material = \"m\" }",
+            "size",
+            "-1.0",
+        ),
+    ];
+    for (entry, needle, at) in cases {
+        // The column of the first character of `at` in the entry's line.
+        let col = entry.find(at).expect("marker in the entry") + 1;
+        let text = format!("{head}{entry}\n");
+        let e = parse_scene(&text, "t.toml").expect_err(entry);
+        let d = &e.diagnostics[0];
+        assert!(d.message.contains(needle), "{entry}: {d}");
+        assert_eq!((d.line, d.col), (13, col), "{entry}: {d}");
+        assert!(!d.hint.is_empty());
+    }
+}

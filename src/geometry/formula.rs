@@ -149,9 +149,13 @@ impl Number for f64 {
         c
     }
     fn powi(self, k: i32) -> Self {
+        // Small powers as products: exact, and no call into the runtime.
         match k {
+            0 => 1.0,
+            1 => self,
             2 => self * self,
             3 => self * self * self,
+            4 => (self * self) * (self * self),
             _ => f64::powi(self, k),
         }
     }
@@ -815,6 +819,9 @@ impl Number for Interval {
         if k == 0 {
             return Self::constant(1.0);
         }
+        if k == 1 {
+            return self;
+        }
         if k < 0 {
             return Self::constant(1.0) / self.powi(-k);
         }
@@ -875,5 +882,164 @@ impl Number for Interval {
     }
     fn max_of(self, o: Self) -> Self {
         Self::new(self.lo.max(o.lo), self.hi.max(o.hi))
+    }
+}
+
+impl Interval {
+    /// The smallest interval holding both.
+    #[must_use]
+    pub fn hull(self, o: Self) -> Self {
+        Self::new(self.lo.min(o.lo), self.hi.max(o.hi))
+    }
+    /// Whether every value is of one strict sign (0 excluded).
+    #[must_use]
+    pub fn excludes_zero(self) -> bool {
+        !self.contains_zero()
+    }
+}
+
+/// An interval value together with an interval bound on its derivative
+/// along one direction: first-order automatic differentiation on
+/// intervals. For a ray `P(t) = O + t D`, evaluating `f` on `X(t) = [x(a),
+/// x(b)] + D_x e` bounds both `g(t) = f(P(t))` and `g'(t) = grad f . D` over
+/// a piece `[a, b]`. If `g'` keeps one sign the piece holds at most one
+/// root (and no subdivision is needed); otherwise the *centred form*
+/// `g(m) + g'([a, b]) ([a, b] - m)` bounds `g` much more tightly than the
+/// plain interval once the piece is small.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slope {
+    /// Bounds of the value.
+    pub v: Interval,
+    /// Bounds of the derivative.
+    pub d: Interval,
+}
+
+impl Slope {
+    /// A variable ranging over `v` whose derivative along the ray is `d`.
+    #[must_use]
+    pub fn var(v: Interval, d: f64) -> Self {
+        Self {
+            v,
+            d: Interval::constant(d),
+        }
+    }
+}
+
+impl Add for Slope {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
+    }
+}
+impl Sub for Slope {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
+    }
+}
+impl Neg for Slope {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            d: -self.d,
+        }
+    }
+}
+impl Mul for Slope {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+}
+impl Div for Slope {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        Self {
+            v: self.v / o.v,
+            d: (self.d * o.v - self.v * o.d) / o.v.powi(2),
+        }
+    }
+}
+
+impl Number for Slope {
+    fn constant(c: f64) -> Self {
+        Self {
+            v: Interval::constant(c),
+            d: Interval::constant(0.0),
+        }
+    }
+    fn powi(self, k: i32) -> Self {
+        let d = if k == 0 {
+            Interval::constant(0.0)
+        } else {
+            Interval::constant(f64::from(k)) * self.v.powi(k - 1) * self.d
+        };
+        Self {
+            v: self.v.powi(k),
+            d,
+        }
+    }
+    fn pow(self, e: Self) -> Self {
+        (e * self.call(Func::Ln)).call(Func::Exp)
+    }
+    fn call(self, f: Func) -> Self {
+        let v = self.v.call(f);
+        let slope = match f {
+            Func::Sqrt => Interval::constant(0.5) / v,
+            Func::Sin => self.v.call(Func::Cos),
+            Func::Cos => -self.v.call(Func::Sin),
+            Func::Tan => Interval::constant(1.0) + v.powi(2),
+            Func::Exp => v,
+            Func::Ln => Interval::constant(1.0) / self.v,
+            Func::Abs => {
+                if self.v.lo >= 0.0 {
+                    Interval::constant(1.0)
+                } else if self.v.hi <= 0.0 {
+                    Interval::constant(-1.0)
+                } else {
+                    Interval::new(-1.0, 1.0)
+                }
+            }
+        };
+        Self {
+            v,
+            d: self.d * slope,
+        }
+    }
+    fn min_of(self, o: Self) -> Self {
+        let d = if self.v.hi < o.v.lo {
+            self.d
+        } else if o.v.hi < self.v.lo {
+            o.d
+        } else {
+            self.d.hull(o.d)
+        };
+        Self {
+            v: self.v.min_of(o.v),
+            d,
+        }
+    }
+    fn max_of(self, o: Self) -> Self {
+        let d = if self.v.lo > o.v.hi {
+            self.d
+        } else if o.v.lo > self.v.hi {
+            o.d
+        } else {
+            self.d.hull(o.d)
+        };
+        Self {
+            v: self.v.max_of(o.v),
+            d,
+        }
     }
 }

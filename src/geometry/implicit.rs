@@ -20,7 +20,7 @@
 //! ends is refined by bisection. The first root found is the closest.
 //! Touching the surface without crossing it (a tangent ray) is not a hit.
 
-use super::formula::{Dual, Formula, Interval};
+use super::formula::{Dual, Formula, Interval, Number, Slope};
 use super::{Ray, SurfaceHit, gamma};
 use glam::{DVec3, Vec3};
 
@@ -90,12 +90,13 @@ impl Implicit {
         }
     }
 
-    /// The range of `f` over the box spanned by `a` and `b`.
-    fn range(&self, a: DVec3, b: DVec3) -> Interval {
+    /// Bounds on `g(t) = f(P(t))` and on `g'(t)` for the piece of the ray
+    /// from `a` to `b` (points), direction `d`.
+    fn slope(&self, a: DVec3, b: DVec3, d: DVec3) -> Slope {
         self.f.eval(&[
-            Interval::new(a.x, b.x),
-            Interval::new(a.y, b.y),
-            Interval::new(a.z, b.z),
+            Slope::var(Interval::new(a.x, b.x), d.x),
+            Slope::var(Interval::new(a.y, b.y), d.y),
+            Slope::var(Interval::new(a.z, b.z), d.z),
         ])
     }
 
@@ -135,7 +136,29 @@ impl Implicit {
             sp -= 1;
             let (a, b) = stack[sp];
             let (pa, pb) = (at(a), at(b));
-            if !self.range(pa.min(pb), pa.max(pb)).contains_zero() {
+            let g = self.slope(pa, pb, d);
+            if !g.v.contains_zero() {
+                continue;
+            }
+            if g.d.excludes_zero() {
+                // g is monotone on [a, b]: one root at most, there exactly
+                // when the ends differ in sign. No subdivision needed.
+                let (fa, fb) = (self.value(pa), self.value(pb));
+                if fa == 0.0 && a > 0.0 {
+                    return self.hit(o, d, a, scale);
+                }
+                if sign_change(fa, fb) {
+                    let t = refine(&|t| self.value(at(t)), a, fa, b, fb);
+                    if t > 0.0 && (t as f32) > 0.0 {
+                        return self.hit(o, d, t, scale);
+                    }
+                }
+                continue;
+            }
+            // The centred form g(m) + g'([a, b]) ([a, b] - m).
+            let m = 0.5 * (a + b);
+            let centred = Interval::constant(self.value(at(m))) + g.d * Interval::new(a - m, b - m);
+            if !centred.contains_zero() {
                 continue;
             }
             if b - a > leaf && sp + 2 <= stack.len() {
