@@ -401,20 +401,20 @@ pub fn render_setting(
     setting: &Setting,
     renderer: &mut Renderer,
 ) -> Vec<Vec3> {
+    // A frame from scratch with the shared renderer, keeping intensities.
+    let mut fresh = |s: &Scene| -> Vec<Vec3> {
+        renderer.keep_linear = true;
+        renderer.invalidate();
+        renderer.render(s, w, h).linear.clone()
+    };
     match setting {
-        Setting::Samples(1) | Setting::F32 => {
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(scene, w, h).linear.clone()
-        }
+        Setting::Samples(1) | Setting::F32 => fresh(scene),
         Setting::Samples(n) => supersample::render_linear(scene, w, h, *n).0,
         Setting::F64 => reference::render_linear(scene, w, h, 1),
         Setting::Depth(d) => {
             let mut s = scene.clone();
             s.effects.max_depth = *d;
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(&s, w, h).linear.clone()
+            fresh(&s)
         }
         Setting::Power(fast) => {
             // The knob belongs to the scalar path (the fast path always
@@ -443,16 +443,12 @@ pub fn render_setting(
         Setting::Tessellation(k) => {
             // Building the finer mesh (and its BVH) is part of the cost.
             let s = retessellated(scene, *k);
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(&s, w, h).linear.clone()
+            fresh(&s)
         }
         Setting::Shading(m) => {
             let mut s = scene.clone();
             s.render.shading = *m;
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(&s, w, h).linear.clone()
+            fresh(&s)
         }
         Setting::Central(step) => {
             let mut s = scene.clone();
@@ -463,9 +459,7 @@ pub fn render_setting(
                     s.render.normals.step = *h;
                 }
             }
-            renderer.keep_linear = true;
-            renderer.invalidate();
-            renderer.render(&s, w, h).linear.clone()
+            fresh(&s)
         }
         Setting::Srgb(table) => {
             let mut s = scene.clone();

@@ -178,13 +178,9 @@ pub fn draw_probe(
     let Some(point) = probe.point else {
         return;
     };
-    let Some(mut pixmap) = Pixmap::new(width, height) else {
+    let Some(mut pixmap) = pixmap_of(rgba, width, height) else {
         return;
     };
-    if rgba.len() != pixmap.data().len() {
-        return;
-    }
-    pixmap.data_mut().copy_from_slice(rgba);
     let view = View::new(&scene.camera, width, height);
     let h = height as f32;
     let lw = (opt.line_width * h).max(1.5);
@@ -245,13 +241,9 @@ pub fn draw_probe(
 /// parallel; in Phong mode they turn smoothly; a flipped normal points into
 /// the surface.
 pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene, spacing: u32) {
-    let Some(mut pixmap) = Pixmap::new(width, height) else {
+    let Some(mut pixmap) = pixmap_of(rgba, width, height) else {
         return;
     };
-    if rgba.len() != pixmap.data().len() {
-        return;
-    }
-    pixmap.data_mut().copy_from_slice(rgba);
     let view = View::new(&scene.camera, width, height);
     let spacing = spacing.max(8);
     let h = height as f32;
@@ -278,6 +270,16 @@ pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene
         y += spacing;
     }
     rgba.copy_from_slice(pixmap.data());
+}
+
+/// A pixmap holding a copy of `rgba` (`None` for a size that does not fit).
+fn pixmap_of(rgba: &[u8], width: u32, height: u32) -> Option<Pixmap> {
+    let mut pixmap = Pixmap::new(width, height)?;
+    if rgba.len() != pixmap.data().len() {
+        return None;
+    }
+    pixmap.data_mut().copy_from_slice(rgba);
+    Some(pixmap)
 }
 
 fn paint(rgb: [u8; 3]) -> Paint<'static> {
