@@ -762,3 +762,32 @@ fn bad_surface_entries_are_reported_where_they_are() {
         assert!(!d.hint.is_empty());
     }
 }
+
+#[test]
+fn the_obj_preset_is_a_closed_solid_wound_outwards() {
+    let scene = preset("obj-mesh");
+    let Shape::Mesh(m) = &scene.objects[0].shape else {
+        panic!("a mesh");
+    };
+    assert_eq!((m.vertices.len(), m.triangles.len()), (12, 20));
+    let centre = Vec3::new(0.0, 1.0, 0.0);
+    for (i, n) in m.face_normals.iter().enumerate() {
+        let [a, b, c] = m.corners(i).expect("triangle");
+        assert!(
+            n.dot((a + b + c) / 3.0 - centre) > 0.0,
+            "face {i} is wound inwards"
+        );
+    }
+    // A closed mesh: every edge is shared by exactly two triangles, once
+    // in each direction (consistent winding).
+    let mut edges = std::collections::BTreeMap::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    for (&(a, b), &count) in &edges {
+        assert_eq!(count, 1, "edge {a}-{b} twice in one direction");
+        assert_eq!(edges.get(&(b, a)), Some(&1), "edge {a}-{b} has no twin");
+    }
+}
