@@ -902,6 +902,31 @@ impl Probe {
             }
             let _ = writeln!(s, "   added: {}", v3(sec.color));
         }
+        if let Some(g) = &self.gouraud {
+            let _ = writeln!(
+                s,
+                "\n5'. Gouraud shading: the values above are what Phong shading would compute at S;"
+            );
+            let _ = writeln!(
+                s,
+                "   the pixel instead blends the colours lit at the triangle's corners:"
+            );
+            for (k, c) in g.corners.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "   V{k} = {}, N{k} = {}: I{k} = {}",
+                    v3(c.position),
+                    v3(c.normal),
+                    v3(c.color)
+                );
+            }
+            let [w0, w1, w2] = g.weights;
+            let _ = writeln!(
+                s,
+                "   I = {w0:.3} I0 + {w1:.3} I1 + {w2:.3} I2 = {}",
+                v3(g.blended)
+            );
+        }
         let _ = writeln!(s, "\n6. Sum (terms: {})", self.terms.join(" + "));
         let _ = writeln!(s, "   I = {}", v3(self.color));
         let clamped = self.color.map(color::clamp01);

@@ -55,6 +55,27 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
 
 /// The Phong sum with the numbers substituted, per channel.
 fn substituted(ui: &mut Ui, p: &Probe) {
+    if let Some(g) = &p.gouraud {
+        // Gouraud: the pixel is a blend of three lit corners, not the sum
+        // below (which is what Phong shading would compute here).
+        ui.label(
+            egui::RichText::new("Gouraud: I = w0·I0 + w1·I1 + w2·I2 (the corners' colours)")
+                .strong(),
+        );
+        let [w0, w1, w2] = g.weights;
+        for (c, name) in ["red", "green", "blue"].iter().enumerate() {
+            let i = |k: usize| g.corners.get(k).map_or(0.0, |x| x.color[c]);
+            ui.monospace(format!(
+                "{name}: {w0:.3}·{:.4} + {w1:.3}·{:.4} + {w2:.3}·{:.4} = {:.4} → {}",
+                i(0),
+                i(1),
+                i(2),
+                p.color[c],
+                p.display[c]
+            ));
+        }
+        ui.label("What Phong shading would compute at S instead:");
+    }
     let [ka, kd, ks, n] = p.coefficients.unwrap_or([0.0; 4]);
     let cd = p.material_color.unwrap_or([1.0; 3]);
     let cs = p.material_specular.unwrap_or([1.0; 3]);
@@ -77,7 +98,9 @@ fn substituted(ui: &mut Ui, p: &Probe) {
         if let Some(sec) = &p.secondary {
             s += &format!(" + {:.4} (kr·I_reflected + kt·I_refracted)", sec.color[c]);
         }
-        s += &format!(" = {:.4} → {}", p.color[c], p.display[c]);
+        if p.gouraud.is_none() {
+            s += &format!(" = {:.4} → {}", p.color[c], p.display[c]);
+        }
         ui.monospace(s);
     }
 }

@@ -83,6 +83,9 @@ pub struct Mesh {
     pub out_of_range: Vec<u32>,
     bvh: Vec<Node>,
     order: Vec<u32>,
+    /// Per kept triangle, `V0`, `V1 - V0` and `V2 - V0` in `f64`, ready for
+    /// the intersection test.
+    edges: Vec<[DVec3; 3]>,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -144,6 +147,7 @@ impl Mesh {
             out_of_range: Vec::new(),
             bvh: Vec::new(),
             order: Vec::new(),
+            edges: Vec::new(),
         };
         let nv = m.vertices.len();
         for (i, t) in input.iter().enumerate() {
@@ -161,6 +165,7 @@ impl Mesh {
                 continue;
             }
             m.triangles.push(*t);
+            m.edges.push([a, b - a, c - a]);
             m.input_index.push(i as u32);
             m.face_cross.push(cross.as_vec3());
             m.face_normals.push(cross.normalize().as_vec3());
@@ -380,18 +385,28 @@ impl Mesh {
         let inv = d.recip();
         let mut best: Option<(f64, usize, f64, f64)> = None;
         let mut limit = f64::from(t_max);
-        let mut stack = [0u32; 64];
+        // Nodes to visit with the distance at which the ray enters them.
+        let mut stack = [(0u32, 0.0f64); 64];
+        let Some(t_root) = self
+            .bvh
+            .first()
+            .and_then(|n| slab(n.min, n.max, o, inv, limit))
+        else {
+            return None;
+        };
+        stack[0] = (0, t_root);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let Some(node) = self.bvh.get(stack[sp] as usize) else {
-                continue;
-            };
+            let (index, entered) = stack[sp];
             // A box entered beyond the closest hit so far cannot hold a
             // closer one.
-            if slab(node.min, node.max, o, inv, limit).is_none() {
+            if entered > limit {
                 continue;
             }
+            let Some(node) = self.bvh.get(index as usize) else {
+                continue;
+            };
             if node.count > 0 {
                 let (a, b) = (node.first as usize, (node.first + node.count) as usize);
                 for &tri in self.order.get(a..b).unwrap_or(&[]) {
@@ -408,21 +423,29 @@ impl Mesh {
                 }
             } else if sp + 2 <= stack.len() {
                 // The nearer child is visited first, so that the farther
-                // one is often skipped.
+                // one is often skipped; each box is tested once.
                 let entry = |i: u32| {
                     self.bvh
                         .get(i as usize)
                         .and_then(|n| slab(n.min, n.max, o, inv, limit))
                 };
-                let (l, r) = (entry(node.first), entry(node.right));
-                let (near, far) = match (l, r) {
-                    (Some(a), Some(b)) if b < a => (node.right, node.first),
-                    (None, Some(_)) => (node.right, node.first),
-                    _ => (node.first, node.right),
+                let mut push = |i: u32, t: f64| {
+                    stack[sp] = (i, t);
+                    sp += 1;
                 };
-                stack[sp] = far;
-                stack[sp + 1] = near;
-                sp += 2;
+                match (entry(node.first), entry(node.right)) {
+                    (Some(l), Some(r)) if r < l => {
+                        push(node.first, l);
+                        push(node.right, r);
+                    }
+                    (Some(l), Some(r)) => {
+                        push(node.right, r);
+                        push(node.first, l);
+                    }
+                    (Some(l), None) => push(node.first, l),
+                    (None, Some(r)) => push(node.right, r),
+                    (None, None) => {}
+                }
             }
         }
         let (t, tri, b1, b2) = best?;
@@ -453,9 +476,7 @@ impl Mesh {
     /// Möller-Trumbore for kept triangle `i`: `(t, b1, b2)` when the ray
     /// meets it with `0 < t < limit`.
     fn hit_triangle(&self, i: usize, o: DVec3, d: DVec3, limit: f64) -> Option<(f64, f64, f64)> {
-        let [v0, v1, v2] = self.corners(i)?.map(Vec3::as_dvec3);
-        let e1 = v1 - v0;
-        let e2 = v2 - v0;
+        let [v0, e1, e2] = *self.edges.get(i)?;
         let p = d.cross(e2);
         let det = e1.dot(p);
         if det == 0.0 || !det.is_finite() {
