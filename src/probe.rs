@@ -472,9 +472,19 @@ pub fn normal_derivation(scene: &Scene, sp: &SurfacePoint) -> Option<NormalDeriv
                 normal: f3(n),
                 step: settings.normals.step * f.scale(),
                 central_gradient: f3(c.grad),
-                central_error_degrees: if angle.is_finite() { angle } else { 180.0 },
+                // A zero central gradient has no direction: the angle is
+                // reported as 180 degrees, and the lighting (which cannot
+                // use it) falls back to the exact gradient.
+                central_error_degrees: if cn != DVec3::ZERO && angle.is_finite() {
+                    angle
+                } else {
+                    180.0
+                },
                 method: match settings.normals.method {
                     NormalMethod::Exact => "exact",
+                    NormalMethod::Central if cn == DVec3::ZERO => {
+                        "exact (the central difference is zero at this step, so it has no direction)"
+                    }
                     NormalMethod::Central => "central",
                 },
             }

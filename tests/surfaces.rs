@@ -178,51 +178,59 @@ fn the_implicit_sphere_has_the_analytic_normal() {
     assert!((hit.normal.as_dvec3() - s.normalize()).length() < 1e-6);
 }
 
+/// The quartic "superellipsoid" x^4 + y^4 + z^4 = R^4 at scale R: central
+/// differences are not exact for it (unlike for a sphere, where f is
+/// quadratic and any step gives the exact gradient).
+fn quartic(scale: f64) -> Implicit {
+    let text = format!("x^4 + y^4 + z^4 - {:e}", scale.powi(4));
+    let b = (1.5 * scale) as f32;
+    Implicit {
+        f: f(&text),
+        bounds: (Vec3::splat(-b), Vec3::splat(b)),
+    }
+}
+
+/// A point of the quartic at scale R, in direction (a, b).
+fn quartic_point(scale: f64, a: f64, b: f64) -> DVec3 {
+    let d = DVec3::new(a.sin() * b.cos(), a.cos(), a.sin() * b.sin());
+    let r4 = d.x.powi(4) + d.y.powi(4) + d.z.powi(4);
+    d / r4.powf(0.25) * scale
+}
+
 #[test]
 fn central_differences_are_within_a_hundredth_of_a_degree_at_every_scale() {
+    // With the step relative to the surface's size, the error is the same
+    // at every scale and below 0.01 degrees; a fixed absolute step fails at
+    // one end or the other (too coarse for the tiny surface, drowned in
+    // rounding for the huge one).
+    let mut absolute_worst: Vec<f64> = Vec::new();
     for scale in [1e-3, 1.0, 1e3] {
-        let imp = sphere_implicit(scale);
+        let imp = quartic(scale);
+        let mut worst_abs = 0.0f64;
         for k in 0..50 {
-            let a = 0.3 + f64::from(k) * 0.11;
-            let b = f64::from(k) * 0.7;
-            let s = DVec3::new(a.sin() * b.cos(), a.cos(), a.sin() * b.sin()) * scale;
+            let s = quartic_point(scale, 0.3 + f64::from(k) * 0.11, f64::from(k) * 0.7);
             let exact = imp.gradient(s).grad;
-            let central = imp.central_gradient(s, 1e-4).grad;
+            let central = imp.central_gradient(s, 1e-5).grad;
             let err = angle_deg(exact, central);
             assert!(err < 0.01, "scale {scale}: {err} degrees");
+            // A fixed absolute step of 1e-4 (relative = 1e-4 / size).
+            let abs = imp.central_gradient(s, 1e-4 / imp.scale()).grad;
+            worst_abs = worst_abs.max(angle_deg(exact, abs));
         }
-        // A step far too large is visibly wrong on a curved surface that
-        // is not symmetric; on the sphere it is still exact, so use the
-        // ellipsoid.
+        absolute_worst.push(worst_abs);
     }
-    let ell = Implicit {
-        f: f("x^2 + y^2/4 + z^2 - 1"),
-        bounds: (Vec3::splat(-3.0), Vec3::splat(3.0)),
-    };
-    let s = DVec3::new(0.6, 2.0 * 0.8f64.sqrt() * 0.5, 0.0);
-    let s = s / (s.x * s.x + s.y * s.y / 4.0).sqrt();
-    let exact = ell.gradient(s).grad;
-    assert!(angle_deg(exact, ell.central_gradient(s, 1e-4).grad) < 0.01);
     assert!(
-        angle_deg(exact, ell.central_gradient(s, 0.3).grad) > 0.01 || {
-            // x^2 and y^2 are quadratics: central differences are exact for
-            // them at any step; a quartic shows the error.
-            let q = Implicit {
-                f: f("x^4 + y^4 + z^4 - 1"),
-                bounds: (Vec3::splat(-2.0), Vec3::splat(2.0)),
-            };
-            let p = DVec3::new(0.7, 0.8, 0.0);
-            angle_deg(q.gradient(p).grad, q.central_gradient(p, 0.3).grad) > 1.0
-        }
+        absolute_worst.iter().any(|&e| e > 0.01),
+        "a fixed absolute step should fail at some scale: {absolute_worst:?}"
     );
-    // Too small a step: rounding noise.
-    let q = Implicit {
-        f: f("x^4 + y^4 + z^4 - 1"),
-        bounds: (Vec3::splat(-2.0), Vec3::splat(2.0)),
-    };
-    let p = DVec3::new(0.7, 0.8, 0.3);
-    let tiny = angle_deg(q.gradient(p).grad, q.central_gradient(p, 1e-14).grad);
-    let good = angle_deg(q.gradient(p).grad, q.central_gradient(p, 1e-5).grad);
+    // Too large and too small relative steps are visibly wrong.
+    let q = quartic(1.0);
+    let p = quartic_point(1.0, 0.9, 0.4);
+    let exact = q.gradient(p).grad;
+    let good = angle_deg(exact, q.central_gradient(p, 1e-5).grad);
+    let large = angle_deg(exact, q.central_gradient(p, 0.2).grad);
+    let tiny = angle_deg(exact, q.central_gradient(p, 1e-14).grad);
+    assert!(large > 1.0, "step 0.2: {large} degrees");
     assert!(
         good < 0.001 && tiny > 10.0 * good,
         "good {good}, tiny {tiny}"
@@ -790,4 +798,126 @@ fn the_obj_preset_is_a_closed_solid_wound_outwards() {
         assert_eq!(count, 1, "edge {a}-{b} twice in one direction");
         assert_eq!(edges.get(&(b, a)), Some(&1), "edge {a}-{b} has no twin");
     }
+}
+
+#[test]
+fn the_reviewed_hard_cases_of_implicit_surfaces() {
+    // A unit sphere in a box 2000 wide is still found.
+    let big = Implicit {
+        f: f("x^2 + y^2 + z^2 - 1"),
+        bounds: (Vec3::splat(-1000.0), Vec3::splat(1000.0)),
+    };
+    let ray = Ray {
+        origin: Vec3::new(0.0, 0.0, 5.0),
+        dir: Vec3::new(0.01, 0.02, -1.0).normalize(),
+    };
+    let hit = big
+        .intersect(&ray, f32::INFINITY)
+        .expect("the small sphere");
+    assert!((hit.point.length() - 1.0).abs() < 1e-5);
+    // A pole is not a surface: 1/x changes sign at x = 0 but is never 0.
+    let pole = Implicit {
+        f: f("1/x"),
+        bounds: (Vec3::splat(-2.0), Vec3::splat(2.0)),
+    };
+    let across = Ray {
+        origin: Vec3::new(5.0, 0.1, 0.2),
+        dir: -Vec3::X,
+    };
+    assert!(pole.intersect(&across, f32::INFINITY).is_none());
+    let tan = Implicit {
+        f: f("tan(x) - 100"),
+        bounds: (Vec3::splat(-1.0), Vec3::new(2.0, 1.0, 1.0)),
+    };
+    // tan(x) = 100 at x = 1.5608; the pole at pi/2 = 1.5708 is rejected.
+    let h = tan.intersect(&across, f32::INFINITY).expect("the root");
+    assert!(
+        (f64::from(h.point.x) - 100f64.atan()).abs() < 1e-5,
+        "{}",
+        h.point.x
+    );
+    // A large whole exponent on a negative base: both sheets of x^66 = 0.5.
+    let even = Implicit {
+        f: f("x^66 - 0.5"),
+        bounds: (Vec3::splat(-2.0), Vec3::new(0.5, 2.0, 2.0)),
+    };
+    let h = even
+        .intersect(&across, f32::INFINITY)
+        .expect("the sheet at x < 0");
+    assert!((f64::from(h.point.x) + 0.5f64.powf(1.0 / 66.0)).abs() < 1e-5);
+    let g = even.gradient(h.point.as_dvec3());
+    assert!(g.grad.is_finite() && g.grad.x < 0.0);
+}
+
+#[test]
+fn pathological_formulas_get_messages_not_crashes() {
+    for text in [
+        "(".repeat(100_000) + "x" + &")".repeat(100_000),
+        "-".repeat(100_000) + "x",
+        "x^".repeat(100_000) + "x",
+    ] {
+        let e = Formula::parse(&text, &["x", "y", "z"]).expect_err("too deep");
+        assert!(e.message.contains("nested"), "{}", e.message);
+    }
+    let e = Formula::parse("1e400 * x", &["x"]).expect_err("not finite");
+    assert_eq!(e.position, 0);
+    assert!(e.message.contains("not a finite number"), "{}", e.message);
+}
+
+#[test]
+fn load_warnings_for_surfaces_that_cannot_be_seen() {
+    let head = "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n\n[materials.m]\ncolor = [1.0, 1.0, 1.0]\nka = 0.1\nkd = 0.7\nks = 0.2\nn = 8.0\n\n[[objects]]\n";
+    // A box that misses the surface.
+    let text = format!(
+        "{head}implicit = {{ f = \"x^2 + y^2 + z^2 - 1\", bounds = [[3.0, 3.0, 3.0], [4.0, 4.0, 4.0]], material = \"m\" }}\n"
+    );
+    let l = parse_scene(&text, "t.toml").expect("loads");
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.message.contains("does not change sign")),
+        "{:?}",
+        l.warnings
+    );
+    // P(u, v) infinite along an edge of the domain: those triangles go, with
+    // a warning; no triangle is stretched to a stand-in point.
+    let text = format!(
+        "{head}parametric = {{ x = \"u\", y = \"1/v\", z = \"0\", u = [0.0, 1.0], v = [0.0, 1.0], resolution = [4, 4], material = \"m\" }}\n"
+    );
+    let l = parse_scene(&text, "t.toml").expect("loads");
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.message.contains("not finite at 5 grid points")),
+        "{:?}",
+        l.warnings
+    );
+    let Shape::Parametric(p) = &l.scene.objects[0].shape else {
+        panic!("parametric");
+    };
+    assert_eq!(
+        p.mesh.triangles.len(),
+        4 * 3 * 2,
+        "the v = 0 row is dropped"
+    );
+    assert!(
+        p.mesh
+            .triangles
+            .iter()
+            .flatten()
+            .all(|&k| p.mesh.vertices[k as usize].is_finite())
+    );
+    // A bad triangle index is one error, with no extra warning.
+    let text = format!(
+        "{head}mesh = {{ vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], triangles = [[0, 1, 2], [0, 1, 5]], material = \"m\" }}\n"
+    );
+    let e = parse_scene(&text, "t.toml").expect_err("index 5");
+    assert_eq!(e.diagnostics.len(), 1, "{e}");
+}
+
+#[test]
+fn obj_files_with_non_finite_vertices_are_rejected() {
+    let e =
+        lightlab::io::obj::parse_obj("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").expect_err("nan");
+    assert!(e.contains("vertex 1 (v line 2) is not finite"), "{e}");
 }

@@ -461,7 +461,8 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         });
         if n.method == NormalMethod::Central {
             ui.add(
-                egui::Slider::new(&mut n.step, 1e-15..=0.5)
+                egui::Slider::new(&mut n.step, 1e-15..=1.0)
+                    .clamping(egui::SliderClamping::Edits)
                     .logarithmic(true)
                     .text("step h (relative)"),
             )
@@ -506,10 +507,16 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                     } => {
                         let (s0, t0) = (slices, stacks);
                         ui.add(
-                            egui::Slider::new(&mut slices, 3..=128).text(format!("{name} slices")),
+                            egui::Slider::new(&mut slices, 3..=1024)
+                                .logarithmic(true)
+                                .clamping(egui::SliderClamping::Edits)
+                                .text(format!("{name} slices")),
                         );
                         ui.add(
-                            egui::Slider::new(&mut stacks, 2..=64).text(format!("{name} stacks")),
+                            egui::Slider::new(&mut stacks, 2..=1024)
+                                .logarithmic(true)
+                                .clamping(egui::SliderClamping::Edits)
+                                .text(format!("{name} stacks")),
                         );
                         ((slices, stacks) != (s0, t0)).then(|| {
                             Shape::Mesh(std::sync::Arc::new(
@@ -524,8 +531,18 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 Shape::Parametric(p) => {
                     let [mut nu, mut nv] = p.resolution;
                     let old = [nu, nv];
-                    ui.add(egui::Slider::new(&mut nu, 1..=256).text(format!("{name} u quads")));
-                    ui.add(egui::Slider::new(&mut nv, 1..=256).text(format!("{name} v quads")));
+                    ui.add(
+                        egui::Slider::new(&mut nu, 1..=1024)
+                            .logarithmic(true)
+                            .clamping(egui::SliderClamping::Edits)
+                            .text(format!("{name} u quads")),
+                    );
+                    ui.add(
+                        egui::Slider::new(&mut nv, 1..=1024)
+                            .logarithmic(true)
+                            .clamping(egui::SliderClamping::Edits)
+                            .text(format!("{name} v quads")),
+                    );
                     ([nu, nv] != old).then(|| {
                         Shape::Parametric(std::sync::Arc::new(crate::geometry::Parametric::new(
                             p.x.clone(),

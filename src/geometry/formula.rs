@@ -101,9 +101,14 @@ pub enum Op {
     Max,
 }
 
-/// The deepest stack a formula may need (a formula nested deeper is
-/// rejected with a message, never overflows).
+/// The deepest evaluation stack a formula may need; a formula that needs
+/// more is rejected with a message.
 pub const MAX_DEPTH: usize = 32;
+
+/// The deepest nesting the parser follows (parentheses, arguments, signs,
+/// exponents); deeper is rejected with a message, so the parser's own
+/// recursion stays bounded.
+pub const MAX_NESTING: usize = 64;
 
 /// A parsed formula.
 #[derive(Clone, Debug, PartialEq)]
@@ -191,6 +196,7 @@ impl Formula {
         let mut p = Parser {
             tokens: &tokens,
             at: 0,
+            nesting: 0,
             vars,
             ops: Vec::new(),
             end: text.chars().count(),
@@ -352,11 +358,15 @@ fn lex(text: &str) -> Result<Vec<Token>, FormulaError> {
                 }
             }
             let s: String = chars[start..i].iter().collect();
-            let v: f64 = s.parse().map_err(|_| FormulaError {
-                position: start,
-                message: format!("\"{s}\" is not a number"),
-                hint: "write numbers like 2, 0.5 or 1e-3".into(),
-            })?;
+            let v: f64 = s
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| FormulaError {
+                    position: start,
+                    message: format!("\"{s}\" is not a finite number"),
+                    hint: "write numbers like 2, 0.5 or 1e-3 (at most about 1.8e308)".into(),
+                })?;
             out.push(Token {
                 kind: Tok::Num(v),
                 pos: start,
@@ -390,6 +400,7 @@ fn lex(text: &str) -> Result<Vec<Token>, FormulaError> {
 struct Parser<'a> {
     tokens: &'a [Token],
     at: usize,
+    nesting: usize,
     vars: &'a [&'a str],
     ops: Vec<Op>,
     end: usize,
@@ -462,6 +473,22 @@ impl Parser<'_> {
         }
     }
     fn unary(&mut self) -> Result<(), FormulaError> {
+        // Every level of nesting (parentheses, function arguments, unary
+        // signs, exponents) passes through here: bound the recursion so a
+        // pathological formula gets a message, not a stack overflow.
+        self.nesting += 1;
+        if self.nesting > MAX_NESTING {
+            return Err(FormulaError {
+                position: self.pos(),
+                message: format!("the formula is nested more than {MAX_NESTING} levels deep"),
+                hint: "simplify the formula: fewer nested parentheses, signs or powers".into(),
+            });
+        }
+        let r = self.unary_inner();
+        self.nesting -= 1;
+        r
+    }
+    fn unary_inner(&mut self) -> Result<(), FormulaError> {
         if self.peek_sym('-') {
             self.at += 1;
             self.unary()?;
@@ -488,7 +515,7 @@ impl Parser<'_> {
                 _ => None,
             };
             match k {
-                Some(k) if k.fract() == 0.0 && k.abs() <= 64.0 => {
+                Some(k) if k.fract() == 0.0 && k.abs() <= f64::from(i32::MAX) => {
                     self.ops.truncate(before);
                     self.ops.push(Op::PowI(k as i32));
                 }

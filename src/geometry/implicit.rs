@@ -17,19 +17,31 @@
 //! value `f` can take; if the bounds exclude 0, that piece holds no surface
 //! and is skipped whole. Pieces that may hold it are halved, nearest half
 //! first, down to a small length; there a sign change of `f` between the
-//! ends is refined by bisection. The first root found is the closest.
+//! ends is refined by regula falsi (Illinois). Where the derivative along
+//! the ray provably keeps one sign (first-order interval slopes), a piece
+//! holds at most one root and is solved at once; elsewhere the centred form
+//! `g(m) + g'([a, b])([a, b] - m)` prunes pieces much more tightly than
+//! plain intervals. A sign change that is a pole (`1/x`), not a zero, is
+//! rejected. The first root found is the closest.
 //! Touching the surface without crossing it (a tangent ray) is not a hit.
 
 use super::formula::{Dual, Formula, Interval, Number, Slope};
 use super::{Ray, SurfaceHit, gamma};
 use glam::{DVec3, Vec3};
 
-/// Pieces of the ray shorter than `diagonal / LEAF_DIVISIONS` are not
-/// halved further but tested for a sign change.
-pub const LEAF_DIVISIONS: f64 = 128.0;
+/// Pieces of the ray shorter than this share of the box diagonal (or of
+/// the distance along the ray, if larger) are not halved further but
+/// tested for a sign change: small enough that a surface far smaller than
+/// its box is still found.
+pub const LEAF_RELATIVE: f64 = 1e-7;
 
 /// Points a leaf piece is sampled at for a sign change.
 pub const LEAF_SAMPLES: u32 = 4;
+
+/// The most pieces one ray may examine; a ray that needs more (one that
+/// grazes the surface along a long stretch) is counted as a miss rather
+/// than stalling the frame.
+pub const MAX_PIECES: u32 = 4096;
 
 /// An implicit surface inside a bounding box.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +66,28 @@ impl Implicit {
     #[must_use]
     pub fn scale(&self) -> f64 {
         (self.bounds.1 - self.bounds.0).as_dvec3().length()
+    }
+
+    /// Whether `f` takes both signs at the points of a 17 x 17 x 17 grid
+    /// over the box (a cheap test that the box holds a surface at all).
+    #[must_use]
+    pub fn changes_sign(&self) -> bool {
+        let (lo, hi) = (self.bounds.0.as_dvec3(), self.bounds.1.as_dvec3());
+        let (mut neg, mut pos) = (false, false);
+        for i in 0..=16 {
+            for j in 0..=16 {
+                for k in 0..=16 {
+                    let t = DVec3::new(f64::from(i), f64::from(j), f64::from(k)) / 16.0;
+                    let v = self.value(lo + (hi - lo) * t);
+                    neg |= v < 0.0;
+                    pos |= v > 0.0;
+                    if v == 0.0 || (neg && pos) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
     }
 
     /// `f` at `p`.
@@ -125,8 +159,8 @@ impl Implicit {
             return None;
         }
         let scale = self.scale();
-        let leaf = scale / LEAF_DIVISIONS;
         let at = |t: f64| o + d * t;
+        let mut pieces = 0u32;
         // Depth-first, nearest piece first: the first root found is the
         // closest one.
         let mut stack = [(0.0f64, 0.0f64); 64];
@@ -134,6 +168,10 @@ impl Implicit {
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
+            pieces += 1;
+            if pieces > MAX_PIECES {
+                return None;
+            }
             let (a, b) = stack[sp];
             let (pa, pb) = (at(a), at(b));
             let g = self.slope(pa, pb, d);
@@ -147,11 +185,12 @@ impl Implicit {
                 if fa == 0.0 && a > 0.0 {
                     return self.hit(o, d, a, scale);
                 }
-                if sign_change(fa, fb) {
-                    let t = refine(&|t| self.value(at(t)), a, fa, b, fb);
-                    if t > 0.0 && (t as f32) > 0.0 {
-                        return self.hit(o, d, t, scale);
-                    }
+                if sign_change(fa, fb)
+                    && let Some(t) = root(&|t| self.value(at(t)), a, fa, b, fb)
+                    && t > 0.0
+                    && (t as f32) > 0.0
+                {
+                    return self.hit(o, d, t, scale);
                 }
                 continue;
             }
@@ -161,6 +200,7 @@ impl Implicit {
             if !centred.contains_zero() {
                 continue;
             }
+            let leaf = LEAF_RELATIVE * scale.max(b.abs());
             if b - a > leaf && sp + 2 <= stack.len() {
                 let m = 0.5 * (a + b);
                 stack[sp] = (m, b);
@@ -199,8 +239,10 @@ impl Implicit {
                 a + (b - a) * f64::from(k) / f64::from(LEAF_SAMPLES)
             };
             let f1 = f(t1);
-            if sign_change(f0, f1) {
-                return Some(refine(&f, t0, f0, t1, f1));
+            if sign_change(f0, f1)
+                && let Some(t) = root(&f, t0, f0, t1, f1)
+            {
+                return Some(t);
             }
             t0 = t1;
             f0 = f1;
@@ -246,6 +288,16 @@ impl Implicit {
             .unwrap_or(Vec3::Y);
         (n, c.length())
     }
+}
+
+/// The root in a bracket with a sign change, or `None` when the sign
+/// change is a pole (as `1/x` or `tan` have), not a zero: at a true root
+/// the refined `|f|` is no larger than at either end of the bracket; across
+/// a pole it grows without bound.
+fn root(f: &impl Fn(f64) -> f64, lo: f64, flo: f64, hi: f64, fhi: f64) -> Option<f64> {
+    let t = refine(f, lo, flo, hi, fhi);
+    let ft = f(t);
+    (ft.abs() <= flo.abs().min(fhi.abs())).then_some(t)
 }
 
 /// Illinois regula falsi on a bracket `[lo, hi]` with `f(lo) = flo` and

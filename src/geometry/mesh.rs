@@ -387,13 +387,10 @@ impl Mesh {
         let mut limit = f64::from(t_max);
         // Nodes to visit with the distance at which the ray enters them.
         let mut stack = [(0u32, 0.0f64); 64];
-        let Some(t_root) = self
+        let t_root = self
             .bvh
             .first()
-            .and_then(|n| slab(n.min, n.max, o, inv, limit))
-        else {
-            return None;
-        };
+            .and_then(|n| slab(n.min, n.max, o, inv, limit))?;
         stack[0] = (0, t_root);
         let mut sp = 1usize;
         while sp > 0 {

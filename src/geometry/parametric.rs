@@ -25,7 +25,7 @@
 
 use super::formula::{Dual, Formula};
 use super::mesh::{Mesh, MeshSource};
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 /// A parametric surface and its tessellation.
 #[derive(Clone, Debug, PartialEq)]
@@ -185,8 +185,10 @@ impl Parametric {
             for i in 0..=nu {
                 let u = self.u[0] + (self.u[1] - self.u[0]) * f64::from(i) / f64::from(nu);
                 let t = self.tangents(u, v);
-                let p = t.point.as_vec3();
-                vertices.push(if p.is_finite() { p } else { Vec3::ZERO });
+                // A point where P is not finite stays non-finite: the
+                // triangles that touch it are then degenerate and left out
+                // (never stretched to some stand-in point).
+                vertices.push(t.point.as_vec3());
                 normals.push(t.normal.as_vec3());
                 uv.push([u, v]);
             }
@@ -206,6 +208,20 @@ impl Parametric {
         mesh.vertex_normals = Some(normals);
         mesh.vertex_uv = Some(uv);
         mesh
+    }
+
+    /// The grid points where `P(u, v)` is not finite (their triangles are
+    /// left out), as `(u, v)`.
+    #[must_use]
+    pub fn non_finite_points(&self) -> Vec<[f64; 2]> {
+        let uv = self.mesh.vertex_uv.as_deref().unwrap_or(&[]);
+        self.mesh
+            .vertices
+            .iter()
+            .zip(uv)
+            .filter(|(p, _)| !p.is_finite())
+            .map(|(_, uv)| *uv)
+            .collect()
     }
 
     /// `(u, v)` at a point of triangle `tri` with barycentric weights `b`.

@@ -14,7 +14,7 @@ pub mod quiz;
 pub mod scene;
 
 pub use diagnostic::{Diagnostic, LoadError, Severity};
-pub use scene::{Loaded, parse_scene, parse_scene_with, scene_to_toml};
+pub use scene::{Loaded, parse_scene, parse_scene_with, read_next_to, scene_to_toml};
 
 use std::path::Path;
 
@@ -31,14 +31,7 @@ pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
             "check the path and that the file is a text file",
         )
     })?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parse_scene_with(&text, &name, &|file| {
-        let p = dir.join(file);
-        let full = std::fs::canonicalize(&p).unwrap_or_else(|_| p.clone());
-        std::fs::read_to_string(&p)
-            .map(|t| (t, full.display().to_string()))
-            .map_err(|e| format!("cannot read \"{}\": {e}", p.display()))
-    })
+    parse_scene(&text, &name)
 }
 
 /// Writes an RGBA8 image as PNG.

@@ -24,7 +24,16 @@ pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
     for m in &models {
         let base = vertices.len() as u32;
         for p in m.mesh.positions.chunks_exact(3) {
-            vertices.push(Vec3::new(p[0], p[1], p[2]));
+            let v = Vec3::new(p[0], p[1], p[2]);
+            if !v.is_finite() {
+                return Err(format!(
+                    "vertex {} (v line {}) is not finite: {:?}",
+                    vertices.len(),
+                    vertices.len() + 1,
+                    p
+                ));
+            }
+            vertices.push(v);
         }
         for t in m.mesh.indices.chunks_exact(3) {
             triangles.push([base + t[0], base + t[1], base + t[2]]);

@@ -405,17 +405,32 @@ impl Checker<'_> {
     }
 }
 
-/// Parses and validates a scene. `file` names the file in messages.
+/// Parses and validates a scene. `file` names the file in messages, and
+/// its folder is where a mesh's `obj` file is looked for.
 ///
 /// # Errors
 /// Every syntax error (the first one; TOML cannot be read past it) or every
 /// rule broken (all of them), each with file:line:col and a hint.
 pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
-    parse_scene_with(text, file, &|name| {
-        Err(format!(
-            "cannot read \"{name}\": this scene was not loaded from a file, so there is no folder to find it in"
-        ))
-    })
+    parse_scene_with(text, file, &|name| read_next_to(file, name))
+}
+
+/// Reads the file `name` names from a scene called `scene`: relative to the
+/// folder of `scene` (when `scene` is a path), or as given when absolute.
+/// Returns the text and the full path.
+///
+/// # Errors
+/// Why the file cannot be read.
+pub fn read_next_to(scene: &str, name: &str) -> Result<(String, String), String> {
+    let dir = std::path::Path::new(scene)
+        .parent()
+        .map(std::path::Path::to_path_buf)
+        .unwrap_or_default();
+    let p = dir.join(name);
+    let full = std::fs::canonicalize(&p).unwrap_or_else(|_| p.clone());
+    std::fs::read_to_string(&p)
+        .map(|t| (t, full.display().to_string()))
+        .map_err(|e| format!("cannot read \"{}\": {e}", p.display()))
 }
 
 /// [`parse_scene`] for a scene that may name other files (a mesh's `obj`):
@@ -915,10 +930,21 @@ fn convert_shape<'r>(
             return None;
         }
         let f = f?;
-        let shape = Shape::Implicit(Arc::new(Implicit {
+        let imp = Implicit {
             f,
             bounds: (lo, hi),
-        }));
+        };
+        if !imp.changes_sign() {
+            ck.warn(
+                i.span(),
+                format!(
+                    "f = \"{}\" does not change sign anywhere on a 17 x 17 x 17 grid of its bounds: the surface may lie outside the box, be too thin to see, or not exist",
+                    imp.f.text
+                ),
+                "make the bounds enclose the surface (f < 0 on one side of it, f > 0 on the other)",
+            );
+        }
+        let shape = Shape::Implicit(Arc::new(imp));
         return Some((shape, &r.material, r.name.clone()));
     }
     if let Some(p) = &e.parametric {
@@ -942,15 +968,37 @@ fn convert_shape<'r>(
         };
         let (fx, fy, fz, u, v) = (fx?, fy?, fz?, u?, v?);
         let surface = Parametric::new(fx, fy, fz, u, v, res);
+        let bad = surface.non_finite_points();
         if surface.mesh.triangles.is_empty() {
+            let hint = match bad.first() {
+                None => "x, y and z must depend on both u and v".to_string(),
+                Some(b) => format!(
+                    "P(u, v) is not finite at {} of the grid points (e.g. at (u, v) = ({}, {})); check the formulas and the ranges",
+                    bad.len(),
+                    b[0],
+                    b[1]
+                ),
+            };
             ck.error(
                 p.span(),
                 Problem::new(
                     "the surface has no area: every triangle of its tessellation is degenerate",
-                    "x, y and z must depend on both u and v",
+                    hint,
                 ),
             );
             return None;
+        }
+        if let Some(first) = bad.first() {
+            ck.warn(
+                p.span(),
+                format!(
+                    "P(u, v) is not finite at {} grid points (e.g. at (u, v) = ({}, {})); the triangles there are left out",
+                    bad.len(),
+                    first[0],
+                    first[1]
+                ),
+                "a division by zero or a logarithm of 0 at the edge of the range? Shrink the range slightly",
+            );
         }
         let shape = Shape::Parametric(Arc::new(surface));
         return Some((shape, &r.material, r.name.clone()));
@@ -1028,6 +1076,7 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
             let mut spans = Vec::new();
             for (i, tri) in ts.get_ref().iter().enumerate() {
                 let mut idx = [0u32; 3];
+                let mut valid = true;
                 for (k, x) in tri.get_ref().iter().enumerate() {
                     let n = *x.get_ref();
                     if n < 0 || n as usize >= v.len() {
@@ -1042,12 +1091,17 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
                                 "vertices count from 0 in the order of the vertices list",
                             ),
                         );
+                        valid = false;
                     } else {
                         idx[k] = n as u32;
                     }
                 }
-                t.push(idx);
-                spans.push(tri.span());
+                // A triangle with a bad index is an error already; it is
+                // not kept (so it raises no second, misleading warning).
+                if valid {
+                    t.push(idx);
+                    spans.push(tri.span());
+                }
             }
             (MeshSource::Inline, v, t, Some(spans))
         }

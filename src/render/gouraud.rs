@@ -134,7 +134,9 @@ pub fn shade(
     Some(GouraudPoint {
         corners,
         weights,
-        color: if color.is_finite() { color } else { Vec3::ZERO },
+        // Not cleaned here: the shade pass counts a non-finite value (there
+        // must be none) before the display encoding maps it to a safe byte.
+        color,
         shadow_rays,
     })
 }

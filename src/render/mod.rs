@@ -932,6 +932,9 @@ fn shade_pass(
                 if let Some(&s) = secondary.get(i) {
                     value = shading::add_sat(value, s);
                 }
+                if !value.is_finite() {
+                    c.non_finite += 1;
+                }
                 (color::to_rgb8_with(value, transfer, srgb_table), value)
             } else {
                 let m = materials
