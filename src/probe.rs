@@ -407,7 +407,9 @@ pub enum NormalDerivation {
     Parametric {
         /// `x(u, v)`, `y(u, v)`, `z(u, v)` as written.
         formulas: [String; 3],
-        /// `(u, v)` at S (interpolated from the triangle's vertices).
+        /// `(u, v)` at S: interpolated from the triangle's vertices, then
+        /// refined so that `P(u, v)` is the point of the exact surface
+        /// nearest to S.
         uv: [f64; 2],
         /// `P(u, v)` on the exact surface.
         point: [f64; 3],
@@ -492,7 +494,8 @@ pub fn normal_derivation(scene: &Scene, sp: &SurfacePoint) -> Option<NormalDeriv
         Shape::Parametric(ps) => {
             let tri = triangle_derivation(&ps.mesh, sp, settings.shading)?;
             let patch = sp.patch?;
-            let [u, v] = ps.uv_at(patch.triangle as usize, patch.b)?;
+            let guess = ps.uv_at(patch.triangle as usize, patch.b)?;
+            let [u, v] = ps.project(sp.point.as_dvec3(), guess);
             let t = ps.tangents(u, v);
             NormalDerivation::Parametric {
                 formulas: [ps.x.text.clone(), ps.y.text.clone(), ps.z.text.clone()],

@@ -921,3 +921,47 @@ fn obj_files_with_non_finite_vertices_are_rejected() {
         lightlab::io::obj::parse_obj("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").expect_err("nan");
     assert!(e.contains("vertex 1 (v line 2) is not finite"), "{e}");
 }
+
+#[test]
+fn the_probe_finds_u_v_at_s_even_next_to_a_pole() {
+    // Points of the parametric sphere near its north pole and elsewhere:
+    // P(u, v) reported by the probe is S itself (to the tessellation's
+    // distance from the exact surface).
+    let scene = preset("parametric");
+    let (w, h) = (640u32, 480u32);
+    let view = lightlab::camera::View::new(&scene.camera, w, h);
+    let mut checked = 0;
+    for y in (100..330).step_by(9) {
+        for x in (60..330).step_by(9) {
+            match lightlab::geometry::intersect(&scene.objects, &view.ray(x, y)) {
+                Some(hit) if hit.object == 0 => {}
+                _ => continue,
+            }
+            let p = probe(&scene, w, h, x, y);
+            let Some(NormalDerivation::Parametric { point, .. }) = &p.normal_derivation else {
+                panic!("a parametric derivation");
+            };
+            let s = Vec3::from(p.point.expect("S")).as_dvec3();
+            // The 32 x 16 tessellation lies within about 0.02 of the unit sphere.
+            let d = (DVec3::from_array(*point) - s).length();
+            assert!(d < 0.03, "({x}, {y}): P(u, v) is {d} from S");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} points");
+}
+
+#[test]
+fn projection_onto_the_parametric_sphere_is_exact_near_the_pole() {
+    let s = parametric_sphere([16, 8]);
+    // A point at longitude 0.785, 3 degrees from the north pole, and a
+    // guess with the wrong longitude (what interpolation gives there).
+    let (u, v) = (0.785f64, 3f64.to_radians());
+    let target = s.point(u, v);
+    let [pu, pv] = s.project(target, [0.397, 0.02]);
+    assert!((s.point(pu, pv) - target).length() < 1e-9, "({pu}, {pv})");
+    assert!(
+        (pu - u).abs() < 1e-6 && (pv - v).abs() < 1e-6,
+        "({pu}, {pv})"
+    );
+}

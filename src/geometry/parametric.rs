@@ -224,6 +224,43 @@ impl Parametric {
             .collect()
     }
 
+    /// The `(u, v)` whose `P(u, v)` is closest to the point `s` near the
+    /// parameters `start` (a few Gauss-Newton steps with the exact
+    /// tangents, kept inside the domain). Interpolating `(u, v)` across a
+    /// triangle is only approximate, and poorly so next to a pole, where one
+    /// corner stands for a whole row of `u`.
+    #[must_use]
+    pub fn project(&self, s: DVec3, start: [f64; 2]) -> [f64; 2] {
+        let [mut u, mut v] = start;
+        let clamp = |x: f64, r: [f64; 2]| x.clamp(r[0].min(r[1]), r[0].max(r[1]));
+        for _ in 0..8 {
+            let (p, du, dv) = self.raw_tangents(u, v);
+            let e = s - p;
+            // Normal equations of the 3 x 2 system [du dv] (x, y) = e, with a
+            // small damping so a vanishing du (a pole) cannot divide by 0.
+            let (a, b, c) = (du.dot(du), du.dot(dv), dv.dot(dv));
+            let damp = 1e-12 * (a + c).max(f64::MIN_POSITIVE);
+            let (a, c) = (a + damp, c + damp);
+            let det = a * c - b * b;
+            if !(det.is_finite() && det > 0.0) {
+                break;
+            }
+            let (r1, r2) = (du.dot(e), dv.dot(e));
+            let x = (c * r1 - b * r2) / det;
+            let y = (a * r2 - b * r1) / det;
+            if !(x.is_finite() && y.is_finite()) {
+                break;
+            }
+            let (nu, nv) = (clamp(u + x, self.u), clamp(v + y, self.v));
+            if (nu - u).abs() + (nv - v).abs() < 1e-15 {
+                break;
+            }
+            u = nu;
+            v = nv;
+        }
+        [u, v]
+    }
+
     /// `(u, v)` at a point of triangle `tri` with barycentric weights `b`.
     #[must_use]
     pub fn uv_at(&self, tri: usize, b: [f32; 2]) -> Option<[f64; 2]> {
