@@ -29,32 +29,47 @@ const MISS: u32 = MISS16 as u32;
 /// magnitude of the coordinates involved (about 32 ulps).
 const OFFSET_REL: f32 = 1.0 / 524_288.0;
 
-/// What one row counted (popcounts of the packets' masks).
-#[derive(Default)]
-pub(crate) struct Tally {
-    hits: u64,
-    shadow_rays: u64,
-    diffuse: u64,
-    specular: u64,
-    non_finite: u64,
+/// What one row counted: one counter per lane, a mask added per packet
+/// (one vector subtraction: a set lane is -1), summed when the row ends.
+/// Counting each packet's mask with a popcount would first have to pack the
+/// mask into bits, which compilers do with a chain of shuffles.
+pub(crate) struct Tally<const W: usize> {
+    hits: U<W>,
+    shadow_rays: U<W>,
+    diffuse: U<W>,
+    specular: U<W>,
+    non_finite: U<W>,
 }
 
-impl Tally {
+impl<const W: usize> Default for Tally<W> {
+    fn default() -> Self {
+        Self {
+            hits: U::splat(0),
+            shadow_rays: U::splat(0),
+            diffuse: U::splat(0),
+            specular: U::splat(0),
+            non_finite: U::splat(0),
+        }
+    }
+}
+
+impl<const W: usize> Tally<W> {
     #[inline(always)]
-    fn add<const W: usize>(v: &mut u64, m: M<W>) {
-        *v += u64::from(m.count());
+    fn add(v: &mut U<W>, m: M<W>) {
+        v.count(m);
     }
 
     #[inline(always)]
     fn finish(self, fs: &Ctx<'_>) -> RowCounts {
+        let hits = self.hits.sum();
         RowCounts {
-            hits: self.hits,
-            shadow_rays: self.shadow_rays,
-            evals: self.hits * fs.lights.len() as u64,
-            ambient: if fs.ambient { self.hits } else { 0 },
-            diffuse: self.diffuse,
-            specular: self.specular,
-            non_finite: self.non_finite,
+            hits,
+            shadow_rays: self.shadow_rays.sum(),
+            evals: hits * fs.lights.len() as u64,
+            ambient: if fs.ambient { hits } else { 0 },
+            diffuse: self.diffuse.sum(),
+            specular: self.specular.sum(),
+            non_finite: self.non_finite.sum(),
         }
     }
 }
@@ -418,7 +433,7 @@ fn lighting<const W: usize, const FMA: bool>(
     hit: M<W>,
     fb: &mut [f32],
     (y, x0): (usize, usize),
-    counts: &mut Tally,
+    counts: &mut Tally<W>,
 ) {
     for (li, lt) in fs.lights.iter().enumerate() {
         // The rest of the evaluation is called from each arm, so that no
@@ -458,7 +473,7 @@ fn light_factors<const W: usize, const FMA: bool>(
     (l, dist, fallback): (V3<W>, F<W>, M<W>),
     fb: &mut [f32],
     (y, x0): (usize, usize),
-    counts: &mut Tally,
+    counts: &mut Tally<W>,
 ) {
     let w = fs.cam.w;
     let zero = F::splat(0.0);
@@ -532,7 +547,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
     fb: &[f32],
     x0: usize,
     secondary: Option<&[Vec3]>,
-    counts: &mut Tally,
+    counts: &mut Tally<W>,
 ) -> V3<W> {
     let w = fs.cam.w;
     let zero = F::splat(0.0);
@@ -705,7 +720,7 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     t_row: &[f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
-    counts: &mut Tally,
+    counts: &mut Tally<W>,
 ) {
     let obj = U::load_u16(obj_row, x0, MISS16);
     let t = F::load(t_row, x0, 0.0);
@@ -841,7 +856,7 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
     secondary: Option<&[Vec3]>,
     rgba: &mut [u32],
     lin: Option<&mut [Vec3]>,
-    counts: &mut Tally,
+    counts: &mut Tally<W>,
 ) {
     let obj = U::load_u16(obj_row, x0, MISS16);
     let hit = !obj.eq(MISS) & valid;

@@ -353,10 +353,11 @@ impl<const W: usize> M<W> {
     pub fn get(self, i: usize) -> bool {
         self.0[i] != 0
     }
-    /// One bit per lane (lane `i` is bit `i`; `W <= 32`).
+    /// One bit per lane (lane `i` is bit `i`; `W <= 32`). Compilers build
+    /// this with a chain of shuffles, not one `movmsk` / `kmov`: keep it out
+    /// of the packet loops (use [`M::any`], and [`U::count`] for tallies).
     #[inline(always)]
     pub fn bits(self) -> u32 {
-        // The sign bit of each lane, as a bitmask (one `movmsk` / `kmov`).
         let mut b = 0;
         for i in 0..W {
             b |= u32::from((self.0[i] as i32) < 0) << i;
@@ -368,10 +369,15 @@ impl<const W: usize> M<W> {
     pub fn count(self) -> u32 {
         self.bits().count_ones()
     }
-    /// Whether any lane is set.
+    /// Whether any lane is set: an OR of the lanes, which compiles to one
+    /// test of the comparison's mask (`kortest`, `vtestps`).
     #[inline(always)]
     pub fn any(self) -> bool {
-        self.bits() != 0
+        let mut r = 0;
+        for i in 0..W {
+            r |= self.0[i];
+        }
+        r != 0
     }
     /// Whether every lane is set.
     #[inline(always)]
