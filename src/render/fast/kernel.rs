@@ -82,8 +82,18 @@ fn object_range<const W: usize>(fs: &Ctx<'_>, obj: U<W>, hit: M<W>) -> (u32, u32
     if n <= 8 {
         (0, n.saturating_sub(1))
     } else {
-        (obj.min_where(hit), obj.max_where(hit))
+        lane_range(obj, hit)
     }
+}
+
+/// The smallest and largest id among the lanes of `hit`. Not inlined: the
+/// compiler would otherwise compute both reductions for every packet (a
+/// chain of scalar compares) and pick the result afterwards, even in scenes
+/// of a few objects that never need it.
+#[cold]
+#[inline(never)]
+fn lane_range<const W: usize>(obj: U<W>, hit: M<W>) -> (u32, u32) {
+    (obj.min_where(hit), obj.max_where(hit))
 }
 
 /// Plane `p` of a row's factor buffer (empty if out of range).
@@ -424,7 +434,9 @@ fn point_dir<const W: usize, const FMA: bool>(
 }
 
 /// Evaluates every planned light for the hit lanes and stores the factors
-/// of packet `x0` into the row buffer `fb`.
+/// of packet `x0` into the row buffer `fb`; the first
+/// [`MAX_LANES_LIGHTS`] lights' factors are also returned, for the fused
+/// shading.
 #[inline(always)]
 fn lighting<const W: usize, const FMA: bool>(
     fs: &Ctx<'_>,
@@ -434,11 +446,12 @@ fn lighting<const W: usize, const FMA: bool>(
     fb: &mut [f32],
     (y, x0): (usize, usize),
     counts: &mut Tally<W>,
-) {
+) -> PacketLights<W> {
+    let mut pl = PacketLights::new(fs.lights.len());
     for (li, lt) in fs.lights.iter().enumerate() {
         // The rest of the evaluation is called from each arm, so that no
         // vector value is merged from the two (see `primary`).
-        match lt.geo {
+        let lanes = match lt.geo {
             LightGeo::Directional { l } => light_factors::<W, FMA>(
                 fs,
                 li,
@@ -453,14 +466,91 @@ fn lighting<const W: usize, const FMA: bool>(
             ),
             LightGeo::Point { p } => {
                 let ldf = point_dir::<W, FMA>(p, sf, hit);
-                light_factors::<W, FMA>(fs, li, lt, sf, obj, hit, ldf, fb, (y, x0), counts);
+                light_factors::<W, FMA>(fs, li, lt, sf, obj, hit, ldf, fb, (y, x0), counts)
             }
+        };
+        if let Some(slot) = pl.l.get_mut(li) {
+            *slot = lanes;
+        }
+    }
+    pl
+}
+
+/// One light's factors for a packet, as the cache keeps them: `N.L` times
+/// the weight, `log2` of the specular base ([`LS_ZERO`] where there is no
+/// highlight) and the weight (1 where the light is not attenuated, or no
+/// specular is planned).
+#[derive(Clone, Copy)]
+struct LightLanes<const W: usize> {
+    dw: F<W>,
+    ls: F<W>,
+    wt: F<W>,
+}
+
+impl<const W: usize> LightLanes<W> {
+    #[inline(always)]
+    fn none() -> Self {
+        Self {
+            dw: F::splat(0.0),
+            ls: F::splat(LS_ZERO),
+            wt: F::splat(1.0),
+        }
+    }
+}
+
+/// Runs `$body` once for each light slot `$i` = 0, 1, 2, 3 (a constant in
+/// each copy), so that the factors of a packet are named by constant
+/// indices and stay in registers: a loop, even of constant bound, may be
+/// left rolled by the compiler, and then every access goes through memory.
+macro_rules! each_light_slot {
+    ($i:ident => $body:block) => {{
+        {
+            const $i: usize = 0;
+            $body
+        }
+        {
+            const $i: usize = 1;
+            $body
+        }
+        {
+            const $i: usize = 2;
+            $body
+        }
+        {
+            const $i: usize = 3;
+            $body
+        }
+    }};
+}
+
+/// The most lights whose factors a packet carries in registers from the
+/// lighting to the shading (and loads once per packet when re-shading):
+/// with a constant bound the compiler unrolls the light loop and keeps the
+/// sums in registers. Scenes with more lights take [`shade_packet`], which
+/// reads the factors from the cache light by light.
+const MAX_LANES_LIGHTS: usize = 4;
+// `each_light_slot!` writes out one copy per slot.
+const _: () = assert!(MAX_LANES_LIGHTS == 4);
+
+/// The factors of every light (up to [`MAX_LANES_LIGHTS`]) for one packet.
+struct PacketLights<const W: usize> {
+    n: usize,
+    l: [LightLanes<W>; MAX_LANES_LIGHTS],
+}
+
+impl<const W: usize> PacketLights<W> {
+    #[inline(always)]
+    fn new(n: usize) -> Self {
+        Self {
+            n: n.min(MAX_LANES_LIGHTS),
+            l: [LightLanes::none(); MAX_LANES_LIGHTS],
         }
     }
 }
 
 /// One light's factors for the hit lanes, given L, the distance to the
-/// light and the lanes where L fell back to N.
+/// light and the lanes where L fell back to N; stored in the row buffer
+/// `fb` and returned.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn light_factors<const W: usize, const FMA: bool>(
@@ -474,7 +564,7 @@ fn light_factors<const W: usize, const FMA: bool>(
     fb: &mut [f32],
     (y, x0): (usize, usize),
     counts: &mut Tally<W>,
-) {
+) -> LightLanes<W> {
     let w = fs.cam.w;
     let zero = F::splat(0.0);
     let nl = sf.n.dot::<FMA>(l);
@@ -510,9 +600,11 @@ fn light_factors<const W: usize, const FMA: bool>(
             wt = F::select(blocked, zero, wt);
         }
     }
+    let mut out = LightLanes::none();
     if let Some(p) = lt.plane_dw {
         let dw = F::select(lit, nl.min(F::splat(1.0)) * wt, zero);
         dw.store(plane_mut(fb, p, w), x0);
+        out.dw = dw;
     }
     if let Some(p) = lt.plane_ls {
         let base = if fs.blinn {
@@ -531,14 +623,146 @@ fn light_factors<const W: usize, const FMA: bool>(
         // logarithm.
         let ls = F::select(valid, s, zero).map(math::spec_log::<FMA>);
         ls.store(plane_mut(fb, p, w), x0);
+        out.ls = ls;
         if let Some(pw) = lt.plane_w {
-            F::select(lit, wt, zero).store(plane_mut(fb, pw, w), x0);
+            let wl = F::select(lit, wt, zero);
+            wl.store(plane_mut(fb, pw, w), x0);
+            out.wt = wl;
         }
+    }
+    out
+}
+
+/// The factor planes of one row of the cache, per light (up to
+/// [`MAX_LANES_LIGHTS`]), resolved once per row: `None` where the light has
+/// no such plane (or the term is off).
+struct RowPlanes<'a> {
+    dw: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+    ls: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+    wt: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+}
+
+impl<'a> RowPlanes<'a> {
+    #[inline(always)]
+    fn new(fs: &Ctx<'_>, fb: &'a [f32]) -> Self {
+        let w = fs.cam.w;
+        let mut r = Self {
+            dw: [None; MAX_LANES_LIGHTS],
+            ls: [None; MAX_LANES_LIGHTS],
+            wt: [None; MAX_LANES_LIGHTS],
+        };
+        let at = |p: Option<usize>| p.and_then(|p| fb.get(p * w..(p + 1) * w));
+        for (i, lt) in fs.lights.iter().take(MAX_LANES_LIGHTS).enumerate() {
+            r.dw[i] = at(lt.plane_dw);
+            r.ls[i] = at(lt.plane_ls);
+            r.wt[i] = at(lt.plane_w);
+        }
+        r
+    }
+
+    /// The factors of packet `x0`, each loaded once.
+    #[inline(always)]
+    fn load<const W: usize>(&self, n: usize, x0: usize) -> PacketLights<W> {
+        let mut pl = PacketLights::new(n);
+        each_light_slot!(I => {
+            if I < pl.n {
+                if let Some(p) = self.dw[I] {
+                    pl.l[I].dw = F::load(p, x0, 0.0);
+                }
+                if let Some(p) = self.ls[I] {
+                    pl.l[I].ls = F::load(p, x0, LS_ZERO);
+                }
+                if let Some(p) = self.wt[I] {
+                    pl.l[I].wt = F::load(p, x0, 0.0);
+                }
+            }
+        });
+        pl
     }
 }
 
+/// The linear colour of the hit lanes of a packet from its lights' factors
+/// `pl` (at most [`MAX_LANES_LIGHTS`] lights, already in registers): per
+/// object that a lane shows, its ambient term plus, per light, `kd Is Cd`
+/// times `N.L w` and `ks Is Cs` times `exp2(n log2 base) w`. The light loop
+/// has a constant bound, so it is unrolled and the sums stay in registers.
+#[inline(always)]
+fn shade_lanes<const W: usize, const FMA: bool>(
+    fs: &Ctx<'_>,
+    obj: U<W>,
+    hit: M<W>,
+    pl: &PacketLights<W>,
+    counts: &mut Tally<W>,
+) -> V3<W> {
+    let zero = F::splat(0.0);
+    let nl = fs.lights.len();
+    let mut out = V3::splat([0.0; 3]);
+    // The lanes whose object has a specular term.
+    let mut shiny = M::splat(false);
+    let (lo, hi) = object_range(fs, obj, hit);
+    if lo <= hi && !fs.objects.is_empty() {
+        for k in lo..=hi {
+            let mk = obj.eq(k) & hit;
+            if !mk.any() {
+                continue;
+            }
+            let Some(o) = fs.objects.get(k as usize) else {
+                continue;
+            };
+            let coefs = fs
+                .coef
+                .get(k as usize * nl..(k as usize + 1) * nl)
+                .unwrap_or(&[]);
+            if o.ks_pos {
+                shiny = shiny | mk;
+            }
+            let mut acc = V3::splat(o.ambient);
+            each_light_slot!(I => {
+                if let (true, Some(c), Some(lt)) = (I < pl.n, coefs.get(I), fs.lights.get(I)) {
+                    let f = &pl.l[I];
+                    if lt.plane_dw.is_some() && fs.diffuse {
+                        acc = acc.add_scaled::<FMA>(V3::splat(c.kd), f.dw);
+                    }
+                    if lt.plane_ls.is_some() && o.ks_pos {
+                        let sp = (f.ls * o.n).map(math::exp2::<FMA>) * f.wt;
+                        acc = acc.add_scaled::<FMA>(V3::splat(c.ks), sp);
+                    }
+                    acc = V3 {
+                        x: acc.x.cap(f32::MAX),
+                        y: acc.y.cap(f32::MAX),
+                        z: acc.z.cap(f32::MAX),
+                    };
+                }
+            });
+            out = V3::select(mk, acc, out);
+        }
+    }
+    // The counts, per light rather than per object: each hit lane shows
+    // exactly one object.
+    each_light_slot!(I => {
+        if let (true, Some(lt)) = (I < pl.n, fs.lights.get(I)) {
+            let f = &pl.l[I];
+            if lt.plane_dw.is_some() && fs.diffuse {
+                Tally::add(&mut counts.diffuse, hit & f.dw.gt(zero));
+            }
+            if lt.plane_ls.is_some() {
+                let mut lit = f.ls.gt(F::splat(LS_ZERO));
+                if lt.plane_w.is_some() {
+                    lit = lit & f.wt.gt(zero);
+                }
+                Tally::add(&mut counts.specular, shiny & lit);
+            }
+        }
+    });
+    let max = F::splat(f32::MAX);
+    let fin = out.x.le(max) & out.y.le(max) & out.z.le(max);
+    Tally::add(&mut counts.non_finite, hit & !fin);
+    out
+}
+
 /// The linear colour of the hit lanes of packet `x0` from the factors in
-/// the row buffer `fb` (plus the reflection/refraction colours, if any).
+/// the row buffer `fb` (plus the reflection/refraction colours, if any):
+/// any number of lights, read from the cache light by light.
 #[inline(always)]
 fn shade_packet<const W: usize, const FMA: bool>(
     fs: &Ctx<'_>,
@@ -732,12 +956,20 @@ fn geometry_packet<const W: usize, const FMA: bool>(
         }
         return;
     }
-    if !fs.lights.is_empty() {
+    let pl = if fs.lights.is_empty() {
+        PacketLights::new(0)
+    } else {
         let sf = surface::<W, FMA>(fs, d, t, obj, hit);
-        lighting::<W, FMA>(fs, &sf, obj, hit, fb, (y, x0), counts);
-    }
+        lighting::<W, FMA>(fs, &sf, obj, hit, fb, (y, x0), counts)
+    };
     if let Some(rgba) = rgba {
-        let c = shade_packet::<W, FMA>(fs, obj, hit, fb, x0, None, counts);
+        // The factors are still in registers: shade from them (from the
+        // cache row only when there are more lights than registers hold).
+        let c = if fs.lights.len() <= MAX_LANES_LIGHTS {
+            shade_lanes::<W, FMA>(fs, obj, hit, &pl, counts)
+        } else {
+            shade_packet::<W, FMA>(fs, obj, hit, fb, x0, None, counts)
+        };
         store_rgba::<W, FMA>(fs, c, hit, rgba, x0);
     }
 }
@@ -852,7 +1084,7 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
     x0: usize,
     valid: M<W>,
     obj_row: &[u16],
-    fb: &[f32],
+    (fb, planes): (&[f32], &RowPlanes<'_>),
     secondary: Option<&[Vec3]>,
     rgba: &mut [u32],
     lin: Option<&mut [Vec3]>,
@@ -865,10 +1097,14 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
         return;
     }
     Tally::add(&mut counts.hits, hit);
-    let c = if hit.any() {
-        shade_packet::<W, FMA>(fs, obj, hit, fb, x0, secondary, counts)
-    } else {
+    let c = if !hit.any() {
         V3::splat([0.0; 3])
+    } else if secondary.is_none() && fs.lights.len() <= MAX_LANES_LIGHTS {
+        // Each light's factors loaded once for all the packet's objects.
+        let pl = planes.load::<W>(fs.lights.len(), x0);
+        shade_lanes::<W, FMA>(fs, obj, hit, &pl, counts)
+    } else {
+        shade_packet::<W, FMA>(fs, obj, hit, fb, x0, secondary, counts)
     };
     store_rgba::<W, FMA>(fs, c, hit, rgba, x0);
     if let Some(l) = lin {
@@ -888,6 +1124,7 @@ pub fn shade_row<const W: usize, const FMA: bool>(
 ) -> RowCounts {
     let w = fs.cam.w;
     let mut counts = Tally::default();
+    let planes = RowPlanes::new(fs, fb);
     let mut x0 = 0;
     while x0 + W <= w {
         shade_row_packet::<W, FMA>(
@@ -895,7 +1132,7 @@ pub fn shade_row<const W: usize, const FMA: bool>(
             x0,
             M::splat(true),
             obj_row,
-            fb,
+            (fb, &planes),
             secondary,
             rgba,
             lin.as_deref_mut(),
@@ -909,7 +1146,7 @@ pub fn shade_row<const W: usize, const FMA: bool>(
             x0,
             M::first(w - x0),
             obj_row,
-            fb,
+            (fb, &planes),
             secondary,
             rgba,
             lin,
