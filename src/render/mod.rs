@@ -557,11 +557,7 @@ impl Renderer {
         if relight {
             let t0 = Instant::now();
             let bufs = &mut self.fast;
-            if recast {
-                bufs.obj.resize(n, fast::MISS16);
-                bufs.t.resize(n, 0.0);
-            }
-            bufs.factors.resize(fs.planes.max(1) * n, 0.0);
+            bufs.fit(n, fs.planes.max(1), recast);
             let rgba = &mut self.frame.rgba;
             let mut counts = fast::RowCounts::default();
             {

@@ -701,7 +701,7 @@ fn shade_lanes<const W: usize, const FMA: bool>(
     let mut shiny = M::splat(false);
     let (lo, hi) = object_range(fs, obj, hit);
     if lo <= hi && !fs.objects.is_empty() {
-        for k in lo..=hi {
+        for k in lo..hi + 1 {
             let mk = obj.eq(k) & hit;
             if !mk.any() {
                 continue;
@@ -779,7 +779,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
     let mut out = V3::splat([0.0; 3]);
     let (lo, hi) = object_range(fs, obj, hit);
     if lo <= hi && !fs.objects.is_empty() {
-        for k in lo..=hi {
+        for k in lo..hi + 1 {
             let mk = obj.eq(k) & hit;
             if !mk.any() {
                 continue;

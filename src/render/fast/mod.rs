@@ -585,6 +585,31 @@ impl FastBuffers {
     pub fn release(&mut self) {
         *self = Self::default();
     }
+
+    /// Sizes the buffers for `n` pixels and `planes` factor planes (the ids
+    /// and distances only when `recast`: otherwise they hold the frame's).
+    /// What the passes recompute is not kept: see [`fit`].
+    pub fn fit(&mut self, n: usize, planes: usize, recast: bool) {
+        if recast {
+            fit(&mut self.obj, n, MISS16);
+            fit(&mut self.t, n, 0.0);
+        }
+        fit(&mut self.factors, planes * n, 0.0);
+    }
+}
+
+/// `v.resize(n, fill)`, except that a buffer too small is dropped before
+/// the new one is allocated, with exactly `n` elements. Growing it in place
+/// would copy contents that are about to be recomputed, hold the old and the
+/// new buffer at once (a peak of both in the process's memory), and round
+/// the capacity up to twice the old one; the app's adaptive resolution
+/// changes the size of every drag's first frames.
+fn fit<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
+    if v.capacity() < n {
+        *v = Vec::new();
+        v.reserve_exact(n);
+    }
+    v.resize(n, fill);
 }
 
 /// Runs `f` on the frame's bytes viewed as one `u32` per pixel.
