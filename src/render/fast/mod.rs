@@ -604,19 +604,12 @@ impl FastBuffers {
 /// new buffer at once (a peak of both in the process's memory), and round
 /// the capacity up to twice the old one; the app's adaptive resolution
 /// changes the size of every drag's first frames.
-///
-/// The new buffer is made by `vec![fill; n]`, which for a zero `fill` asks
-/// the system for zeroed memory: its pages take no memory until written. The
-/// lighting pass writes the factors of packets that show a surface only, so
-/// the factor planes of the background (the sky above a floor) never occupy
-/// memory.
 fn fit<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
     if v.capacity() < n {
         *v = Vec::new();
-        *v = vec![fill; n];
-    } else {
-        v.resize(n, fill);
+        v.reserve_exact(n);
     }
+    v.resize(n, fill);
 }
 
 /// Runs `f` on the frame's bytes viewed as one `u32` per pixel.
