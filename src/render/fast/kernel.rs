@@ -881,13 +881,6 @@ fn store_rgba<const W: usize, const FMA: bool>(
     U(packed).store(rgba, x0);
 }
 
-/// Writes the background colour to every pixel of packet `x0` (a packet
-/// that hits nothing: no colour to convert).
-#[inline(always)]
-fn store_background<const W: usize>(fs: &Ctx<'_>, rgba: &mut [u32], x0: usize) {
-    U::<W>::splat(fs.background_rgba).store(rgba, x0);
-}
-
 #[inline(always)]
 fn store_linear<const W: usize>(fs: &Ctx<'_>, c: V3<W>, hit: M<W>, lin: &mut [Vec3], x0: usize) {
     for i in 0..W {
@@ -959,7 +952,7 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     Tally::add(&mut counts.hits, hit);
     if !hit.any() {
         if let Some(rgba) = rgba {
-            store_background::<W>(fs, rgba, x0);
+            store_rgba::<W, FMA>(fs, V3::splat([0.0; 3]), hit, rgba, x0);
         }
         return;
     }
@@ -1104,10 +1097,6 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
         return;
     }
     Tally::add(&mut counts.hits, hit);
-    if !hit.any() && lin.is_none() {
-        store_background::<W>(fs, rgba, x0);
-        return;
-    }
     let c = if !hit.any() {
         V3::splat([0.0; 3])
     } else if secondary.is_none() && fs.lights.len() <= MAX_LANES_LIGHTS {
