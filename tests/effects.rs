@@ -381,9 +381,15 @@ proptest! {
         if let Some(t) = refract(ray.dir, n, 1.0 / ior) {
             let leave_t = Ray { origin: geometry::leave(sp.point, n, sp.offset, t), dir: t };
             // The refracted ray goes inside and meets the far wall, never the
-            // entry point again: its first hit is well past the start.
+            // entry point again: its first hit is well past the start. The
+            // far wall is a chord 2 r cos(theta_t) away, which is short for
+            // a ray refracted almost along the surface.
             if let Some(h) = geometry::intersect_shape(&shape, &leave_t, f32::INFINITY) {
-                prop_assert!(h.t > radius * 1e-3, "t = {} for radius {}", h.t, radius);
+                let chord = 2.0 * radius * (-t.dot(n)).max(0.0);
+                prop_assert!(
+                    h.t > 0.5 * chord.min(radius * 1e-3),
+                    "t = {} for radius {}, chord {}", h.t, radius, chord
+                );
             }
         }
     }
