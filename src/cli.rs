@@ -262,6 +262,19 @@ fn report(e: &LoadError) {
     eprintln!("{e}");
 }
 
+/// The scene at `path`, or the built-in default scene.
+fn scene_or_default(path: Option<&Path>) -> Result<crate::scene::Scene, ExitCode> {
+    match path {
+        Some(p) => load(p),
+        None => io::parse_scene(DEFAULT_SCENE, "assets/scenes/default.toml")
+            .map(|l| l.scene)
+            .map_err(|e| {
+                report(&e);
+                ExitCode::from(1)
+            }),
+    }
+}
+
 fn load(path: &Path) -> Result<crate::scene::Scene, ExitCode> {
     match io::load_scene(path) {
         Ok(l) => {
@@ -678,18 +691,9 @@ struct AccuracyArgs {
 
 fn bench_accuracy(a: &AccuracyArgs) -> ExitCode {
     use crate::accuracy;
-    let scene = match &a.scene {
-        Some(p) => match load(p) {
-            Ok(s) => s,
-            Err(c) => return c,
-        },
-        None => match io::parse_scene(DEFAULT_SCENE, "assets/scenes/default.toml") {
-            Ok(l) => l.scene,
-            Err(e) => {
-                report(&e);
-                return ExitCode::from(1);
-            }
-        },
+    let scene = match scene_or_default(a.scene.as_deref()) {
+        Ok(s) => s,
+        Err(c) => return c,
     };
     let knobs: Vec<&str> = if a.knobs.is_empty() {
         accuracy::KNOBS.to_vec()
@@ -864,18 +868,9 @@ fn bench_speed(
     opts: SpeedOptions,
     json: bool,
 ) -> ExitCode {
-    let scene = match scene {
-        Some(p) => match load(p) {
-            Ok(s) => s,
-            Err(c) => return c,
-        },
-        None => match io::parse_scene(DEFAULT_SCENE, "assets/scenes/default.toml") {
-            Ok(l) => l.scene,
-            Err(e) => {
-                report(&e);
-                return ExitCode::from(1);
-            }
-        },
+    let scene = match scene_or_default(scene) {
+        Ok(s) => s,
+        Err(c) => return c,
     };
     let runs = runs.max(1);
     let mut r = Renderer::new(opts.threads);
