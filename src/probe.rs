@@ -527,13 +527,10 @@ fn triangle_derivation(
     let [b1, b2] = patch.b;
     let w = [1.0 - b1 - b2, b1, b2];
     let ns = m.corner_normals(i);
-    let blended = ns[0] * w[0] + ns[1] * w[1] + ns[2] * w[2];
+    let (blended, unit) = m.blended_normal(patch)?;
     let used = match mode {
         ShadingMode::Flat => face,
-        _ => {
-            let u = blended.try_normalize().unwrap_or(face);
-            if u.dot(face) < 0.0 { -u } else { u }
-        }
+        _ => unit.unwrap_or(face),
     };
     Some(NormalDerivation::Triangle {
         triangle: patch.triangle,

@@ -296,6 +296,25 @@ impl Mesh {
         }
     }
 
+    /// The corner normals of triangle `patch.triangle` blended with the
+    /// barycentric weights of `patch` (Phong's interpolated normal), and
+    /// that blend renormalized on the face normal's side (vertex normals of
+    /// a consistently wound mesh lie there; a badly made OBJ may not keep
+    /// them so). `None` for an unknown triangle; the unit normal is `None`
+    /// where the blend vanishes.
+    #[must_use]
+    pub fn blended_normal(&self, patch: Patch) -> Option<(Vec3, Option<Vec3>)> {
+        let i = patch.triangle as usize;
+        let face = *self.face_normals.get(i)?;
+        let [n0, n1, n2] = self.corner_normals(i);
+        let [b1, b2] = patch.b;
+        let blend = n0 * (1.0 - b1 - b2) + n1 * b1 + n2 * b2;
+        let unit = blend
+            .try_normalize()
+            .map(|u| if u.dot(face) < 0.0 { -u } else { u });
+        Some((blend, unit))
+    }
+
     /// The smallest box around every vertex.
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {

@@ -131,19 +131,9 @@ fn mesh_normal(m: &Mesh, s: &geometry::SurfaceHit, mode: ShadingMode) -> Option<
     if mode == ShadingMode::Flat {
         return None;
     }
-    let [n0, n1, n2] = m.corner_normals(patch.triangle as usize);
-    let [b1, b2] = patch.b;
-    let blend = n0 * (1.0 - b1 - b2) + n1 * b1 + n2 * b2;
-    let unit = blend.try_normalize()?;
-    // Vertex normals of a consistently wound mesh lie on the face's side;
-    // keep it so even where they do not (a badly made OBJ).
-    let unit = if unit.dot(s.normal) < 0.0 {
-        -unit
-    } else {
-        unit
-    };
+    let (blend, unit) = m.blended_normal(patch)?;
     Some(ShadingNormal {
-        unit,
+        unit: unit?,
         length: blend.length(),
     })
 }
