@@ -909,48 +909,45 @@ fn shade_pass(
         for x in 0..w {
             let i = y * w + x;
             let o = gb.object[i];
-            let gouraud = if plan.gouraud && gouraud::mesh_of(scene, o as usize).is_some() {
-                // Gouraud pixels blend the colours lit at their triangle's
-                // corners; the ray is cast again for the triangle and the
-                // barycentric weights (the G-buffer keeps neither).
-                let ray = view.ray(x as u32, y as u32);
-                surface::surface_at(scene, view.eye, &ray)
-                    .and_then(|sp| gouraud::shade_point(scene, plan, &sp, view.eye))
-            } else {
-                None
-            };
             let (rgb, value) = if o == MISS {
                 (background, bg_linear)
-            } else if let Some(g) = gouraud {
-                c.shadow_rays += g.shadow_rays;
-                c.ambient += u64::from(terms.ambient) * 3;
-                let mut value = g.color;
-                if let Some(&s) = secondary.get(i) {
-                    value = shading::add_sat(value, s);
-                }
-                if !value.is_finite() {
-                    c.non_finite += 1;
-                }
-                (color::to_rgb8_with(value, transfer, srgb_table), value)
             } else {
-                let m = materials
-                    .get(o as usize)
-                    .copied()
-                    .unwrap_or_else(|| scene.material_of(0));
-                let mut value = shading::ambient(m, ia, terms);
-                c.ambient += u64::from(terms.ambient);
-                for (fb, &s) in factors.iter().zip(&strengths) {
-                    let f = LightFactors {
-                        diffuse: fb.diffuse[i],
-                        spec_base: fb.spec_base[i],
-                        weight: fb.weight[i],
-                    };
-                    c.count(m, f, terms);
-                    value = shading::accumulate(
-                        value,
-                        shading::contribution_with(m, s, f, terms, fast_power),
-                    );
-                }
+                let gouraud = if plan.gouraud && gouraud::mesh_of(scene, o as usize).is_some() {
+                    // Gouraud pixels blend the colours lit at their
+                    // triangle's corners; the ray is cast again for the
+                    // triangle and the barycentric weights (the G-buffer
+                    // keeps neither).
+                    let ray = view.ray(x as u32, y as u32);
+                    surface::surface_at(scene, view.eye, &ray)
+                        .and_then(|sp| gouraud::shade_point(scene, plan, &sp, view.eye))
+                } else {
+                    None
+                };
+                let mut value = if let Some(g) = gouraud {
+                    c.shadow_rays += g.shadow_rays;
+                    c.ambient += u64::from(terms.ambient) * 3;
+                    g.color
+                } else {
+                    let m = materials
+                        .get(o as usize)
+                        .copied()
+                        .unwrap_or_else(|| scene.material_of(0));
+                    let mut value = shading::ambient(m, ia, terms);
+                    c.ambient += u64::from(terms.ambient);
+                    for (fb, &s) in factors.iter().zip(&strengths) {
+                        let f = LightFactors {
+                            diffuse: fb.diffuse[i],
+                            spec_base: fb.spec_base[i],
+                            weight: fb.weight[i],
+                        };
+                        c.count(m, f, terms);
+                        value = shading::accumulate(
+                            value,
+                            shading::contribution_with(m, s, f, terms, fast_power),
+                        );
+                    }
+                    value
+                };
                 if let Some(&s) = secondary.get(i) {
                     value = shading::add_sat(value, s);
                 }
