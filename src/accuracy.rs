@@ -24,7 +24,7 @@
 //! these two on the scalar path, which implements them — and the render
 //! path itself (the SIMD fast path or the scalar reference path).
 
-use crate::geometry::{Mesh, MeshSource, Parametric};
+use crate::geometry::{Mesh, MeshSource};
 use crate::render::{RenderPath, Renderer, reference, supersample};
 use crate::scene::{NormalMethod, Scene, ShadingMode, Shape, Transfer};
 use glam::Vec3;
@@ -143,14 +143,12 @@ pub fn retessellated(scene: &Scene, k: f32) -> Scene {
                 )))),
                 _ => None,
             },
-            Shape::Parametric(p) => Some(Shape::Parametric(Arc::new(Parametric::new(
-                p.x.clone(),
-                p.y.clone(),
-                p.z.clone(),
-                p.u,
-                p.v,
-                [scale(p.resolution[0], 3), scale(p.resolution[1], 2)],
-            )))),
+            Shape::Parametric(p) => {
+                Some(Shape::Parametric(Arc::new(p.with_resolution([
+                    scale(p.resolution[0], 3),
+                    scale(p.resolution[1], 2),
+                ]))))
+            }
             _ => None,
         };
         if let Some(n) = new {

@@ -544,14 +544,7 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                             .text(format!("{name} v quads")),
                     );
                     ([nu, nv] != old).then(|| {
-                        Shape::Parametric(std::sync::Arc::new(crate::geometry::Parametric::new(
-                            p.x.clone(),
-                            p.y.clone(),
-                            p.z.clone(),
-                            p.u,
-                            p.v,
-                            [nu, nv],
-                        )))
+                        Shape::Parametric(std::sync::Arc::new(p.with_resolution([nu, nv])))
                     })
                 }
                 _ => None,

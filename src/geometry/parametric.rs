@@ -90,6 +90,19 @@ impl Parametric {
         s
     }
 
+    /// The same surface tessellated with `resolution` quads.
+    #[must_use]
+    pub fn with_resolution(&self, resolution: [u32; 2]) -> Self {
+        Self::new(
+            self.x.clone(),
+            self.y.clone(),
+            self.z.clone(),
+            self.u,
+            self.v,
+            resolution,
+        )
+    }
+
     /// `P(u, v)`.
     #[must_use]
     pub fn point(&self, u: f64, v: f64) -> DVec3 {
