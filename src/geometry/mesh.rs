@@ -102,11 +102,15 @@ impl std::fmt::Debug for Mesh {
 }
 
 impl PartialEq for Mesh {
+    /// Same data. The renderer compares the scene's objects with the last
+    /// frame's on every frame; those share the mesh behind an `Arc`, so the
+    /// address test answers at once instead of comparing every vertex.
     fn eq(&self, o: &Self) -> bool {
-        self.source == o.source
-            && self.vertices == o.vertices
-            && self.triangles == o.triangles
-            && self.vertex_normals == o.vertex_normals
+        std::ptr::eq(self, o)
+            || self.source == o.source
+                && self.vertices == o.vertices
+                && self.triangles == o.triangles
+                && self.vertex_normals == o.vertex_normals
     }
 }
 
