@@ -67,6 +67,10 @@ pub fn geometry_row(
     #[cfg(target_arch = "x86_64")]
     {
         if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
+            if super::avx512::takes(fs) {
+                // SAFETY: as below; `takes` holds, checked just above.
+                return unsafe { super::avx512::geometry_row(fs, y, recast, obj, t, fb, rgba) };
+            }
             // SAFETY: the CPU has every feature `x86::geometry_avx512`
             // enables; `available` checked them just above.
             return unsafe { x86::geometry_avx512(fs, y, recast, obj, t, fb, rgba) };
@@ -93,6 +97,10 @@ pub fn shade_row(
     #[cfg(target_arch = "x86_64")]
     {
         if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
+            if secondary.is_none() && lin.is_none() && super::avx512::takes(fs) {
+                // SAFETY: as below; `takes` holds, checked just above.
+                return unsafe { super::avx512::shade_row(fs, obj, fb, rgba) };
+            }
             // SAFETY: the CPU has every feature `x86::shade_avx512` enables;
             // `available` checked them just above.
             return unsafe { x86::shade_avx512(fs, obj, fb, secondary, rgba, lin) };

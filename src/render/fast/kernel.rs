@@ -60,7 +60,7 @@ impl<const W: usize> Tally<W> {
     }
 
     #[inline(always)]
-    fn finish(self, fs: &Ctx<'_>) -> RowCounts {
+    pub(crate) fn finish(self, fs: &Ctx<'_>) -> RowCounts {
         let hits = self.hits.sum();
         RowCounts {
             hits,
@@ -972,6 +972,68 @@ fn geometry_packet<const W: usize, const FMA: bool>(
         };
         store_rgba::<W, FMA>(fs, c, hit, rgba, x0);
     }
+}
+
+/// One packet of [`geometry_row`] on its own, every stage: the camera rays,
+/// the closest hits (when `recast`, with the careful path for unsure
+/// lanes), surface, lights and (with `rgba`) shading. For the packets the
+/// hand-written AVX-512 kernel hands back (a rare lane, the row's end).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn geometry_one<const W: usize, const FMA: bool>(
+    fs: &Ctx<'_>,
+    y: usize,
+    x0: usize,
+    recast: bool,
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    fb: &mut [f32],
+    rgba: Option<&mut [u32]>,
+    counts: &mut Tally<W>,
+) {
+    let valid = packet_valid::<W>(x0, fs.cam.w);
+    let d = ray_dirs::<W, FMA>(fs, y, x0);
+    if recast {
+        let (obj, t, unsure) = primary::<W, FMA>(fs, d);
+        let unsure = unsure & valid;
+        let (obj, t) = if unsure.any() {
+            scalar_hits(fs, unsure, (obj, t), y, x0)
+        } else {
+            (obj, t)
+        };
+        let obj = U::select(valid, obj, U::splat(MISS));
+        obj.store_u16(obj_row, x0);
+        t.store(t_row, x0);
+    }
+    geometry_packet::<W, FMA>(fs, y, x0, valid, d, obj_row, t_row, fb, rgba, counts);
+}
+
+/// One packet of [`shade_row`] on its own (see [`geometry_one`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shade_one<const W: usize, const FMA: bool>(
+    fs: &Ctx<'_>,
+    x0: usize,
+    obj_row: &[u16],
+    fb: &[f32],
+    secondary: Option<&[Vec3]>,
+    rgba: &mut [u32],
+    lin: Option<&mut [Vec3]>,
+    counts: &mut Tally<W>,
+) {
+    let planes = RowPlanes::new(fs, fb);
+    let valid = packet_valid::<W>(x0, fs.cam.w);
+    shade_row_packet::<W, FMA>(
+        fs,
+        x0,
+        valid,
+        obj_row,
+        (fb, &planes),
+        secondary,
+        rgba,
+        lin,
+        counts,
+    );
 }
 
 /// Primary (when `recast`; otherwise the cached object ids and distances

@@ -36,7 +36,7 @@ const ROUND_MAGIC_BITS: i32 = 0x4b40_0000;
 /// `log2(1 + t) / t` on `[sqrt(1/2) - 1, sqrt(2) - 1]`, lowest degree first
 /// (fitted coefficients, not the constants they resemble).
 #[allow(clippy::excessive_precision, clippy::approx_constant)]
-const LOG2_P: [f32; 8] = [
+pub(crate) const LOG2_P: [f32; 8] = [
     1.442_695_0,
     -0.721_352_8,
     0.480_923_24,
@@ -49,7 +49,7 @@ const LOG2_P: [f32; 8] = [
 
 /// `(2^f - 1) / f` on `[-1/2, 1/2]`, lowest degree first (fitted).
 #[allow(clippy::excessive_precision, clippy::approx_constant)]
-const EXP2_Q: [f32; 5] = [
+pub(crate) const EXP2_Q: [f32; 5] = [
     0.693_147,
     0.240_222_42,
     0.055_507_34,

@@ -38,6 +38,8 @@
 //! `f32`) are rendered by the scalar passes; [`crate::render::Stats::path`]
 //! says which path made a frame.
 
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 mod dispatch;
 mod kernel;
 pub mod math;
