@@ -393,27 +393,45 @@ fn srgb_encode(v: V) -> V {
     fma(lin, a, mul(gam, b))
 }
 
-/// One display byte per lane: `trunc(e * 255 + 0.5)` (the conversion
-/// truncates, as the generic kernel's bit trick does, for every `e` in
-/// `[0, 1]`).
+/// One display byte per lane from an encoded value `e` in `[0, 1]`:
+/// `trunc(e * 255 + 0.5)` (the conversion truncates, as the generic
+/// kernel's bit trick does).
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn byte(srgb: bool, v: V) -> I {
-    let e = if srgb {
-        srgb_encode(v)
-    } else {
-        min(max(v, splat(0.0)), splat(1.0))
-    };
+fn byte(e: V) -> I {
     _mm512_cvttps_epi32(add(mul(e, splat(255.0)), splat(0.5)))
+}
+
+/// The sRGB encoding of a colour. Out of line: sRGB frames are rare, and
+/// inlined, its polynomials would make the packet function too large for
+/// the compiler to inline the rest.
+#[inline(never)]
+#[target_feature(enable = "avx512f")]
+fn srgb3(c: &V3) -> V3 {
+    V3 {
+        x: srgb_encode(c.x),
+        y: srgb_encode(c.y),
+        z: srgb_encode(c.z),
+    }
 }
 
 /// The RGBA words of a packet (background where `!hit`).
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
-    let r = byte(fs.srgb, c.x);
-    let g = _mm512_slli_epi32::<8>(byte(fs.srgb, c.y));
-    let b = _mm512_slli_epi32::<16>(byte(fs.srgb, c.z));
+    let e = if fs.srgb {
+        srgb3(&c)
+    } else {
+        let (zero, one) = (splat(0.0), splat(1.0));
+        V3 {
+            x: min(max(c.x, zero), one),
+            y: min(max(c.y, zero), one),
+            z: min(max(c.z, zero), one),
+        }
+    };
+    let r = byte(e.x);
+    let g = _mm512_slli_epi32::<8>(byte(e.y));
+    let b = _mm512_slli_epi32::<16>(byte(e.z));
     let px = _mm512_or_si512(
         _mm512_or_si512(r, g),
         _mm512_or_si512(b, _mm512_set1_epi32(0xff00_0000_u32 as i32)),
@@ -439,6 +457,11 @@ struct Tables {
     /// specular term, so that they add exactly nothing).
     kd: [[V; 3]; MAX_LIGHTS],
     ks: [[V; 3]; MAX_LIGHTS],
+    /// Per light: every object's `kd Is Cd` (`ks Is Cs`) is finite, so a
+    /// term whose factor is 0 in every lane adds exactly 0 and can be
+    /// skipped (an infinite coefficient would make it NaN instead).
+    kd_finite: [bool; MAX_LIGHTS],
+    ks_finite: [bool; MAX_LIGHTS],
 }
 
 impl Tables {
@@ -451,6 +474,8 @@ impl Tables {
         let mut ks = [[[0.0f32; W]; 3]; MAX_LIGHTS];
         let mut shiny = 0;
         let nl = fs.lights.len();
+        let mut kd_finite = [true; MAX_LIGHTS];
+        let mut ks_finite = [true; MAX_LIGHTS];
         for (k, o) in fs.objects.iter().enumerate().take(W) {
             for c in 0..3 {
                 amb[c][k] = o.ambient[c];
@@ -461,6 +486,8 @@ impl Tables {
             }
             for li in 0..nl.min(MAX_LIGHTS) {
                 if let Some(cf) = fs.coef.get(k * nl + li) {
+                    kd_finite[li] &= cf.kd.iter().all(|v| v.is_finite());
+                    ks_finite[li] &= !o.ks_pos || cf.ks.iter().all(|v| v.is_finite());
                     for c in 0..3 {
                         kd[li][c][k] = cf.kd[c];
                         ks[li][c][k] = if o.ks_pos { cf.ks[c] } else { 0.0 };
@@ -475,6 +502,8 @@ impl Tables {
             shiny,
             kd: [[zero; 3]; MAX_LIGHTS],
             ks: [[zero; 3]; MAX_LIGHTS],
+            kd_finite,
+            ks_finite,
         };
         for c in 0..3 {
             out.amb[c] = load(&amb[c]);
@@ -557,7 +586,11 @@ impl Shade {
         counts: &mut Counts,
     ) {
         let zero = splat(0.0);
-        if lt.plane_dw.is_some() && fs.diffuse {
+        // A term whose factor is 0 in every hit lane (an unlit packet, no
+        // highlight) adds exactly 0: skipped when its coefficients are
+        // finite. A fifth of the frame's work, on the default scene.
+        let unlit = hit & ne(f.dw, zero) == 0 && tb.kd_finite[li];
+        if lt.plane_dw.is_some() && fs.diffuse && !unlit {
             let kd = &tb.kd[li];
             let kd = V3 {
                 x: lookup(kd[0], ids),
@@ -567,7 +600,8 @@ impl Shade {
             self.acc = self.acc.add_scaled(kd, f.dw);
             counts.diffuse += pop(hit & gt(f.dw, zero));
         }
-        if lt.plane_ls.is_some() && self.shiny != 0 {
+        let dark = self.shiny & gt(f.ls, splat(LS_ZERO)) == 0 && tb.ks_finite[li];
+        if lt.plane_ls.is_some() && self.shiny != 0 && !dark {
             let ks = &tb.ks[li];
             let ks = V3 {
                 x: lookup(ks[0], ids),
@@ -649,7 +683,20 @@ fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
     for (k, o) in fs.objects.iter().enumerate() {
         let kk = _mm512_set1_epi32(k as i32);
         match o.shape {
-            ShapeC::Sphere { f, cc, r2, eps, .. } => {
+            ShapeC::Sphere {
+                f,
+                cc,
+                r2,
+                eps,
+                cone,
+                ..
+            } => {
+                // Every ray outside the sphere's cone: it cannot be hit
+                // (and no ray is near its silhouette).
+                let axis = V3::splat([cone[0], cone[1], cone[2]]);
+                if lt(axis.dot(d), splat(cone[3])) == K::MAX {
+                    continue;
+                }
                 let f = V3::splat(f);
                 let b = f.dot(d);
                 let l = f.add_scaled(d, neg(b));
@@ -791,7 +838,13 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
         };
         let s = min(max(base, zero), one);
         let valid = lit & gt(s, zero) & gt(wt, zero);
-        f.ls = spec_log(select(valid, s, zero));
+        // No lane with a highlight: every lane's `spec_log(0)` is exactly
+        // `LS_ZERO`, without the polynomial.
+        f.ls = if valid == 0 {
+            splat(LS_ZERO)
+        } else {
+            spec_log(select(valid, s, zero))
+        };
         if lt.plane_w.is_some() {
             f.wt = select(lit, wt, zero);
         }

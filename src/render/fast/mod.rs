@@ -167,6 +167,14 @@ pub(crate) enum ShapeC {
         /// A bound on the rounding error of a primary ray's discriminant
         /// `r^2 - |l|^2`: closer to 0 than this, the scalar path decides.
         eps: f32,
+        /// The cone of camera rays that can hit the sphere: the unit
+        /// direction from the eye to the centre, and the cosine of the
+        /// cone's half-angle `asin(r / |Q - C|)` widened by a milliradian
+        /// (-2 when the cone is too wide to bother: the eye inside or very
+        /// near the sphere). A ray outside the cone has a discriminant far
+        /// below its rounding error, so a packet whose rays all lie
+        /// outside skips the sphere and gets exactly the same answer.
+        cone: [f32; 4],
     },
     Plane {
         /// Unit normal.
@@ -379,6 +387,23 @@ fn arr(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
 }
 
+/// [`ShapeC::Sphere`]'s `cone` for a sphere of radius `r` whose centre is
+/// `-f` from the eye (`fl = |f|`).
+fn ray_cone(f: DVec3, fl: f64, r: f64) -> [f32; 4] {
+    const NEVER: [f32; 4] = [0.0, 0.0, 0.0, -2.0];
+    if !(fl > r * (1.0 + 1e-6)) {
+        return NEVER;
+    }
+    let half = (r / fl).asin() + 1e-3;
+    // Near a right angle the margin in the discriminant (which scales with
+    // the cosine) gets thin: test every ray then.
+    if half > std::f64::consts::FRAC_PI_2 - 0.01 {
+        return NEVER;
+    }
+    let dir = -f / fl;
+    [dir.x as f32, dir.y as f32, dir.z as f32, half.cos() as f32]
+}
+
 /// `a * b * c`, saturated at `f32::MAX` with NaN kept (as the scalar path's
 /// [`shading::mul_sat`]: a broken input is counted, not hidden).
 fn sat3(a: Vec3, b: Vec3, c: f32) -> [f32; 3] {
@@ -452,6 +477,7 @@ impl FastScene {
                         r2: (r * r) as f32,
                         scale: (c.abs().element_sum() + r) as f32,
                         eps: ((8.0 * r * fl + 4.0 * r * r) / 8_388_608.0) as f32,
+                        cone: ray_cone(f, fl, r),
                     }
                 }
                 Shape::Plane { coefficients: k } => {
