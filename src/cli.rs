@@ -222,6 +222,10 @@ pub enum BenchWhat {
         /// The fast path's kernels (default: the best this CPU has).
         #[arg(long, value_enum)]
         simd: Option<SimdArg>,
+        /// Run the generic packet kernels even where the hand-written
+        /// AVX-512 kernel applies (to see what it gains).
+        #[arg(long)]
+        generic_kernels: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -361,6 +365,7 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 threads,
                 path,
                 simd,
+                generic_kernels,
                 json: j,
             }) => bench_speed(
                 scene.as_deref(),
@@ -370,6 +375,7 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                     threads,
                     path,
                     simd,
+                    generic_kernels,
                 },
                 json || j,
             ),
@@ -838,6 +844,8 @@ pub struct SpeedOptions {
     pub path: PathArg,
     /// The fast path's kernels (None: the best available).
     pub simd: Option<SimdArg>,
+    /// The generic packet kernels only (no hand-written one).
+    pub generic_kernels: bool,
 }
 
 impl Default for SpeedOptions {
@@ -846,6 +854,7 @@ impl Default for SpeedOptions {
             threads: 0,
             path: PathArg::Fast,
             simd: None,
+            generic_kernels: false,
         }
     }
 }
@@ -892,6 +901,7 @@ fn bench_speed(
             );
         }
     }
+    r.set_generic_kernels(opts.generic_kernels);
     let (w, h) = (size.0, size.1);
     // Warm-up: allocates the buffers once.
     r.render(&scene, w, h);
@@ -936,6 +946,7 @@ fn bench_speed(
         "threads": r.threads(),
         "runs": runs,
         "path": path,
+        "kernels": if r.hand_written() { "hand-written" } else { "generic" },
         "full_frame_ms": summary(full),
         "reshade_ms": summary(reshade),
         "reshade_light_ms": summary(reshade_light),
@@ -946,8 +957,9 @@ fn bench_speed(
         say(&out.to_string());
     } else {
         say(&format!(
-            "{w}x{h} on {} threads, {runs} runs, {path} path",
-            r.threads()
+            "{w}x{h} on {} threads, {runs} runs, {path} path, {} kernels",
+            r.threads(),
+            out["kernels"].as_str().unwrap_or("")
         ));
         for (key, what) in [
             ("full_frame_ms", "full frame        "),

@@ -438,3 +438,139 @@ fn srgb_is_within_1e_6_of_the_curve() {
         );
     }
 }
+
+/// A frame of the fast path at `level`, with the generic kernels only or
+/// the best ones (the hand-written AVX-512 kernel where it applies).
+fn kernels(scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
+    let mut r = Renderer::with_path(2, RenderPath::Fast);
+    r.set_simd(SimdLevel::Avx512);
+    r.set_generic_kernels(generic);
+    let f = r.render(scene, w, h).clone();
+    (f, r.hand_written())
+}
+
+#[track_caller]
+fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
+    let (g, g_hand) = kernels(scene, w, h, true);
+    let (b, b_hand) = kernels(scene, w, h, false);
+    assert!(!g_hand, "{name}: the generic kernels were asked for");
+    assert!(
+        g.rgba == b.rgba,
+        "{name} {w}x{h}: the kernels' bytes differ"
+    );
+    assert_eq!(g.stats.terms, b.stats.terms, "{name}: counts");
+    assert_eq!(g.stats.hit_pixels, b.stats.hit_pixels, "{name}: hits");
+    assert_eq!(
+        g.stats.light_evaluations, b.stats.light_evaluations,
+        "{name}"
+    );
+    assert_eq!(g.stats.non_finite, b.stats.non_finite, "{name}");
+    b_hand
+}
+
+#[test]
+fn hand_written_avx512_kernel_gives_the_generic_kernels_bytes() {
+    if !SimdLevel::Avx512.available() {
+        eprintln!("this CPU has no AVX-512: the hand-written kernel cannot run here");
+        return;
+    }
+    let mut taken = 0;
+    for (name, path) in presets() {
+        let base = crate::util::load(&path);
+        if !base
+            .objects
+            .iter()
+            .all(|o| matches!(o.shape, Shape::Sphere { .. } | Shape::Plane { .. }))
+        {
+            continue;
+        }
+        for (blinn, srgb) in [(false, false), (true, false), (false, true)] {
+            let mut scene = base.clone();
+            scene.effects.shadows = false;
+            if blinn {
+                scene.render.model = Model::Blinn;
+            }
+            if srgb {
+                scene.render.transfer = Transfer::Srgb;
+            }
+            // 333 is not a multiple of 16: the last packet of each row is
+            // handed back to the generic kernel.
+            for (w, h) in [(160, 120), (333, 197)] {
+                let label = format!("{name} blinn={blinn} srgb={srgb}");
+                taken += usize::from(assert_same_kernels(&label, &scene, w, h));
+            }
+        }
+    }
+    assert!(
+        taken > 20,
+        "the hand-written kernel took only {taken} frames"
+    );
+
+    // Terms switched off, and broken inputs that saturate: the same
+    // non-finite counts, the same bytes.
+    let base = preset("default");
+    for (a, d, s) in [
+        (true, false, false),
+        (false, true, false),
+        (false, false, true),
+    ] {
+        let mut scene = base.clone();
+        scene.render.terms.ambient = a;
+        scene.render.terms.diffuse = d;
+        scene.render.terms.specular = s;
+        assert!(assert_same_kernels("terms", &scene, 97, 61));
+    }
+    let mut scene = base.clone();
+    scene.lights[1].intensity = f32::MAX;
+    scene.materials[0].ks = 1.0;
+    scene.materials[0].specular = Vec3::splat(f32::MAX);
+    assert!(assert_same_kernels("saturated", &scene, 97, 61));
+    // A camera inside the sphere (every ray starts inside: no cone to skip).
+    let mut scene = base.clone();
+    scene.camera.eye = Vec3::new(0.0, 1.2, 0.1);
+    assert!(assert_same_kernels("inside", &scene, 97, 61));
+
+    // The caches: edits on one renderer give a fresh generic frame's bytes.
+    let mut scene = preset("attenuation");
+    scene.effects.shadows = false;
+    let mut r = Renderer::with_path(2, RenderPath::Fast);
+    r.set_simd(SimdLevel::Avx512);
+    r.render(&scene, 160, 90);
+    assert!(r.hand_written());
+    let steps: [fn(&mut Scene); 3] = [
+        |s| s.materials[0].ks = 0.6,
+        |s| s.lights[1].color = Vec3::new(0.3, 1.0, 0.5),
+        |s| {
+            if let lightlab::scene::LightKind::Point { position, .. } = &mut s.lights[1].kind {
+                *position += Vec3::new(0.5, 0.25, 0.0);
+            }
+        },
+    ];
+    for (i, step) in steps.iter().enumerate() {
+        step(&mut scene);
+        let f = r.render(&scene, 160, 90).clone();
+        let (g, _) = kernels(&scene, 160, 90, true);
+        assert!(f.rgba == g.rgba, "edit {i}");
+        assert_eq!(f.stats.terms, g.stats.terms, "edit {i}");
+    }
+}
+
+#[test]
+fn hand_written_kernel_stays_out_of_what_it_does_not_cover() {
+    // Shadows are left to the generic kernels.
+    let scene = preset("shadows");
+    let (_, hand) = kernels(&scene, 64, 48, false);
+    assert!(!hand);
+    // More than 16 objects: no table lookup covers them.
+    let mut scene = preset("default");
+    let ball = scene.objects[0].clone();
+    for i in 0..17 {
+        let mut o = ball.clone();
+        if let Shape::Sphere { center, radius } = &mut o.shape {
+            *center += Vec3::new(i as f32 * 0.3 - 2.5, 0.0, -3.0);
+            *radius = 0.1;
+        }
+        scene.objects.push(o);
+    }
+    assert!(!assert_same_kernels("17+ objects", &scene, 80, 60));
+}

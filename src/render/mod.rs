@@ -175,6 +175,8 @@ pub struct Renderer {
     pub keep_linear: bool,
     path: RenderPath,
     simd: SimdLevel,
+    /// Whether the last fast frame ran the hand-written kernel.
+    hand_written: bool,
     gbuffer: GBuffer,
     factors: Vec<FactorBuffer>,
     fast_scene: fast::FastScene,
@@ -234,6 +236,7 @@ impl Renderer {
             keep_linear: false,
             path: RenderPath::default(),
             simd: SimdLevel::detect(),
+            hand_written: false,
             gbuffer: GBuffer::default(),
             factors: Vec::new(),
             fast_scene: fast::FastScene::default(),
@@ -276,6 +279,22 @@ impl Renderer {
             SimdLevel::detect()
         };
         self.simd
+    }
+
+    /// Makes the fast path run its generic packet kernels everywhere, even
+    /// for the frames a hand-written AVX-512 kernel takes (`false`, the
+    /// default: the hand-written one where it applies). Both give the same
+    /// bytes; this is for tests and for measuring what the hand-written
+    /// kernel gains (`lightlab bench speed --generic-kernels`).
+    pub fn set_generic_kernels(&mut self, on: bool) {
+        self.fast_scene.generic_only = on;
+    }
+
+    /// Whether the last frame's fast passes ran the hand-written AVX-512
+    /// kernel (false after a scalar frame or one of the generic kernels).
+    #[must_use]
+    pub fn hand_written(&self) -> bool {
+        self.hand_written && self.cached_path == Some(RenderPath::Fast)
     }
 
     /// The fast path's kernels (detected at construction).
@@ -554,6 +573,7 @@ impl Renderer {
             view,
         };
         let level = self.simd;
+        self.hand_written = fast::hand_written(level, fs);
         let fuse = !plan.secondary && !self.keep_linear;
         let mut shaded = None;
         if relight {

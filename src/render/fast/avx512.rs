@@ -41,6 +41,8 @@
 #![allow(unsafe_code)]
 // The intrinsics' names are the processor's; their arguments are few.
 #![allow(clippy::many_single_char_names)]
+// Table building indexes several arrays by channel and light at once.
+#![allow(clippy::needless_range_loop)]
 
 use super::kernel::{self, MISS16, Tally};
 use super::math::LS_ZERO;
@@ -70,7 +72,8 @@ const MISS: i32 = MISS16 as i32;
 /// shadows.
 #[must_use]
 pub fn takes(fs: &Ctx<'_>) -> bool {
-    fs.objects.len() <= MAX_OBJECTS
+    !fs.generic_only
+        && fs.objects.len() <= MAX_OBJECTS
         && fs.lights.len() <= MAX_LIGHTS
         && fs.lights.iter().all(|l| !l.shadows)
 }

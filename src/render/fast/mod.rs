@@ -254,6 +254,9 @@ pub struct FastScene {
     /// When not 0, the shade pass redoes only the packets that show an
     /// object whose bit is set (the others keep last frame's pixels).
     pub(crate) dirty: u64,
+    /// Run the generic kernels even where a hand-written one takes the
+    /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).
+    pub(crate) generic_only: bool,
 }
 
 /// What the last fast shade pass used and counted: a later material edit
@@ -592,6 +595,21 @@ impl FastScene {
             }
         }
         true
+    }
+}
+
+/// Whether the hand-written kernels of `level` take the frame of `fs`
+/// (AVX-512 only, on a CPU that has it, for the frames [`avx512`] lists).
+#[must_use]
+pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        level == SimdLevel::Avx512 && level.available() && avx512::takes(fs)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (level, fs);
+        false
     }
 }
 
