@@ -12,6 +12,9 @@
 //!   and shade passes run (the app's light drag).
 //! * `orbit/{fast,scalar}/1280x720`: the eye alternates between two
 //!   positions, so every pass runs (the app's camera drag).
+//! * `kernels/{full_frame,reshade_light}/{hand-written,generic}/1920x1080`:
+//!   the hand-written AVX-512 kernel against the generic packet kernels
+//!   (which give the same bytes), on a CPU with AVX-512.
 //!
 //! Sample sizes are small so `cargo bench --bench render` finishes in a few
 //! minutes on two cores; `cargo bench --bench render -- fast` runs the fast
@@ -22,7 +25,7 @@ use criterion::{
     BenchmarkGroup, Criterion, criterion_group, criterion_main, measurement::WallTime,
 };
 use glam::Vec3;
-use lightlab::render::{Frame, RenderPath, Renderer};
+use lightlab::render::{Frame, RenderPath, Renderer, SimdLevel};
 use lightlab::scene::{LightKind, Scene};
 use std::hint::black_box;
 use std::time::Duration;
@@ -130,6 +133,46 @@ fn interactive(c: &mut Criterion) {
     group.finish();
 }
 
+/// The hand-written AVX-512 kernel against the generic packet kernels (the
+/// same bytes), on the same frames, side by side: a full frame and a
+/// light-colour re-shade at 1920x1080. Skipped on a CPU without AVX-512.
+fn kernels(c: &mut Criterion) {
+    if !SimdLevel::Avx512.available() {
+        eprintln!("kernels: this CPU has no AVX-512; nothing to compare");
+        return;
+    }
+    let (w, h) = (1920, 1080);
+    let mut group = c.benchmark_group("kernels");
+    for (name, generic) in [("hand-written", false), ("generic", true)] {
+        let scene = default_scene();
+        let mut r = Renderer::with_path(0, RenderPath::Fast);
+        r.set_simd(SimdLevel::Avx512);
+        r.set_generic_kernels(generic);
+        r.render(&scene, w, h);
+        assert_eq!(r.hand_written(), !generic);
+        group.bench_function(format!("full_frame/{name}/{w}x{h}"), |b| {
+            b.iter(|| {
+                r.invalidate();
+                black_box(r.render(black_box(&scene), w, h).rgba.len())
+            });
+        });
+        let mut scene = scene.clone();
+        let mut flip = false;
+        group.bench_function(format!("reshade_light/{name}/{w}x{h}"), |b| {
+            b.iter(|| {
+                flip = !flip;
+                scene.lights[2].color = if flip {
+                    Vec3::new(1.0, 0.95, 0.9)
+                } else {
+                    Vec3::new(0.9, 0.95, 1.0)
+                };
+                black_box(r.render(black_box(&scene), w, h).rgba.len())
+            });
+        });
+    }
+    group.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -140,6 +183,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = full_frame, reshade, interactive
+    targets = full_frame, reshade, interactive, kernels
 }
 criterion_main!(benches);
