@@ -19,7 +19,8 @@ use crate::probe::Probe;
 use crate::scene::{Model, Scene};
 use glam::{Vec2, Vec3};
 use tiny_skia::{
-    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, PixmapMut, Stroke, StrokeDash,
+    Transform,
 };
 
 /// How a vector is drawn.
@@ -178,7 +179,9 @@ pub fn draw_probe(
     let Some(point) = probe.point else {
         return;
     };
-    let Some(mut pixmap) = pixmap_of(rgba, width, height) else {
+    // Drawn in place: the frame is opaque, so its bytes are already the
+    // premultiplied RGBA that the rasterizer works on.
+    let Some(mut pixmap) = PixmapMut::from_bytes(rgba, width, height) else {
         return;
     };
     let view = View::new(&scene.camera, width, height);
@@ -232,7 +235,6 @@ pub fn draw_probe(
         text(&mut pixmap, &a.label, at, label, st.rgb, lw * 0.9);
     }
     dot(&mut pixmap, s2, lw * 1.6);
-    rgba.copy_from_slice(pixmap.data());
 }
 
 /// Draws the normal field: the shading normal N (face-forwarded, as the
@@ -241,7 +243,7 @@ pub fn draw_probe(
 /// parallel; in Phong mode they turn smoothly; a flipped normal points into
 /// the surface.
 pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene, spacing: u32) {
-    let Some(mut pixmap) = pixmap_of(rgba, width, height) else {
+    let Some(mut pixmap) = PixmapMut::from_bytes(rgba, width, height) else {
         return;
     };
     let view = View::new(&scene.camera, width, height);
@@ -269,17 +271,6 @@ pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene
         }
         y += spacing;
     }
-    rgba.copy_from_slice(pixmap.data());
-}
-
-/// A pixmap holding a copy of `rgba` (`None` for a size that does not fit).
-fn pixmap_of(rgba: &[u8], width: u32, height: u32) -> Option<Pixmap> {
-    let mut pixmap = Pixmap::new(width, height)?;
-    if rgba.len() != pixmap.data().len() {
-        return None;
-    }
-    pixmap.data_mut().copy_from_slice(rgba);
-    Some(pixmap)
 }
 
 fn paint(rgb: [u8; 3]) -> Paint<'static> {
@@ -306,7 +297,7 @@ fn stroke(width: f32, dash: &[f32]) -> Stroke {
     s
 }
 
-fn arrow(pm: &mut Pixmap, a: Vec2, b: Vec2, lw: f32, st: ArrowStyle) {
+fn arrow(pm: &mut PixmapMut<'_>, a: Vec2, b: Vec2, lw: f32, st: ArrowStyle) {
     let d = (b - a).normalize_or_zero();
     let head = (lw * 4.5).min((b - a).length() * 0.5);
     let base = b - d * head;
@@ -348,7 +339,7 @@ fn arrow(pm: &mut Pixmap, a: Vec2, b: Vec2, lw: f32, st: ArrowStyle) {
     pm.fill_path(&tri, &c, FillRule::Winding, Transform::identity(), None);
 }
 
-fn ring(pm: &mut Pixmap, c: Vec2, r: f32, lw: f32, st: ArrowStyle) {
+fn ring(pm: &mut PixmapMut<'_>, c: Vec2, r: f32, lw: f32, st: ArrowStyle) {
     let Some(path) = PathBuilder::from_circle(c.x, c.y, r) else {
         return;
     };
@@ -368,7 +359,7 @@ fn ring(pm: &mut Pixmap, c: Vec2, r: f32, lw: f32, st: ArrowStyle) {
     );
 }
 
-fn dot(pm: &mut Pixmap, c: Vec2, r: f32) {
+fn dot(pm: &mut PixmapMut<'_>, c: Vec2, r: f32) {
     let Some(path) = PathBuilder::from_circle(c.x, c.y, r) else {
         return;
     };
@@ -662,7 +653,7 @@ fn glyph(c: char) -> &'static [&'static [(f32, f32)]] {
 /// Draws `s` with the stroke font (upper-case letters, digits and a few
 /// signs; other characters leave a space), top-left corner at `at`, `size`
 /// px high, without subscripts.
-pub fn plain_text(pm: &mut Pixmap, s: &str, at: Vec2, size: f32, rgb: [u8; 3], lw: f32) {
+pub fn plain_text(pm: &mut PixmapMut<'_>, s: &str, at: Vec2, size: f32, rgb: [u8; 3], lw: f32) {
     let mut pb = PathBuilder::new();
     let mut x = at.x;
     for c in s.chars().map(|c| c.to_ascii_uppercase()) {
@@ -698,7 +689,7 @@ pub fn plain_text(pm: &mut Pixmap, s: &str, at: Vec2, size: f32, rgb: [u8; 3], l
 }
 
 /// Draws `s` with the stroke font, top-left corner at `at`, `size` px high.
-pub fn text(pm: &mut Pixmap, s: &str, at: Vec2, size: f32, rgb: [u8; 3], lw: f32) {
+pub fn text(pm: &mut PixmapMut<'_>, s: &str, at: Vec2, size: f32, rgb: [u8; 3], lw: f32) {
     let mut pb = PathBuilder::new();
     let mut x = at.x;
     for (i, c) in s.chars().enumerate() {

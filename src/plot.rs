@@ -77,7 +77,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
         let p = to(x, y0);
         line(&mut pm, p, p + Vec2::new(0.0, 6.0), grey, 1.0);
         plain_text(
-            &mut pm,
+            &mut pm.as_mut(),
             &decade(d),
             p + Vec2::new(-12.0, 10.0),
             11.0,
@@ -93,7 +93,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
         let p = to(x0, y);
         line(&mut pm, p, p - Vec2::new(6.0, 0.0), grey, 1.0);
         plain_text(
-            &mut pm,
+            &mut pm.as_mut(),
             &decade(d),
             p - Vec2::new(58.0, 6.0),
             11.0,
@@ -102,7 +102,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
         );
     }
     plain_text(
-        &mut pm,
+        &mut pm.as_mut(),
         "TIME PER FRAME (MS)",
         Vec2::new(wf / 2.0 - 90.0, hf - 28.0),
         13.0,
@@ -110,7 +110,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
         1.4,
     );
     plain_text(
-        &mut pm,
+        &mut pm.as_mut(),
         "RMSE",
         Vec2::new(10.0, top - 28.0),
         13.0,
@@ -142,7 +142,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
                 );
             }
             plain_text(
-                &mut pm,
+                &mut pm.as_mut(),
                 &r.setting,
                 p + Vec2::new(8.0, -16.0),
                 11.0,
@@ -155,7 +155,7 @@ pub fn accuracy_plot(report: &Report, w: u32, h: u32) -> Option<Vec<u8>> {
             line(&mut pm, pair[0].1, pair[1].1, rgb, 2.0);
         }
         plain_text(
-            &mut pm,
+            &mut pm.as_mut(),
             knob,
             Vec2::new(right - 130.0, top + 18.0 * k as f32),
             12.0,

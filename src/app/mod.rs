@@ -417,15 +417,35 @@ impl LightLab {
     /// The frame's pixels with the probe overlay drawn on.
     fn composed_rgba(&self, frame: &Frame) -> Vec<u8> {
         let mut rgba = frame.rgba.clone();
+        self.draw_overlays(&mut rgba, frame);
+        rgba
+    }
+
+    /// The viewport's texture: the frame's pixels, copied once, with the
+    /// overlay drawn on them in place (no second copy of a full-HD frame
+    /// on every redraw).
+    fn viewport_image(&self, frame: &Frame) -> egui::ColorImage {
+        let mut pixels: Vec<egui::Color32> = frame
+            .rgba
+            .chunks_exact(4)
+            .map(|p| egui::Color32::from_rgba_unmultiplied(p[0], p[1], p[2], p[3]))
+            .collect();
+        self.draw_overlays(bytemuck::cast_slice_mut(&mut pixels), frame);
+        egui::ColorImage::new([frame.width as usize, frame.height as usize], pixels)
+    }
+
+    /// Draws the normal field and the probe's vectors onto `rgba`, an
+    /// image the size of `frame`.
+    fn draw_overlays(&self, rgba: &mut [u8], frame: &Frame) {
         if self.normal_field
             && let Some(s) = &self.frame_scene
         {
             let spacing = (frame.height / 16).max(12);
-            crate::overlay::draw_normal_field(&mut rgba, frame.width, frame.height, s, spacing);
+            crate::overlay::draw_normal_field(rgba, frame.width, frame.height, s, spacing);
         }
         if let (Some(p), Some(s)) = (&self.probe, &self.frame_scene) {
             crate::overlay::draw_probe(
-                &mut rgba,
+                rgba,
                 frame.width,
                 frame.height,
                 s,
@@ -433,7 +453,6 @@ impl LightLab {
                 &self.overlay_options(),
             );
         }
-        rgba
     }
 
     /// Arrow and label sizes: larger in presenter mode.
@@ -734,11 +753,7 @@ impl LightLab {
         if self.overlay_dirty
             && let Some(frame) = &self.frame
         {
-            let rgba = self.composed_rgba(frame);
-            let image = egui::ColorImage::from_rgba_unmultiplied(
-                [frame.width as usize, frame.height as usize],
-                &rgba,
-            );
+            let image = self.viewport_image(frame);
             match &mut self.texture {
                 Some(t) => t.set(image, egui::TextureOptions::LINEAR),
                 None => {
