@@ -891,67 +891,138 @@ pub fn geometry_row(
     let c = &fs.cam;
     let sy = y as f32 + 0.5;
     let py = (1.0 - 2.0 * sy / c.height) * c.half_h;
-    let mut x0 = 0;
-    while x0 < w {
-        let done = packet(
-            fs,
-            &tb,
-            (py, x0, recast),
-            obj_row,
-            t_row,
-            fb,
-            rgba.as_deref_mut(),
-            &mut counts,
-        );
-        if !done {
-            kernel::geometry_one::<W, true>(
-                fs,
-                y,
-                x0,
-                recast,
-                obj_row,
-                t_row,
-                fb,
-                rgba.as_deref_mut(),
-                &mut generic,
-            );
+    // In chunks, in two stages: the rays and closest hits of all the
+    // chunk's packets, then their surfaces, lights and shading. Each stage
+    // is a shorter chain of dependent operations than a whole packet, and
+    // its packets are independent, so the processor overlaps one packet's
+    // square roots and divisions with the next packet's work.
+    let mut dirs = [[0.0f32; CHUNK]; 3];
+    let mut ok = [false; CHUNK / W];
+    let mut c0 = 0;
+    while c0 < w {
+        let c1 = (c0 + CHUNK).min(w);
+        let mut x0 = c0;
+        while x0 < c1 {
+            let p = (x0 - c0) / W;
+            ok[p] = rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0);
+            x0 += W;
         }
-        x0 += W;
+        let mut x0 = c0;
+        while x0 < c1 {
+            let p = (x0 - c0) / W;
+            let done = ok[p]
+                && packet(
+                    fs,
+                    &tb,
+                    (x0, load_dirs(&dirs, x0 - c0)),
+                    obj_row,
+                    t_row,
+                    fb,
+                    rgba.as_deref_mut(),
+                    &mut counts,
+                );
+            if !done {
+                kernel::geometry_one::<W, true>(
+                    fs,
+                    y,
+                    x0,
+                    recast,
+                    obj_row,
+                    t_row,
+                    fb,
+                    rgba.as_deref_mut(),
+                    &mut generic,
+                );
+            }
+            x0 += W;
+        }
+        c0 = c1;
     }
     merge(fs, counts, generic, true)
 }
 
-/// One packet of [`geometry_row`]; false (nothing stored) when the generic
-/// kernel has to do it.
+/// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
+/// in the first-level cache).
+const CHUNK: usize = 256;
+
+/// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
+/// `dirs` at `at`) and, when `recast`, the closest hits, stored in the row.
+/// False when the generic kernel has to do the packet (an unsure lane, the
+/// row's end).
+#[inline]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+fn rays_and_hits(
+    fs: &Ctx<'_>,
+    (py, x0, recast): (f32, usize, bool),
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    dirs: &mut [[f32; CHUNK]; 3],
+    at: usize,
+) -> bool {
+    let Some(px) = chunk(&fs.px, x0) else {
+        return false;
+    };
+    let d = ray_dirs(fs, py, px);
+    let [dx, dy, dz] = dirs;
+    match (chunk_mut(dx, at), chunk_mut(dy, at), chunk_mut(dz, at)) {
+        (Some(x), Some(y), Some(z)) => {
+            store(d.x, x);
+            store(d.y, y);
+            store(d.z, z);
+        }
+        _ => return false,
+    }
+    if !recast {
+        return chunk(obj_row, x0).is_some() && chunk(t_row, x0).is_some();
+    }
+    let Some((ids, t)) = primary(fs, d) else {
+        return false;
+    };
+    match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
+        (Some(o), Some(tr)) => {
+            store_ids(ids, o);
+            store(t, tr);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// The ray directions of the packet at `at` of a chunk.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn load_dirs(dirs: &[[f32; CHUNK]; 3], at: usize) -> Option<V3> {
+    match (chunk(&dirs[0], at), chunk(&dirs[1], at), chunk(&dirs[2], at)) {
+        (Some(x), Some(y), Some(z)) => Some(V3 {
+            x: load(x),
+            y: load(y),
+            z: load(z),
+        }),
+        _ => None,
+    }
+}
+
+/// Stage 2 of [`geometry_row`] for packet `x0` with ray directions `d`:
+/// surface, lights and (with `rgba`) shading; false (the generic kernel
+/// then does the packet) when a lane needs the careful path.
 #[inline]
 #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
 #[allow(clippy::too_many_arguments)]
 fn packet(
     fs: &Ctx<'_>,
     tb: &Tables,
-    (py, x0, recast): (f32, usize, bool),
-    obj_row: &mut [u16],
-    t_row: &mut [f32],
+    (x0, d): (usize, Option<V3>),
+    obj_row: &[u16],
+    t_row: &[f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
     counts: &mut Counts,
 ) -> bool {
     let w = fs.cam.w;
-    let Some(px) = chunk(&fs.px, x0) else {
+    let (Some(d), Some(o), Some(t)) = (d, chunk(obj_row, x0), chunk(t_row, x0)) else {
         return false;
     };
-    let d = ray_dirs(fs, py, px);
-    let (ids, t) = if recast {
-        match primary(fs, d) {
-            Some(h) => h,
-            None => return false,
-        }
-    } else {
-        match (chunk(obj_row, x0), chunk(t_row, x0)) {
-            (Some(o), Some(t)) => (load_ids(o), load(t)),
-            _ => return false,
-        }
-    };
+    let (ids, t) = (load_ids(o), load(t));
     let hit = _mm512_cmpneq_epi32_mask(ids, _mm512_set1_epi32(MISS));
     let mut local = Counts::default();
     let mut words = _mm512_set1_epi32(fs.background_rgba as i32);
@@ -971,15 +1042,6 @@ fn packet(
         }
         if rgba.is_some() {
             words = sh.finish(fs, hit, &mut local);
-        }
-    }
-    if recast {
-        match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
-            (Some(o), Some(tr)) => {
-                store_ids(ids, o);
-                store(t, tr);
-            }
-            _ => return false,
         }
     }
     if let Some(rgba) = rgba {
