@@ -465,12 +465,40 @@ struct Tables {
     /// skipped (an infinite coefficient would make it NaN instead).
     kd_finite: [bool; MAX_LIGHTS],
     ks_finite: [bool; MAX_LIGHTS],
+    /// No sum of terms can reach `f32::MAX` (every coefficient finite,
+    /// and their sum with the factors' bounds far below it): the caps of
+    /// the running sums then change nothing and are skipped.
+    bounded: bool,
+    /// The tables as numbers, for packets that show one object (the
+    /// common case): a coefficient is then one broadcast from memory
+    /// instead of a table lookup on the shuffle unit.
+    amb_s: [[f32; W]; 3],
+    n_s: [f32; W],
+    kd_s: [[[f32; W]; 3]; MAX_LIGHTS],
+    ks_s: [[[f32; W]; 3]; MAX_LIGHTS],
 }
 
-impl Tables {
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn new(fs: &Ctx<'_>) -> Self {
+/// The largest weight of an attenuated light (`1 / max(den, 1e-6)`).
+const MAX_WEIGHT: f32 = 1e6;
+
+/// The numbers behind [`Tables`], made once per frame (when the frame is
+/// prepared), so that a row only loads them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LaneTables {
+    amb: [[f32; W]; 3],
+    n: [f32; W],
+    shiny: u32,
+    kd: [[[f32; W]; 3]; MAX_LIGHTS],
+    ks: [[[f32; W]; 3]; MAX_LIGHTS],
+    kd_finite: [bool; MAX_LIGHTS],
+    ks_finite: [bool; MAX_LIGHTS],
+    bounded: bool,
+}
+
+impl LaneTables {
+    /// The tables of `fs`'s objects and lights (the first 16 and 8: the
+    /// kernel takes no frame with more).
+    pub(crate) fn new(fs: &super::FastScene) -> Self {
         let mut amb = [[0.0f32; W]; 3];
         let mut n = [1.0f32; W];
         let mut kd = [[[0.0f32; W]; 3]; MAX_LIGHTS];
@@ -498,21 +526,59 @@ impl Tables {
                 }
             }
         }
+        // The largest colour any lane can sum to: the ambient term plus,
+        // per light, its coefficients times the factors' bounds (N.L w and
+        // the power times w are at most the weight).
+        let mut bound = 0.0f32;
+        for k in 0..fs.objects.len().min(W) {
+            let mut b = amb.iter().map(|a| a[k].abs()).fold(0.0, f32::max);
+            for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
+                let wmax = if lt.att.is_some() { MAX_WEIGHT } else { 1.0 };
+                let c = (0..3).map(|c| kd[li][c][k].abs() + ks[li][c][k].abs());
+                b += c.fold(0.0, f32::max) * wmax;
+            }
+            bound = bound.max(b);
+        }
+        Self {
+            amb,
+            n,
+            shiny,
+            kd,
+            ks,
+            kd_finite,
+            ks_finite,
+            // (A NaN coefficient adds nothing to the bound: its sums are NaN,
+            // which a cap leaves as it is.)
+            bounded: bound < 1e36,
+        }
+    }
+}
+
+impl Tables {
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn new(fs: &Ctx<'_>) -> Self {
+        let t = &fs.lanes;
         let zero = splat(0.0);
         let mut out = Self {
             amb: [zero; 3],
-            n: load(&n),
-            shiny,
+            n: load(&t.n),
+            shiny: t.shiny,
             kd: [[zero; 3]; MAX_LIGHTS],
             ks: [[zero; 3]; MAX_LIGHTS],
-            kd_finite,
-            ks_finite,
+            kd_finite: t.kd_finite,
+            ks_finite: t.ks_finite,
+            bounded: t.bounded,
+            amb_s: t.amb,
+            n_s: t.n,
+            kd_s: t.kd,
+            ks_s: t.ks,
         };
         for c in 0..3 {
-            out.amb[c] = load(&amb[c]);
+            out.amb[c] = load(&t.amb[c]);
             for li in 0..MAX_LIGHTS {
-                out.kd[li][c] = load(&kd[li][c]);
-                out.ks[li][c] = load(&ks[li][c]);
+                out.kd[li][c] = load(&t.kd[li][c]);
+                out.ks[li][c] = load(&t.ks[li][c]);
             }
         }
         out
@@ -548,12 +614,38 @@ struct Shade {
     n: V,
     /// The lanes whose object has a specular term.
     shiny: K,
+    /// The object of every hit lane, when the packet shows one.
+    single: Option<usize>,
 }
 
 impl Shade {
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn new(tb: &Tables, ids: I, hit: K) -> Self {
+    fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K) -> Self {
+        // The object of the first hit lane: if it is every hit lane's, the
+        // packet shows one object.
+        let mut single = None;
+        for k in 0..fs.objects.len().min(W) {
+            let mk = _mm512_cmpeq_epi32_mask(ids, _mm512_set1_epi32(k as i32)) & hit;
+            if mk != 0 {
+                if mk == hit {
+                    single = Some(k);
+                }
+                break;
+            }
+        }
+        if let Some(k) = single {
+            return Self {
+                acc: V3 {
+                    x: splat(tb.amb_s[0][k]),
+                    y: splat(tb.amb_s[1][k]),
+                    z: splat(tb.amb_s[2][k]),
+                },
+                n: splat(tb.n_s[k]),
+                shiny: if tb.shiny & (1 << k) != 0 { hit } else { 0 },
+                single,
+            };
+        }
         let mut shiny: K = 0;
         let mut rest = tb.shiny;
         while rest != 0 {
@@ -569,6 +661,26 @@ impl Shade {
             },
             n: lookup(tb.n, ids),
             shiny: shiny & hit,
+            single,
+        }
+    }
+
+    /// A coefficient per lane: broadcast for a packet of one object, else
+    /// looked up by each lane's object.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn coef(&self, table: &[V; 3], numbers: &[[f32; W]; 3], ids: I) -> V3 {
+        match self.single {
+            Some(k) => V3 {
+                x: splat(numbers[0][k]),
+                y: splat(numbers[1][k]),
+                z: splat(numbers[2][k]),
+            },
+            None => V3 {
+                x: lookup(table[0], ids),
+                y: lookup(table[1], ids),
+                z: lookup(table[2], ids),
+            },
         }
     }
 
@@ -594,23 +706,13 @@ impl Shade {
         // finite. A fifth of the frame's work, on the default scene.
         let unlit = hit & ne(f.dw, zero) == 0 && tb.kd_finite[li];
         if lt.plane_dw.is_some() && fs.diffuse && !unlit {
-            let kd = &tb.kd[li];
-            let kd = V3 {
-                x: lookup(kd[0], ids),
-                y: lookup(kd[1], ids),
-                z: lookup(kd[2], ids),
-            };
+            let kd = self.coef(&tb.kd[li], &tb.kd_s[li], ids);
             self.acc = self.acc.add_scaled(kd, f.dw);
             counts.diffuse += pop(hit & gt(f.dw, zero));
         }
         let dark = self.shiny & gt(f.ls, splat(LS_ZERO)) == 0 && tb.ks_finite[li];
         if lt.plane_ls.is_some() && self.shiny != 0 && !dark {
-            let ks = &tb.ks[li];
-            let ks = V3 {
-                x: lookup(ks[0], ids),
-                y: lookup(ks[1], ids),
-                z: lookup(ks[2], ids),
-            };
+            let ks = self.coef(&tb.ks[li], &tb.ks_s[li], ids);
             let sp = mul(exp2(mul(f.ls, self.n)), f.wt);
             self.acc = self.acc.add_scaled(ks, sp);
             let mut lit = gt(f.ls, splat(LS_ZERO));
@@ -619,11 +721,13 @@ impl Shade {
             }
             counts.specular += pop(self.shiny & lit);
         }
-        self.acc = V3 {
-            x: cap(self.acc.x, f32::MAX),
-            y: cap(self.acc.y, f32::MAX),
-            z: cap(self.acc.z, f32::MAX),
-        };
+        if !tb.bounded {
+            self.acc = V3 {
+                x: cap(self.acc.x, f32::MAX),
+                y: cap(self.acc.y, f32::MAX),
+                z: cap(self.acc.z, f32::MAX),
+            };
+        }
     }
 
     /// The packet's RGBA words; non-finite lanes counted.
@@ -992,7 +1096,11 @@ fn rays_and_hits(
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn load_dirs(dirs: &[[f32; CHUNK]; 3], at: usize) -> Option<V3> {
-    match (chunk(&dirs[0], at), chunk(&dirs[1], at), chunk(&dirs[2], at)) {
+    match (
+        chunk(&dirs[0], at),
+        chunk(&dirs[1], at),
+        chunk(&dirs[2], at),
+    ) {
         (Some(x), Some(y), Some(z)) => Some(V3 {
             x: load(x),
             y: load(y),
@@ -1028,7 +1136,7 @@ fn packet(
     let mut words = _mm512_set1_epi32(fs.background_rgba as i32);
     if hit != 0 {
         let sf = surface(fs, d, t, ids, hit);
-        let mut sh = Shade::new(tb, ids, hit);
+        let mut sh = Shade::new(fs, tb, ids, hit);
         for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
             // A lane that needs the careful path hands the packet back;
             // the factors stored so far are then stored again, the same.
@@ -1119,7 +1227,7 @@ fn shade_packet(
         store_words(_mm512_set1_epi32(fs.background_rgba as i32), px);
         return;
     }
-    let mut sh = Shade::new(tb, ids, hit);
+    let mut sh = Shade::new(fs, tb, ids, hit);
     for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
         let f = Factors {
             dw: load_plane(fb, lt.plane_dw, w, x0, 0.0),

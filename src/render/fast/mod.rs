@@ -257,6 +257,9 @@ pub struct FastScene {
     /// Run the generic kernels even where a hand-written one takes the
     /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).
     pub(crate) generic_only: bool,
+    /// The materials as 16-entry tables for the hand-written kernel.
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) lanes: avx512::LaneTables,
 }
 
 /// What the last fast shade pass used and counted: a later material edit
@@ -593,6 +596,10 @@ impl FastScene {
                     ks: sat3(is, m.specular, m.ks),
                 });
             }
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.lanes = avx512::LaneTables::new(self);
         }
         true
     }
