@@ -9,9 +9,41 @@
 //! is the readable version, and on AVX2 and the baseline it is what runs,
 //! but for AVX-512 the compiler keeps its masks as vectors of 32-bit lanes
 //! (not in the mask registers that AVX-512 has for them), converts them back
-//! and forth, and spills most values of a packet to the stack. Written
-//! here with `__m512` and `__mmask16`, the same frame takes about half the
-//! time (`cargo bench --bench render`, group `kernels`).
+//! and forth, and spills many values of a packet to the stack. Written here
+//! with `__m512` and `__mmask16`, and with the changes below, a full
+//! 1920x1080 frame of the default scene takes 4.1 ms instead of 7.5 ms and
+//! a light-colour re-shade 1.4 ms instead of 3.4 ms (2 threads, medians of
+//! `lightlab bench speed` with and without `--generic-kernels`, side by
+//! side; `cargo bench --bench render -- kernels` measures the same).
+//!
+//! What it does differently, each measured:
+//!
+//! * **Stages over chunks of 256 pixels**: the rays and closest hits of all
+//!   16 packets, then their surfaces, lights and shading. A whole packet is
+//!   one long chain of dependent square roots, divisions and polynomials;
+//!   cut in two, the processor overlaps independent packets (-11 %).
+//! * **Terms that are zero in every lane are skipped**: no highlight in the
+//!   packet, no `log2` or `exp2` polynomial; an unlit packet adds no
+//!   diffuse term (-16 %). Exact: such a term adds exactly 0 (only done when
+//!   the coefficients are finite, where `inf * 0` cannot make a NaN).
+//! * **A sphere's cone**: a packet whose rays all miss a sphere's cone of
+//!   directions (with a milliradian to spare) skips its intersection (no
+//!   measurable change on the default scene, where one sphere covers a
+//!   fifth of the frame; it saves a square root and a division per packet
+//!   and sphere elsewhere).
+//! * **Per-lane materials**: a packet that shows two objects (a silhouette)
+//!   looks each lane's coefficients up in 16-entry tables (`vpermps`, hence
+//!   at most 16 objects) and is shaded once; a packet of one object (most)
+//!   broadcasts them. The tables are made once per frame.
+//!
+//! What did not help, measured and left out: software prefetching of the
+//! factor planes; a per-packet bit saying which planes are all zero, so
+//! that a re-shade skips reading them (it reads about a fifth less and
+//! got 2 % faster, but the full frame and the lighting pass got 5-7 %
+//! slower); splitting the shading into a third stage; not storing the
+//! factors in a full frame (6 % faster, but the first material edit after a camera move would then
+//! rerun the lighting pass, and "a material edit reruns only the shade
+//! pass" is what the app teaches).
 //!
 //! **The same numbers, bit for bit.** Every operation is the one the generic
 //! kernel performs with `FMA = true`, in the same order: the same fused
@@ -19,12 +51,6 @@
 //! exact to the last bit on every CPU), the same polynomials for `log2`,
 //! `exp2` and the sRGB curve. `tests/fast.rs` checks that every preset gives
 //! identical bytes with this kernel and with the generic one.
-//!
-//! **Per-lane materials.** A packet that shows a sphere's silhouette shows
-//! two objects. The generic kernel shades it once per object and selects;
-//! here each lane's coefficients are looked up in one instruction
-//! (`vpermps`, a 16-entry table per coefficient: hence at most 16 objects)
-//! and the packet is shaded once.
 //!
 //! **What it hands back.** A packet with a lane the generic kernel treats
 //! with care (a ray within rounding of a silhouette or of a second surface,

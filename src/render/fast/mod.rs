@@ -5,7 +5,7 @@
 //! pixel at a time, in `f64` where the geometry needs it, through the very
 //! functions the probe calls. This module computes the same image within
 //! one display code per channel (`tests/fast.rs` checks every preset), up to
-//! twenty times faster:
+//! thirty-five times faster:
 //!
 //! * **Packets, not pixels.** A row is cut into packets of `W` lanes
 //!   (16 with AVX-512, 8 with AVX2 or the baseline). Every lane runs the same
@@ -31,6 +31,9 @@
 //!   one packet loop, so the factors are read back from L1, not from memory.
 //! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
 //!   baseline kernels; the shipped binary stays generic.
+//! * **A hand-written AVX-512 kernel** (`avx512.rs`) for the commonest
+//!   frames (spheres and planes, up to 8 lights, no shadows): the same
+//!   bytes as the generic kernels, in a bit more than half their time.
 //!
 //! Reflection and refraction stay on the scalar secondary pass, which the
 //! fast shade pass adds in. Scenes the fast path does not take (more than
