@@ -974,6 +974,30 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     }
 }
 
+/// The closest hits of packet `x0`'s rays `d` (the scalar path decides
+/// the unsure lanes), stored in the row: object ids ([`MISS16`] outside
+/// `valid`) and distances.
+#[inline(always)]
+fn closest_hits<const W: usize, const FMA: bool>(
+    fs: &Ctx<'_>,
+    d: V3<W>,
+    valid: M<W>,
+    (y, x0): (usize, usize),
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+) {
+    let (obj, t, unsure) = primary::<W, FMA>(fs, d);
+    let unsure = unsure & valid;
+    let (obj, t) = if unsure.any() {
+        scalar_hits(fs, unsure, (obj, t), y, x0)
+    } else {
+        (obj, t)
+    };
+    let obj = U::select(valid, obj, U::splat(MISS));
+    obj.store_u16(obj_row, x0);
+    t.store(t_row, x0);
+}
+
 /// One packet of [`geometry_row`] on its own, every stage: the camera rays,
 /// the closest hits (when `recast`, with the careful path for unsure
 /// lanes), surface, lights and (with `rgba`) shading. For the packets the
@@ -994,16 +1018,7 @@ pub(crate) fn geometry_one<const W: usize, const FMA: bool>(
     let valid = packet_valid::<W>(x0, fs.cam.w);
     let d = ray_dirs::<W, FMA>(fs, y, x0);
     if recast {
-        let (obj, t, unsure) = primary::<W, FMA>(fs, d);
-        let unsure = unsure & valid;
-        let (obj, t) = if unsure.any() {
-            scalar_hits(fs, unsure, (obj, t), y, x0)
-        } else {
-            (obj, t)
-        };
-        let obj = U::select(valid, obj, U::splat(MISS));
-        obj.store_u16(obj_row, x0);
-        t.store(t_row, x0);
+        closest_hits::<W, FMA>(fs, d, valid, (y, x0), obj_row, t_row);
     }
     geometry_packet::<W, FMA>(fs, y, x0, valid, d, obj_row, t_row, fb, rgba, counts);
 }
@@ -1075,16 +1090,7 @@ pub fn geometry_row<const W: usize, const FMA: bool>(
             let mut x0 = c0;
             while x0 < c1 {
                 let valid = packet_valid::<W>(x0, w);
-                let (obj, t, unsure) = primary::<W, FMA>(fs, dirs.load(x0 - c0));
-                let unsure = unsure & valid;
-                let (obj, t) = if unsure.any() {
-                    scalar_hits(fs, unsure, (obj, t), y, x0)
-                } else {
-                    (obj, t)
-                };
-                let obj = U::select(valid, obj, U::splat(MISS));
-                obj.store_u16(obj_row, x0);
-                t.store(t_row, x0);
+                closest_hits::<W, FMA>(fs, dirs.load(x0 - c0), valid, (y, x0), obj_row, t_row);
                 x0 += W;
             }
         }
