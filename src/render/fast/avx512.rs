@@ -495,6 +495,10 @@ struct Tables {
     /// and their sum with the factors' bounds far below it): the caps of
     /// the running sums then change nothing and are skipped.
     bounded: bool,
+    /// Every coefficient finite and `bounded`: no sum can be NaN or
+    /// infinite (the factors are finite by construction), so no lane is
+    /// counted as non-finite and the check is skipped.
+    finite: bool,
     /// The tables as numbers, for packets that show one object (the
     /// common case): a coefficient is then one broadcast from memory
     /// instead of a table lookup on the shuffle unit.
@@ -519,6 +523,7 @@ pub(crate) struct LaneTables {
     kd_finite: [bool; MAX_LIGHTS],
     ks_finite: [bool; MAX_LIGHTS],
     bounded: bool,
+    finite: bool,
 }
 
 impl LaneTables {
@@ -576,6 +581,10 @@ impl LaneTables {
             // (A NaN coefficient adds nothing to the bound: its sums are NaN,
             // which a cap leaves as it is.)
             bounded: bound < 1e36,
+            finite: bound < 1e36
+                && kd_finite.iter().chain(&ks_finite).all(|&f| f)
+                && amb.iter().flatten().all(|v| v.is_finite())
+                && n.iter().all(|v| v.is_finite()),
         }
     }
 }
@@ -595,6 +604,7 @@ impl Tables {
             kd_finite: t.kd_finite,
             ks_finite: t.ks_finite,
             bounded: t.bounded,
+            finite: t.finite,
             amb_s: t.amb,
             n_s: t.n,
             kd_s: t.kd,
@@ -759,20 +769,14 @@ impl Shade {
     /// The packet's RGBA words; non-finite lanes counted.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn finish(self, fs: &Ctx<'_>, hit: K, counts: &mut Counts) -> I {
-        let zero = splat(0.0);
-        let c = V3::select(
-            hit,
-            self.acc,
-            V3 {
-                x: zero,
-                y: zero,
-                z: zero,
-            },
-        );
-        let m = splat(f32::MAX);
-        let fin = le(c.x, m) & le(c.y, m) & le(c.z, m);
-        counts.non_finite += pop(hit & !fin);
+    fn finish(self, fs: &Ctx<'_>, tb: &Tables, hit: K, counts: &mut Counts) -> I {
+        // (The lanes without a hit get the background in `rgba_words`.)
+        let c = self.acc;
+        if !tb.finite {
+            let m = splat(f32::MAX);
+            let fin = le(c.x, m) & le(c.y, m) & le(c.z, m);
+            counts.non_finite += pop(hit & !fin);
+        }
         rgba_words(fs, c, hit)
     }
 }
@@ -1174,7 +1178,7 @@ fn packet(
             }
         }
         if rgba.is_some() {
-            words = sh.finish(fs, hit, &mut local);
+            words = sh.finish(fs, tb, hit, &mut local);
         }
     }
     if let Some(rgba) = rgba {
@@ -1260,7 +1264,7 @@ fn shade_packet(
         };
         sh.add(fs, tb, li, lt, f, ids, hit, counts);
     }
-    store_words(sh.finish(fs, hit, counts), px);
+    store_words(sh.finish(fs, tb, hit, counts), px);
 }
 
 /// Plane `p`'s lanes of packet `x0` (`none` in every lane without a plane).
