@@ -579,11 +579,7 @@ impl Renderer {
         if relight {
             let t0 = Instant::now();
             let bufs = &mut self.fast;
-            bufs.fit(
-                (view.width as usize, view.height as usize),
-                fs.planes,
-                recast,
-            );
+            bufs.fit(n, fs.planes.max(1), recast);
             let rgba = &mut self.frame.rgba;
             let mut counts = fast::RowCounts::default();
             {

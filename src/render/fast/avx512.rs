@@ -992,10 +992,10 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
 /// Stores light factors into their planes of the row buffer.
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn store_factors(lt: &super::LightC, f: Factors, fb: &mut [f32], planes: usize, x0: usize) {
+fn store_factors(lt: &super::LightC, f: Factors, fb: &mut [f32], w: usize, x0: usize) {
     for (plane, v) in [(lt.plane_dw, f.dw), (lt.plane_ls, f.ls), (lt.plane_w, f.wt)] {
         if let Some(p) = plane
-            && let Some(c) = chunk_mut(fb, super::factor_at(x0, p, planes))
+            && let Some(c) = chunk_mut(fb, p * w + x0)
         {
             store(v, c);
         }
@@ -1156,6 +1156,7 @@ fn packet(
     rgba: Option<&mut [u32]>,
     counts: &mut Counts,
 ) -> bool {
+    let w = fs.cam.w;
     let (Some(d), Some(o), Some(t)) = (d, chunk(obj_row, x0), chunk(t_row, x0)) else {
         return false;
     };
@@ -1172,7 +1173,7 @@ fn packet(
             let Some(f) = light_factors(fs, lt, &sf, hit) else {
                 return false;
             };
-            store_factors(lt, f, fb, fs.planes, x0);
+            store_factors(lt, f, fb, w, x0);
             if rgba.is_some() {
                 sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
             }
@@ -1236,6 +1237,7 @@ fn shade_packet(
     px: &mut [u32; W],
     counts: &mut Counts,
 ) {
+    let w = fs.cam.w;
     let hit = _mm512_cmpneq_epi32_mask(ids, _mm512_set1_epi32(MISS));
     if fs.dirty != 0 {
         // A partial re-shade: only packets showing an edited object.
@@ -1258,9 +1260,9 @@ fn shade_packet(
     let mut sh = Shade::new(fs, tb, ids, hit);
     for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
         let f = Factors {
-            dw: load_plane(fb, lt.plane_dw, fs.planes, x0, 0.0),
-            ls: load_plane(fb, lt.plane_ls, fs.planes, x0, LS_ZERO),
-            wt: load_plane(fb, lt.plane_w, fs.planes, x0, 1.0),
+            dw: load_plane(fb, lt.plane_dw, w, x0, 0.0),
+            ls: load_plane(fb, lt.plane_ls, w, x0, LS_ZERO),
+            wt: load_plane(fb, lt.plane_w, w, x0, 1.0),
         };
         sh.add(fs, tb, li, lt, f, ids, hit, counts);
     }
@@ -1270,9 +1272,9 @@ fn shade_packet(
 /// Plane `p`'s lanes of packet `x0` (`none` in every lane without a plane).
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn load_plane(fb: &[f32], p: Option<usize>, planes: usize, x0: usize, none: f32) -> V {
+fn load_plane(fb: &[f32], p: Option<usize>, w: usize, x0: usize, none: f32) -> V {
     match p {
-        Some(p) => match chunk(fb, super::factor_at(x0, p, planes)) {
+        Some(p) => match chunk(fb, p * w + x0) {
             Some(c) => load(c),
             None => splat(none),
         },

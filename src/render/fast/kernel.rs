@@ -96,17 +96,16 @@ fn lane_range<const W: usize>(obj: U<W>, hit: M<W>) -> (u32, u32) {
     (obj.min_where(hit), obj.max_where(hit))
 }
 
-/// Packet `x0`'s lanes of factor plane `p` in a row of the cache (`fill`
-/// past its end); see [`super::factor_at`] for the layout.
+/// Plane `p` of a row's factor buffer (empty if out of range).
 #[inline(always)]
-fn load_factor<const W: usize>(fs: &Ctx<'_>, fb: &[f32], p: usize, x0: usize, fill: f32) -> F<W> {
-    F::load(fb, super::factor_at(x0, p, fs.planes), fill)
+fn plane(fb: &[f32], p: usize, w: usize) -> &[f32] {
+    fb.get(p * w..(p + 1) * w).unwrap_or(&[])
 }
 
-/// Stores packet `x0`'s lanes of factor plane `p` into a row of the cache.
+/// Plane `p` of a row's factor buffer, mutable (empty if out of range).
 #[inline(always)]
-fn store_factor<const W: usize>(fs: &Ctx<'_>, v: F<W>, fb: &mut [f32], p: usize, x0: usize) {
-    v.store(fb, super::factor_at(x0, p, fs.planes));
+fn plane_mut(fb: &mut [f32], p: usize, w: usize) -> &mut [f32] {
+    fb.get_mut(p * w..(p + 1) * w).unwrap_or(&mut [])
 }
 
 /// The camera ray directions of packet `x0` in row `y` (unit vectors),
@@ -566,6 +565,7 @@ fn light_factors<const W: usize, const FMA: bool>(
     (y, x0): (usize, usize),
     counts: &mut Tally<W>,
 ) -> LightLanes<W> {
+    let w = fs.cam.w;
     let zero = F::splat(0.0);
     let nl = sf.n.dot::<FMA>(l);
     let lit = nl.gt(zero) & hit;
@@ -603,7 +603,7 @@ fn light_factors<const W: usize, const FMA: bool>(
     let mut out = LightLanes::none();
     if let Some(p) = lt.plane_dw {
         let dw = F::select(lit, nl.min(F::splat(1.0)) * wt, zero);
-        store_factor(fs, dw, fb, p, x0);
+        dw.store(plane_mut(fb, p, w), x0);
         out.dw = dw;
     }
     if let Some(p) = lt.plane_ls {
@@ -622,11 +622,11 @@ fn light_factors<const W: usize, const FMA: bool>(
         // spec_log(0) = LS_ZERO: the select is on the input, not on the
         // logarithm.
         let ls = F::select(valid, s, zero).map(math::spec_log::<FMA>);
-        store_factor(fs, ls, fb, p, x0);
+        ls.store(plane_mut(fb, p, w), x0);
         out.ls = ls;
         if let Some(pw) = lt.plane_w {
             let wl = F::select(lit, wt, zero);
-            store_factor(fs, wl, fb, pw, x0);
+            wl.store(plane_mut(fb, pw, w), x0);
             out.wt = wl;
         }
     }
@@ -637,27 +637,25 @@ fn light_factors<const W: usize, const FMA: bool>(
 /// [`MAX_LANES_LIGHTS`]), resolved once per row: `None` where the light has
 /// no such plane (or the term is off).
 struct RowPlanes<'a> {
-    fb: &'a [f32],
-    planes: usize,
-    dw: [Option<usize>; MAX_LANES_LIGHTS],
-    ls: [Option<usize>; MAX_LANES_LIGHTS],
-    wt: [Option<usize>; MAX_LANES_LIGHTS],
+    dw: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+    ls: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+    wt: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
 }
 
 impl<'a> RowPlanes<'a> {
     #[inline(always)]
     fn new(fs: &Ctx<'_>, fb: &'a [f32]) -> Self {
+        let w = fs.cam.w;
         let mut r = Self {
-            fb,
-            planes: fs.planes,
             dw: [None; MAX_LANES_LIGHTS],
             ls: [None; MAX_LANES_LIGHTS],
             wt: [None; MAX_LANES_LIGHTS],
         };
+        let at = |p: Option<usize>| p.and_then(|p| fb.get(p * w..(p + 1) * w));
         for (i, lt) in fs.lights.iter().take(MAX_LANES_LIGHTS).enumerate() {
-            r.dw[i] = lt.plane_dw;
-            r.ls[i] = lt.plane_ls;
-            r.wt[i] = lt.plane_w;
+            r.dw[i] = at(lt.plane_dw);
+            r.ls[i] = at(lt.plane_ls);
+            r.wt[i] = at(lt.plane_w);
         }
         r
     }
@@ -666,17 +664,16 @@ impl<'a> RowPlanes<'a> {
     #[inline(always)]
     fn load<const W: usize>(&self, n: usize, x0: usize) -> PacketLights<W> {
         let mut pl = PacketLights::new(n);
-        let at = |p: usize| super::factor_at(x0, p, self.planes);
         each_light_slot!(I => {
             if I < pl.n {
                 if let Some(p) = self.dw[I] {
-                    pl.l[I].dw = F::load(self.fb, at(p), 0.0);
+                    pl.l[I].dw = F::load(p, x0, 0.0);
                 }
                 if let Some(p) = self.ls[I] {
-                    pl.l[I].ls = F::load(self.fb, at(p), LS_ZERO);
+                    pl.l[I].ls = F::load(p, x0, LS_ZERO);
                 }
                 if let Some(p) = self.wt[I] {
-                    pl.l[I].wt = F::load(self.fb, at(p), 0.0);
+                    pl.l[I].wt = F::load(p, x0, 0.0);
                 }
             }
         });
@@ -776,6 +773,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
     secondary: Option<&[Vec3]>,
     counts: &mut Tally<W>,
 ) -> V3<W> {
+    let w = fs.cam.w;
     let zero = F::splat(0.0);
     let max = F::splat(f32::MAX);
     let mut out = V3::splat([0.0; 3]);
@@ -793,17 +791,17 @@ fn shade_packet<const W: usize, const FMA: bool>(
             for (li, lt) in fs.lights.iter().enumerate() {
                 let coef = &fs.coef[k as usize * fs.lights.len() + li];
                 if let (Some(p), true) = (lt.plane_dw, fs.diffuse) {
-                    let dw = load_factor(fs, fb, p, x0, 0.0);
+                    let dw = F::load(plane(fb, p, w), x0, 0.0);
                     Tally::add(&mut counts.diffuse, mk & dw.gt(zero));
                     acc = acc.add_scaled::<FMA>(V3::splat(coef.kd), dw);
                 }
                 if let (Some(p), true) = (lt.plane_ls, o.ks_pos) {
-                    let ls = load_factor(fs, fb, p, x0, LS_ZERO);
+                    let ls = F::load(plane(fb, p, w), x0, LS_ZERO);
                     let nls = ls * o.n;
                     let mut sp = nls.map(math::exp2::<FMA>);
                     let mut lit = ls.gt(F::splat(LS_ZERO));
                     if let Some(pw) = lt.plane_w {
-                        let wt = load_factor(fs, fb, pw, x0, 0.0);
+                        let wt = F::load(plane(fb, pw, w), x0, 0.0);
                         sp = sp * wt;
                         lit = lit & wt.gt(zero);
                     }

@@ -623,35 +623,15 @@ pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
     }
 }
 
-/// Where lane `x0` of factor plane `p` lives in a row of the factor cache.
-/// The row is cut into blocks of 16 pixels, and a block holds its 16 values
-/// of every plane one after the other (`planes * 16` floats): a packet's
-/// factors are one piece of memory, which a re-shade reads as one stream
-/// (6 % faster than a plane after another, measured). Packets of 8 lanes
-/// read half a block.
-#[inline(always)]
-#[must_use]
-pub(crate) fn factor_at(x0: usize, p: usize, planes: usize) -> usize {
-    (x0 / 16) * planes * 16 + p * 16 + x0 % 16
-}
-
-/// Floats per row of the factor cache (`planes` planes of `w` pixels,
-/// the row rounded up to whole blocks).
-#[must_use]
-pub(crate) fn factor_stride(w: usize, planes: usize) -> usize {
-    w.div_ceil(16) * 16 * planes.max(1)
-}
-
 /// The fast path's cache: object id and `t` per pixel, and the light
-/// factors, row by row (`planes` planes of `width` floats per row, in blocks
-/// of 16 pixels: see [`factor_at`]).
+/// factors, row by row (`planes` planes of `width` floats per row).
 #[derive(Clone, Debug, Default)]
 pub struct FastBuffers {
     /// Object id per pixel, [`MISS16`] for background.
     pub obj: Vec<u16>,
     /// Primary hit distance per pixel.
     pub t: Vec<f32>,
-    /// The factor planes, row by row, each row in blocks of 16 pixels.
+    /// The factor planes, row-interleaved.
     pub factors: Vec<f32>,
     /// Pixels whose primary ray hit (from the last primary pass).
     pub hits: u64,
@@ -669,15 +649,15 @@ impl FastBuffers {
         *self = Self::default();
     }
 
-    /// Sizes the buffers for `w` x `h` pixels and `planes` factor planes
-    /// (the ids and distances only when `recast`: otherwise they hold the
-    /// frame's). What the passes recompute is not kept: see [`fit`].
-    pub fn fit(&mut self, (w, h): (usize, usize), planes: usize, recast: bool) {
+    /// Sizes the buffers for `n` pixels and `planes` factor planes (the ids
+    /// and distances only when `recast`: otherwise they hold the frame's).
+    /// What the passes recompute is not kept: see [`fit`].
+    pub fn fit(&mut self, n: usize, planes: usize, recast: bool) {
         if recast {
-            fit(&mut self.obj, w * h, MISS16);
-            fit(&mut self.t, w * h, 0.0);
+            fit(&mut self.obj, n, MISS16);
+            fit(&mut self.t, n, 0.0);
         }
-        fit(&mut self.factors, factor_stride(w, planes) * h, 0.0);
+        fit(&mut self.factors, planes * n, 0.0);
     }
 }
 
@@ -718,7 +698,7 @@ pub(crate) fn geometry_pass(
     rgba: Option<&mut [u8]>,
 ) -> RowCounts {
     let w = fs.cam.w;
-    let stride = factor_stride(w, fs.planes);
+    let stride = fs.planes.max(1) * w;
     let rows = bufs
         .obj
         .par_chunks_mut(w)
@@ -751,7 +731,7 @@ pub(crate) fn shade_pass(
     linear: &mut [Vec3],
 ) -> RowCounts {
     let w = fs.cam.w;
-    let stride = factor_stride(w, fs.planes);
+    let stride = fs.planes.max(1) * w;
     let sec = |y: usize| secondary.get(y * w..(y + 1) * w);
     let row = |y: usize| {
         (
