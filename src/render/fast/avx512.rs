@@ -40,7 +40,9 @@
 //! factor planes; a per-packet bit saying which planes are all zero, so
 //! that a re-shade skips reading them (it reads about a fifth less and
 //! got 2 % faster, but the full frame and the lighting pass got 5-7 %
-//! slower); splitting the shading into a third stage; not storing the
+//! slower); the factor cache in blocks of 16 pixels, every plane of a
+//! packet contiguous (this kernel's re-shade 10 % faster, the generic
+//! kernels' 30 % slower); splitting the shading into a third stage; not storing the
 //! factors in a full frame (6 % faster, but the first material edit after a camera move would then
 //! rerun the lighting pass, and "a material edit reruns only the shade
 //! pass" is what the app teaches).
