@@ -11,10 +11,12 @@
 //! (not in the mask registers that AVX-512 has for them), converts them back
 //! and forth, and spills many values of a packet to the stack. Written here
 //! with `__m512` and `__mmask16`, and with the changes below, a full
-//! 1920x1080 frame of the default scene takes 4.1 ms instead of 7.5 ms and
-//! a light-colour re-shade 1.4 ms instead of 3.4 ms (2 threads, medians of
-//! `lightlab bench speed` with and without `--generic-kernels`, side by
-//! side; `cargo bench --bench render -- kernels` measures the same).
+//! 1920x1080 frame of the default scene takes 3.6-4.1 ms instead of
+//! 6.4-7.7 ms and a light-colour re-shade 1.2-1.4 ms instead of 2.3-3.8 ms
+//! (2 threads; medians of `lightlab bench speed` with and without
+//! `--generic-kernels` side by side, the range over a day's runs on a
+//! shared machine; `cargo bench --bench render -- kernels` measures the
+//! same).
 //!
 //! What it does differently, each measured:
 //!
