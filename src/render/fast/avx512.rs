@@ -480,16 +480,33 @@ fn store_words(v: I, s: &mut [u32; W]) {
 }
 
 /// The materials of a row, one 16-entry table per coefficient, indexed
-/// by object id.
-struct Tables {
+/// by object id, in vector registers (loaded from the frame's
+/// [`LaneTables`], which also give the numbers themselves).
+struct Tables<'a> {
     amb: [V; 3],
     n: V,
+    kd: [[V; 3]; MAX_LIGHTS],
+    ks: [[V; 3]; MAX_LIGHTS],
+    nums: &'a LaneTables,
+}
+
+/// The largest weight of an attenuated light (`1 / max(den, 1e-6)`).
+const MAX_WEIGHT: f32 = 1e6;
+
+/// The numbers behind [`Tables`], made once per frame (when the frame is
+/// prepared), so that a row only loads them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LaneTables {
+    amb: [[f32; W]; 3],
+    n: [f32; W],
     /// Bit `k`: object `k` has a specular term.
     shiny: u32,
     /// Per light: `kd Is Cd`, and `ks Is Cs` (zero for objects without a
-    /// specular term, so that they add exactly nothing).
-    kd: [[V; 3]; MAX_LIGHTS],
-    ks: [[V; 3]; MAX_LIGHTS],
+    /// specular term, so that they add exactly nothing). A packet that
+    /// shows one object (the common case) broadcasts its numbers instead
+    /// of looking them up on the shuffle unit.
+    kd: [[[f32; W]; 3]; MAX_LIGHTS],
+    ks: [[[f32; W]; 3]; MAX_LIGHTS],
     /// Per light: every object's `kd Is Cd` (`ks Is Cs`) is finite, so a
     /// term whose factor is 0 in every lane adds exactly 0 and can be
     /// skipped (an infinite coefficient would make it NaN instead).
@@ -502,31 +519,6 @@ struct Tables {
     /// Every coefficient finite and `bounded`: no sum can be NaN or
     /// infinite (the factors are finite by construction), so no lane is
     /// counted as non-finite and the check is skipped.
-    finite: bool,
-    /// The tables as numbers, for packets that show one object (the
-    /// common case): a coefficient is then one broadcast from memory
-    /// instead of a table lookup on the shuffle unit.
-    amb_s: [[f32; W]; 3],
-    n_s: [f32; W],
-    kd_s: [[[f32; W]; 3]; MAX_LIGHTS],
-    ks_s: [[[f32; W]; 3]; MAX_LIGHTS],
-}
-
-/// The largest weight of an attenuated light (`1 / max(den, 1e-6)`).
-const MAX_WEIGHT: f32 = 1e6;
-
-/// The numbers behind [`Tables`], made once per frame (when the frame is
-/// prepared), so that a row only loads them.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct LaneTables {
-    amb: [[f32; W]; 3],
-    n: [f32; W],
-    shiny: u32,
-    kd: [[[f32; W]; 3]; MAX_LIGHTS],
-    ks: [[[f32; W]; 3]; MAX_LIGHTS],
-    kd_finite: [bool; MAX_LIGHTS],
-    ks_finite: [bool; MAX_LIGHTS],
-    bounded: bool,
     finite: bool,
 }
 
@@ -593,35 +585,41 @@ impl LaneTables {
     }
 }
 
-impl Tables {
+impl<'a> Tables<'a> {
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn new(fs: &Ctx<'_>) -> Self {
+    fn new(fs: &'a Ctx<'_>) -> Self {
         let t = &fs.lanes;
-        let zero = splat(0.0);
-        let mut out = Self {
-            amb: [zero; 3],
+        let v3 = |c: &[[f32; W]; 3]| [load(&c[0]), load(&c[1]), load(&c[2])];
+        Self {
+            amb: v3(&t.amb),
             n: load(&t.n),
-            shiny: t.shiny,
-            kd: [[zero; 3]; MAX_LIGHTS],
-            ks: [[zero; 3]; MAX_LIGHTS],
-            kd_finite: t.kd_finite,
-            ks_finite: t.ks_finite,
-            bounded: t.bounded,
-            finite: t.finite,
-            amb_s: t.amb,
-            n_s: t.n,
-            kd_s: t.kd,
-            ks_s: t.ks,
-        };
-        for c in 0..3 {
-            out.amb[c] = load(&t.amb[c]);
-            for li in 0..MAX_LIGHTS {
-                out.kd[li][c] = load(&t.kd[li][c]);
-                out.ks[li][c] = load(&t.ks[li][c]);
-            }
+            kd: std::array::from_fn(|li| v3(&t.kd[li])),
+            ks: std::array::from_fn(|li| v3(&t.ks[li])),
+            nums: t,
         }
-        out
+    }
+}
+
+/// Lane `i` of each component is entry `ids[i] % 16` of its table.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn lookup3(table: &[V; 3], ids: I) -> V3 {
+    V3 {
+        x: lookup(table[0], ids),
+        y: lookup(table[1], ids),
+        z: lookup(table[2], ids),
+    }
+}
+
+/// Every lane of each component is entry `k` of its table.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn splat3(numbers: &[[f32; W]; 3], k: usize) -> V3 {
+    V3 {
+        x: splat(numbers[0][k]),
+        y: splat(numbers[1][k]),
+        z: splat(numbers[2][k]),
     }
 }
 
@@ -676,29 +674,25 @@ impl Shade {
         }
         if let Some(k) = single {
             return Self {
-                acc: V3 {
-                    x: splat(tb.amb_s[0][k]),
-                    y: splat(tb.amb_s[1][k]),
-                    z: splat(tb.amb_s[2][k]),
+                acc: splat3(&tb.nums.amb, k),
+                n: splat(tb.nums.n[k]),
+                shiny: if tb.nums.shiny & (1 << k) != 0 {
+                    hit
+                } else {
+                    0
                 },
-                n: splat(tb.n_s[k]),
-                shiny: if tb.shiny & (1 << k) != 0 { hit } else { 0 },
                 single,
             };
         }
         let mut shiny: K = 0;
-        let mut rest = tb.shiny;
+        let mut rest = tb.nums.shiny;
         while rest != 0 {
             let k = rest.trailing_zeros();
             shiny |= _mm512_cmpeq_epi32_mask(ids, _mm512_set1_epi32(k as i32));
             rest &= rest - 1;
         }
         Self {
-            acc: V3 {
-                x: lookup(tb.amb[0], ids),
-                y: lookup(tb.amb[1], ids),
-                z: lookup(tb.amb[2], ids),
-            },
+            acc: lookup3(&tb.amb, ids),
             n: lookup(tb.n, ids),
             shiny: shiny & hit,
             single,
@@ -711,16 +705,8 @@ impl Shade {
     #[target_feature(enable = "avx512f")]
     fn coef(&self, table: &[V; 3], numbers: &[[f32; W]; 3], ids: I) -> V3 {
         match self.single {
-            Some(k) => V3 {
-                x: splat(numbers[0][k]),
-                y: splat(numbers[1][k]),
-                z: splat(numbers[2][k]),
-            },
-            None => V3 {
-                x: lookup(table[0], ids),
-                y: lookup(table[1], ids),
-                z: lookup(table[2], ids),
-            },
+            Some(k) => splat3(numbers, k),
+            None => lookup3(table, ids),
         }
     }
 
@@ -744,15 +730,15 @@ impl Shade {
         // A term whose factor is 0 in every hit lane (an unlit packet, no
         // highlight) adds exactly 0: skipped when its coefficients are
         // finite. A fifth of the frame's work, on the default scene.
-        let unlit = hit & ne(f.dw, zero) == 0 && tb.kd_finite[li];
+        let unlit = hit & ne(f.dw, zero) == 0 && tb.nums.kd_finite[li];
         if lt.plane_dw.is_some() && fs.diffuse && !unlit {
-            let kd = self.coef(&tb.kd[li], &tb.kd_s[li], ids);
+            let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
             self.acc = self.acc.add_scaled(kd, f.dw);
             counts.diffuse += pop(hit & gt(f.dw, zero));
         }
-        let dark = self.shiny & gt(f.ls, splat(LS_ZERO)) == 0 && tb.ks_finite[li];
+        let dark = self.shiny & gt(f.ls, splat(LS_ZERO)) == 0 && tb.nums.ks_finite[li];
         if lt.plane_ls.is_some() && self.shiny != 0 && !dark {
-            let ks = self.coef(&tb.ks[li], &tb.ks_s[li], ids);
+            let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
             let sp = mul(exp2(mul(f.ls, self.n)), f.wt);
             self.acc = self.acc.add_scaled(ks, sp);
             let mut lit = gt(f.ls, splat(LS_ZERO));
@@ -761,7 +747,7 @@ impl Shade {
             }
             counts.specular += pop(self.shiny & lit);
         }
-        if !tb.bounded {
+        if !tb.nums.bounded {
             self.acc = V3 {
                 x: cap(self.acc.x, f32::MAX),
                 y: cap(self.acc.y, f32::MAX),
@@ -776,7 +762,7 @@ impl Shade {
     fn finish(self, fs: &Ctx<'_>, tb: &Tables, hit: K, counts: &mut Counts) -> I {
         // (The lanes without a hit get the background in `rgba_words`.)
         let c = self.acc;
-        if !tb.finite {
+        if !tb.nums.finite {
             let m = splat(f32::MAX);
             let fin = le(c.x, m) & le(c.y, m) & le(c.z, m);
             counts.non_finite += pop(hit & !fin);
@@ -1076,7 +1062,7 @@ pub fn geometry_row(
         }
         c0 = c1;
     }
-    merge(fs, counts, generic, true)
+    merge(fs, counts, generic)
 }
 
 /// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
@@ -1224,7 +1210,7 @@ pub fn shade_row(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) ->
         }
         x0 += W;
     }
-    let mut c = merge(fs, counts, generic, false);
+    let mut c = merge(fs, counts, generic);
     c.evals = 0;
     c
 }
@@ -1286,21 +1272,9 @@ fn load_plane(fb: &[f32], p: Option<usize>, w: usize, x0: usize, none: f32) -> V
     }
 }
 
-/// This kernel's counts plus those of the packets the generic kernel did.
-fn merge(fs: &Ctx<'_>, c: Counts, generic: Tally<W>, lights: bool) -> RowCounts {
-    let g = generic.finish(fs);
-    let mine = RowCounts {
-        hits: c.hits,
-        shadow_rays: 0,
-        evals: if lights {
-            c.hits * fs.lights.len() as u64
-        } else {
-            0
-        },
-        ambient: if fs.ambient { c.hits } else { 0 },
-        diffuse: c.diffuse,
-        specular: c.specular,
-        non_finite: c.non_finite,
-    };
-    mine.merged(g)
+/// This kernel's counts plus those of the packets the generic kernel did
+/// (no shadow rays: this kernel takes no frame with shadows).
+fn merge(fs: &Ctx<'_>, c: Counts, generic: Tally<W>) -> RowCounts {
+    RowCounts::of_hits(fs, c.hits, 0, [c.diffuse, c.specular, c.non_finite])
+        .merged(generic.finish(fs))
 }

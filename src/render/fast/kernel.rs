@@ -61,15 +61,37 @@ impl<const W: usize> Tally<W> {
 
     #[inline(always)]
     pub(crate) fn finish(self, fs: &Ctx<'_>) -> RowCounts {
-        let hits = self.hits.sum();
-        RowCounts {
+        RowCounts::of_hits(
+            fs,
+            self.hits.sum(),
+            self.shadow_rays.sum(),
+            [
+                self.diffuse.sum(),
+                self.specular.sum(),
+                self.non_finite.sum(),
+            ],
+        )
+    }
+}
+
+impl RowCounts {
+    /// A row's counts from its hit pixels, shadow rays and its
+    /// `[diffuse, specular, non-finite]` tallies: every hit pixel evaluates
+    /// every planned light and has an ambient term when that term is on.
+    pub(crate) fn of_hits(
+        fs: &Ctx<'_>,
+        hits: u64,
+        shadow_rays: u64,
+        [diffuse, specular, non_finite]: [u64; 3],
+    ) -> Self {
+        Self {
             hits,
-            shadow_rays: self.shadow_rays.sum(),
+            shadow_rays,
             evals: hits * fs.lights.len() as u64,
             ambient: if fs.ambient { hits } else { 0 },
-            diffuse: self.diffuse.sum(),
-            specular: self.specular.sum(),
-            non_finite: self.non_finite.sum(),
+            diffuse,
+            specular,
+            non_finite,
         }
     }
 }
@@ -727,11 +749,7 @@ fn shade_lanes<const W: usize, const FMA: bool>(
                         let sp = (f.ls * o.n).map(math::exp2::<FMA>) * f.wt;
                         acc = acc.add_scaled::<FMA>(V3::splat(c.ks), sp);
                     }
-                    acc = V3 {
-                        x: acc.x.cap(f32::MAX),
-                        y: acc.y.cap(f32::MAX),
-                        z: acc.z.cap(f32::MAX),
-                    };
+                    acc = acc.cap(f32::MAX);
                 }
             });
             out = V3::select(mk, acc, out);
@@ -808,11 +826,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
                     Tally::add(&mut counts.specular, mk & lit);
                     acc = acc.add_scaled::<FMA>(V3::splat(coef.ks), sp);
                 }
-                acc = V3 {
-                    x: acc.x.cap(f32::MAX),
-                    y: acc.y.cap(f32::MAX),
-                    z: acc.z.cap(f32::MAX),
-                };
+                acc = acc.cap(f32::MAX);
             }
             out = V3::select(mk, acc, out);
         }
@@ -826,11 +840,7 @@ fn shade_packet<const W: usize, const FMA: bool>(
                 s.z.0[i] = v.z;
             }
         }
-        out = V3 {
-            x: (out.x + s.x).cap(f32::MAX),
-            y: (out.y + s.y).cap(f32::MAX),
-            z: (out.z + s.z).cap(f32::MAX),
-        };
+        out = out.add(s).cap(f32::MAX);
     }
     let fin = out.x.le(max) & out.y.le(max) & out.z.le(max);
     Tally::add(&mut counts.non_finite, hit & !fin);

@@ -496,6 +496,16 @@ impl<const W: usize> V3<W> {
             z: -self.z,
         }
     }
+    /// Each component capped at `c` (NaN kept), as the scalar path
+    /// saturates its sums.
+    #[inline(always)]
+    pub fn cap(self, c: f32) -> Self {
+        V3 {
+            x: self.x.cap(c),
+            y: self.y.cap(c),
+            z: self.z.cap(c),
+        }
+    }
     /// `|x| + |y| + |z|` per lane.
     #[inline(always)]
     pub fn norm1(self) -> F<W> {
