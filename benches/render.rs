@@ -96,6 +96,15 @@ fn full_frame(c: &mut Criterion) {
     group.finish();
 }
 
+/// The bulb's colour between two values: a light-colour edit.
+fn light_colour(s: &mut Scene, flip: bool) {
+    s.lights[2].color = if flip {
+        Vec3::new(1.0, 0.95, 0.9)
+    } else {
+        Vec3::new(0.9, 0.95, 1.0)
+    };
+}
+
 fn reshade(c: &mut Criterion) {
     let mut group = c.benchmark_group("reshade");
     edits(&mut group, &SIZES, [false, false, true], |s, flip| {
@@ -103,13 +112,7 @@ fn reshade(c: &mut Criterion) {
     });
     group.finish();
     let mut group = c.benchmark_group("reshade_light");
-    edits(&mut group, &SIZES, [false, false, true], |s, flip| {
-        s.lights[2].color = if flip {
-            Vec3::new(1.0, 0.95, 0.9)
-        } else {
-            Vec3::new(0.9, 0.95, 1.0)
-        };
-    });
+    edits(&mut group, &SIZES, [false, false, true], light_colour);
     group.finish();
 }
 
@@ -161,11 +164,7 @@ fn kernels(c: &mut Criterion) {
         group.bench_function(format!("reshade_light/{name}/{w}x{h}"), |b| {
             b.iter(|| {
                 flip = !flip;
-                scene.lights[2].color = if flip {
-                    Vec3::new(1.0, 0.95, 0.9)
-                } else {
-                    Vec3::new(0.9, 0.95, 1.0)
-                };
+                light_colour(&mut scene, flip);
                 black_box(r.render(black_box(&scene), w, h).rgba.len())
             });
         });
