@@ -574,3 +574,84 @@ fn hand_written_kernel_stays_out_of_what_it_does_not_cover() {
     }
     assert!(!assert_same_kernels("17+ objects", &scene, 80, 60));
 }
+
+/// Whether pass `name` of `f` ran with the background pixels kept.
+fn kept(f: &Frame, name: &str) -> bool {
+    f.stats
+        .passes
+        .iter()
+        .any(|p| p.name == name && p.ran && p.why.contains("background pixels kept"))
+}
+
+#[test]
+fn re_shades_keep_the_background_only_while_it_is_the_same() {
+    for level in levels() {
+        for generic in [false, true] {
+            let mut scene = preset("default");
+            let mut r = Renderer::with_path(2, RenderPath::Fast);
+            r.set_simd(level);
+            r.set_generic_kernels(generic);
+            let label = format!("{level:?} generic={generic}");
+            // 333 wide: rows end in a partial packet.
+            let (w, h) = (333, 197);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "primary") && !kept(&f, "shade"), "{label}");
+            // A light's colour: the sky stands, the rest is shaded again.
+            scene.lights[1].color = Vec3::new(0.3, 0.9, 1.0);
+            let f = r.render(&scene, w, h).clone();
+            assert!(kept(&f, "shade"), "{label} colour");
+            assert!(f.rgba == fast(&scene, w, h, level).rgba, "{label} colour");
+            // The background's colour: every sky pixel is written again.
+            scene.render.background = Vec3::new(0.4, 0.1, 0.0);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "shade"), "{label} background");
+            assert!(
+                f.rgba == fast(&scene, w, h, level).rgba,
+                "{label} background"
+            );
+            // A light move: the fused lighting pass keeps the sky too.
+            if let lightlab::scene::LightKind::Point { position, .. } = &mut scene.lights[2].kind {
+                *position += Vec3::new(-0.5, 0.25, 0.0);
+            }
+            let f = r.render(&scene, w, h).clone();
+            assert!(kept(&f, "lighting"), "{label} relight");
+            assert!(f.rgba == fast(&scene, w, h, level).rgba, "{label} relight");
+            // The camera moves (the sky moves with it), then a colour edit.
+            scene.camera.eye += Vec3::new(0.7, 0.4, 0.0);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "primary"), "{label} camera");
+            scene.lights[1].color = Vec3::new(1.0, 0.2, 0.2);
+            let f = r.render(&scene, w, h).clone();
+            assert!(
+                f.rgba == fast(&scene, w, h, level).rgba,
+                "{label} camera, colour"
+            );
+            // A frame of the scalar path in between writes every pixel its
+            // own way: the next fast frame keeps nothing of it.
+            r.set_path(RenderPath::Scalar);
+            r.render(&scene, w, h);
+            r.set_path(RenderPath::Fast);
+            scene.lights[1].color = Vec3::new(0.5, 0.5, 1.0);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "shade"), "{label} after scalar");
+            assert!(
+                f.rgba == fast(&scene, w, h, level).rgba,
+                "{label} after scalar"
+            );
+            // Linear values kept (every pixel written, the linear buffer too).
+            r.keep_linear = true;
+            scene.lights[1].color = Vec3::new(0.9, 0.9, 0.2);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "shade"), "{label} linear");
+            assert!(f.rgba == fast(&scene, w, h, level).rgba, "{label} linear");
+            r.keep_linear = false;
+            // Forgetting the caches forgets the background too.
+            r.invalidate();
+            let f = r.render(&scene, w, h).clone();
+            assert!(
+                !kept(&f, "primary") && !kept(&f, "lighting"),
+                "{label} invalidate"
+            );
+        }
+    }
+}

@@ -566,6 +566,22 @@ impl Renderer {
         run: Run<'_>,
     ) {
         let n = (view.width as usize) * (view.height as usize);
+        let fuse = !plan.secondary && !self.keep_linear;
+        // Same hits and the last frame's background colour: its background
+        // pixels stand, and the passes below write only packets that show
+        // an object (a sky is often half the frame).
+        let keep_background = !recast
+            && fuse
+            && self
+                .fast_last
+                .as_ref()
+                .is_some_and(|l| l.background_rgba() == self.fast_scene.background_rgba);
+        self.fast_scene.keep_background = keep_background;
+        let kept = if keep_background {
+            "; background pixels kept"
+        } else {
+            ""
+        };
         let fs = &fast::Ctx {
             fs: &self.fast_scene,
             scene,
@@ -574,7 +590,6 @@ impl Renderer {
         };
         let level = self.simd;
         self.hand_written = fast::hand_written(level, fs);
-        let fuse = !plan.secondary && !self.keep_linear;
         let mut shaded = None;
         if relight {
             let t0 = Instant::now();
@@ -622,7 +637,12 @@ impl Renderer {
                 } else {
                     why.to_string()
                 };
-                stats.pass("lighting", !plan.lights.is_empty(), t0, &why);
+                stats.pass(
+                    "lighting",
+                    !plan.lights.is_empty(),
+                    t0,
+                    &format!("{why}{kept}"),
+                );
             }
             if fuse {
                 shaded = Some(counts);
@@ -718,9 +738,15 @@ impl Renderer {
                     );
                 });
             }
-            stats.pass("shade", true, t0, "material and light colours applied");
+            stats.pass(
+                "shade",
+                true,
+                t0,
+                &format!("material and light colours applied{kept}"),
+            );
             counts
         };
+        self.fast_scene.keep_background = false;
         if fuse {
             self.fast_scene.remember(&mut self.fast_last, counts);
         } else {

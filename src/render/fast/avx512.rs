@@ -1172,7 +1172,9 @@ fn packet(
             words = sh.finish(fs, tb, hit, &mut local);
         }
     }
-    if let Some(rgba) = rgba {
+    if let Some(rgba) = rgba
+        && (hit != 0 || !fs.keep_background)
+    {
         match chunk_mut(rgba, x0) {
             Some(c) => store_words(words, c),
             None => return false,
@@ -1244,7 +1246,9 @@ fn shade_packet(
     }
     counts.hits += pop(hit);
     if hit == 0 {
-        store_words(_mm512_set1_epi32(fs.background_rgba as i32), px);
+        if !fs.keep_background {
+            store_words(_mm512_set1_epi32(fs.background_rgba as i32), px);
+        }
         return;
     }
     let mut sh = Shade::new(fs, tb, ids, hit);

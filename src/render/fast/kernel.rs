@@ -961,7 +961,9 @@ fn geometry_packet<const W: usize, const FMA: bool>(
     let hit = !obj.eq(MISS) & valid;
     Tally::add(&mut counts.hits, hit);
     if !hit.any() {
-        if let Some(rgba) = rgba {
+        if let Some(rgba) = rgba
+            && !fs.keep_background
+        {
             store_rgba::<W, FMA>(fs, V3::splat([0.0; 3]), hit, rgba, x0);
         }
         return;
@@ -1175,6 +1177,10 @@ fn shade_row_packet<const W: usize, const FMA: bool>(
         return;
     }
     Tally::add(&mut counts.hits, hit);
+    if !hit.any() && fs.keep_background && secondary.is_none() && lin.is_none() {
+        // The background is already there.
+        return;
+    }
     let c = if !hit.any() {
         V3::splat([0.0; 3])
     } else if secondary.is_none() && fs.lights.len() <= MAX_LANES_LIGHTS {

@@ -257,6 +257,10 @@ pub struct FastScene {
     /// When not 0, the shade pass redoes only the packets that show an
     /// object whose bit is set (the others keep last frame's pixels).
     pub(crate) dirty: u64,
+    /// The frame buffer's background pixels already hold this frame's
+    /// background (same hits, same colour): packets that show no object
+    /// are not written again.
+    pub(crate) keep_background: bool,
     /// Run the generic kernels even where a hand-written one takes the
     /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).
     pub(crate) generic_only: bool,
@@ -273,6 +277,13 @@ pub struct LastShade {
     coef: Vec<Coef>,
     flags: (bool, bool, bool, bool, u32, usize, usize),
     pub(crate) counts: RowCounts,
+}
+
+impl LastShade {
+    /// The background's display word in that frame.
+    pub(crate) fn background_rgba(&self) -> u32 {
+        self.flags.4
+    }
 }
 
 impl FastScene {
@@ -428,6 +439,7 @@ impl FastScene {
         self.lights.clear();
         self.light_side.clear();
         self.dirty = 0;
+        self.keep_background = false;
         if scene.objects.len() >= usize::from(MISS16) {
             return false;
         }
@@ -631,8 +643,15 @@ pub struct FastBuffers {
     pub obj: Vec<u16>,
     /// Primary hit distance per pixel.
     pub t: Vec<f32>,
-    /// The factor planes, row-interleaved.
-    pub factors: Vec<f32>,
+    /// The factor planes, row-interleaved, from `factors_at` on: see
+    /// [`FastBuffers::factors`].
+    store: Vec<f32>,
+    /// Where the planes start in `store`: the first float on a 64-byte
+    /// boundary, so that every packet of a row whose width is a multiple of
+    /// 16 is one whole cache line.
+    factors_at: usize,
+    /// The planes' length in floats.
+    factors_len: usize,
     /// Pixels whose primary ray hit (from the last primary pass).
     pub hits: u64,
 }
@@ -641,7 +660,25 @@ impl FastBuffers {
     /// Bytes held.
     #[must_use]
     pub fn bytes(&self) -> usize {
-        self.obj.capacity() * 2 + (self.t.capacity() + self.factors.capacity()) * 4
+        self.obj.capacity() * 2 + (self.t.capacity() + self.store.capacity()) * 4
+    }
+
+    /// The factor planes, row-interleaved (`planes` planes of `width`
+    /// floats per row), starting on a cache line.
+    #[must_use]
+    pub fn factors(&self) -> &[f32] {
+        self.store
+            .get(self.factors_at..self.factors_at + self.factors_len)
+            .unwrap_or(&[])
+    }
+
+    /// The ids, distances and factor planes, mutable, for a pass to write.
+    fn parts_mut(&mut self) -> (&mut [u16], &mut [f32], &mut [f32]) {
+        let planes = self
+            .store
+            .get_mut(self.factors_at..self.factors_at + self.factors_len)
+            .unwrap_or(&mut []);
+        (&mut self.obj, &mut self.t, planes)
     }
 
     /// Frees everything.
@@ -657,9 +694,16 @@ impl FastBuffers {
             fit(&mut self.obj, n, MISS16);
             fit(&mut self.t, n, 0.0);
         }
-        fit(&mut self.factors, planes * n, 0.0);
+        // 15 floats to spare: one of the first 16 is on a 64-byte boundary.
+        let len = planes * n;
+        fit(&mut self.store, len + LINE - 1, 0.0);
+        self.factors_at = self.store.as_ptr().align_offset(LINE * 4).min(LINE - 1);
+        self.factors_len = len;
     }
 }
+
+/// Floats in a cache line.
+const LINE: usize = 16;
 
 /// `v.resize(n, fill)`, except that a buffer too small is dropped before
 /// the new one is allocated, with exactly `n` elements. Growing it in place
@@ -699,11 +743,11 @@ pub(crate) fn geometry_pass(
 ) -> RowCounts {
     let w = fs.cam.w;
     let stride = fs.planes.max(1) * w;
-    let rows = bufs
-        .obj
+    let (obj, t, planes) = bufs.parts_mut();
+    let rows = obj
         .par_chunks_mut(w)
-        .zip(bufs.t.par_chunks_mut(w))
-        .zip(bufs.factors.par_chunks_mut(stride))
+        .zip(t.par_chunks_mut(w))
+        .zip(planes.par_chunks_mut(stride))
         .enumerate();
     match rgba {
         Some(rgba) => with_pixels(rgba, |px| {
@@ -736,7 +780,7 @@ pub(crate) fn shade_pass(
     let row = |y: usize| {
         (
             bufs.obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
-            bufs.factors
+            bufs.factors()
                 .get(y * stride..(y + 1) * stride)
                 .unwrap_or(&[]),
         )
