@@ -425,11 +425,11 @@ impl LightLab {
     /// overlay drawn on them in place (no second copy of a full-HD frame
     /// on every redraw).
     fn viewport_image(&self, frame: &Frame) -> egui::ColorImage {
-        let mut pixels: Vec<egui::Color32> = frame
-            .rgba
-            .chunks_exact(4)
-            .map(|p| egui::Color32::from_rgba_unmultiplied(p[0], p[1], p[2], p[3]))
-            .collect();
+        // One copy of the bytes: the renderer's frames are opaque (alpha
+        // 255), so their RGBA bytes are already egui's premultiplied
+        // `Color32`s (converting pixel by pixel took a quarter of the UI
+        // thread's time while dragging).
+        let mut pixels: Vec<egui::Color32> = bytemuck::cast_slice(&frame.rgba).to_vec();
         self.draw_overlays(bytemuck::cast_slice_mut(&mut pixels), frame);
         egui::ColorImage::new([frame.width as usize, frame.height as usize], pixels)
     }
@@ -572,9 +572,21 @@ impl LightLab {
         self.dropped_files(&ctx);
         let before = self.scene.clone();
 
-        egui::Panel::top("menu").show(ui, |ui| self.top_bar(ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        // The panels draw no fill of their own: the window is cleared to
+        // the panel colour (`clear_color`). Under a software GL (a machine
+        // without a usable GPU) every layer of pixels the window draws
+        // costs time, about as much per pixel as our whole shader; without
+        // the fills a frame of the window is drawn in a fifth less time.
+        let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        let central = egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::Panel::top("menu")
+            .frame(side)
+            .show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("status")
+            .frame(side)
+            .show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("controls")
+            .frame(side)
             .resizable(true)
             .default_size(330.0)
             .size_range(240.0..=600.0)
@@ -604,6 +616,7 @@ impl LightLab {
             });
         if self.gate.shows("computation") || self.mode != Mode::Lesson {
             let r = egui::Panel::right("computation")
+                .frame(side)
                 .resizable(true)
                 .default_size(400.0)
                 .size_range(260.0..=700.0)
@@ -612,7 +625,9 @@ impl LightLab {
                 });
             self.computation_rect = r.response.rect;
         }
-        egui::CentralPanel::default().show(ui, |ui| viewport::ui(self, ui));
+        egui::CentralPanel::default()
+            .frame(central)
+            .show(ui, |ui| viewport::ui(self, ui));
 
         // Undo: one step per gesture (a whole slider drag is one step).
         let changed = self.scene != before;
@@ -754,11 +769,14 @@ impl LightLab {
             && let Some(frame) = &self.frame
         {
             let image = self.viewport_image(frame);
+            let linear = egui::TextureOptions::LINEAR;
             match &mut self.texture {
-                Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                // The same size: the GL texture is updated in place
+                // (`glTexSubImage2D`), not made anew.
+                Some(t) if t.size() == image.size => t.set_partial([0, 0], image, linear),
+                Some(t) => t.set(image, linear),
                 None => {
-                    self.texture =
-                        Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR));
+                    self.texture = Some(ctx.load_texture("viewport", image, linear));
                 }
             }
             self.overlay_dirty = false;
@@ -930,8 +948,23 @@ struct EframeApp {
 }
 
 impl eframe::App for EframeApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        if self.app.frame_log {
+            // One line per frame the window draws: when it began, and the
+            // CPU time eframe measured for the previous one (the app's
+            // `ui`, egui's tessellation and the GL calls, not the wait for
+            // the display).
+            eprintln!(
+                "ui {:.3} s, previous frame {:.1} ms",
+                self.app.started.elapsed().as_secs_f64(),
+                frame.info().cpu_usage.unwrap_or(0.0) * 1e3
+            );
+        }
         self.app.ui(ui);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -1005,6 +1038,10 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
             .with_app_id("lightlab")
             .with_inner_size([1400.0, 860.0])
             .with_drag_and_drop(true),
+        // Dithering adds noise to every pixel the GL draws, to hide banding
+        // in gradients; the UI has none, the viewport image is already in
+        // display codes, and under a software GL the noise costs time.
+        dithering: false,
         ..Default::default()
     };
     let result = eframe::run_native(

@@ -51,7 +51,14 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         if ui.button("Reset view").clicked() {
             app.scene.camera = app.home_camera;
         }
-        ui.label("drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light");
+        // Cut with "…" where the viewport is narrow (the whole hint shows
+        // on hover), rather than running under the computation panel.
+        ui.add(
+            egui::Label::new(
+                "drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light",
+            )
+            .truncate(),
+        );
     });
     let whole = ui.available_rect_before_wrap();
     let response = ui.allocate_rect(whole, Sense::click_and_drag());
