@@ -449,16 +449,31 @@ fn kernels(scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
     (f, r.hand_written())
 }
 
+/// Pixels compared and pixels that differ, over every frame that
+/// [`assert_same_kernels`] compared.
+static KERNEL_DIFF: std::sync::Mutex<(usize, usize)> = std::sync::Mutex::new((0, 0));
+
+/// The hand-written kernel's frame against the generic kernels': at most
+/// one display code apart, the same hits and counts (within rounding at a
+/// terminator). True when the hand-written kernel took the frame.
 #[track_caller]
 fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
     let (g, g_hand) = kernels(scene, w, h, true);
     let (b, b_hand) = kernels(scene, w, h, false);
     assert!(!g_hand, "{name}: the generic kernels were asked for");
-    assert!(
-        g.rgba == b.rgba,
-        "{name} {w}x{h}: the kernels' bytes differ"
-    );
-    assert_eq!(g.stats.terms, b.stats.terms, "{name}: counts");
+    let (max, n) = difference(&g, &b);
+    assert!(max <= 1, "{name} {w}x{h}: the kernels differ by {max} codes");
+    if let Ok(mut d) = KERNEL_DIFF.lock() {
+        d.0 += (w * h) as usize;
+        d.1 += n;
+    }
+    // Which lanes are lit or have a highlight can flip where N.L or R.V is
+    // within rounding of 0.
+    let close = |a: u64, b: u64| a.abs_diff(b) <= 1 + b / 10_000;
+    let (gt, bt) = (g.stats.terms, b.stats.terms);
+    assert_eq!(gt.ambient, bt.ambient, "{name}: ambient count");
+    assert!(close(gt.diffuse, bt.diffuse), "{name}: diffuse count");
+    assert!(close(gt.specular, bt.specular), "{name}: specular count");
     assert_eq!(g.stats.hit_pixels, b.stats.hit_pixels, "{name}: hits");
     assert_eq!(
         g.stats.light_evaluations, b.stats.light_evaluations,
@@ -469,7 +484,7 @@ fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
 }
 
 #[test]
-fn hand_written_avx512_kernel_gives_the_generic_kernels_bytes() {
+fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
     if !SimdLevel::Avx512.available() {
         eprintln!("this CPU has no AVX-512: the hand-written kernel cannot run here");
         return;
@@ -505,9 +520,17 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_bytes() {
         taken > 20,
         "the hand-written kernel took only {taken} frames"
     );
+    // Its square roots and divisions are within 2 units in the last place,
+    // not exact: a display code changes in a few pixels of a million.
+    let (pixels, differ) = KERNEL_DIFF.lock().map(|d| *d).unwrap_or((0, 1));
+    eprintln!("hand-written against generic kernels: {differ} of {pixels} pixels differ by one code");
+    assert!(
+        differ * 10_000 <= pixels,
+        "{differ} of {pixels} pixels differ"
+    );
 
     // Terms switched off, and broken inputs that saturate: the same
-    // non-finite counts, the same bytes.
+    // non-finite counts, frames within a code.
     let base = preset("default");
     for (a, d, s) in [
         (true, false, false),
@@ -549,9 +572,13 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_bytes() {
     for (i, step) in steps.iter().enumerate() {
         step(&mut scene);
         let f = r.render(&scene, 160, 90).clone();
+        // The same bytes as a fresh frame of the same kernel, and within a
+        // code of the generic kernels'.
+        let (b, hand) = kernels(&scene, 160, 90, false);
+        assert!(hand && f.rgba == b.rgba, "edit {i}");
+        assert_eq!(f.stats.terms, b.stats.terms, "edit {i}");
         let (g, _) = kernels(&scene, 160, 90, true);
-        assert!(f.rgba == g.rgba, "edit {i}");
-        assert_eq!(f.stats.terms, g.stats.terms, "edit {i}");
+        assert!(difference(&f, &g).0 <= 1, "edit {i}");
     }
 }
 
@@ -587,6 +614,12 @@ fn kept(f: &Frame, name: &str) -> bool {
 fn re_shades_keep_the_background_only_while_it_is_the_same() {
     for level in levels() {
         for generic in [false, true] {
+            let fast = |scene: &Scene, w: u32, h: u32, level: SimdLevel| {
+                let mut r = Renderer::with_path(2, RenderPath::Fast);
+                r.set_simd(level);
+                r.set_generic_kernels(generic);
+                r.render(scene, w, h).clone()
+            };
             let mut scene = preset("default");
             let mut r = Renderer::with_path(2, RenderPath::Fast);
             r.set_simd(level);
