@@ -462,7 +462,10 @@ fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
     let (b, b_hand) = kernels(scene, w, h, false);
     assert!(!g_hand, "{name}: the generic kernels were asked for");
     let (max, n) = difference(&g, &b);
-    assert!(max <= 1, "{name} {w}x{h}: the kernels differ by {max} codes");
+    assert!(
+        max <= 1,
+        "{name} {w}x{h}: the kernels differ by {max} codes"
+    );
     if let Ok(mut d) = KERNEL_DIFF.lock() {
         d.0 += (w * h) as usize;
         d.1 += n;
@@ -523,7 +526,9 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
     // Its square roots and divisions are within 2 units in the last place,
     // not exact: a display code changes in a few pixels of a million.
     let (pixels, differ) = KERNEL_DIFF.lock().map(|d| *d).unwrap_or((0, 1));
-    eprintln!("hand-written against generic kernels: {differ} of {pixels} pixels differ by one code");
+    eprintln!(
+        "hand-written against generic kernels: {differ} of {pixels} pixels differ by one code"
+    );
     assert!(
         differ * 10_000 <= pixels,
         "{differ} of {pixels} pixels differ"

@@ -635,6 +635,44 @@ pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
     }
 }
 
+/// Floats that start on a cache line (64 bytes): a `Vec` with up to 15
+/// floats to spare in front. With rows a multiple of 16 pixels wide, each
+/// packet of a row is then one whole line, which a kernel may store
+/// without reading it first (a streaming store).
+#[derive(Clone, Debug, Default)]
+pub struct Lines {
+    store: Vec<f32>,
+    /// Where the floats start in `store`.
+    at: usize,
+    len: usize,
+}
+
+impl Lines {
+    /// Sizes the buffer for `len` floats (see [`fit`]: the contents are
+    /// about to be recomputed).
+    fn fit(&mut self, len: usize) {
+        fit(&mut self.store, len + LINE - 1, 0.0);
+        self.at = self.store.as_ptr().align_offset(LINE * 4).min(LINE - 1);
+        self.len = len;
+    }
+
+    /// The floats.
+    #[must_use]
+    pub fn get(&self) -> &[f32] {
+        self.store.get(self.at..self.at + self.len).unwrap_or(&[])
+    }
+
+    fn get_mut(&mut self) -> &mut [f32] {
+        self.store
+            .get_mut(self.at..self.at + self.len)
+            .unwrap_or(&mut [])
+    }
+
+    fn bytes(&self) -> usize {
+        self.store.capacity() * 4
+    }
+}
+
 /// The fast path's cache: object id and `t` per pixel, and the light
 /// factors, row by row (`planes` planes of `width` floats per row).
 #[derive(Clone, Debug, Default)]
@@ -642,16 +680,9 @@ pub struct FastBuffers {
     /// Object id per pixel, [`MISS16`] for background.
     pub obj: Vec<u16>,
     /// Primary hit distance per pixel.
-    pub t: Vec<f32>,
-    /// The factor planes, row-interleaved, from `factors_at` on: see
-    /// [`FastBuffers::factors`].
-    store: Vec<f32>,
-    /// Where the planes start in `store`: the first float on a 64-byte
-    /// boundary, so that every packet of a row whose width is a multiple of
-    /// 16 is one whole cache line.
-    factors_at: usize,
-    /// The planes' length in floats.
-    factors_len: usize,
+    t: Lines,
+    /// The factor planes, row-interleaved.
+    factors: Lines,
     /// Pixels whose primary ray hit (from the last primary pass).
     pub hits: u64,
 }
@@ -660,25 +691,25 @@ impl FastBuffers {
     /// Bytes held.
     #[must_use]
     pub fn bytes(&self) -> usize {
-        self.obj.capacity() * 2 + (self.t.capacity() + self.store.capacity()) * 4
+        self.obj.capacity() * 2 + self.t.bytes() + self.factors.bytes()
     }
 
     /// The factor planes, row-interleaved (`planes` planes of `width`
     /// floats per row), starting on a cache line.
     #[must_use]
     pub fn factors(&self) -> &[f32] {
-        self.store
-            .get(self.factors_at..self.factors_at + self.factors_len)
-            .unwrap_or(&[])
+        self.factors.get()
+    }
+
+    /// The primary hit distance of every pixel.
+    #[must_use]
+    pub fn t(&self) -> &[f32] {
+        self.t.get()
     }
 
     /// The ids, distances and factor planes, mutable, for a pass to write.
     fn parts_mut(&mut self) -> (&mut [u16], &mut [f32], &mut [f32]) {
-        let planes = self
-            .store
-            .get_mut(self.factors_at..self.factors_at + self.factors_len)
-            .unwrap_or(&mut []);
-        (&mut self.obj, &mut self.t, planes)
+        (&mut self.obj, self.t.get_mut(), self.factors.get_mut())
     }
 
     /// Frees everything.
@@ -692,13 +723,9 @@ impl FastBuffers {
     pub fn fit(&mut self, n: usize, planes: usize, recast: bool) {
         if recast {
             fit(&mut self.obj, n, MISS16);
-            fit(&mut self.t, n, 0.0);
+            self.t.fit(n);
         }
-        // 15 floats to spare: one of the first 16 is on a 64-byte boundary.
-        let len = planes * n;
-        fit(&mut self.store, len + LINE - 1, 0.0);
-        self.factors_at = self.store.as_ptr().align_offset(LINE * 4).min(LINE - 1);
-        self.factors_len = len;
+        self.factors.fit(planes * n);
     }
 }
 
