@@ -35,9 +35,9 @@
 //!   and sphere elsewhere).
 //! * **Estimates instead of square roots and divisions** (above): -5 to
 //!   -10 % for a full frame, -3 to -6 % for a light move.
-//! * **Streaming stores for the factor planes** (see [`store_line`]; not
-//!   for the distances, which the second stage reads right back):
-//!   -2 to -8 % for a full frame.
+//! * **Streaming stores for the factor planes** (see [`store_line`]):
+//!   -2 to -8 % for a full frame; and for the distances, which the second
+//!   stage takes from the chunk instead of the row: -1 to -2 % more.
 //! * **Per-lane materials**: a packet that shows two objects (a silhouette)
 //!   looks each lane's coefficients up in 16-entry tables (`vpermps`, hence
 //!   at most 16 objects) and is shaded once; a packet of one object (most)
@@ -1080,7 +1080,7 @@ pub fn geometry_row(
     // is a shorter chain of dependent operations than a whole packet, and
     // its packets are independent, so the processor overlaps one packet's
     // square roots and divisions with the next packet's work.
-    let mut dirs = [[0.0f32; CHUNK]; 3];
+    let mut dirs: Chunk = [[0.0f32; CHUNK]; 4];
     let mut ok = [false; CHUNK / W];
     let mut c0 = 0;
     while c0 < w {
@@ -1100,7 +1100,6 @@ pub fn geometry_row(
                     &tb,
                     (x0, load_dirs(&dirs, x0 - c0)),
                     obj_row,
-                    t_row,
                     fb,
                     rgba.as_deref_mut(),
                     &mut counts,
@@ -1132,6 +1131,10 @@ pub fn geometry_row(
 /// in the first-level cache).
 const CHUNK: usize = 256;
 
+/// A chunk's rays between the stages of [`geometry_row`]: their
+/// directions (x, y, z) and distances `t`, in the first-level cache.
+type Chunk = [[f32; CHUNK]; 4];
+
 /// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
 /// `dirs` at `at`) and, when `recast`, the closest hits, stored in the row.
 /// False when the generic kernel has to do the packet (an unsure lane, the
@@ -1143,24 +1146,34 @@ fn rays_and_hits(
     (py, x0, recast): (f32, usize, bool),
     obj_row: &mut [u16],
     t_row: &mut [f32],
-    dirs: &mut [[f32; CHUNK]; 3],
+    dirs: &mut Chunk,
     at: usize,
 ) -> bool {
     let Some(px) = chunk(&fs.px, x0) else {
         return false;
     };
     let d = ray_dirs(fs, py, px);
-    let [dx, dy, dz] = dirs;
-    match (chunk_mut(dx, at), chunk_mut(dy, at), chunk_mut(dz, at)) {
-        (Some(x), Some(y), Some(z)) => {
-            store(d.x, x);
-            store(d.y, y);
-            store(d.z, z);
-        }
-        _ => return false,
-    }
+    let [dx, dy, dz, dt] = dirs;
+    let (Some(x), Some(y), Some(z), Some(tc)) = (
+        chunk_mut(dx, at),
+        chunk_mut(dy, at),
+        chunk_mut(dz, at),
+        chunk_mut(dt, at),
+    ) else {
+        return false;
+    };
+    store(d.x, x);
+    store(d.y, y);
+    store(d.z, z);
     if !recast {
-        return chunk(obj_row, x0).is_some() && chunk(t_row, x0).is_some();
+        // The distances of the cached hits, for the second stage.
+        return match (chunk(obj_row, x0), chunk(t_row, x0)) {
+            (Some(_), Some(tr)) => {
+                store(load(tr), tc);
+                true
+            }
+            _ => false,
+        };
     }
     let Some((ids, t)) = primary(fs, d) else {
         return false;
@@ -1168,27 +1181,34 @@ fn rays_and_hits(
     match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
         (Some(o), Some(tr)) => {
             store_ids(ids, o);
-            store(t, tr);
+            // The second stage reads `t` from the chunk; the row's copy is
+            // for later frames (a light move) and is streamed out.
+            store(t, tc);
+            store_line(t, tr);
             true
         }
         _ => false,
     }
 }
 
-/// The ray directions of the packet at `at` of a chunk.
+/// The ray directions and distances of the packet at `at` of a chunk.
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn load_dirs(dirs: &[[f32; CHUNK]; 3], at: usize) -> Option<V3> {
+fn load_dirs(dirs: &Chunk, at: usize) -> Option<(V3, V)> {
     match (
         chunk(&dirs[0], at),
         chunk(&dirs[1], at),
         chunk(&dirs[2], at),
+        chunk(&dirs[3], at),
     ) {
-        (Some(x), Some(y), Some(z)) => Some(V3 {
-            x: load(x),
-            y: load(y),
-            z: load(z),
-        }),
+        (Some(x), Some(y), Some(z), Some(t)) => Some((
+            V3 {
+                x: load(x),
+                y: load(y),
+                z: load(z),
+            },
+            load(t),
+        )),
         _ => None,
     }
 }
@@ -1202,18 +1222,17 @@ fn load_dirs(dirs: &[[f32; CHUNK]; 3], at: usize) -> Option<V3> {
 fn packet(
     fs: &Ctx<'_>,
     tb: &Tables,
-    (x0, d): (usize, Option<V3>),
+    (x0, dt): (usize, Option<(V3, V)>),
     obj_row: &[u16],
-    t_row: &[f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
     counts: &mut Counts,
 ) -> bool {
     let w = fs.cam.w;
-    let (Some(d), Some(o), Some(t)) = (d, chunk(obj_row, x0), chunk(t_row, x0)) else {
+    let (Some((d, t)), Some(o)) = (dt, chunk(obj_row, x0)) else {
         return false;
     };
-    let (ids, t) = (load_ids(o), load(t));
+    let ids = load_ids(o);
     let hit = _mm512_cmpneq_epi32_mask(ids, _mm512_set1_epi32(MISS));
     let mut local = Counts::default();
     let mut words = _mm512_set1_epi32(fs.background_rgba as i32);
