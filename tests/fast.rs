@@ -449,15 +449,12 @@ fn kernels(scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
     (f, r.hand_written())
 }
 
-/// Pixels compared and pixels that differ, over every frame that
-/// [`assert_same_kernels`] compared.
-static KERNEL_DIFF: std::sync::Mutex<(usize, usize)> = std::sync::Mutex::new((0, 0));
-
 /// The hand-written kernel's frame against the generic kernels': at most
 /// one display code apart, the same hits and counts (within rounding at a
-/// terminator). True when the hand-written kernel took the frame.
+/// terminator). Whether the hand-written kernel took the frame, and how
+/// many pixels differ at all.
 #[track_caller]
-fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
+fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> (bool, usize) {
     let (g, g_hand) = kernels(scene, w, h, true);
     let (b, b_hand) = kernels(scene, w, h, false);
     assert!(!g_hand, "{name}: the generic kernels were asked for");
@@ -466,10 +463,6 @@ fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
         max <= 1,
         "{name} {w}x{h}: the kernels differ by {max} codes"
     );
-    if let Ok(mut d) = KERNEL_DIFF.lock() {
-        d.0 += (w * h) as usize;
-        d.1 += n;
-    }
     // Which lanes are lit or have a highlight can flip where N.L or R.V is
     // within rounding of 0.
     let close = |a: u64, b: u64| a.abs_diff(b) <= 1 + b / 10_000;
@@ -483,7 +476,7 @@ fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> bool {
         "{name}"
     );
     assert_eq!(g.stats.non_finite, b.stats.non_finite, "{name}");
-    b_hand
+    (b_hand, n)
 }
 
 #[test]
@@ -492,7 +485,7 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
         eprintln!("this CPU has no AVX-512: the hand-written kernel cannot run here");
         return;
     }
-    let mut taken = 0;
+    let (mut taken, mut pixels, mut differ) = (0, 0, 0);
     for (name, path) in presets() {
         let base = crate::util::load(&path);
         if !base
@@ -515,7 +508,10 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
             // handed back to the generic kernel.
             for (w, h) in [(160, 120), (333, 197)] {
                 let label = format!("{name} blinn={blinn} srgb={srgb}");
-                taken += usize::from(assert_same_kernels(&label, &scene, w, h));
+                let (hand, n) = assert_same_kernels(&label, &scene, w, h);
+                taken += usize::from(hand);
+                pixels += (w * h) as usize;
+                differ += n;
             }
         }
     }
@@ -525,7 +521,6 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
     );
     // Its square roots and divisions are within 2 units in the last place,
     // not exact: a display code changes in a few pixels of a million.
-    let (pixels, differ) = KERNEL_DIFF.lock().map(|d| *d).unwrap_or((0, 1));
     eprintln!(
         "hand-written against generic kernels: {differ} of {pixels} pixels differ by one code"
     );
@@ -546,17 +541,33 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
         scene.render.terms.ambient = a;
         scene.render.terms.diffuse = d;
         scene.render.terms.specular = s;
-        assert!(assert_same_kernels("terms", &scene, 97, 61));
+        assert!(assert_same_kernels("terms", &scene, 97, 61).0);
     }
     let mut scene = base.clone();
     scene.lights[1].intensity = f32::MAX;
     scene.materials[0].ks = 1.0;
     scene.materials[0].specular = Vec3::splat(f32::MAX);
-    assert!(assert_same_kernels("saturated", &scene, 97, 61));
+    assert!(assert_same_kernels("saturated", &scene, 97, 61).0);
     // A camera inside the sphere (every ray starts inside: no cone to skip).
     let mut scene = base.clone();
     scene.camera.eye = Vec3::new(0.0, 1.2, 0.1);
-    assert!(assert_same_kernels("inside", &scene, 97, 61));
+    assert!(assert_same_kernels("inside", &scene, 97, 61).0);
+    // A plane seen exactly edge-on by the middle row (odd height, the eye
+    // in the plane's height, a normal with a denormal component): N.d is
+    // tiny there, where an estimate of 1 / (N.d) would overflow; the hits
+    // must be the generic kernels' (a miss here would be 50 codes off).
+    let mut scene = base.clone();
+    scene
+        .objects
+        .retain(|o| matches!(o.shape, Shape::Plane { .. }));
+    for o in &mut scene.objects {
+        o.shape = Shape::Plane {
+            coefficients: [1e-39, 1.0, 0.0, 0.0],
+        };
+    }
+    scene.camera.eye = Vec3::new(0.0, 1e-6, 5.0);
+    scene.camera.target = Vec3::new(0.0, 1e-6, 0.0);
+    assert!(assert_same_kernels("edge-on plane", &scene, 64, 33).0);
 
     // The caches: edits on one renderer give a fresh generic frame's bytes.
     let mut scene = preset("attenuation");
@@ -604,7 +615,7 @@ fn hand_written_kernel_stays_out_of_what_it_does_not_cover() {
         }
         scene.objects.push(o);
     }
-    assert!(!assert_same_kernels("17+ objects", &scene, 80, 60));
+    assert!(!assert_same_kernels("17+ objects", &scene, 80, 60).0);
 }
 
 /// Whether pass `name` of `f` ran with the background pixels kept.
@@ -632,8 +643,7 @@ fn re_shades_keep_the_background_only_while_it_is_the_same() {
             let label = format!("{level:?} generic={generic}");
             // 333 wide: rows end in a partial packet.
             let (w, h) = (333, 197);
-            let f = r.render(&scene, w, h).clone();
-            assert!(!kept(&f, "primary") && !kept(&f, "shade"), "{label}");
+            r.render(&scene, w, h);
             // A light's colour: the sky stands, the rest is shaded again.
             scene.lights[1].color = Vec3::new(0.3, 0.9, 1.0);
             let f = r.render(&scene, w, h).clone();
@@ -656,25 +666,57 @@ fn re_shades_keep_the_background_only_while_it_is_the_same() {
             assert!(f.rgba == fast(&scene, w, h, level).rgba, "{label} relight");
             // The camera moves (the sky moves with it), then a colour edit.
             scene.camera.eye += Vec3::new(0.7, 0.4, 0.0);
-            let f = r.render(&scene, w, h).clone();
-            assert!(!kept(&f, "primary"), "{label} camera");
+            r.render(&scene, w, h);
             scene.lights[1].color = Vec3::new(1.0, 0.2, 0.2);
             let f = r.render(&scene, w, h).clone();
             assert!(
                 f.rgba == fast(&scene, w, h, level).rgba,
                 "{label} camera, colour"
             );
-            // A frame of the scalar path in between writes every pixel its
-            // own way: the next fast frame keeps nothing of it.
+            // A frame of the scalar path with another background in between:
+            // the fast frames after it must not keep its sky.
+            let bg = scene.render.background;
+            scene.render.background = Vec3::new(0.0, 0.3, 0.6);
             r.set_path(RenderPath::Scalar);
             r.render(&scene, w, h);
             r.set_path(RenderPath::Fast);
+            scene.render.background = bg;
+            r.render(&scene, w, h);
             scene.lights[1].color = Vec3::new(0.5, 0.5, 1.0);
             let f = r.render(&scene, w, h).clone();
-            assert!(!kept(&f, "shade"), "{label} after scalar");
+            assert!(kept(&f, "shade"), "{label} after scalar");
             assert!(
                 f.rgba == fast(&scene, w, h, level).rgba,
                 "{label} after scalar"
+            );
+            // A mirror floor (a secondary pass: nothing kept) under another
+            // background, then the mirror and the background back.
+            scene.effects.max_depth = 1;
+            scene.materials[1].kr = 0.5;
+            scene.render.background = Vec3::new(0.2, 0.6, 0.1);
+            let f = r.render(&scene, w, h).clone();
+            assert!(!kept(&f, "shade"), "{label} mirror");
+            assert!(f.rgba == fast(&scene, w, h, level).rgba, "{label} mirror");
+            scene.materials[1].kr = 0.0;
+            scene.render.background = bg;
+            let f = r.render(&scene, w, h).clone();
+            assert!(
+                f.rgba == fast(&scene, w, h, level).rgba,
+                "{label} mirror off"
+            );
+            scene.effects.max_depth = 0;
+            // The other kernels for one colour edit, then these again.
+            r.set_generic_kernels(!generic);
+            scene.lights[1].color = Vec3::new(0.7, 0.5, 1.0);
+            let f = r.render(&scene, w, h).clone();
+            r.set_generic_kernels(generic);
+            let fresh = fast(&scene, w, h, level);
+            assert!(difference(&f, &fresh).0 <= 1, "{label} other kernels");
+            scene.lights[1].color = Vec3::new(0.6, 0.5, 1.0);
+            let f = r.render(&scene, w, h).clone();
+            assert!(
+                f.rgba == fast(&scene, w, h, level).rgba,
+                "{label} kernels back"
             );
             // Linear values kept (every pixel written, the linear buffer too).
             r.keep_linear = true;
@@ -687,7 +729,7 @@ fn re_shades_keep_the_background_only_while_it_is_the_same() {
             r.invalidate();
             let f = r.render(&scene, w, h).clone();
             assert!(
-                !kept(&f, "primary") && !kept(&f, "lighting"),
+                f.rgba == fast(&scene, w, h, level).rgba,
                 "{label} invalidate"
             );
         }

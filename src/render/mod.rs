@@ -283,8 +283,9 @@ impl Renderer {
 
     /// Makes the fast path run its generic packet kernels everywhere, even
     /// for the frames a hand-written AVX-512 kernel takes (`false`, the
-    /// default: the hand-written one where it applies). Both give the same
-    /// bytes; this is for tests and for measuring what the hand-written
+    /// default: the hand-written one where it applies). Their frames are
+    /// within one display code of each other (the hand-written kernel's
+    /// square roots and divisions are estimates); this is for tests and for measuring what the hand-written
     /// kernel gains (`lightlab bench speed --generic-kernels`).
     pub fn set_generic_kernels(&mut self, on: bool) {
         self.fast_scene.generic_only = on;

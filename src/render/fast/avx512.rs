@@ -62,8 +62,10 @@
 //! or division occupies it for 10-20 cycles, and a packet needs up to six).
 //! Here the unit vectors (the ray, the sphere's normal, L, Blinn's H) use
 //! the processor's 14-bit estimate of `1 / sqrt(x)` with one Newton step,
-//! and the two divisions of the intersections its estimate of `1 / x` with
-//! one Newton step and one correction of the quotient: within about 2
+//! and the sphere's division its estimate of `1 / x` with one Newton step
+//! and one correction of the quotient (its divisor is never tiny: a lane
+//! near the silhouette is unsure; a plane's divisor can be, for a grazing
+//! ray, so the plane keeps the exact division): within about 2
 //! units in the last place, not the exact rounding (-5 to -10 % for a full
 //! frame). A display code then changes where a value is within a few units
 //! in the last place of a rounding boundary: `tests/fast.rs` compares
@@ -219,7 +221,7 @@ fn rsqrt(a: V) -> V {
     let e = _mm512_fnmadd_ps(mul(a, y), y, splat(3.0));
     mul(mul(splat(0.5), y), e)
 }
-/// `a / b` for a normal, finite, non-zero `b`: the 14-bit estimate of
+/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the 14-bit estimate of
 /// `1 / b`, one Newton step, and the quotient corrected once with its
 /// remainder (`q + (a - b q) / b`); the result is then the rounded quotient
 /// or its neighbour.
@@ -891,7 +893,9 @@ fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
             ShapeC::Plane { n, num, .. } => {
                 let den = V3::splat(n).dot(d);
                 let dnz = ne(den, zero);
-                let t = quotient(splat(num), select(dnz, den, one));
+                // The exact division: a grazing ray's `den` can be tiny (below
+                // 3e-39), where the estimate of `1 / den` would overflow.
+                let t = div(splat(num), select(dnz, den, one));
                 let cand = dnz & gt(t, zero);
                 unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
                 let hit = cand & lt(t, tbest);
@@ -1045,7 +1049,10 @@ fn store_factors(lt: &super::LightC, f: Factors, fb: &mut [f32], w: usize, x0: u
 #[target_feature(enable = "avx512f")]
 fn store_line(v: V, s: &mut [f32; W]) {
     if s.as_ptr().align_offset(64) == 0 {
-        // SAFETY: `s` is 16 writable floats starting on a 64-byte boundary.
+        // SAFETY: `s` is 16 writable floats starting on a 64-byte boundary;
+        // the line is not read or written again before an `_mm_sfence`
+        // (`geometry_row` fences before it hands a packet to the generic
+        // kernel, and at its end).
         unsafe { _mm512_stream_ps(s.as_mut_ptr(), v) }
     } else {
         store(v, s);
@@ -1105,6 +1112,9 @@ pub fn geometry_row(
                     &mut counts,
                 );
             if !done {
+                // The generic kernel reads and rewrites this packet's lines,
+                // which may have been streamed: the fence comes first.
+                _mm_sfence();
                 kernel::geometry_one::<W, true>(
                     fs,
                     y,

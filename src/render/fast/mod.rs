@@ -639,12 +639,22 @@ pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
 /// floats to spare in front. With rows a multiple of 16 pixels wide, each
 /// packet of a row is then one whole line, which a kernel may store
 /// without reading it first (a streaming store).
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Lines {
     store: Vec<f32>,
     /// Where the floats start in `store`.
     at: usize,
     len: usize,
+}
+
+impl Clone for Lines {
+    /// A copy that starts on a cache line of its own.
+    fn clone(&self) -> Self {
+        let mut c = Self::default();
+        c.fit(self.len);
+        c.get_mut().copy_from_slice(self.get());
+        c
+    }
 }
 
 impl Lines {
@@ -751,7 +761,12 @@ fn with_pixels<R>(rgba: &mut [u8], f: impl FnOnce(&mut [u32]) -> R) -> R {
     if let Some(px) = dispatch::pixels_mut(rgba) {
         return f(px);
     }
-    let mut tmp = vec![0u32; rgba.len() / 4];
+    // The passes may leave pixels as they are (a partial re-shade, kept
+    // background): the copy starts from the frame's bytes.
+    let mut tmp: Vec<u32> = rgba
+        .chunks_exact(4)
+        .map(|p| u32::from_ne_bytes([p[0], p[1], p[2], p[3]]))
+        .collect();
     let r = f(&mut tmp);
     for (d, p) in rgba.chunks_exact_mut(4).zip(&tmp) {
         d.copy_from_slice(&p.to_ne_bytes());
