@@ -285,8 +285,9 @@ impl Renderer {
     /// for the frames a hand-written AVX-512 kernel takes (`false`, the
     /// default: the hand-written one where it applies). Their frames are
     /// within one display code of each other (the hand-written kernel's
-    /// square roots and divisions are estimates); this is for tests and for measuring what the hand-written
-    /// kernel gains (`lightlab bench speed --generic-kernels`).
+    /// square roots and divisions are estimates); this is for tests and for
+    /// measuring what the hand-written kernel gains (`lightlab bench speed
+    /// --generic-kernels`).
     pub fn set_generic_kernels(&mut self, on: bool) {
         self.fast_scene.generic_only = on;
     }

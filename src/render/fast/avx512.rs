@@ -33,8 +33,9 @@
 //!   measurable change on the default scene, where one sphere covers a
 //!   fifth of the frame; it saves a square root and a division per packet
 //!   and sphere elsewhere).
-//! * **Estimates instead of square roots and divisions** (above): -5 to
-//!   -10 % for a full frame, -3 to -6 % for a light move.
+//! * **Estimates instead of square roots and divisions** (below): -4 to
+//!   -5 % for a full frame, measured frame by frame against the exact
+//!   operations.
 //! * **Streaming stores for the factor planes** (see [`store_line`]):
 //!   -2 to -8 % for a full frame; and for the distances, which the second
 //!   stage takes from the chunk instead of the row: -1 to -2 % more.
@@ -66,8 +67,7 @@
 //! and one correction of the quotient (its divisor is never tiny: a lane
 //! near the silhouette is unsure; a plane's divisor can be, for a grazing
 //! ray, so the plane keeps the exact division): within about 2
-//! units in the last place, not the exact rounding (-5 to -10 % for a full
-//! frame). A display code then changes where a value is within a few units
+//! units in the last place, not the exact rounding. A display code then changes where a value is within a few units
 //! in the last place of a rounding boundary: `tests/fast.rs` compares
 //! every analytic preset with the generic kernels' frame: at most one code
 //! apart, 45 of 3.6 million pixels differ at all, the same hits, the same
@@ -221,9 +221,9 @@ fn rsqrt(a: V) -> V {
     let e = _mm512_fnmadd_ps(mul(a, y), y, splat(3.0));
     mul(mul(splat(0.5), y), e)
 }
-/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the 14-bit estimate of
-/// `1 / b`, one Newton step, and the quotient corrected once with its
-/// remainder (`q + (a - b q) / b`); the result is then the rounded quotient
+/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the
+/// 14-bit estimate of `1 / b`, one Newton step, and the quotient corrected
+/// once with its remainder (`q + (a - b q) / b`); the result is then the rounded quotient
 /// or its neighbour.
 #[inline]
 #[target_feature(enable = "avx512f")]

@@ -32,8 +32,9 @@
 //! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
 //!   baseline kernels; the shipped binary stays generic.
 //! * **A hand-written AVX-512 kernel** (`avx512.rs`) for the commonest
-//!   frames (spheres and planes, up to 8 lights, no shadows): the same
-//!   bytes as the generic kernels, in a bit more than half their time.
+//!   frames (spheres and planes, up to 8 lights, no shadows): within one
+//!   display code of the generic kernels, in a bit more than half their
+//!   time.
 //!
 //! Reflection and refraction stay on the scalar secondary pass, which the
 //! fast shade pass adds in. Scenes the fast path does not take (more than
@@ -709,12 +710,6 @@ impl FastBuffers {
     #[must_use]
     pub fn factors(&self) -> &[f32] {
         self.factors.get()
-    }
-
-    /// The primary hit distance of every pixel.
-    #[must_use]
-    pub fn t(&self) -> &[f32] {
-        self.t.get()
     }
 
     /// The ids, distances and factor planes, mutable, for a pass to write.
