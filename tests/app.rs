@@ -375,3 +375,59 @@ fn the_surfaces_panel_switches_shading_and_retessellates() {
     h.run();
     assert!(h.state().scene.render.normals.flip);
 }
+
+/// The dark bars around a letterboxed image, and the gaps of the compare
+/// view, cover exactly what the images leave: no pixel twice, none left.
+#[test]
+fn viewport_bars_cover_exactly_what_the_images_leave() {
+    use egui::Rect;
+    use lightlab::app::viewport::uncovered;
+    let whole = Rect::from_min_size(Pos2::new(300.0, 40.0), Vec2::new(1000.0, 600.0));
+    let area = |r: &Rect| r.width() * r.height();
+    let cases: Vec<Vec<Rect>> = vec![
+        // Pillarboxed (a narrower image, centred): two bars.
+        vec![Rect::from_center_size(whole.center(), Vec2::new(800.0, 600.0))],
+        // Letterboxed: two bars.
+        vec![Rect::from_center_size(whole.center(), Vec2::new(1000.0, 450.0))],
+        // Filling the viewport: no bar at all.
+        vec![whole],
+        // The compare view: three images in a 2 x 2 grid with gaps.
+        vec![
+            Rect::from_min_size(whole.min, Vec2::new(498.0, 298.0)),
+            Rect::from_min_size(whole.min + Vec2::new(502.0, 0.0), Vec2::new(498.0, 298.0)),
+            Rect::from_min_size(whole.min + Vec2::new(0.0, 302.0), Vec2::new(498.0, 298.0)),
+        ],
+    ];
+    let expected_bars = [2, 2, 0, 0];
+    for (images, want) in cases.iter().zip(expected_bars) {
+        let bars = uncovered(whole, images);
+        let covered: f32 = images.iter().map(area).sum::<f32>() + bars.iter().map(area).sum::<f32>();
+        assert!((covered - area(&whole)).abs() < 1e-2, "{covered} of {}", area(&whole));
+        for b in &bars {
+            assert!(whole.contains_rect(*b), "{b:?} outside");
+            for r in images {
+                let o = b.intersect(*r);
+                assert!(o.width() <= 0.0 || o.height() <= 0.0, "{b:?} over {r:?}");
+            }
+        }
+        if want > 0 {
+            assert_eq!(bars.len(), want, "{bars:?}");
+        } else {
+            assert!(images.len() > 1 || bars.is_empty(), "{bars:?}");
+        }
+    }
+}
+
+/// The viewport image is sampled with the nearest texel when it is shown
+/// pixel for pixel, bilinearly when it is scaled.
+#[test]
+fn viewport_texture_is_sampled_nearest_only_pixel_for_pixel() {
+    use egui::{Rect, TextureOptions};
+    use lightlab::app::viewport::sampling;
+    let rect = Rect::from_min_size(Pos2::new(10.5, 20.0), Vec2::new(640.0, 360.0));
+    assert_eq!(sampling(rect, 1.0, (640, 360)), TextureOptions::NEAREST);
+    assert_eq!(sampling(rect, 2.0, (1280, 720)), TextureOptions::NEAREST);
+    assert_eq!(sampling(rect, 1.0, (320, 180)), TextureOptions::LINEAR);
+    assert_eq!(sampling(rect, 2.0, (640, 360)), TextureOptions::LINEAR);
+    assert_eq!(sampling(rect, 1.0, (640, 361)), TextureOptions::LINEAR);
+}

@@ -769,14 +769,18 @@ impl LightLab {
             && let Some(frame) = &self.frame
         {
             let image = self.viewport_image(frame);
-            let linear = egui::TextureOptions::LINEAR;
+            let options = viewport::sampling(
+                self.viewport_rect,
+                ctx.pixels_per_point(),
+                (frame.width, frame.height),
+            );
             match &mut self.texture {
                 // The same size: the GL texture is updated in place
                 // (`glTexSubImage2D`), not made anew.
-                Some(t) if t.size() == image.size => t.set_partial([0, 0], image, linear),
-                Some(t) => t.set(image, linear),
+                Some(t) if t.size() == image.size => t.set_partial([0, 0], image, options),
+                Some(t) => t.set(image, options),
                 None => {
-                    self.texture = Some(ctx.load_texture("viewport", image, linear));
+                    self.texture = Some(ctx.load_texture("viewport", image, options));
                 }
             }
             self.overlay_dirty = false;

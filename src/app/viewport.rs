@@ -141,7 +141,12 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
 
     let painter = ui.painter_at(whole);
-    painter.rect_filled(whole, 0.0, Color32::from_gray(20));
+    // Dark bars around the image, not a dark rectangle under it: on a
+    // software GL every pixel drawn twice costs (about 18 ms per million
+    // window pixels under llvmpipe).
+    for bar in uncovered(whole, &parts) {
+        painter.rect_filled(bar, 0.0, Color32::from_gray(20));
+    }
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
     if let Some(tex) = &app.texture {
         painter.image(tex.id(), rect, uv, Color32::WHITE);
@@ -344,6 +349,65 @@ fn glyph_pos(
 }
 
 /// The largest rectangle of aspect ratio `aspect` centred in `r`.
+/// How the viewport's texture is sampled when `frame` (its size in pixels)
+/// is drawn into `rect` (in points, `ppp` pixels to the point).
+///
+/// Shown pixel for pixel (the usual case), with the nearest texel: the
+/// same picture, and a software GL (llvmpipe, on a classroom PC without a
+/// GPU) fetches one texel a pixel instead of four. Scaled (a smaller frame
+/// while the camera is dragged, an old frame after a resize), bilinear.
+#[must_use]
+pub fn sampling(rect: Rect, ppp: f32, frame: (u32, u32)) -> egui::TextureOptions {
+    let drawn = (
+        (rect.width() * ppp).round(),
+        (rect.height() * ppp).round(),
+    );
+    if drawn == (frame.0 as f32, frame.1 as f32) {
+        egui::TextureOptions::NEAREST
+    } else {
+        egui::TextureOptions::LINEAR
+    }
+}
+
+/// The parts of `whole` that none of the `images` cover, as rectangles
+/// (the letterbox bars, and the gaps of the compare view), drawn with the
+/// background colour. Cut row band by row band: the images' top and bottom
+/// edges split `whole` into bands, and in each band the images' left and
+/// right edges split it into cells.
+#[must_use]
+pub fn uncovered(whole: Rect, images: &[Rect]) -> Vec<Rect> {
+    let mut ys: Vec<f32> = vec![whole.top(), whole.bottom()];
+    let mut xs: Vec<f32> = vec![whole.left(), whole.right()];
+    for r in images {
+        ys.extend([r.top(), r.bottom()]);
+        xs.extend([r.left(), r.right()]);
+    }
+    let clean = |v: &mut Vec<f32>, lo: f32, hi: f32| {
+        v.retain(|c| c.is_finite());
+        for c in v.iter_mut() {
+            *c = c.clamp(lo, hi);
+        }
+        v.sort_by(f32::total_cmp);
+        v.dedup();
+    };
+    clean(&mut ys, whole.top(), whole.bottom());
+    clean(&mut xs, whole.left(), whole.right());
+    let mut out = Vec::new();
+    for y in ys.windows(2) {
+        for x in xs.windows(2) {
+            let cell = Rect::from_min_max(Pos2::new(x[0], y[0]), Pos2::new(x[1], y[1]));
+            let centre = cell.center();
+            if cell.width() > 0.0
+                && cell.height() > 0.0
+                && !images.iter().any(|r| r.contains(centre))
+            {
+                out.push(cell);
+            }
+        }
+    }
+    out
+}
+
 fn fit(r: Rect, aspect: f32) -> Rect {
     let (w, h) = if r.width() / r.height().max(1e-3) > aspect {
         (r.height() * aspect, r.height())
