@@ -9,7 +9,8 @@
 # seconds apart (default 0.008), all sent by ONE xdotool process (a process
 # per move sends only about 35 moves a second). Then prints the window's frame
 # rate during the drag ("ui" lines of the log) and the frames the renderer
-# delivered ("frame" lines) with their render times.
+# delivered ("frame" lines) with their render times, the peak memory and the
+# page faults (minor: fresh pages of new buffers) during the drag.
 #
 # Needs a display (e.g. `Xvfb :1 -screen 0 2900x1400x24 & export DISPLAY=:1`),
 # xdotool, awk and a release build. Examples, on a 2150x832 window:
@@ -26,6 +27,7 @@ WIN=$(xdotool search --sync --name "Light Lab" | head -n 1)
 xdotool windowmove "$WIN" 0 0 windowsize "$WIN" "$WW" "$WH"
 sleep 3
 START=$(wc -l <"$LOG")
+FAULTS0=$(awk '{print $10}' /proc/$APP/stat)
 # One xdotool command line for the whole drag: a sine sweep, 120 moves a period.
 ARGS=$(awk -v x="$X" -v y="$Y" -v dx="$DX" -v dy="$DY" -v n="$STEPS" -v sp="$SP" 'BEGIN {
   printf "mousemove %d %d mousedown 1", x, y
@@ -35,6 +37,7 @@ ARGS=$(awk -v x="$X" -v y="$Y" -v dx="$DX" -v dy="$DY" -v n="$STEPS" -v sp="$SP"
 xdotool $ARGS
 sleep 0.5
 echo "peak memory: $(grep VmHWM /proc/$APP/status | awk '{print $2 / 1024 " MB"}')"
+echo "page faults during the drag: $(($(awk '{print $10}' /proc/$APP/stat) - FAULTS0))"
 kill "$APP"
 tail -n +"$((START + 1))" "$LOG" | awk '
   /^ui / { t[nu++] = $2; cpu[nc++] = $6 }

@@ -112,6 +112,10 @@ pub struct LightLab {
     pub notice: String,
     worker: worker::Worker,
     texture: Option<egui::TextureHandle>,
+    /// The last image handed to the texture: once egui has uploaded it
+    /// (and let go of its reference), its buffer is filled again for the
+    /// next frame instead of allocating one.
+    upload: Option<std::sync::Arc<egui::ColorImage>>,
     /// The latest frame received.
     frame: Option<Frame>,
     frame_scene: Option<Scene>,
@@ -241,6 +245,7 @@ impl LightLab {
             notice: String::new(),
             worker,
             texture: None,
+            upload: None,
             frame: None,
             frame_scene: None,
             received: 0,
@@ -424,12 +429,15 @@ impl LightLab {
     /// The viewport's texture: the frame's pixels, copied once, with the
     /// overlay drawn on them in place (no second copy of a full-HD frame
     /// on every redraw).
-    fn viewport_image(&self, frame: &Frame) -> egui::ColorImage {
+    /// `spare` is the buffer of an earlier image, filled again if given.
+    fn viewport_image(&self, frame: &Frame, spare: Option<Vec<egui::Color32>>) -> egui::ColorImage {
         // One copy of the bytes: the renderer's frames are opaque (alpha
         // 255), so their RGBA bytes are already egui's premultiplied
         // `Color32`s (converting pixel by pixel took a quarter of the UI
         // thread's time while dragging).
-        let mut pixels: Vec<egui::Color32> = bytemuck::cast_slice(&frame.rgba).to_vec();
+        let mut pixels = spare.unwrap_or_default();
+        pixels.clear();
+        pixels.extend_from_slice(bytemuck::cast_slice(&frame.rgba));
         self.draw_overlays(bytemuck::cast_slice_mut(&mut pixels), frame);
         egui::ColorImage::new([frame.width as usize, frame.height as usize], pixels)
     }
@@ -751,7 +759,9 @@ impl LightLab {
                 .frame
                 .as_ref()
                 .is_none_or(|f| (f.width, f.height) != (done.frame.width, done.frame.height));
-            self.frame = Some(done.frame);
+            if let Some(old) = self.frame.replace(done.frame) {
+                self.worker.recycle(old);
+            }
             self.frame_scene = Some(done.scene);
             if let (Some((x, y)), Some(f)) = (self.pending_probe.take(), &self.frame) {
                 self.selection = Some(Selection {
@@ -768,7 +778,13 @@ impl LightLab {
         if self.overlay_dirty
             && let Some(frame) = &self.frame
         {
-            let image = self.viewport_image(frame);
+            let spare = self
+                .upload
+                .take()
+                .and_then(|a| std::sync::Arc::try_unwrap(a).ok())
+                .map(|img| img.pixels);
+            let image = std::sync::Arc::new(self.viewport_image(frame, spare));
+            self.upload = Some(image.clone());
             let options = viewport::sampling(
                 self.viewport_rect,
                 ctx.pixels_per_point(),

@@ -13,6 +13,9 @@ use crate::render::{Frame, Renderer};
 use crate::scene::Scene;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
+/// How many frames the UI handed back the render thread keeps for reuse.
+const SPARE_FRAMES: usize = 2;
+
 struct Job {
     lens: Option<Misconception>,
     scene: Scene,
@@ -35,6 +38,8 @@ pub struct Done {
 pub struct Worker {
     tx: Option<Sender<Job>>,
     rx: Option<Receiver<Done>>,
+    /// Frames the UI is done with, back to the render thread for reuse.
+    spare: Option<Sender<Frame>>,
     sync: Option<(Renderer, Option<Done>)>,
     next_id: u64,
     in_flight: u64,
@@ -46,17 +51,32 @@ impl Worker {
     pub fn spawn(ctx: egui::Context) -> Self {
         let (tx, job_rx) = channel::<Job>();
         let (done_tx, rx) = channel::<Done>();
+        let (spare_tx, spare_rx) = channel::<Frame>();
         let spawned = std::thread::Builder::new()
             .name("lightlab-render".into())
             .spawn(move || {
                 let mut renderer = Renderer::new(0);
+                let mut spares: Vec<Frame> = Vec::with_capacity(SPARE_FRAMES + 1);
                 while let Ok(mut job) = job_rx.recv() {
                     // Only the newest request matters.
                     while let Ok(newer) = job_rx.try_recv() {
                         job = newer;
                     }
-                    let frame =
-                        render_job(&mut renderer, &job.scene, job.width, job.height, job.lens);
+                    // A frame the UI handed back, if any: its buffers are
+                    // written again instead of allocated. Two are kept: the
+                    // next request often comes before the frame it replaces
+                    // is back.
+                    spares.extend(spare_rx.try_iter());
+                    spares.truncate(SPARE_FRAMES);
+                    let mut frame = spares.pop().unwrap_or_default();
+                    render_job(
+                        &mut renderer,
+                        &job.scene,
+                        job.width,
+                        job.height,
+                        job.lens,
+                        &mut frame,
+                    );
                     let done = Done {
                         id: job.id,
                         scene: job.scene,
@@ -72,6 +92,7 @@ impl Worker {
             Ok(_) => Self {
                 tx: Some(tx),
                 rx: Some(rx),
+                spare: Some(spare_tx),
                 sync: None,
                 next_id: 0,
                 in_flight: 0,
@@ -86,6 +107,7 @@ impl Worker {
         Self {
             tx: None,
             rx: None,
+            spare: None,
             sync: Some((Renderer::new(0), None)),
             next_id: 0,
             in_flight: 0,
@@ -103,7 +125,8 @@ impl Worker {
         self.next_id += 1;
         let id = self.next_id;
         if let Some((r, slot)) = &mut self.sync {
-            let frame = render_job(r, scene, width, height, lens);
+            let mut frame = Frame::default();
+            render_job(r, scene, width, height, lens, &mut frame);
             *slot = Some(Done {
                 id,
                 scene: scene.clone(),
@@ -139,6 +162,16 @@ impl Worker {
         last
     }
 
+    /// Hands a frame the UI no longer shows back to the render thread,
+    /// which renders a later frame into its buffers: a drag then allocates
+    /// no frame buffers (each new one cost a page fault per 4 KiB).
+    pub fn recycle(&self, frame: Frame) {
+        if let Some(tx) = &self.spare {
+            // A closed channel (the thread is gone) just drops the frame.
+            let _ = tx.send(frame);
+        }
+    }
+
     /// True while a submitted frame has not arrived.
     #[must_use]
     pub fn busy(&self, last_received: u64) -> bool {
@@ -155,10 +188,10 @@ fn render_job(
     width: u32,
     height: u32,
     lens: Option<Misconception>,
-) -> Frame {
-    let mut frame = crate::render::quality::render_frame(r, scene, width, height);
+    frame: &mut Frame,
+) {
+    crate::render::quality::render_frame_into(r, scene, width, height, frame);
     if let Some(bug) = lens {
         frame.rgba = misconception::render(scene, frame.width, frame.height, bug);
     }
-    frame
 }

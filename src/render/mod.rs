@@ -105,7 +105,7 @@ pub struct FactorBuffer {
 }
 
 /// A rendered frame.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Frame {
     /// Width in pixels.
     pub width: u32,
@@ -117,6 +117,38 @@ pub struct Frame {
     pub linear: Vec<Vec3>,
     /// What this frame computed.
     pub stats: Stats,
+}
+
+/// Cloned by hand for [`Clone::clone_from`]: the derived one would make a
+/// new frame and drop the old, where this copies into the buffers the
+/// target already has. The app copies every frame out of the renderer; a
+/// fresh 4-8 MB buffer each time is, with glibc returning large blocks to
+/// the system, a few thousand page faults a frame (a quarter of the CPU
+/// while the camera was dragged).
+impl Clone for Frame {
+    fn clone(&self) -> Self {
+        Self {
+            width: self.width,
+            height: self.height,
+            rgba: self.rgba.clone(),
+            linear: self.linear.clone(),
+            stats: self.stats.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.width = source.width;
+        self.height = source.height;
+        self.rgba.clone_from(&source.rgba);
+        // Most frames keep no linear values: a big buffer left over from
+        // one that did is let go, not kept for nothing.
+        if source.linear.is_empty() {
+            self.linear = Vec::new();
+        } else {
+            self.linear.clone_from(&source.linear);
+        }
+        self.stats.clone_from(&source.stats);
+    }
 }
 
 impl Frame {

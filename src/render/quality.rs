@@ -13,6 +13,21 @@ use std::time::Instant;
 
 /// Renders `scene` honouring its `[quality]` table.
 pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32) -> Frame {
+    let mut frame = Frame::default();
+    render_frame_into(renderer, scene, width, height, &mut frame);
+    frame
+}
+
+/// [`render_frame`] into `out`, whose buffers are reused where they are big
+/// enough (the app hands each frame it is done with back to the renderer's
+/// thread, so a drag allocates no frame buffers).
+pub fn render_frame_into(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    out: &mut Frame,
+) {
     let q = scene.render.quality;
     // One f32 sample per pixel (with or without the fast power and the
     // sRGB table) is the cached renderer's job.
@@ -28,7 +43,8 @@ pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: 
         if renderer.path() != wanted {
             renderer.set_path(wanted);
         }
-        return renderer.render(scene, width, height).clone();
+        out.clone_from(renderer.render(scene, width, height));
+        return;
     }
     let (w, h) = (width.max(1), height.max(1));
     let t0 = Instant::now();
@@ -75,11 +91,11 @@ pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: 
         stats.rays.primary = u64::from(w) * u64::from(h) * u64::from(n);
     }
     stats.hit_pixels = 0;
-    Frame {
+    *out = Frame {
         width: w,
         height: h,
         rgba,
         linear,
         stats,
-    }
+    };
 }
