@@ -476,3 +476,41 @@ fn an_empty_scene_is_all_background() {
     assert!(!p.hit);
     assert_eq!(p.display, [13, 13, 20]);
 }
+
+/// A frame rendered into the buffers of an earlier one is the frame a fresh
+/// render gives, in the same buffers (the app hands its old frames back to
+/// the render thread so that a drag allocates none); a big linear buffer
+/// left over from a supersampled frame is let go.
+#[test]
+fn frames_rendered_into_old_buffers_are_fresh_frames_in_the_same_memory() {
+    use lightlab::render::quality::{render_frame, render_frame_into};
+    let scene = preset("default");
+    let mut r = Renderer::new(2);
+    let mut out = Frame::default();
+    render_frame_into(&mut r, &scene, 96, 64, &mut out);
+    let buffer = out.rgba.as_ptr();
+    let mut moved = scene.clone();
+    moved.camera.eye += Vec3::new(0.3, 0.1, 0.0);
+    for s in [&moved, &scene, &moved] {
+        render_frame_into(&mut r, s, 96, 64, &mut out);
+        assert_eq!(out.rgba.as_ptr(), buffer, "a new buffer was allocated");
+        let want = render_frame(&mut Renderer::new(2), s, 96, 64);
+        assert_eq!((out.width, out.height), (96, 64));
+        assert!(out.rgba == want.rgba, "not the fresh frame's bytes");
+        assert_eq!(out.stats.hit_pixels, want.stats.hit_pixels);
+    }
+    // Smaller frames fit in the same buffer.
+    render_frame_into(&mut r, &scene, 48, 32, &mut out);
+    assert_eq!(out.rgba.as_ptr(), buffer);
+    assert_eq!(out.rgba.len(), 48 * 32 * 4);
+
+    // A supersampled frame keeps linear values; the next plain frame into
+    // the same buffers does not keep them around.
+    let mut ss = scene.clone();
+    ss.render.quality.samples = 4;
+    render_frame_into(&mut r, &ss, 48, 32, &mut out);
+    assert_eq!(out.linear.len(), 48 * 32);
+    render_frame_into(&mut r, &scene, 48, 32, &mut out);
+    assert!(out.linear.is_empty() && out.linear.capacity() == 0);
+    assert!(out.rgba == render_frame(&mut Renderer::new(2), &scene, 48, 32).rgba);
+}

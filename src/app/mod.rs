@@ -992,31 +992,9 @@ impl eframe::App for EframeApp {
     }
 }
 
-/// Makes glibc give every block of 1 MB or more back to the system when it
-/// is freed. By default glibc raises that threshold to the size of the
-/// largest block freed so far: after the first frame-sized buffer is freed,
-/// the next ones come from its heaps, and what a drag frees there (frames
-/// of the adaptive resolution's many sizes, in the UI's and the render
-/// thread's heaps) stays in the process: measured with a 1893x1103
-/// viewport, peak memory 233 MB after a camera drag with the default,
-/// 210 MB with this (198 MB between frames, the same as before the drag).
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-#[allow(unsafe_code)]
-fn return_large_blocks_to_the_system() {
-    // SAFETY: `mallopt` only sets a parameter of the allocator (under its
-    // own lock); it is called before the window and the render threads exist.
-    unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn return_large_blocks_to_the_system() {}
-
 /// Opens the app window with the requested file (or the last scene, or
 /// the default scene).
 pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
-    return_large_blocks_to_the_system();
     let path = req.file.clone();
     // A PNG exported by Light Lab carries its scene.
     let png_scene = match &path {

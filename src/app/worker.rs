@@ -14,7 +14,7 @@ use crate::scene::Scene;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 /// How many frames the UI handed back the render thread keeps for reuse.
-const SPARE_FRAMES: usize = 2;
+const SPARE_FRAMES: usize = 1;
 
 struct Job {
     lens: Option<Misconception>,
