@@ -28,10 +28,15 @@ xdotool windowmove "$WIN" 0 0 windowsize "$WIN" "$WW" "$WH"
 sleep 3
 START=$(wc -l <"$LOG")
 FAULTS0=$(awk '{print $10}' /proc/$APP/stat)
-# One xdotool command line for the whole drag: a sine sweep, 120 moves a period.
+# One xdotool command line for the whole drag: a triangle sweep, 120 moves a
+# period, at constant speed (4 DX / 120 pixels a move), so that every move
+# lands on another pixel and changes what is dragged (a sine sweep repeats
+# integer positions near its turning points, and those moves change nothing).
 ARGS=$(awk -v x="$X" -v y="$Y" -v dx="$DX" -v dy="$DY" -v n="$STEPS" -v sp="$SP" 'BEGIN {
   printf "mousemove %d %d mousedown 1", x, y
-  for (i = 1; i <= n; i++) { f = sin(6.2831853 * i / 120); printf " sleep %s mousemove %d %d", sp, x + dx * f, y + dy * f }
+  for (i = 1; i <= n; i++) {
+    p = (i % 120) / 120; f = p < 0.25 ? 4 * p : (p < 0.75 ? 2 - 4 * p : 4 * p - 4)
+    printf " sleep %s mousemove %d %d", sp, x + dx * f + 0.5, y + dy * f + 0.5 }
   printf " mouseup 1" }')
 # shellcheck disable=SC2086
 xdotool $ARGS
