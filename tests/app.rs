@@ -386,9 +386,15 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
     let area = |r: &Rect| r.width() * r.height();
     let cases: Vec<Vec<Rect>> = vec![
         // Pillarboxed (a narrower image, centred): two bars.
-        vec![Rect::from_center_size(whole.center(), Vec2::new(800.0, 600.0))],
+        vec![Rect::from_center_size(
+            whole.center(),
+            Vec2::new(800.0, 600.0),
+        )],
         // Letterboxed: two bars.
-        vec![Rect::from_center_size(whole.center(), Vec2::new(1000.0, 450.0))],
+        vec![Rect::from_center_size(
+            whole.center(),
+            Vec2::new(1000.0, 450.0),
+        )],
         // Filling the viewport: no bar at all.
         vec![whole],
         // The compare view: three images in a 2 x 2 grid with gaps.
@@ -401,8 +407,13 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
     let expected_bars = [2, 2, 0, 0];
     for (images, want) in cases.iter().zip(expected_bars) {
         let bars = uncovered(whole, images);
-        let covered: f32 = images.iter().map(area).sum::<f32>() + bars.iter().map(area).sum::<f32>();
-        assert!((covered - area(&whole)).abs() < 1e-2, "{covered} of {}", area(&whole));
+        let covered: f32 =
+            images.iter().map(area).sum::<f32>() + bars.iter().map(area).sum::<f32>();
+        assert!(
+            (covered - area(&whole)).abs() < 1e-2,
+            "{covered} of {}",
+            area(&whole)
+        );
         for b in &bars {
             assert!(whole.contains_rect(*b), "{b:?} outside");
             for r in images {

@@ -358,10 +358,7 @@ fn glyph_pos(
 /// while the camera is dragged, an old frame after a resize), bilinear.
 #[must_use]
 pub fn sampling(rect: Rect, ppp: f32, frame: (u32, u32)) -> egui::TextureOptions {
-    let drawn = (
-        (rect.width() * ppp).round(),
-        (rect.height() * ppp).round(),
-    );
+    let drawn = ((rect.width() * ppp).round(), (rect.height() * ppp).round());
     if drawn == (frame.0 as f32, frame.1 as f32) {
         egui::TextureOptions::NEAREST
     } else {
