@@ -403,8 +403,10 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
             Rect::from_min_size(whole.min + Vec2::new(502.0, 0.0), Vec2::new(498.0, 298.0)),
             Rect::from_min_size(whole.min + Vec2::new(0.0, 302.0), Vec2::new(498.0, 298.0)),
         ],
+        // No image yet (before the first frame): the whole viewport.
+        vec![],
     ];
-    let expected_bars = [2, 2, 0, 0];
+    let expected_bars = [2, 2, 0, 0, 1];
     for (images, want) in cases.iter().zip(expected_bars) {
         let bars = uncovered(whole, images);
         let covered: f32 =

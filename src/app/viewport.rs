@@ -144,7 +144,15 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // Dark bars around the image, not a dark rectangle under it: on a
     // software GL every pixel drawn twice costs (about 18 ms per million
     // window pixels under llvmpipe).
-    for bar in uncovered(whole, &parts) {
+    // (Only images that are there: before the first frame, the whole.)
+    let mut shown: Vec<Rect> = Vec::with_capacity(3);
+    if app.texture.is_some() {
+        shown.push(rect);
+    }
+    if app.compare.as_ref().is_some_and(|c| c.textures.is_some()) {
+        shown.extend(parts.iter().skip(1).copied());
+    }
+    for bar in uncovered(whole, &shown) {
         painter.rect_filled(bar, 0.0, Color32::from_gray(20));
     }
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
