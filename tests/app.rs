@@ -406,7 +406,7 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
         // No image yet (before the first frame): the whole viewport.
         vec![],
     ];
-    let expected_bars = [2, 2, 0, 0, 1];
+    let expected_bars = [2, 2, 0, 6, 1];
     for (images, want) in cases.iter().zip(expected_bars) {
         let bars = uncovered(whole, images);
         let covered: f32 =
@@ -423,11 +423,7 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
                 assert!(o.width() <= 0.0 || o.height() <= 0.0, "{b:?} over {r:?}");
             }
         }
-        if want > 0 {
-            assert_eq!(bars.len(), want, "{bars:?}");
-        } else {
-            assert!(images.len() > 1 || bars.is_empty(), "{bars:?}");
-        }
+        assert_eq!(bars.len(), want, "{bars:?}");
     }
 }
 
@@ -437,10 +433,72 @@ fn viewport_bars_cover_exactly_what_the_images_leave() {
 fn viewport_texture_is_sampled_nearest_only_pixel_for_pixel() {
     use egui::{Rect, TextureOptions};
     use lightlab::app::viewport::sampling;
-    let rect = Rect::from_min_size(Pos2::new(10.5, 20.0), Vec2::new(640.0, 360.0));
+    let rect = Rect::from_min_size(Pos2::new(10.0, 20.0), Vec2::new(640.0, 360.0));
     assert_eq!(sampling(rect, 1.0, (640, 360)), TextureOptions::NEAREST);
     assert_eq!(sampling(rect, 2.0, (1280, 720)), TextureOptions::NEAREST);
+    // Scaled.
     assert_eq!(sampling(rect, 1.0, (320, 180)), TextureOptions::LINEAR);
     assert_eq!(sampling(rect, 2.0, (640, 360)), TextureOptions::LINEAR);
     assert_eq!(sampling(rect, 1.0, (640, 361)), TextureOptions::LINEAR);
+    // Half a pixel off the grid: every pixel centre between two texels.
+    let off = rect.translate(Vec2::new(0.5, 0.0));
+    assert_eq!(sampling(off, 1.0, (640, 360)), TextureOptions::LINEAR);
+    // ... which at two pixels to the point is on the grid again.
+    assert_eq!(sampling(off, 2.0, (1280, 720)), TextureOptions::NEAREST);
+}
+
+/// The viewport's image is drawn with its corners on the pixel grid (what
+/// nearest-texel sampling needs), at every classroom zoom.
+#[test]
+fn viewport_image_sits_on_the_pixel_grid() {
+    let mut h = harness();
+    for scale in [1.0, 1.25, 1.5, 2.0] {
+        // The classroom zoom: pixels per point = scale.
+        h.state_mut().ui_scale = scale;
+        h.run();
+        let ppp = h.ctx.pixels_per_point();
+        assert!((ppp - scale).abs() < 1e-4, "{ppp}");
+        let r = h.state().viewport_rect;
+        for v in [r.min.x, r.min.y, r.max.x, r.max.y] {
+            let px = v * ppp;
+            assert!((px - px.round()).abs() < 1e-3, "ppp {ppp}: {r:?}");
+        }
+    }
+}
+
+/// The render thread renders into the frames the UI hands back: the same
+/// bytes as a fresh render, in the handed-back buffer.
+#[test]
+fn the_render_thread_renders_into_frames_handed_back() {
+    use lightlab::app::worker::{Done, Worker};
+    use lightlab::render::{Renderer, quality::render_frame};
+    let mut w = Worker::spawn(egui::Context::default());
+    let wait = |w: &mut Worker| -> Done {
+        for _ in 0..4000 {
+            if let Some(d) = w.poll() {
+                return d;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        panic!("no frame from the render thread in 20 s");
+    };
+    let scene = LightLab::default_scene();
+    w.submit(&scene, 64, 48, None);
+    let first = wait(&mut w);
+    let buffer = first.frame.rgba.as_ptr();
+    w.recycle(first.frame);
+    let mut moved = scene.clone();
+    moved.camera.eye += glam::Vec3::new(0.4, 0.2, 0.0);
+    w.submit(&moved, 64, 48, None);
+    let second = wait(&mut w);
+    assert_eq!(
+        second.frame.rgba.as_ptr(),
+        buffer,
+        "not rendered into the spare"
+    );
+    let fresh = render_frame(&mut Renderer::new(0), &moved, 64, 48);
+    assert!(
+        second.frame.rgba == fresh.rgba,
+        "not the fresh frame's bytes"
+    );
 }

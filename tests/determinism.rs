@@ -510,6 +510,8 @@ fn frames_rendered_into_old_buffers_are_fresh_frames_in_the_same_memory() {
     ss.render.quality.samples = 4;
     render_frame_into(&mut r, &ss, 48, 32, &mut out);
     assert_eq!(out.linear.len(), 48 * 32);
+    assert_eq!(out.rgba.as_ptr(), buffer, "the supersampled frame's bytes");
+    assert!(out.rgba == render_frame(&mut Renderer::new(2), &ss, 48, 32).rgba);
     render_frame_into(&mut r, &scene, 48, 32, &mut out);
     assert!(out.linear.is_empty() && out.linear.capacity() == 0);
     assert!(out.rgba == render_frame(&mut Renderer::new(2), &scene, 48, 32).rgba);

@@ -116,6 +116,8 @@ pub struct LightLab {
     /// (and let go of its reference), its buffer is filled again for the
     /// next frame instead of allocating one.
     upload: Option<std::sync::Arc<egui::ColorImage>>,
+    /// How the texture was last told to be sampled.
+    sampled: egui::TextureOptions,
     /// The latest frame received.
     frame: Option<Frame>,
     frame_scene: Option<Scene>,
@@ -246,6 +248,7 @@ impl LightLab {
             worker,
             texture: None,
             upload: None,
+            sampled: egui::TextureOptions::LINEAR,
             frame: None,
             frame_scene: None,
             received: 0,
@@ -429,6 +432,20 @@ impl LightLab {
     /// The viewport's texture: the frame's pixels, copied once, with the
     /// overlay drawn on them in place (no second copy of a full-HD frame
     /// on every redraw).
+    /// Sends the last image again with other sampling if `rect` (where the
+    /// viewport draws it now) calls for it ([`viewport::sampling`]): the
+    /// options were chosen when the frame arrived, for the rectangle of
+    /// that moment. No copy: the image is the one kept for reuse.
+    fn resample_texture(&mut self, rect: egui::Rect, ppp: f32) {
+        if let (Some(t), Some(img)) = (&mut self.texture, &self.upload) {
+            let want = viewport::sampling(rect, ppp, (img.size[0] as u32, img.size[1] as u32));
+            if want != self.sampled && t.size() == img.size {
+                t.set_partial([0, 0], img.clone(), want);
+                self.sampled = want;
+            }
+        }
+    }
+
     /// `spare` is the buffer of an earlier image, filled again if given.
     fn viewport_image(&self, frame: &Frame, spare: Option<Vec<egui::Color32>>) -> egui::ColorImage {
         // One copy of the bytes: the renderer's frames are opaque (alpha
@@ -790,6 +807,9 @@ impl LightLab {
                 ctx.pixels_per_point(),
                 (frame.width, frame.height),
             );
+            self.sampled = options;
+            // (With the glow backend a partial update also sets the
+            // sampling; wgpu's would keep the texture's first sampler.)
             match &mut self.texture {
                 // The same size: the GL texture is updated in place
                 // (`glTexSubImage2D`), not made anew.

@@ -80,6 +80,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
     // The image keeps its own aspect ratio: while a new size is being
     // rendered the old frame is shown letterboxed, never stretched.
+    // Corners on the pixel grid, so that an image shown pixel for pixel
+    // maps each texel to one pixel (see `sampling`).
+    let ppp = ui.ctx().pixels_per_point();
     let frame_aspect = app.frame().map(|f| f.width as f32 / f.height as f32);
     let parts: Vec<Rect> = parts
         .into_iter()
@@ -87,10 +90,14 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             Some(a) if a.is_finite() && a > 0.0 => fit(r, a),
             _ => r,
         })
+        .map(|r| snap(r, ppp))
         .collect();
     let rect = parts[0];
     app.viewport_rect = rect;
-    let ppp = ui.ctx().pixels_per_point();
+    // The texture's sampling follows the rectangle it is drawn in now
+    // (a resize, the compare view, another UI scale), not only the one
+    // it had when the frame arrived.
+    app.resample_texture(rect, ppp);
     // The wanted size comes from the space available, not from the
     // letterboxed image.
     let space = if app.compare.is_some() {
@@ -356,7 +363,6 @@ fn glyph_pos(
     Some((inner.center() + d * s, true))
 }
 
-/// The largest rectangle of aspect ratio `aspect` centred in `r`.
 /// How the viewport's texture is sampled when `frame` (its size in pixels)
 /// is drawn into `rect` (in points, `ppp` pixels to the point).
 ///
@@ -364,10 +370,16 @@ fn glyph_pos(
 /// same picture, and a software GL (llvmpipe, on a classroom PC without a
 /// GPU) fetches one texel a pixel instead of four. Scaled (a smaller frame
 /// while the camera is dragged, an old frame after a resize), bilinear.
+///
+/// Pixel for pixel means: as many pixels as the frame has, and the
+/// rectangle's corner on the pixel grid (half a pixel off, each pixel's
+/// centre would fall between two texels, and which is nearest would be a
+/// matter of rounding).
 #[must_use]
 pub fn sampling(rect: Rect, ppp: f32, frame: (u32, u32)) -> egui::TextureOptions {
     let drawn = ((rect.width() * ppp).round(), (rect.height() * ppp).round());
-    if drawn == (frame.0 as f32, frame.1 as f32) {
+    let on_grid = |v: f32| (v * ppp - (v * ppp).round()).abs() < 1e-3;
+    if drawn == (frame.0 as f32, frame.1 as f32) && on_grid(rect.min.x) && on_grid(rect.min.y) {
         egui::TextureOptions::NEAREST
     } else {
         egui::TextureOptions::LINEAR
@@ -413,6 +425,17 @@ pub fn uncovered(whole: Rect, images: &[Rect]) -> Vec<Rect> {
     out
 }
 
+/// `r` with its corners moved to the nearest pixel boundaries (`ppp`
+/// pixels to the point).
+fn snap(r: Rect, ppp: f32) -> Rect {
+    let s = |v: f32| (v * ppp).round() / ppp;
+    Rect::from_min_max(
+        Pos2::new(s(r.min.x), s(r.min.y)),
+        Pos2::new(s(r.max.x), s(r.max.y)),
+    )
+}
+
+/// The largest rectangle of aspect ratio `aspect` centred in `r`.
 fn fit(r: Rect, aspect: f32) -> Rect {
     let (w, h) = if r.width() / r.height().max(1e-3) > aspect {
         (r.height() * aspect, r.height())

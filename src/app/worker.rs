@@ -13,9 +13,6 @@ use crate::render::{Frame, Renderer};
 use crate::scene::Scene;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-/// How many frames the UI handed back the render thread keeps for reuse.
-const SPARE_FRAMES: usize = 1;
-
 struct Job {
     lens: Option<Misconception>,
     scene: Scene,
@@ -56,19 +53,20 @@ impl Worker {
             .name("lightlab-render".into())
             .spawn(move || {
                 let mut renderer = Renderer::new(0);
-                let mut spares: Vec<Frame> = Vec::with_capacity(SPARE_FRAMES + 1);
                 while let Ok(mut job) = job_rx.recv() {
                     // Only the newest request matters.
                     while let Ok(newer) = job_rx.try_recv() {
                         job = newer;
                     }
-                    // A frame the UI handed back, if any: its buffers are
-                    // written again instead of allocated. Two are kept: the
-                    // next request often comes before the frame it replaces
-                    // is back.
-                    spares.extend(spare_rx.try_iter());
-                    spares.truncate(SPARE_FRAMES);
-                    let mut frame = spares.pop().unwrap_or_default();
+                    // The largest frame the UI has handed back since, if
+                    // any: its buffers are written again instead of
+                    // allocated. The others are dropped (the allocator
+                    // hands their memory out again); when none has come
+                    // back yet, a new frame is allocated.
+                    let mut frame = spare_rx
+                        .try_iter()
+                        .max_by_key(|f| f.rgba.capacity())
+                        .unwrap_or_default();
                     render_job(
                         &mut renderer,
                         &job.scene,
@@ -155,9 +153,12 @@ impl Worker {
             return slot.take();
         }
         let rx = self.rx.as_ref()?;
-        let mut last = None;
+        let mut last: Option<Done> = None;
         while let Ok(d) = rx.try_recv() {
-            last = Some(d);
+            // An older frame that is never shown goes back for reuse.
+            if let (Some(old), Some(tx)) = (last.replace(d), &self.spare) {
+                let _ = tx.send(old.frame);
+            }
         }
         last
     }

@@ -137,17 +137,25 @@ impl Clone for Frame {
     }
 
     fn clone_from(&mut self, source: &Self) {
-        self.width = source.width;
-        self.height = source.height;
-        self.rgba.clone_from(&source.rgba);
+        // Taken apart, so that a new field cannot be forgotten here.
+        let Frame {
+            width,
+            height,
+            rgba,
+            linear,
+            stats,
+        } = source;
+        self.width = *width;
+        self.height = *height;
+        self.rgba.clone_from(rgba);
         // Most frames keep no linear values: a big buffer left over from
         // one that did is let go, not kept for nothing.
-        if source.linear.is_empty() {
+        if linear.is_empty() {
             self.linear = Vec::new();
         } else {
-            self.linear.clone_from(&source.linear);
+            self.linear.clone_from(linear);
         }
-        self.stats.clone_from(&source.stats);
+        self.stats.clone_from(stats);
     }
 }
 

@@ -18,9 +18,11 @@ pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: 
     frame
 }
 
-/// [`render_frame`] into `out`, whose buffers are reused where they are big
-/// enough (the app hands each frame it is done with back to the renderer's
-/// thread, so a drag allocates no frame buffers).
+/// [`render_frame`] into `out`, whose display buffer is reused where it is
+/// big enough (and, at one sample per pixel, its linear one too): the app
+/// hands each frame it is done with back to the render thread, so that a
+/// drag allocates no frame buffers. (A supersampled or f64 frame's linear
+/// values are made anew: such frames take far longer than an allocation.)
 pub fn render_frame_into(
     renderer: &mut Renderer,
     scene: &Scene,
@@ -62,7 +64,10 @@ pub fn render_frame_into(
     };
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let transfer = scene.render.transfer;
-    let mut rgba = Vec::with_capacity(linear.len() * 4);
+    // The display bytes go into `out`'s buffer.
+    let mut rgba = std::mem::take(&mut out.rgba);
+    rgba.clear();
+    rgba.reserve(linear.len() * 4);
     let mut non_finite = 0;
     for c in &linear {
         if !c.is_finite() {
