@@ -429,9 +429,6 @@ impl LightLab {
         rgba
     }
 
-    /// The viewport's texture: the frame's pixels, copied once, with the
-    /// overlay drawn on them in place (no second copy of a full-HD frame
-    /// on every redraw).
     /// Sends the last image again with other sampling if `rect` (where the
     /// viewport draws it now) calls for it ([`viewport::sampling`]): the
     /// options were chosen when the frame arrived, for the rectangle of
@@ -446,7 +443,10 @@ impl LightLab {
         }
     }
 
-    /// `spare` is the buffer of an earlier image, filled again if given.
+    /// The viewport's texture: the frame's pixels, copied once, with the
+    /// overlay drawn on them in place (no second copy of a full-HD frame
+    /// on every redraw). `spare` is the buffer of an earlier image, filled
+    /// again if given.
     fn viewport_image(&self, frame: &Frame, spare: Option<Vec<egui::Color32>>) -> egui::ColorImage {
         // One copy of the bytes: the renderer's frames are opaque (alpha
         // 255), so their RGBA bytes are already egui's premultiplied
