@@ -122,9 +122,10 @@ pub struct Frame {
 /// Cloned by hand for [`Clone::clone_from`]: the derived one would make a
 /// new frame and drop the old, where this copies into the buffers the
 /// target already has. The app copies every frame out of the renderer; a
-/// fresh 4-8 MB buffer each time is, with glibc returning large blocks to
-/// the system, a few thousand page faults a frame (a quarter of the CPU
-/// while the camera was dragged).
+/// fresh 4-8 MB buffer each time is an allocation and, whenever the
+/// allocator maps new memory for it, a page fault per 4 KiB (when it
+/// mapped every large block anew, a quarter of the CPU while the camera
+/// was dragged).
 impl Clone for Frame {
     fn clone(&self) -> Self {
         Self {

@@ -66,9 +66,10 @@
 //! and the sphere's division its estimate of `1 / x` with one Newton step
 //! and one correction of the quotient (its divisor is never tiny: a lane
 //! near the silhouette is unsure; a plane's divisor can be, for a grazing
-//! ray, so the plane keeps the exact division): within about 2
-//! units in the last place, not the exact rounding. A display code then changes where a value is within a few units
-//! in the last place of a rounding boundary: `tests/fast.rs` compares
+//! ray, so the plane keeps the exact division): within about 2 units in
+//! the last place, not the exact rounding. A display code then changes
+//! where a value is within a few units in the last place of a rounding
+//! boundary: `tests/fast.rs` compares
 //! every analytic preset with the generic kernels' frame: at most one code
 //! apart, 45 of 3.6 million pixels differ at all, the same hits, the same
 //! counts within a lane at a terminator. The hit decisions cannot change:
