@@ -76,6 +76,10 @@ pub fn geometry_row(
             return unsafe { x86::geometry_avx512(fs, y, recast, obj, t, fb, rgba) };
         }
         if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
+            if super::avx2::takes(fs) {
+                // SAFETY: as below; `takes` holds, checked just above.
+                return unsafe { super::avx2::geometry_row(fs, y, recast, obj, t, fb, rgba) };
+            }
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { x86::geometry_avx2(fs, y, recast, obj, t, fb, rgba) };
         }
@@ -106,6 +110,10 @@ pub fn shade_row(
             return unsafe { x86::shade_avx512(fs, obj, fb, secondary, rgba, lin) };
         }
         if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
+            if secondary.is_none() && lin.is_none() && super::avx2::takes(fs) {
+                // SAFETY: as below; `takes` holds, checked just above.
+                return unsafe { super::avx2::shade_row(fs, obj, fb, rgba) };
+            }
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { x86::shade_avx2(fs, obj, fb, secondary, rgba, lin) };
         }

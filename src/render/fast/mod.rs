@@ -43,9 +43,13 @@
 //! says which path made a frame.
 
 #[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
 mod avx512;
 mod dispatch;
 mod kernel;
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 pub mod math;
 pub mod simd;
 
@@ -267,7 +271,7 @@ pub struct FastScene {
     pub(crate) generic_only: bool,
     /// The materials as 16-entry tables for the hand-written kernel.
     #[cfg(target_arch = "x86_64")]
-    pub(crate) lanes: avx512::LaneTables,
+    pub(crate) lanes: lanes::LaneTables,
 }
 
 /// What the last fast shade pass used and counted: a later material edit
@@ -615,19 +619,25 @@ impl FastScene {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            self.lanes = avx512::LaneTables::new(self);
+            self.lanes = lanes::LaneTables::new(self);
         }
         true
     }
 }
 
 /// Whether the hand-written kernels of `level` take the frame of `fs`
-/// (AVX-512 only, on a CPU that has it, for the frames [`avx512`] lists).
+/// (AVX-512 or AVX2, on a CPU that has it, for the frames [`avx512`] and
+/// [`avx2`] list).
 #[must_use]
 pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        level == SimdLevel::Avx512 && level.available() && avx512::takes(fs)
+        level.available()
+            && match level {
+                SimdLevel::Avx512 => avx512::takes(fs),
+                SimdLevel::Avx2 => avx2::takes(fs),
+                SimdLevel::Baseline => false,
+            }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -1,0 +1,917 @@
+// The packets of the hand-written kernels, written once for every
+// instruction set that has one: `avx512.rs` and `avx2.rs` each define the
+// lane types (`V`: floats, `I`: integers, `K`: a mask), the lane count `W`
+// and the few operations below (`add`, `fma`, `select`, `rsqrt`, ...) with
+// their processor's instructions, and then `include!` this file. Every
+// function here is `#[inline(always)]`: it becomes part of the module's
+// `geometry_row` and `shade_row`, which are compiled with the CPU's
+// features (the compiler inlined these functions there before they were
+// shared, so the AVX-512 code is the one it was).
+//
+// The module documentation of `avx512.rs` explains what the kernels do
+// differently from the generic ones and why.
+
+/// A 3-vector of lanes.
+#[derive(Clone, Copy)]
+struct V3 {
+    x: V,
+    y: V,
+    z: V,
+}
+
+/// The first `W` elements of `s[x0..]`, if there are `W`.
+#[inline(always)]
+fn chunk<T>(s: &[T], x0: usize) -> Option<&[T; W]> {
+    s.get(x0..x0 + W)?.try_into().ok()
+}
+
+/// The first `W` elements of `s[x0..]`, mutable, if there are `W`.
+#[inline(always)]
+fn chunk_mut<T>(s: &mut [T], x0: usize) -> Option<&mut [T; W]> {
+    s.get_mut(x0..x0 + W)?.try_into().ok()
+}
+
+impl V3 {
+    #[inline(always)]
+    fn splat(v: [f32; 3]) -> Self {
+        Self {
+            x: splat(v[0]),
+            y: splat(v[1]),
+            z: splat(v[2]),
+        }
+    }
+    /// `z bz + (y by + x bx)`, fused as `V3::dot`.
+    #[inline(always)]
+    fn dot(self, b: Self) -> V {
+        fma(self.z, b.z, fma(self.y, b.y, mul(self.x, b.x)))
+    }
+    /// `a * s + self`, fused.
+    #[inline(always)]
+    fn add_scaled(self, a: Self, s: V) -> Self {
+        Self {
+            x: fma(a.x, s, self.x),
+            y: fma(a.y, s, self.y),
+            z: fma(a.z, s, self.z),
+        }
+    }
+    #[inline(always)]
+    fn scale(self, s: V) -> Self {
+        Self {
+            x: mul(self.x, s),
+            y: mul(self.y, s),
+            z: mul(self.z, s),
+        }
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        Self {
+            x: add(self.x, b.x),
+            y: add(self.y, b.y),
+            z: add(self.z, b.z),
+        }
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        Self {
+            x: sub(self.x, b.x),
+            y: sub(self.y, b.y),
+            z: sub(self.z, b.z),
+        }
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self {
+            x: neg(self.x),
+            y: neg(self.y),
+            z: neg(self.z),
+        }
+    }
+    #[inline(always)]
+    fn select(m: K, a: Self, b: Self) -> Self {
+        Self {
+            x: select(m, a.x, b.x),
+            y: select(m, a.y, b.y),
+            z: select(m, a.z, b.z),
+        }
+    }
+}
+
+// `math.rs`, lane by lane the same operations.
+
+const SQRT_HALF_BITS: i32 = 0x3f35_04f3;
+const ROUND_MAGIC: f32 = 12_582_912.0;
+const ROUND_MAGIC_BITS: i32 = 0x4b40_0000;
+
+/// `math::log2`.
+#[inline(always)]
+fn log2(x: V) -> V {
+    let b = bits(x);
+    let e = sra::<23>(isub(b, isplat(SQRT_HALF_BITS)));
+    let m = float(isub(b, shl::<23>(e)));
+    let t = sub(m, splat(1.0));
+    let c = super::math::LOG2_P;
+    let mut p = splat(c[7]);
+    for &k in c[..7].iter().rev() {
+        p = fma(p, t, splat(k));
+    }
+    fma(t, p, itof(e))
+}
+
+/// `math::exp2`.
+#[inline(always)]
+fn exp2(y: V) -> V {
+    let yc = select(ge(y, splat(-126.0)), min(y, splat(0.0)), splat(-127.0));
+    let r = add(yc, splat(ROUND_MAGIC));
+    let k = sub(r, splat(ROUND_MAGIC));
+    let f = sub(yc, k);
+    let c = super::math::EXP2_Q;
+    let mut q = splat(c[4]);
+    for &k in c[..4].iter().rev() {
+        q = fma(q, f, splat(k));
+    }
+    let p = fma(f, q, splat(1.0));
+    let ki = isub(bits(r), isplat(ROUND_MAGIC_BITS));
+    let e = imax(
+        iadd(ki, isplat(127)),
+        isplat(0),
+    );
+    mul(p, float(shl::<23>(e)))
+}
+
+/// `math::spec_log`.
+#[inline(always)]
+fn spec_log(s: V) -> V {
+    let zero = select(ge(s, splat(f32::MIN_POSITIVE)), splat(0.0), splat(LS_ZERO));
+    add(
+        log2(min(max(s, splat(f32::MIN_POSITIVE)), splat(1.0))),
+        zero,
+    )
+}
+
+/// `math::srgb_encode`: the blend there is exact, so a select gives the
+/// same value.
+#[inline(always)]
+fn srgb_encode(v: V) -> V {
+    let v = min(max(v, splat(0.0)), splat(1.0));
+    let lin = mul(splat(12.92), v);
+    let g = exp2(mul(log2(max(v, splat(0.003))), splat(1.0 / 2.4)));
+    let gam = fma(splat(1.055), g, splat(-0.055));
+    let lin_side = le(v, splat(0.003_130_8));
+    let a = select(lin_side, splat(1.0), splat(0.0));
+    let b = select(lin_side, splat(0.0), splat(1.0));
+    fma(lin, a, mul(gam, b))
+}
+
+/// One display byte per lane from an encoded value `e` in `[0, 1]`:
+/// `trunc(e * 255 + 0.5)` (the conversion truncates, as the generic
+/// kernel's bit trick does).
+#[inline(always)]
+fn byte(e: V) -> I {
+    ftoi(add(mul(e, splat(255.0)), splat(0.5)))
+}
+
+/// The RGBA words of a packet (background where `!hit`).
+#[inline(always)]
+fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
+    let e = if fs.srgb {
+        srgb(&c)
+    } else {
+        let (zero, one) = (splat(0.0), splat(1.0));
+        V3 {
+            x: min(max(c.x, zero), one),
+            y: min(max(c.y, zero), one),
+            z: min(max(c.z, zero), one),
+        }
+    };
+    let r = byte(e.x);
+    let g = shl::<8>(byte(e.y));
+    let b = shl::<16>(byte(e.z));
+    let px = ior(
+        ior(r, g),
+        ior(b, isplat(0xff00_0000_u32 as i32)),
+    );
+    iselect(hit, px, isplat(fs.background_rgba as i32))
+}
+
+/// The materials of a row, one table per coefficient (an entry per lane),
+/// indexed by object id, in vector registers (loaded from the frame's
+/// [`LaneTables`], which also give the numbers themselves).
+struct Tables<'a> {
+    amb: [V; 3],
+    n: V,
+    kd: [[V; 3]; MAX_LIGHTS],
+    ks: [[V; 3]; MAX_LIGHTS],
+    nums: &'a LaneTables,
+}
+
+impl<'a> Tables<'a> {
+    #[inline(always)]
+    fn new(fs: &'a Ctx<'_>) -> Self {
+        let t = &fs.lanes;
+        let mut kd = [[splat(0.0); 3]; MAX_LIGHTS];
+        let mut ks = kd;
+        for li in 0..MAX_LIGHTS {
+            kd[li] = load3(&t.kd[li]);
+            ks[li] = load3(&t.ks[li]);
+        }
+        Self {
+            amb: load3(&t.amb),
+            n: load_table(&t.n),
+            kd,
+            ks,
+            nums: t,
+        }
+    }
+}
+
+/// The first `W` entries of each of three tables.
+#[inline(always)]
+fn load3(c: &[[f32; TABLE]; 3]) -> [V; 3] {
+    [load_table(&c[0]), load_table(&c[1]), load_table(&c[2])]
+}
+
+/// Lane `i` of each component is entry `ids[i]` of its table (the kernel
+/// takes no frame with more objects than a lookup covers).
+#[inline(always)]
+fn lookup3(table: &[V; 3], ids: I) -> V3 {
+    V3 {
+        x: lookup(table[0], ids),
+        y: lookup(table[1], ids),
+        z: lookup(table[2], ids),
+    }
+}
+
+/// Every lane of each component is entry `k` of its table.
+#[inline(always)]
+fn splat3(numbers: &[[f32; TABLE]; 3], k: usize) -> V3 {
+    V3 {
+        x: splat(numbers[0][k]),
+        y: splat(numbers[1][k]),
+        z: splat(numbers[2][k]),
+    }
+}
+
+/// What a row's packets counted (the generic kernel's packets count in
+/// their own tally).
+#[derive(Default)]
+struct Counts {
+    hits: u64,
+    diffuse: u64,
+    specular: u64,
+    non_finite: u64,
+}
+
+/// One light's factors for a packet, as the cache keeps them.
+#[derive(Clone, Copy)]
+struct Factors {
+    dw: V,
+    ls: V,
+    wt: V,
+}
+
+/// The colour of a packet, summed light by light.
+struct Shade {
+    acc: V3,
+    n: V,
+    /// The lanes whose object has a specular term.
+    shiny: K,
+    /// The object of every hit lane, when the packet shows one.
+    single: Option<usize>,
+}
+
+impl Shade {
+    #[inline(always)]
+    fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K) -> Self {
+        // The object of the first hit lane: if it is every hit lane's, the
+        // packet shows one object.
+        let mut single = None;
+        for k in 0..fs.objects.len().min(W) {
+            let mk = ieq(ids, isplat(k as i32)) & hit;
+            if any(mk) {
+                if same(mk, hit) {
+                    single = Some(k);
+                }
+                break;
+            }
+        }
+        if let Some(k) = single {
+            return Self {
+                acc: splat3(&tb.nums.amb, k),
+                n: splat(tb.nums.n[k]),
+                shiny: if tb.nums.shiny & (1 << k) != 0 {
+                    hit
+                } else {
+                    no_lanes()
+                },
+                single,
+            };
+        }
+        let mut shiny = no_lanes();
+        let mut rest = tb.nums.shiny;
+        while rest != 0 {
+            let k = rest.trailing_zeros();
+            shiny = shiny | ieq(ids, isplat(k as i32));
+            rest &= rest - 1;
+        }
+        Self {
+            acc: lookup3(&tb.amb, ids),
+            n: lookup(tb.n, ids),
+            shiny: shiny & hit,
+            single,
+        }
+    }
+
+    /// A coefficient per lane: broadcast for a packet of one object, else
+    /// looked up by each lane's object.
+    #[inline(always)]
+    fn coef(&self, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids: I) -> V3 {
+        match self.single {
+            Some(k) => splat3(numbers, k),
+            None => lookup3(table, ids),
+        }
+    }
+
+    /// Adds light `li`'s terms, in the order of the generic kernel's
+    /// `shade_lanes`, and counts them.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        fs: &Ctx<'_>,
+        tb: &Tables,
+        li: usize,
+        lt: &super::LightC,
+        f: Factors,
+        ids: I,
+        hit: K,
+        counts: &mut Counts,
+    ) {
+        let zero = splat(0.0);
+        // A term whose factor is 0 in every hit lane (an unlit packet, no
+        // highlight) adds exactly 0: skipped when its coefficients are
+        // finite. A fifth of the frame's work, on the default scene.
+        let unlit = none(hit & ne(f.dw, zero)) && tb.nums.kd_finite[li];
+        if lt.plane_dw.is_some() && fs.diffuse && !unlit {
+            let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
+            self.acc = self.acc.add_scaled(kd, f.dw);
+            counts.diffuse += pop(hit & gt(f.dw, zero));
+        }
+        let dark = none(self.shiny & gt(f.ls, splat(LS_ZERO))) && tb.nums.ks_finite[li];
+        if lt.plane_ls.is_some() && any(self.shiny) && !dark {
+            let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
+            let sp = mul(exp2(mul(f.ls, self.n)), f.wt);
+            self.acc = self.acc.add_scaled(ks, sp);
+            let mut lit = gt(f.ls, splat(LS_ZERO));
+            if lt.plane_w.is_some() {
+                lit = lit & gt(f.wt, zero);
+            }
+            counts.specular += pop(self.shiny & lit);
+        }
+        if !tb.nums.bounded {
+            self.acc = V3 {
+                x: cap(self.acc.x, f32::MAX),
+                y: cap(self.acc.y, f32::MAX),
+                z: cap(self.acc.z, f32::MAX),
+            };
+        }
+    }
+
+    /// The packet's RGBA words; non-finite lanes counted.
+    #[inline(always)]
+    fn finish(self, fs: &Ctx<'_>, tb: &Tables, hit: K, counts: &mut Counts) -> I {
+        // (The lanes without a hit get the background in `rgba_words`.)
+        let c = self.acc;
+        if !tb.nums.finite {
+            let m = splat(f32::MAX);
+            let fin = le(c.x, m) & le(c.y, m) & le(c.z, m);
+            counts.non_finite += pop(hit & !fin);
+        }
+        rgba_words(fs, c, hit)
+    }
+}
+
+/// The camera ray directions of packet `x0` in row `y`: the generic
+/// kernel's `ray_dirs` (no fused multiply-add there, on purpose).
+#[inline(always)]
+fn ray_dirs(fs: &Ctx<'_>, py: f32, px: &[f32; W]) -> V3 {
+    let c = &fs.cam;
+    let py = splat(py);
+    let px = load(px);
+    let d = V3 {
+        x: add(
+            add(splat(c.forward[0]), mul(splat(c.right[0]), px)),
+            mul(splat(c.up[0]), py),
+        ),
+        y: add(
+            add(splat(c.forward[1]), mul(splat(c.right[1]), px)),
+            mul(splat(c.up[1]), py),
+        ),
+        z: add(
+            add(splat(c.forward[2]), mul(splat(c.right[2]), px)),
+            mul(splat(c.up[2]), py),
+        ),
+    };
+    let len2 = add(add(mul(d.x, d.x), mul(d.y, d.y)), mul(d.z, d.z));
+    d.scale(rsqrt(len2))
+}
+
+/// The closest hit of the rays `d`: object ids (MISS for none), `t` (0 for
+/// none), or `None` when a lane is unsure (the generic kernel decides).
+#[inline(always)]
+fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
+    let zero = splat(0.0);
+    let one = splat(1.0);
+    let mut tbest = splat(f32::INFINITY);
+    let mut obj = isplat(MISS);
+    let mut unsure = no_lanes();
+    for (k, o) in fs.objects.iter().enumerate() {
+        let kk = isplat(k as i32);
+        match o.shape {
+            ShapeC::Sphere {
+                f,
+                cc,
+                r2,
+                eps,
+                cone,
+                ..
+            } => {
+                // Every ray outside the sphere's cone: it cannot be hit
+                // (and no ray is near its silhouette).
+                let axis = V3::splat([cone[0], cone[1], cone[2]]);
+                if all(lt(axis.dot(d), splat(cone[3]))) {
+                    continue;
+                }
+                let f = V3::splat(f);
+                let b = f.dot(d);
+                let l = f.add_scaled(d, neg(b));
+                let disc = sub(splat(r2), l.dot(l));
+                unsure = unsure | lt(abs(disc), splat(eps));
+                let m = ge(disc, zero);
+                if none(m) {
+                    continue;
+                }
+                let sq = sqrt(max(disc, zero));
+                let q = sub(neg(b), copysign(sq, b));
+                let qnz = ne(q, zero);
+                let t0 = quotient(splat(cc), select(qnz, q, one));
+                let tn = min(t0, q);
+                let tf = max(t0, q);
+                let t = select(gt(tn, zero), tn, tf);
+                let cand = m & qnz & gt(t, zero);
+                unsure = unsure | (cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0))));
+                let hit = cand & lt(t, tbest);
+                tbest = select(hit, t, tbest);
+                obj = iselect(hit, kk, obj);
+            }
+            ShapeC::Plane { n, num, .. } => {
+                let den = V3::splat(n).dot(d);
+                let dnz = ne(den, zero);
+                // The exact division: a grazing ray's `den` can be tiny (below
+                // 3e-39), where the estimate of `1 / den` would overflow.
+                let t = div(splat(num), select(dnz, den, one));
+                let cand = dnz & gt(t, zero);
+                unsure = unsure | (cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0))));
+                let hit = cand & lt(t, tbest);
+                tbest = select(hit, t, tbest);
+                obj = iselect(hit, kk, obj);
+            }
+        }
+    }
+    if any(unsure) {
+        return None;
+    }
+    let miss = ieq(obj, isplat(MISS));
+    Some((obj, select(miss, zero, tbest)))
+}
+
+/// S, N (facing the viewer), V and |N.V| of the hit lanes: the generic
+/// kernel's `surface`.
+struct Surface {
+    s: V3,
+    n: V3,
+    v: V3,
+    nv: V,
+}
+
+#[inline(always)]
+fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K) -> Surface {
+    let s0 = V3::splat(fs.cam.eye).add_scaled(d, t);
+    let mut s = s0;
+    let mut n = V3::splat([0.0; 3]);
+    for (k, o) in fs.objects.iter().enumerate() {
+        let mk = ieq(ids, isplat(k as i32)) & hit;
+        if none(mk) {
+            continue;
+        }
+        match o.shape {
+            ShapeC::Sphere { c, f, r, .. } => {
+                let radial = V3::splat(f).add_scaled(d, t);
+                let rr = max(radial.dot(radial), splat(f32::MIN_POSITIVE));
+                let nk = radial.scale(rsqrt(rr));
+                let sk = V3::splat(c).add_scaled(nk, splat(r));
+                s = V3::select(mk, sk, s);
+                n = V3::select(mk, nk, n);
+            }
+            ShapeC::Plane { n: pn, d: pd, .. } => {
+                let pn = V3::splat(pn);
+                let res = add(pn.dot(s0), splat(pd));
+                let sk = s0.add_scaled(pn, neg(res));
+                s = V3::select(mk, sk, s);
+                n = V3::select(mk, pn, n);
+            }
+        }
+    }
+    let v = d.neg();
+    let nv0 = n.dot(v);
+    let flip = lt(nv0, splat(0.0));
+    let n = V3::select(flip, n.neg(), n);
+    Surface {
+        s,
+        n,
+        v,
+        nv: abs(nv0),
+    }
+}
+
+/// Light `lt`'s factors at the hit lanes (no shadows here), or `None` when
+/// a lane's point light is extremely near or far (the generic kernel's
+/// careful path).
+#[inline(always)]
+fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Option<Factors> {
+    let zero = splat(0.0);
+    let one = splat(1.0);
+    let (l, dist) = match lt.geo {
+        LightGeo::Directional { l } => (V3::splat(l), splat(f32::INFINITY)),
+        LightGeo::Point { p } => {
+            let to = V3::splat(p).sub(sf.s);
+            let d2 = to.dot(to);
+            let ok = ge(d2, splat(1e-30)) & le(d2, splat(1e30));
+            if any(hit & !ok) {
+                return None;
+            }
+            let inv = rsqrt(select(ok, d2, one));
+            (to.scale(inv), mul(d2, inv))
+        }
+    };
+    let nl = sf.n.dot(l);
+    let lit = gt(nl, zero) & hit;
+    let wt = match lt.att {
+        Some([kc, kl, kq]) => {
+            let den = fma(mul(splat(kq), dist), dist, fma(splat(kl), dist, splat(kc)));
+            let fin = le(den, splat(f32::MAX));
+            select(fin, div(one, max(den, splat(1e-6))), zero)
+        }
+        None => one,
+    };
+    let dw = select(lit, mul(min(nl, one), wt), zero);
+    let mut f = Factors {
+        dw,
+        ls: splat(LS_ZERO),
+        wt: one,
+    };
+    if lt.plane_ls.is_some() {
+        let base = if fs.blinn {
+            let h = l.add(sf.v);
+            let h2 = h.dot(h);
+            let ok = gt(h2, splat(1e-30));
+            let nh = mul(sf.n.dot(h), rsqrt(select(ok, h2, one)));
+            select(ok, nh, zero)
+        } else {
+            let lv = l.dot(sf.v);
+            fma(add(nl, nl), sf.nv, neg(lv))
+        };
+        let s = min(max(base, zero), one);
+        let valid = lit & gt(s, zero) & gt(wt, zero);
+        // No lane with a highlight: every lane's `spec_log(0)` is exactly
+        // `LS_ZERO`, without the polynomial.
+        f.ls = if none(valid) {
+            splat(LS_ZERO)
+        } else {
+            spec_log(select(valid, s, zero))
+        };
+        if lt.plane_w.is_some() {
+            f.wt = select(lit, wt, zero);
+        }
+    }
+    Some(f)
+}
+
+/// Stores light factors into their planes of the row buffer.
+#[inline(always)]
+fn store_factors(lt: &super::LightC, f: Factors, fb: &mut [f32], w: usize, x0: usize) {
+    for (plane, v) in [(lt.plane_dw, f.dw), (lt.plane_ls, f.ls), (lt.plane_w, f.wt)] {
+        if let Some(p) = plane
+            && let Some(c) = chunk_mut(fb, p * w + x0)
+        {
+            store_line(v, c);
+        }
+    }
+}
+
+/// The primary, lighting and (with `rgba`) shade passes of row `y`, as
+/// [`kernel::geometry_row`] computes them: the body of this module's
+/// `geometry_row`, which is compiled with the CPU features.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn geometry_lanes(
+    fs: &Ctx<'_>,
+    y: usize,
+    recast: bool,
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    fb: &mut [f32],
+    mut rgba: Option<&mut [u32]>,
+) -> RowCounts {
+    let w = fs.cam.w;
+    let tb = Tables::new(fs);
+    let mut counts = Counts::default();
+    let mut generic = Tally::<W>::default();
+    let c = &fs.cam;
+    let sy = y as f32 + 0.5;
+    let py = (1.0 - 2.0 * sy / c.height) * c.half_h;
+    // In chunks, in two stages: the rays and closest hits of all the
+    // chunk's packets, then their surfaces, lights and shading. Each stage
+    // is a shorter chain of dependent operations than a whole packet, and
+    // its packets are independent, so the processor overlaps one packet's
+    // square roots and divisions with the next packet's work.
+    let mut dirs: Chunk = [[0.0f32; CHUNK]; 4];
+    let mut ok = [false; CHUNK / W];
+    let mut c0 = 0;
+    while c0 < w {
+        let c1 = (c0 + CHUNK).min(w);
+        let mut x0 = c0;
+        while x0 < c1 {
+            let p = (x0 - c0) / W;
+            ok[p] = rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0);
+            x0 += W;
+        }
+        let mut x0 = c0;
+        while x0 < c1 {
+            let p = (x0 - c0) / W;
+            let done = ok[p]
+                && packet(
+                    fs,
+                    &tb,
+                    (x0, load_dirs(&dirs, x0 - c0)),
+                    obj_row,
+                    fb,
+                    rgba.as_deref_mut(),
+                    &mut counts,
+                );
+            if !done {
+                // The generic kernel reads and rewrites this packet's lines,
+                // which may have been streamed: the fence comes first.
+                fence();
+                kernel::geometry_one::<W, true>(
+                    fs,
+                    y,
+                    x0,
+                    recast,
+                    obj_row,
+                    t_row,
+                    fb,
+                    rgba.as_deref_mut(),
+                    &mut generic,
+                );
+            }
+            x0 += W;
+        }
+        c0 = c1;
+    }
+    // The streaming stores are weakly ordered: the fence puts them before
+    // whatever tells another thread (the shade pass) that the row is done.
+    fence();
+    merge(fs, counts, generic)
+}
+
+/// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
+/// in the first-level cache).
+const CHUNK: usize = 256;
+
+/// A chunk's rays between the stages of [`geometry_row`]: their
+/// directions (x, y, z) and distances `t`, in the first-level cache.
+type Chunk = [[f32; CHUNK]; 4];
+
+/// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
+/// `dirs` at `at`) and, when `recast`, the closest hits, stored in the row.
+/// False when the generic kernel has to do the packet (an unsure lane, the
+/// row's end).
+#[inline(always)]
+fn rays_and_hits(
+    fs: &Ctx<'_>,
+    (py, x0, recast): (f32, usize, bool),
+    obj_row: &mut [u16],
+    t_row: &mut [f32],
+    dirs: &mut Chunk,
+    at: usize,
+) -> bool {
+    let Some(px) = chunk(&fs.px, x0) else {
+        return false;
+    };
+    let d = ray_dirs(fs, py, px);
+    let [dx, dy, dz, dt] = dirs;
+    let (Some(x), Some(y), Some(z), Some(tc)) = (
+        chunk_mut(dx, at),
+        chunk_mut(dy, at),
+        chunk_mut(dz, at),
+        chunk_mut(dt, at),
+    ) else {
+        return false;
+    };
+    store(d.x, x);
+    store(d.y, y);
+    store(d.z, z);
+    if !recast {
+        // The distances of the cached hits, for the second stage.
+        return match (chunk(obj_row, x0), chunk(t_row, x0)) {
+            (Some(_), Some(tr)) => {
+                store(load(tr), tc);
+                true
+            }
+            _ => false,
+        };
+    }
+    let Some((ids, t)) = primary(fs, d) else {
+        return false;
+    };
+    match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
+        (Some(o), Some(tr)) => {
+            store_ids(ids, o);
+            // The second stage reads `t` from the chunk; the row's copy is
+            // for later frames (a light move) and is streamed out.
+            store(t, tc);
+            store_line(t, tr);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// The ray directions and distances of the packet at `at` of a chunk.
+#[inline(always)]
+fn load_dirs(dirs: &Chunk, at: usize) -> Option<(V3, V)> {
+    match (
+        chunk(&dirs[0], at),
+        chunk(&dirs[1], at),
+        chunk(&dirs[2], at),
+        chunk(&dirs[3], at),
+    ) {
+        (Some(x), Some(y), Some(z), Some(t)) => Some((
+            V3 {
+                x: load(x),
+                y: load(y),
+                z: load(z),
+            },
+            load(t),
+        )),
+        _ => None,
+    }
+}
+
+/// Stage 2 of [`geometry_row`] for packet `x0` with ray directions `d`:
+/// surface, lights and (with `rgba`) shading; false (the generic kernel
+/// then does the packet) when a lane needs the careful path.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn packet(
+    fs: &Ctx<'_>,
+    tb: &Tables,
+    (x0, dt): (usize, Option<(V3, V)>),
+    obj_row: &[u16],
+    fb: &mut [f32],
+    rgba: Option<&mut [u32]>,
+    counts: &mut Counts,
+) -> bool {
+    let w = fs.cam.w;
+    let (Some((d, t)), Some(o)) = (dt, chunk(obj_row, x0)) else {
+        return false;
+    };
+    let ids = load_ids(o);
+    let hit = ine(ids, isplat(MISS));
+    let mut local = Counts::default();
+    let mut words = isplat(fs.background_rgba as i32);
+    if any(hit) {
+        let sf = surface(fs, d, t, ids, hit);
+        let mut sh = Shade::new(fs, tb, ids, hit);
+        for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
+            // A lane that needs the careful path hands the packet back;
+            // the factors stored so far are then stored again, the same.
+            let Some(f) = light_factors(fs, lt, &sf, hit) else {
+                return false;
+            };
+            store_factors(lt, f, fb, w, x0);
+            if rgba.is_some() {
+                sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
+            }
+        }
+        if rgba.is_some() {
+            words = sh.finish(fs, tb, hit, &mut local);
+        }
+    }
+    if let Some(rgba) = rgba
+        && (any(hit) || !fs.keep_background)
+    {
+        match chunk_mut(rgba, x0) {
+            Some(c) => store_words(words, c),
+            None => return false,
+        }
+    }
+    counts.hits += pop(hit);
+    counts.diffuse += local.diffuse;
+    counts.specular += local.specular;
+    counts.non_finite += local.non_finite;
+    true
+}
+
+/// The shade pass of row `y` from the cached ids and factors, as
+/// [`kernel::shade_row`] computes it (without reflection, refraction or a
+/// linear copy: those rows go to the generic kernel): the body of this
+/// module's `shade_row`.
+#[inline(always)]
+fn shade_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) -> RowCounts {
+    let w = fs.cam.w;
+    let tb = Tables::new(fs);
+    let mut counts = Counts::default();
+    let mut generic = Tally::<W>::default();
+    let mut x0 = 0;
+    while x0 < w {
+        let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
+            (Some(o), Some(px)) => {
+                shade_packet(fs, &tb, load_ids(o), fb, x0, px, &mut counts);
+                true
+            }
+            _ => false,
+        };
+        if !done {
+            kernel::shade_one::<W, true>(fs, x0, obj_row, fb, None, rgba, None, &mut generic);
+        }
+        x0 += W;
+    }
+    let mut c = merge(fs, counts, generic);
+    c.evals = 0;
+    c
+}
+
+/// One packet of [`shade_row`].
+#[inline(always)]
+fn shade_packet(
+    fs: &Ctx<'_>,
+    tb: &Tables,
+    ids: I,
+    fb: &[f32],
+    x0: usize,
+    px: &mut [u32; W],
+    counts: &mut Counts,
+) {
+    let w = fs.cam.w;
+    let hit = ine(ids, isplat(MISS));
+    if fs.dirty != 0 {
+        // A partial re-shade: only packets showing an edited object.
+        let mut d = fs.dirty;
+        let mut shows = false;
+        while d != 0 && !shows {
+            let k = d.trailing_zeros();
+            shows = any(ieq(ids, isplat(k as i32)) & hit);
+            d &= d - 1;
+        }
+        if !shows {
+            return;
+        }
+    }
+    counts.hits += pop(hit);
+    if none(hit) {
+        if !fs.keep_background {
+            store_words(isplat(fs.background_rgba as i32), px);
+        }
+        return;
+    }
+    let mut sh = Shade::new(fs, tb, ids, hit);
+    for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
+        let f = Factors {
+            dw: load_plane(fb, lt.plane_dw, w, x0, 0.0),
+            ls: load_plane(fb, lt.plane_ls, w, x0, LS_ZERO),
+            wt: load_plane(fb, lt.plane_w, w, x0, 1.0),
+        };
+        sh.add(fs, tb, li, lt, f, ids, hit, counts);
+    }
+    store_words(sh.finish(fs, tb, hit, counts), px);
+}
+
+/// Plane `p`'s lanes of packet `x0` (`none` in every lane without a plane).
+#[inline(always)]
+fn load_plane(fb: &[f32], p: Option<usize>, w: usize, x0: usize, none: f32) -> V {
+    match p {
+        Some(p) => match chunk(fb, p * w + x0) {
+            Some(c) => load(c),
+            None => splat(none),
+        },
+        None => splat(none),
+    }
+}
+
+/// This kernel's counts plus those of the packets the generic kernel did
+/// (no shadow rays: this kernel takes no frame with shadows).
+fn merge(fs: &Ctx<'_>, c: Counts, generic: Tally<W>) -> RowCounts {
+    RowCounts::of_hits(fs, c.hits, 0, [c.diffuse, c.specular, c.non_finite])
+        .merged(generic.finish(fs))
+}
