@@ -439,11 +439,19 @@ fn srgb_is_within_1e_6_of_the_curve() {
     }
 }
 
+/// The levels with hand-written kernels that this CPU can run.
+fn hand_levels() -> Vec<SimdLevel> {
+    [SimdLevel::Avx512, SimdLevel::Avx2]
+        .into_iter()
+        .filter(|l| l.available())
+        .collect()
+}
+
 /// A frame of the fast path at `level`, with the generic kernels only or
-/// the best ones (the hand-written AVX-512 kernel where it applies).
-fn kernels(scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
+/// the best ones (the hand-written kernel where it applies).
+fn kernels(level: SimdLevel, scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
     let mut r = Renderer::with_path(2, RenderPath::Fast);
-    r.set_simd(SimdLevel::Avx512);
+    assert_eq!(r.set_simd(level), level);
     r.set_generic_kernels(generic);
     let f = r.render(scene, w, h).clone();
     (f, r.hand_written())
@@ -454,9 +462,15 @@ fn kernels(scene: &Scene, w: u32, h: u32, generic: bool) -> (Frame, bool) {
 /// terminator). Whether the hand-written kernel took the frame, and how
 /// many pixels differ at all.
 #[track_caller]
-fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> (bool, usize) {
-    let (g, g_hand) = kernels(scene, w, h, true);
-    let (b, b_hand) = kernels(scene, w, h, false);
+fn assert_same_kernels(
+    level: SimdLevel,
+    name: &str,
+    scene: &Scene,
+    w: u32,
+    h: u32,
+) -> (bool, usize) {
+    let (g, g_hand) = kernels(level, scene, w, h, true);
+    let (b, b_hand) = kernels(level, scene, w, h, false);
     assert!(!g_hand, "{name}: the generic kernels were asked for");
     let (max, n) = difference(&g, &b);
     assert!(
@@ -480,11 +494,17 @@ fn assert_same_kernels(name: &str, scene: &Scene, w: u32, h: u32) -> (bool, usiz
 }
 
 #[test]
-fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
-    if !SimdLevel::Avx512.available() {
-        eprintln!("this CPU has no AVX-512: the hand-written kernel cannot run here");
-        return;
+fn hand_written_kernels_give_the_generic_kernels_frames() {
+    let levels = hand_levels();
+    if levels.is_empty() {
+        eprintln!("this CPU has neither AVX-512 nor AVX2: no hand-written kernel runs here");
     }
+    for level in levels {
+        hand_written_kernel_gives_the_generic_kernels_frames(level);
+    }
+}
+
+fn hand_written_kernel_gives_the_generic_kernels_frames(level: SimdLevel) {
     let (mut taken, mut pixels, mut differ) = (0, 0, 0);
     for (name, path) in presets() {
         let base = crate::util::load(&path);
@@ -508,7 +528,7 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
             // handed back to the generic kernel.
             for (w, h) in [(160, 120), (333, 197)] {
                 let label = format!("{name} blinn={blinn} srgb={srgb}");
-                let (hand, n) = assert_same_kernels(&label, &scene, w, h);
+                let (hand, n) = assert_same_kernels(level, &label, &scene, w, h);
                 taken += usize::from(hand);
                 pixels += (w * h) as usize;
                 differ += n;
@@ -517,16 +537,16 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
     }
     assert!(
         taken > 20,
-        "the hand-written kernel took only {taken} frames"
+        "the hand-written {level:?} kernel took only {taken} frames"
     );
-    // Its square roots and divisions are within 2 units in the last place,
-    // not exact: a display code changes in a few pixels of a million.
+    // Its square roots and divisions are within a few units in the last
+    // place, not exact: a display code changes in a few pixels of a million.
     eprintln!(
-        "hand-written against generic kernels: {differ} of {pixels} pixels differ by one code"
+        "hand-written {level:?} against generic kernels: {differ} of {pixels} pixels differ by one code"
     );
     assert!(
         differ * 10_000 <= pixels,
-        "{differ} of {pixels} pixels differ"
+        "{level:?}: {differ} of {pixels} pixels differ"
     );
 
     // Terms switched off, and broken inputs that saturate: the same
@@ -541,17 +561,17 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
         scene.render.terms.ambient = a;
         scene.render.terms.diffuse = d;
         scene.render.terms.specular = s;
-        assert!(assert_same_kernels("terms", &scene, 97, 61).0);
+        assert!(assert_same_kernels(level, "terms", &scene, 97, 61).0);
     }
     let mut scene = base.clone();
     scene.lights[1].intensity = f32::MAX;
     scene.materials[0].ks = 1.0;
     scene.materials[0].specular = Vec3::splat(f32::MAX);
-    assert!(assert_same_kernels("saturated", &scene, 97, 61).0);
+    assert!(assert_same_kernels(level, "saturated", &scene, 97, 61).0);
     // A camera inside the sphere (every ray starts inside: no cone to skip).
     let mut scene = base.clone();
     scene.camera.eye = Vec3::new(0.0, 1.2, 0.1);
-    assert!(assert_same_kernels("inside", &scene, 97, 61).0);
+    assert!(assert_same_kernels(level, "inside", &scene, 97, 61).0);
     // A plane seen exactly edge-on by the middle row (odd height, the eye
     // in the plane's height, a normal with a denormal component): N.d is
     // tiny there, where an estimate of 1 / (N.d) would overflow; the hits
@@ -567,13 +587,13 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
     }
     scene.camera.eye = Vec3::new(0.0, 1e-6, 5.0);
     scene.camera.target = Vec3::new(0.0, 1e-6, 0.0);
-    assert!(assert_same_kernels("edge-on plane", &scene, 64, 33).0);
+    assert!(assert_same_kernels(level, "edge-on plane", &scene, 64, 33).0);
 
     // The caches: edits on one renderer give a fresh generic frame's bytes.
     let mut scene = preset("attenuation");
     scene.effects.shadows = false;
     let mut r = Renderer::with_path(2, RenderPath::Fast);
-    r.set_simd(SimdLevel::Avx512);
+    r.set_simd(level);
     r.render(&scene, 160, 90);
     assert!(r.hand_written());
     let steps: [fn(&mut Scene); 3] = [
@@ -590,32 +610,38 @@ fn hand_written_avx512_kernel_gives_the_generic_kernels_frames() {
         let f = r.render(&scene, 160, 90).clone();
         // The same bytes as a fresh frame of the same kernel, and within a
         // code of the generic kernels'.
-        let (b, hand) = kernels(&scene, 160, 90, false);
+        let (b, hand) = kernels(level, &scene, 160, 90, false);
         assert!(hand && f.rgba == b.rgba, "edit {i}");
         assert_eq!(f.stats.terms, b.stats.terms, "edit {i}");
-        let (g, _) = kernels(&scene, 160, 90, true);
+        let (g, _) = kernels(level, &scene, 160, 90, true);
         assert!(difference(&f, &g).0 <= 1, "edit {i}");
     }
 }
 
 #[test]
 fn hand_written_kernel_stays_out_of_what_it_does_not_cover() {
-    // Shadows are left to the generic kernels.
-    let scene = preset("shadows");
-    let (_, hand) = kernels(&scene, 64, 48, false);
-    assert!(!hand);
-    // More than 16 objects: no table lookup covers them.
-    let mut scene = preset("default");
-    let ball = scene.objects[0].clone();
-    for i in 0..17 {
-        let mut o = ball.clone();
-        if let Shape::Sphere { center, radius } = &mut o.shape {
-            *center += Vec3::new(i as f32 * 0.3 - 2.5, 0.0, -3.0);
-            *radius = 0.1;
+    for level in hand_levels() {
+        // Shadows are left to the generic kernels.
+        let scene = preset("shadows");
+        let (_, hand) = kernels(level, &scene, 64, 48, false);
+        assert!(!hand, "{level:?}");
+        // As many objects as a table lookup covers (a vector's lanes), and
+        // one more.
+        let most = level.lanes();
+        let mut scene = preset("default");
+        let ball = scene.objects[0].clone();
+        for i in 0..most + 1 - scene.objects.len() {
+            let mut o = ball.clone();
+            if let Shape::Sphere { center, radius } = &mut o.shape {
+                *center += Vec3::new(i as f32 * 0.3 - 2.5, 0.0, -3.0);
+                *radius = 0.1;
+            }
+            scene.objects.push(o);
+            let label = format!("{level:?} with {} objects", scene.objects.len());
+            let taken = assert_same_kernels(level, &label, &scene, 80, 60).0;
+            assert_eq!(taken, scene.objects.len() <= most, "{label}");
         }
-        scene.objects.push(o);
     }
-    assert!(!assert_same_kernels("17+ objects", &scene, 80, 60).0);
 }
 
 /// Whether pass `name` of `f` ran with the background pixels kept.

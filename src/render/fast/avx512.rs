@@ -4,6 +4,11 @@
 //! without shadows: every preset of the first lessons, and the app while a
 //! slider or the camera is dragged).
 //!
+//! The packets are written once, in `packets.rs`, for this module and
+//! [`super::avx2`]: each defines its lane types and operations with its
+//! own instructions and includes that file. What follows holds for both
+//! (the AVX2 module lists where it differs).
+//!
 //! Why a second copy of the arithmetic? The generic kernel is written on
 //! arrays of lanes and leaves the vector instructions to the compiler. It
 //! is the readable version, and on AVX2 and the baseline it is what runs,

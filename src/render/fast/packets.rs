@@ -5,8 +5,8 @@
 // their processor's instructions, and then `include!` this file. Every
 // function here is `#[inline(always)]`: it becomes part of the module's
 // `geometry_row` and `shade_row`, which are compiled with the CPU's
-// features (the compiler inlined these functions there before they were
-// shared, so the AVX-512 code is the one it was).
+// features (the compiler inlined all of them there before they were
+// shared, too).
 //
 // The module documentation of `avx512.rs` explains what the kernels do
 // differently from the generic ones and why.
