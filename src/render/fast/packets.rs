@@ -10,6 +10,9 @@
 //
 // The module documentation of `avx512.rs` explains what the kernels do
 // differently from the generic ones and why.
+//
+// (`cargo fmt` formats modules, not included files: this one is formatted
+// with `rustfmt --edition 2024 src/render/fast/packets.rs`.)
 
 /// A 3-vector of lanes.
 #[derive(Clone, Copy)]
@@ -131,10 +134,7 @@ fn exp2(y: V) -> V {
     }
     let p = fma(f, q, splat(1.0));
     let ki = isub(bits(r), isplat(ROUND_MAGIC_BITS));
-    let e = imax(
-        iadd(ki, isplat(127)),
-        isplat(0),
-    );
+    let e = imax(iadd(ki, isplat(127)), isplat(0));
     mul(p, float(shl::<23>(e)))
 }
 
@@ -186,10 +186,7 @@ fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
     let r = byte(e.x);
     let g = shl::<8>(byte(e.y));
     let b = shl::<16>(byte(e.z));
-    let px = ior(
-        ior(r, g),
-        ior(b, isplat(0xff00_0000_u32 as i32)),
-    );
+    let px = ior(ior(r, g), ior(b, isplat(0xff00_0000_u32 as i32)));
     iselect(hit, px, isplat(fs.background_rgba as i32))
 }
 
@@ -310,7 +307,7 @@ impl Shade {
         let mut rest = tb.nums.shiny;
         while rest != 0 {
             let k = rest.trailing_zeros();
-            shiny = shiny | ieq(ids, isplat(k as i32));
+            shiny |= ieq(ids, isplat(k as i32));
             rest &= rest - 1;
         }
         Self {
@@ -363,7 +360,7 @@ impl Shade {
             self.acc = self.acc.add_scaled(ks, sp);
             let mut lit = gt(f.ls, splat(LS_ZERO));
             if lt.plane_w.is_some() {
-                lit = lit & gt(f.wt, zero);
+                lit &= gt(f.wt, zero);
             }
             counts.specular += pop(self.shiny & lit);
         }
@@ -445,7 +442,7 @@ fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
                 let b = f.dot(d);
                 let l = f.add_scaled(d, neg(b));
                 let disc = sub(splat(r2), l.dot(l));
-                unsure = unsure | lt(abs(disc), splat(eps));
+                unsure |= lt(abs(disc), splat(eps));
                 let m = ge(disc, zero);
                 if none(m) {
                     continue;
@@ -458,7 +455,7 @@ fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
                 let tf = max(t0, q);
                 let t = select(gt(tn, zero), tn, tf);
                 let cand = m & qnz & gt(t, zero);
-                unsure = unsure | (cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0))));
+                unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
                 let hit = cand & lt(t, tbest);
                 tbest = select(hit, t, tbest);
                 obj = iselect(hit, kk, obj);
@@ -470,7 +467,7 @@ fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
                 // 3e-39), where the estimate of `1 / den` would overflow.
                 let t = div(splat(num), select(dnz, den, one));
                 let cand = dnz & gt(t, zero);
-                unsure = unsure | (cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0))));
+                unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
                 let hit = cand & lt(t, tbest);
                 tbest = select(hit, t, tbest);
                 obj = iselect(hit, kk, obj);
