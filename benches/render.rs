@@ -136,38 +136,42 @@ fn interactive(c: &mut Criterion) {
     group.finish();
 }
 
-/// The hand-written AVX-512 kernel against the generic packet kernels (the
-/// same bytes), on the same frames, side by side: a full frame and a
-/// light-colour re-shade at 1920x1080. Skipped on a CPU without AVX-512.
+/// Each hand-written kernel (AVX-512, AVX2) against the generic packet
+/// kernels of its level (within a display code of the same bytes), on the
+/// same frames, side by side: a full frame and a light-colour re-shade at
+/// 1920x1080. Levels the CPU lacks are skipped.
 fn kernels(c: &mut Criterion) {
-    if !SimdLevel::Avx512.available() {
-        eprintln!("kernels: this CPU has no AVX-512; nothing to compare");
-        return;
-    }
     let (w, h) = (1920, 1080);
     let mut group = c.benchmark_group("kernels");
-    for (name, generic) in [("hand-written", false), ("generic", true)] {
-        let scene = default_scene();
-        let mut r = Renderer::with_path(0, RenderPath::Fast);
-        r.set_simd(SimdLevel::Avx512);
-        r.set_generic_kernels(generic);
-        r.render(&scene, w, h);
-        assert_eq!(r.hand_written(), !generic);
-        group.bench_function(format!("full_frame/{name}/{w}x{h}"), |b| {
-            b.iter(|| {
-                r.invalidate();
-                black_box(r.render(black_box(&scene), w, h).rgba.len())
+    for level in [SimdLevel::Avx512, SimdLevel::Avx2] {
+        if !level.available() {
+            eprintln!("kernels: this CPU has no {}; skipped", level.name());
+            continue;
+        }
+        for (name, generic) in [("hand-written", false), ("generic", true)] {
+            let scene = default_scene();
+            let mut r = Renderer::with_path(0, RenderPath::Fast);
+            r.set_simd(level);
+            r.set_generic_kernels(generic);
+            r.render(&scene, w, h);
+            assert_eq!(r.hand_written(), !generic);
+            let l = level.name();
+            group.bench_function(format!("full_frame/{l}/{name}/{w}x{h}"), |b| {
+                b.iter(|| {
+                    r.invalidate();
+                    black_box(r.render(black_box(&scene), w, h).rgba.len())
+                });
             });
-        });
-        let mut scene = scene.clone();
-        let mut flip = false;
-        group.bench_function(format!("reshade_light/{name}/{w}x{h}"), |b| {
-            b.iter(|| {
-                flip = !flip;
-                light_colour(&mut scene, flip);
-                black_box(r.render(black_box(&scene), w, h).rgba.len())
+            let mut scene = scene.clone();
+            let mut flip = false;
+            group.bench_function(format!("reshade_light/{l}/{name}/{w}x{h}"), |b| {
+                b.iter(|| {
+                    flip = !flip;
+                    light_colour(&mut scene, flip);
+                    black_box(r.render(black_box(&scene), w, h).rgba.len())
+                });
             });
-        });
+        }
     }
     group.finish();
 }

@@ -88,10 +88,14 @@
 //! from the start, so nothing half-computed is kept. Scenes outside the
 //! list above never reach this module ([`takes`]).
 //!
-//! The module needs `unsafe` for two reasons only: the vector loads and
+//! The module needs `unsafe` for three reasons only: the vector loads and
 //! stores take raw pointers (each comes from a bounds-checked slice of
-//! exactly 16 elements), and the row functions may be called only on a CPU
-//! with AVX-512, which `dispatch` checks before calling them.
+//! exactly 16 elements); the lane operations are plain functions (so that
+//! `packets.rs` can be shared with AVX2) that use AVX-512 instructions,
+//! which is sound because they are private and inlined only into the row
+//! functions, which enable those features; and the row functions may be
+//! called only on a CPU with AVX-512, which `dispatch` checks before
+//! calling them.
 
 #![allow(unsafe_code)]
 // The intrinsics' names are the processor's; their arguments are few.
