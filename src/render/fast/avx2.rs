@@ -34,7 +34,7 @@ use super::math::LS_ZERO;
 use super::{Ctx, LightGeo, RowCounts, ShapeC};
 use std::arch::x86_64::{
     __m256, __m256i, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm_loadu_si128,
-    _mm_sfence, _mm_storeu_si128, _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps,
+    _mm_storeu_si128, _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps,
     _mm256_blendv_ps, _mm256_castps_si256, _mm256_castsi256_ps, _mm256_castsi256_si128,
     _mm256_cmp_ps, _mm256_cmpeq_epi32, _mm256_cvtepi32_ps, _mm256_cvtepu16_epi32,
     _mm256_cvttps_epi32, _mm256_div_ps, _mm256_fmadd_ps, _mm256_fnmadd_ps, _mm256_loadu_ps,
@@ -52,17 +52,6 @@ const W: usize = 8;
 const MAX_OBJECTS: usize = 8;
 const MISS: i32 = MISS16 as i32;
 const _: () = assert!(MAX_OBJECTS <= TABLE && W <= TABLE);
-
-/// Whether these kernels take the frame: at most 8 objects (spheres and
-/// planes: the fast path takes nothing else) and 8 lights, none casting
-/// shadows.
-#[must_use]
-pub fn takes(fs: &Ctx<'_>) -> bool {
-    !fs.generic_only
-        && fs.objects.len() <= MAX_OBJECTS
-        && fs.lights.len() <= MAX_LIGHTS
-        && fs.lights.iter().all(|l| !l.shadows)
-}
 
 /// The primary, lighting and (with `rgba`) shade passes of row `y`, as
 /// [`kernel::geometry_row`] computes them.
@@ -205,36 +194,20 @@ fn min(a: V, b: V) -> V {
 fn max(a: V, b: V) -> V {
     unsafe { _mm256_max_ps(a, b) }
 }
-/// `a` capped at `c`, NaN kept, as `math::cap`.
-#[inline(always)]
-fn cap(a: V, c: f32) -> V {
-    min(splat(c), a)
-}
 #[inline(always)]
 fn sqrt(a: V) -> V {
     unsafe { _mm256_sqrt_ps(a) }
 }
-/// `1 / sqrt(a)` for a normal, positive, finite `a`: the processor's
-/// 12-bit estimate and one Newton step, `y (3 - a y^2) / 2`, within a few
-/// units in the last place of the exact value (the square root and the
-/// division it replaces each take 10-20 cycles of a unit that is not
-/// pipelined).
+/// The processor's estimate of `1 / sqrt(a)`, within `1.5 * 2^-12`
+/// (relative).
 #[inline(always)]
-fn rsqrt(a: V) -> V {
-    let y = unsafe { _mm256_rsqrt_ps(a) };
-    let e = fnma(mul(a, y), y, splat(3.0));
-    mul(mul(splat(0.5), y), e)
+fn rsqrt_estimate(a: V) -> V {
+    unsafe { _mm256_rsqrt_ps(a) }
 }
-/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the
-/// 12-bit estimate of `1 / b`, one Newton step, and the quotient corrected
-/// once with its remainder (`q + (a - b q) / b`); the result is then the
-/// rounded quotient or its neighbour.
+/// The processor's estimate of `1 / b`, within `1.5 * 2^-12` (relative).
 #[inline(always)]
-fn quotient(a: V, b: V) -> V {
-    let y = unsafe { _mm256_rcp_ps(b) };
-    let y = fma(y, fnma(b, y, splat(1.0)), y);
-    let q = mul(a, y);
-    fma(fnma(b, q, a), y, q)
+fn rcp_estimate(b: V) -> V {
+    unsafe { _mm256_rcp_ps(b) }
 }
 #[inline(always)]
 fn bits(a: V) -> I {
@@ -430,30 +403,16 @@ fn store_ids(v: I, s: &mut [u16; W]) {
         _mm_storeu_si128(s.as_mut_ptr().cast(), _mm256_castsi256_si128(p));
     }
 }
-/// Stores `v` to `s` without reading its cache line first when `s` is
-/// aligned to 32 bytes (a streaming store; two packets fill a line, which
-/// the write-combining buffers join): the factor planes are written far
-/// more than the caches hold, and a plain store would first fetch each
-/// line from memory only to overwrite all of it. Any other `s`: a plain
-/// store. [`geometry_row`] ends with a [`fence`], so the row's lines are in
-/// memory before another thread is told that the row is done.
+/// Bytes of a packet of floats: the alignment a streaming store needs
+/// (half a cache line here: two packets in a row fill one, and the
+/// write-combining buffers join them before they go out).
+const STREAM_BYTES: usize = 32;
+/// Stores `v` to `s`, which starts on a multiple of [`STREAM_BYTES`],
+/// without reading its line first (see `store_line`).
 #[inline(always)]
-fn store_line(v: V, s: &mut [f32; W]) {
-    if s.as_ptr().align_offset(32) == 0 {
-        // (And: `s` is 8 writable floats starting on a 32-byte boundary;
-        // they are not read or written again before a `fence`:
-        // `geometry_row` fences before it hands a packet to the generic
-        // kernel, and at its end.)
-        unsafe { _mm256_stream_ps(s.as_mut_ptr(), v) }
-    } else {
-        store(v, s);
-    }
-}
-/// Orders the streaming stores before every later store.
-#[inline(always)]
-fn fence() {
-    // (SSE, which every x86-64 CPU has.)
-    unsafe { _mm_sfence() }
+fn stream(v: V, s: &mut [f32; W]) {
+    // (And: `s` is 8 writable floats on a 32-byte boundary.)
+    unsafe { _mm256_stream_ps(s.as_mut_ptr(), v) }
 }
 
 include!("packets.rs");

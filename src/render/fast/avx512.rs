@@ -109,15 +109,15 @@ use super::math::LS_ZERO;
 use super::{Ctx, LightGeo, RowCounts, ShapeC};
 use std::arch::x86_64::{
     __m512, __m512i, __mmask16, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ,
-    _mm_sfence, _mm256_loadu_si256, _mm256_storeu_si256, _mm512_add_epi32, _mm512_add_ps,
-    _mm512_and_si512, _mm512_castps_si512, _mm512_castsi512_ps, _mm512_cmp_ps_mask,
-    _mm512_cmpeq_epi32_mask, _mm512_cmpneq_epi32_mask, _mm512_cvtepi32_epi16, _mm512_cvtepi32_ps,
-    _mm512_cvtepu16_epi32, _mm512_cvttps_epi32, _mm512_div_ps, _mm512_fmadd_ps, _mm512_fnmadd_ps,
-    _mm512_loadu_ps, _mm512_mask_blend_epi32, _mm512_mask_blend_ps, _mm512_max_epi32,
-    _mm512_max_ps, _mm512_min_ps, _mm512_mul_ps, _mm512_or_si512, _mm512_permutexvar_ps,
-    _mm512_rcp14_ps, _mm512_rsqrt14_ps, _mm512_set1_epi32, _mm512_set1_ps, _mm512_slli_epi32,
-    _mm512_sqrt_ps, _mm512_srai_epi32, _mm512_storeu_ps, _mm512_storeu_si512, _mm512_stream_ps,
-    _mm512_sub_epi32, _mm512_sub_ps, _mm512_xor_si512,
+    _mm256_loadu_si256, _mm256_storeu_si256, _mm512_add_epi32, _mm512_add_ps, _mm512_and_si512,
+    _mm512_castps_si512, _mm512_castsi512_ps, _mm512_cmp_ps_mask, _mm512_cmpeq_epi32_mask,
+    _mm512_cmpneq_epi32_mask, _mm512_cvtepi32_epi16, _mm512_cvtepi32_ps, _mm512_cvtepu16_epi32,
+    _mm512_cvttps_epi32, _mm512_div_ps, _mm512_fmadd_ps, _mm512_fnmadd_ps, _mm512_loadu_ps,
+    _mm512_mask_blend_epi32, _mm512_mask_blend_ps, _mm512_max_epi32, _mm512_max_ps, _mm512_min_ps,
+    _mm512_mul_ps, _mm512_or_si512, _mm512_permutexvar_ps, _mm512_rcp14_ps, _mm512_rsqrt14_ps,
+    _mm512_set1_epi32, _mm512_set1_ps, _mm512_slli_epi32, _mm512_sqrt_ps, _mm512_srai_epi32,
+    _mm512_storeu_ps, _mm512_storeu_si512, _mm512_stream_ps, _mm512_sub_epi32, _mm512_sub_ps,
+    _mm512_xor_si512,
 };
 
 /// Lanes per packet.
@@ -126,17 +126,6 @@ const W: usize = 16;
 const MAX_OBJECTS: usize = 16;
 const MISS: i32 = MISS16 as i32;
 const _: () = assert!(MAX_OBJECTS <= TABLE && W <= TABLE);
-
-/// Whether these kernels take the frame: at most 16 objects (spheres and
-/// planes: the fast path takes nothing else) and 8 lights, none casting
-/// shadows.
-#[must_use]
-pub fn takes(fs: &Ctx<'_>) -> bool {
-    !fs.generic_only
-        && fs.objects.len() <= MAX_OBJECTS
-        && fs.lights.len() <= MAX_LIGHTS
-        && fs.lights.iter().all(|l| !l.shadows)
-}
 
 /// The primary, lighting and (with `rgba`) shade passes of row `y`, as
 /// [`kernel::geometry_row`] computes them.
@@ -240,36 +229,19 @@ fn min(a: V, b: V) -> V {
 fn max(a: V, b: V) -> V {
     unsafe { _mm512_max_ps(a, b) }
 }
-/// `a` capped at `c`, NaN kept, as `math::cap`.
-#[inline(always)]
-fn cap(a: V, c: f32) -> V {
-    min(splat(c), a)
-}
 #[inline(always)]
 fn sqrt(a: V) -> V {
     unsafe { _mm512_sqrt_ps(a) }
 }
-/// `1 / sqrt(a)` for a normal, positive, finite `a`: the processor's
-/// 14-bit estimate and one Newton step, `y (3 - a y^2) / 2`, within about
-/// 2 units in the last place of the exact value (a square root and a
-/// division, which the generic kernel does, take one unit of the CPU
-/// that neither pipelines nor shares: 20-odd cycles a packet each).
+/// The processor's estimate of `1 / sqrt(a)`, within `2^-14` (relative).
 #[inline(always)]
-fn rsqrt(a: V) -> V {
-    let y = unsafe { _mm512_rsqrt14_ps(a) };
-    let e = fnma(mul(a, y), y, splat(3.0));
-    mul(mul(splat(0.5), y), e)
+fn rsqrt_estimate(a: V) -> V {
+    unsafe { _mm512_rsqrt14_ps(a) }
 }
-/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the
-/// 14-bit estimate of `1 / b`, one Newton step, and the quotient corrected
-/// once with its remainder (`q + (a - b q) / b`); the result is then the rounded quotient
-/// or its neighbour.
+/// The processor's estimate of `1 / b`, within `2^-14` (relative).
 #[inline(always)]
-fn quotient(a: V, b: V) -> V {
-    let y = unsafe { _mm512_rcp14_ps(b) };
-    let y = fma(y, fnma(b, y, splat(1.0)), y);
-    let q = mul(a, y);
-    fma(fnma(b, q, a), y, q)
+fn rcp_estimate(b: V) -> V {
+    unsafe { _mm512_rcp14_ps(b) }
 }
 #[inline(always)]
 fn bits(a: V) -> I {
@@ -453,30 +425,15 @@ fn store_ids(v: I, s: &mut [u16; W]) {
     // (And: `s` is 32 writable bytes; the store has no alignment need.)
     unsafe { _mm256_storeu_si256(s.as_mut_ptr().cast(), _mm512_cvtepi32_epi16(v)) }
 }
-/// Stores `v` to `s` without reading the line first when `s` is a whole
-/// cache line (a streaming store): the factor planes are written far more
-/// than the caches hold, and a plain store would first fetch each line
-/// from memory only to overwrite all of it (-2 to -8 % for a full frame,
-/// measured frame by frame against plain stores). Any other `s`: a plain
-/// store. [`geometry_row`] ends with a [`fence`], so the row's lines are in
-/// memory before another thread is told that the row is done.
+/// Bytes of a packet of floats: the alignment a streaming store needs (a
+/// whole cache line here).
+const STREAM_BYTES: usize = 64;
+/// Stores `v` to `s`, which starts on a multiple of [`STREAM_BYTES`],
+/// without reading its line first (see `store_line`).
 #[inline(always)]
-fn store_line(v: V, s: &mut [f32; W]) {
-    if s.as_ptr().align_offset(64) == 0 {
-        // (And: `s` is 16 writable floats starting on a 64-byte boundary;
-        // the line is not read or written again before a `fence`:
-        // `geometry_row` fences before it hands a packet to the generic
-        // kernel, and at its end.)
-        unsafe { _mm512_stream_ps(s.as_mut_ptr(), v) }
-    } else {
-        store(v, s);
-    }
-}
-/// Orders the streaming stores before every later store.
-#[inline(always)]
-fn fence() {
-    // (SSE, which every x86-64 CPU has.)
-    unsafe { _mm_sfence() }
+fn stream(v: V, s: &mut [f32; W]) {
+    // (And: `s` is 16 writable floats on a 64-byte boundary.)
+    unsafe { _mm512_stream_ps(s.as_mut_ptr(), v) }
 }
 
 include!("packets.rs");

@@ -14,6 +14,75 @@
 // (`cargo fmt` formats modules, not included files: this one is formatted
 // with `rustfmt --edition 2024 src/render/fast/packets.rs`.)
 
+/// Whether these kernels take the frame: at most `MAX_OBJECTS` objects
+/// (spheres and planes: the fast path takes nothing else; one table lookup
+/// covers them) and 8 lights, none casting shadows.
+#[must_use]
+pub fn takes(fs: &Ctx<'_>) -> bool {
+    !fs.generic_only
+        && fs.objects.len() <= MAX_OBJECTS
+        && fs.lights.len() <= MAX_LIGHTS
+        && fs.lights.iter().all(|l| !l.shadows)
+}
+
+/// `a` capped at `c`, NaN kept, as `math::cap`.
+#[inline(always)]
+fn cap(a: V, c: f32) -> V {
+    min(splat(c), a)
+}
+
+/// `1 / sqrt(a)` for a normal, positive, finite `a`: the processor's
+/// estimate (14 bits with AVX-512, 12 with AVX2) and one Newton step,
+/// `y (3 - a y^2) / 2`, within a few units in the last place of the exact
+/// value (a square root and a division, which the generic kernel does, take
+/// one unit of the CPU that neither pipelines nor shares: 10-20 cycles a
+/// vector each).
+#[inline(always)]
+fn rsqrt(a: V) -> V {
+    let y = rsqrt_estimate(a);
+    let e = fnma(mul(a, y), y, splat(3.0));
+    mul(mul(splat(0.5), y), e)
+}
+
+/// `a / b` for a normal `b` with `a / b` finite (callers make sure): the
+/// estimate of `1 / b`, one Newton step, and the quotient corrected once
+/// with its remainder (`q + (a - b q) / b`); the result is then the rounded
+/// quotient or its neighbour.
+#[inline(always)]
+fn quotient(a: V, b: V) -> V {
+    let y = rcp_estimate(b);
+    let y = fma(y, fnma(b, y, splat(1.0)), y);
+    let q = mul(a, y);
+    fma(fnma(b, q, a), y, q)
+}
+
+/// Stores `v` to `s` without reading its line first when `s` starts on a
+/// multiple of `STREAM_BYTES` (a streaming store): the factor planes are
+/// written far more than the caches hold, and a plain store would first
+/// fetch each line from memory only to overwrite all of it (-2 to -8 % for
+/// a full frame with AVX-512, measured frame by frame against plain
+/// stores). Any other `s`: a plain store. [`geometry_lanes`] ends with a
+/// [`fence`], so the row's lines are in memory before another thread is
+/// told that the row is done.
+#[inline(always)]
+fn store_line(v: V, s: &mut [f32; W]) {
+    if s.as_ptr().align_offset(STREAM_BYTES) == 0 {
+        // The line is not read or written again before a `fence`:
+        // `geometry_lanes` fences before it hands a packet to the generic
+        // kernel, and at its end.
+        stream(v, s);
+    } else {
+        store(v, s);
+    }
+}
+
+/// Orders the streaming stores before every later store.
+#[inline(always)]
+fn fence() {
+    // SAFETY: SSE, which every x86-64 CPU has.
+    unsafe { std::arch::x86_64::_mm_sfence() }
+}
+
 /// A 3-vector of lanes.
 #[derive(Clone, Copy)]
 struct V3 {
