@@ -31,10 +31,11 @@
 //!   one packet loop, so the factors are read back from L1, not from memory.
 //! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
 //!   baseline kernels; the shipped binary stays generic.
-//! * **A hand-written AVX-512 kernel** (`avx512.rs`) for the commonest
-//!   frames (spheres and planes, up to 8 lights, no shadows): within one
-//!   display code of the generic kernels, in a bit more than half their
-//!   time.
+//! * **Hand-written kernels for AVX-512 and AVX2** (`avx512.rs`,
+//!   `avx2.rs`, their packets written once in `packets.rs`) for the
+//!   commonest frames (spheres and planes, up to 8 lights, no shadows):
+//!   within one display code of the generic kernels, in a bit more than
+//!   half their time.
 //!
 //! Reflection and refraction stay on the scalar secondary pass, which the
 //! fast shade pass adds in. Scenes the fast path does not take (more than
