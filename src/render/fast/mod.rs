@@ -102,7 +102,9 @@ impl SimdLevel {
         }
     }
 
-    /// Lanes per packet.
+    /// Lanes per packet of this level's vectors: the hand-written kernels'
+    /// packets, and the most objects their table lookups cover (the generic
+    /// kernels run packets of 16 on every level).
     #[must_use]
     pub fn lanes(self) -> usize {
         match self {
