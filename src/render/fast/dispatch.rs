@@ -1,6 +1,8 @@
-//! Run-time CPU dispatch: each kernel compiled three times, for AVX-512
-//! (16 lanes, FMA), AVX2 + FMA (8 lanes) and the baseline of the target (8
-//! lanes, no FMA; SSE2 on x86-64, NEON or scalar elsewhere).
+//! Run-time CPU dispatch: each generic kernel compiled three times, for
+//! AVX-512 (FMA), AVX2 + FMA and the baseline of the target (no FMA; SSE2 on
+//! x86-64, NEON or scalar elsewhere), all with packets of 16 lanes; and the
+//! hand-written kernels of AVX-512 (16 lanes) and AVX2 (8 lanes) for the
+//! frames they take.
 //!
 //! The shipped build stays generic (no `-C target-cpu`): the AVX code
 //! lives in `#[target_feature]` functions, which may only be called once
