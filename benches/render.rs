@@ -12,9 +12,10 @@
 //!   and shade passes run (the app's light drag).
 //! * `orbit/{fast,scalar}/1280x720`: the eye alternates between two
 //!   positions, so every pass runs (the app's camera drag).
-//! * `kernels/{full_frame,reshade_light}/{hand-written,generic}/1920x1080`:
-//!   the hand-written AVX-512 kernel against the generic packet kernels
-//!   (which give the same bytes), on a CPU with AVX-512.
+//! * `kernels/{full_frame,reshade_light}/{avx512,avx2}/{hand-written,generic}/1920x1080`:
+//!   each hand-written kernel against the generic packet kernels of its
+//!   level (within a display code of the same bytes), for the levels the
+//!   CPU has.
 //!
 //! Sample sizes are small so `cargo bench --bench render` finishes in a few
 //! minutes on two cores; `cargo bench --bench render -- fast` runs the fast

@@ -222,8 +222,8 @@ pub enum BenchWhat {
         /// The fast path's kernels (default: the best this CPU has).
         #[arg(long, value_enum)]
         simd: Option<SimdArg>,
-        /// Run the generic packet kernels even where the hand-written
-        /// AVX-512 kernel applies (to see what it gains).
+        /// Run the generic packet kernels even where a hand-written
+        /// kernel (AVX-512, AVX2) applies (to see what it gains).
         #[arg(long)]
         generic_kernels: bool,
         /// Print JSON.

@@ -323,7 +323,7 @@ impl Renderer {
     }
 
     /// Makes the fast path run its generic packet kernels everywhere, even
-    /// for the frames a hand-written AVX-512 kernel takes (`false`, the
+    /// for the frames a hand-written kernel (AVX-512, AVX2) takes (`false`, the
     /// default: the hand-written one where it applies). Their frames are
     /// within one display code of each other (the hand-written kernel's
     /// square roots and divisions are estimates); this is for tests and for
@@ -333,8 +333,8 @@ impl Renderer {
         self.fast_scene.generic_only = on;
     }
 
-    /// Whether the last frame's fast passes ran the hand-written AVX-512
-    /// kernel (false after a scalar frame or one of the generic kernels).
+    /// Whether the last frame's fast passes ran a hand-written kernel
+    /// (AVX-512 or AVX2; false after a scalar frame or one of the generic kernels).
     #[must_use]
     pub fn hand_written(&self) -> bool {
         self.hand_written && self.cached_path == Some(RenderPath::Fast)

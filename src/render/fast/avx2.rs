@@ -93,13 +93,6 @@ fn srgb3(c: &V3) -> V3 {
     }
 }
 
-/// [`srgb3`], from the packet functions.
-#[inline(always)]
-fn srgb(c: &V3) -> V3 {
-    // SAFETY: as for the lane operations below.
-    unsafe { srgb3(c) }
-}
-
 type V = __m256;
 type I = __m256i;
 
@@ -274,30 +267,25 @@ fn no_lanes() -> K {
 fn none(m: K) -> bool {
     unsafe { _mm256_testz_ps(m.0, m.0) != 0 }
 }
-/// Whether a lane of `m` is set.
-#[inline(always)]
-fn any(m: K) -> bool {
-    !none(m)
-}
 /// The lanes of `m` as the bits of an integer.
 #[inline(always)]
-fn lanes(m: K) -> u32 {
+fn bitmask(m: K) -> u32 {
     unsafe { _mm256_movemask_ps(m.0) as u32 }
 }
 /// Whether every lane of `m` is set.
 #[inline(always)]
 fn all(m: K) -> bool {
-    lanes(m) == 0xff
+    bitmask(m) == 0xff
 }
 /// Whether `a` and `b` set the same lanes.
 #[inline(always)]
 fn same(a: K, b: K) -> bool {
-    lanes(a) == lanes(b)
+    bitmask(a) == bitmask(b)
 }
 /// The lanes set.
 #[inline(always)]
 fn pop(m: K) -> u64 {
-    u64::from(lanes(m).count_ones())
+    u64::from(bitmask(m).count_ones())
 }
 
 // Integer lanes.

@@ -169,13 +169,6 @@ fn srgb3(c: &V3) -> V3 {
     }
 }
 
-/// [`srgb3`], from the packet functions.
-#[inline(always)]
-fn srgb(c: &V3) -> V3 {
-    // SAFETY: as for the lane operations below.
-    unsafe { srgb3(c) }
-}
-
 type V = __m512;
 type I = __m512i;
 /// A mask: bit `i` for lane `i`, in one of the processor's mask registers.
@@ -307,11 +300,6 @@ fn no_lanes() -> K {
 #[inline(always)]
 fn none(m: K) -> bool {
     m == 0
-}
-/// Whether a lane of `m` is set.
-#[inline(always)]
-fn any(m: K) -> bool {
-    m != 0
 }
 /// Whether every lane of `m` is set.
 #[inline(always)]

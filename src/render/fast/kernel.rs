@@ -1015,7 +1015,7 @@ fn closest_hits<const W: usize, const FMA: bool>(
 /// One packet of [`geometry_row`] on its own, every stage: the camera rays,
 /// the closest hits (when `recast`, with the careful path for unsure
 /// lanes), surface, lights and (with `rgba`) shading. For the packets the
-/// hand-written AVX-512 kernel hands back (a rare lane, the row's end).
+/// hand-written kernels hand back (a rare lane, the row's end).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn geometry_one<const W: usize, const FMA: bool>(

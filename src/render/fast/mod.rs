@@ -272,7 +272,7 @@ pub struct FastScene {
     /// Run the generic kernels even where a hand-written one takes the
     /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).
     pub(crate) generic_only: bool,
-    /// The materials as 16-entry tables for the hand-written kernel.
+    /// The materials as 16-entry tables for the hand-written kernels.
     #[cfg(target_arch = "x86_64")]
     pub(crate) lanes: lanes::LaneTables,
 }

@@ -25,6 +25,21 @@ pub fn takes(fs: &Ctx<'_>) -> bool {
         && fs.lights.iter().all(|l| !l.shadows)
 }
 
+/// Whether a lane of `m` is set.
+#[inline(always)]
+fn any(m: K) -> bool {
+    !none(m)
+}
+
+/// The sRGB encoding of a colour: the module's `srgb3`, which is compiled
+/// out of line with the row functions' CPU features.
+#[inline(always)]
+fn srgb(c: &V3) -> V3 {
+    // SAFETY: as for the module's lane operations: this function is
+    // inlined only into the row functions, which enable those features.
+    unsafe { srgb3(c) }
+}
+
 /// `a` capped at `c`, NaN kept, as `math::cap`.
 #[inline(always)]
 fn cap(a: V, c: f32) -> V {
