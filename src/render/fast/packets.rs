@@ -196,12 +196,33 @@ fn log2(x: V) -> V {
     let e = sra::<23>(isub(b, isplat(SQRT_HALF_BITS)));
     let m = float(isub(b, shl::<23>(e)));
     let t = sub(m, splat(1.0));
+    fma(t, log2_poly(t), itof(e))
+}
+
+/// `math::log2_poly` (Estrin's scheme), the same operations.
+#[inline(always)]
+fn log2_poly(t: V) -> V {
     let c = super::math::LOG2_P;
-    let mut p = splat(c[7]);
-    for &k in c[..7].iter().rev() {
-        p = fma(p, t, splat(k));
-    }
-    fma(t, p, itof(e))
+    let t2 = mul(t, t);
+    let t4 = mul(t2, t2);
+    let p01 = fma(splat(c[1]), t, splat(c[0]));
+    let p23 = fma(splat(c[3]), t, splat(c[2]));
+    let p45 = fma(splat(c[5]), t, splat(c[4]));
+    let p67 = fma(splat(c[7]), t, splat(c[6]));
+    let p03 = fma(p23, t2, p01);
+    let p47 = fma(p67, t2, p45);
+    fma(p47, t4, p03)
+}
+
+/// `math::exp2_poly` (Estrin's scheme), the same operations.
+#[inline(always)]
+fn exp2_poly(f: V) -> V {
+    let c = super::math::EXP2_Q;
+    let f2 = mul(f, f);
+    let q01 = fma(splat(c[1]), f, splat(c[0]));
+    let q23 = fma(splat(c[3]), f, splat(c[2]));
+    let q24 = fma(splat(c[4]), f2, q23);
+    fma(q24, f2, q01)
 }
 
 /// `math::exp2`.
@@ -211,12 +232,7 @@ fn exp2(y: V) -> V {
     let r = add(yc, splat(ROUND_MAGIC));
     let k = sub(r, splat(ROUND_MAGIC));
     let f = sub(yc, k);
-    let c = super::math::EXP2_Q;
-    let mut q = splat(c[4]);
-    for &k in c[..4].iter().rev() {
-        q = fma(q, f, splat(k));
-    }
-    let p = fma(f, q, splat(1.0));
+    let p = fma(f, exp2_poly(f), splat(1.0));
     let ki = isub(bits(r), isplat(ROUND_MAGIC_BITS));
     let e = imax(iadd(ki, isplat(127)), isplat(0));
     mul(p, float(shl::<23>(e)))
