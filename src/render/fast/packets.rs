@@ -930,11 +930,12 @@ fn shade_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) -> R
     let tb = Tables::new(fs);
     let mut counts = Counts::default();
     let mut generic = Tally::<W>::default();
+    let rows = LightRows::new(fs, fb);
     let mut x0 = 0;
     while x0 < w {
         let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
             (Some(o), Some(px)) => {
-                shade_packet(fs, &tb, load_ids(o), fb, x0, px, &mut counts);
+                shade_packet(fs, &tb, load_ids(o), &rows, x0, px, &mut counts);
                 true
             }
             _ => false,
@@ -955,12 +956,11 @@ fn shade_packet(
     fs: &Ctx<'_>,
     tb: &Tables,
     ids: I,
-    fb: &[f32],
+    rows: &LightRows,
     x0: usize,
     px: &mut [u32; W],
     counts: &mut Counts,
 ) {
-    let w = fs.cam.w;
     let hit = ine(ids, isplat(MISS));
     if fs.dirty != 0 {
         // A partial re-shade: only packets showing an edited object.
@@ -983,25 +983,41 @@ fn shade_packet(
         return;
     }
     let mut sh = Shade::new(fs, tb, ids, hit);
-    for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
+    for (li, (lt, planes)) in fs.lights.iter().zip(&rows.0).enumerate() {
         let f = Factors {
-            dw: load_plane(fb, lt.plane_dw, w, x0, 0.0),
-            ls: load_plane(fb, lt.plane_ls, w, x0, LS_ZERO),
-            wt: load_plane(fb, lt.plane_w, w, x0, 1.0),
+            dw: load_plane(planes[0], x0, 0.0),
+            ls: load_plane(planes[1], x0, LS_ZERO),
+            wt: load_plane(planes[2], x0, 1.0),
         };
         sh.add(fs, tb, li, lt, f, ids, hit, counts);
     }
     store_words(sh.finish(fs, tb, hit, counts), px);
 }
 
-/// Plane `p`'s lanes of packet `x0` (`none` in every lane without a plane).
+/// The factor planes of a row, per light (`dw`, `ls`, `wt`; `None` where
+/// the frame does not keep that factor), each sliced once per row: asked
+/// per packet, finding a plane in the row buffer took a fifth of a
+/// re-shade's instructions (counted with callgrind).
+struct LightRows<'a>([[Option<&'a [f32]>; 3]; MAX_LIGHTS]);
+
+impl<'a> LightRows<'a> {
+    #[inline(always)]
+    fn new(fs: &Ctx<'_>, fb: &'a [f32]) -> Self {
+        let w = fs.cam.w;
+        let at = |p: Option<usize>| p.and_then(|p| fb.get(p * w..p * w + w));
+        let mut rows = [[None; 3]; MAX_LIGHTS];
+        for (r, lt) in rows.iter_mut().zip(&fs.lights) {
+            *r = [at(lt.plane_dw), at(lt.plane_ls), at(lt.plane_w)];
+        }
+        Self(rows)
+    }
+}
+
+/// A plane's lanes of packet `x0` (`none` in every lane without a plane).
 #[inline(always)]
-fn load_plane(fb: &[f32], p: Option<usize>, w: usize, x0: usize, none: f32) -> V {
-    match p {
-        Some(p) => match chunk(fb, p * w + x0) {
-            Some(c) => load(c),
-            None => splat(none),
-        },
+fn load_plane(plane: Option<&[f32]>, x0: usize, none: f32) -> V {
+    match plane.and_then(|s| chunk(s, x0)) {
+        Some(c) => load(c),
         None => splat(none),
     }
 }
