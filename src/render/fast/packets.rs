@@ -996,7 +996,7 @@ fn shade_packet(
 
 /// The factor planes of a row, per light (`dw`, `ls`, `wt`; `None` where
 /// the frame does not keep that factor), each sliced once per row: asked
-/// per packet, finding a plane in the row buffer took a fifth of a
+/// per packet, finding a plane in the row buffer took a tenth of a
 /// re-shade's instructions (counted with callgrind).
 struct LightRows<'a>([[Option<&'a [f32]>; 3]; MAX_LIGHTS]);
 
