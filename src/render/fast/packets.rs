@@ -693,15 +693,34 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
     Some(f)
 }
 
-/// Stores light factors into their planes of the row buffer.
+/// Stores light factors into their planes of the row.
 #[inline(always)]
-fn store_factors(lt: &super::LightC, f: Factors, fb: &mut [f32], w: usize, x0: usize) {
-    for (plane, v) in [(lt.plane_dw, f.dw), (lt.plane_ls, f.ls), (lt.plane_w, f.wt)] {
-        if let Some(p) = plane
-            && let Some(c) = chunk_mut(fb, p * w + x0)
-        {
+fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
+    for (plane, v) in planes.iter_mut().zip([f.dw, f.ls, f.wt]) {
+        if let Some(c) = plane.as_deref_mut().and_then(|s| chunk_mut(s, x0)) {
             store_line(v, c);
         }
+    }
+}
+
+/// [`LightRows`], mutable: the factor planes of a row, per light, split
+/// off the row buffer once per chunk (found per packet, they were 7 % of
+/// a full frame's instructions, counted with callgrind).
+struct LightRowsMut<'a>([[Option<&'a mut [f32]>; 3]; MAX_LIGHTS]);
+
+impl<'a> LightRowsMut<'a> {
+    #[inline(always)]
+    fn new(fs: &Ctx<'_>, fb: &'a mut [f32]) -> Self {
+        let mut all: [Option<&'a mut [f32]>; 3 * MAX_LIGHTS] = Default::default();
+        for (slot, plane) in all.iter_mut().zip(fb.chunks_exact_mut(fs.cam.w.max(1))) {
+            *slot = Some(plane);
+        }
+        let mut take = |p: Option<usize>| p.and_then(|p| all.get_mut(p)?.take());
+        let mut rows: [[Option<&'a mut [f32]>; 3]; MAX_LIGHTS] = Default::default();
+        for (r, lt) in rows.iter_mut().zip(&fs.lights) {
+            *r = [take(lt.plane_dw), take(lt.plane_ls), take(lt.plane_w)];
+        }
+        Self(rows)
     }
 }
 
@@ -742,20 +761,28 @@ fn geometry_lanes(
             ok[p] = rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0);
             x0 += W;
         }
+        let mut rows = LightRowsMut::new(fs, fb);
         let mut x0 = c0;
         while x0 < c1 {
             let p = (x0 - c0) / W;
-            let done = ok[p]
+            ok[p] = ok[p]
                 && packet(
                     fs,
                     &tb,
                     (x0, load_dirs(&dirs, x0 - c0)),
                     obj_row,
-                    fb,
+                    &mut rows,
                     rgba.as_deref_mut(),
                     &mut counts,
                 );
-            if !done {
+            x0 += W;
+        }
+        // The packets this kernel handed back, done by the generic one
+        // (which needs the whole row buffer, so they wait until the planes'
+        // rows are given back).
+        let mut x0 = c0;
+        while x0 < c1 {
+            if !ok[(x0 - c0) / W] {
                 // The generic kernel reads and rewrites this packet's lines,
                 // which may have been streamed: the fence comes first.
                 fence();
@@ -875,11 +902,10 @@ fn packet(
     tb: &Tables,
     (x0, dt): (usize, Option<(V3, V)>),
     obj_row: &[u16],
-    fb: &mut [f32],
+    rows: &mut LightRowsMut,
     rgba: Option<&mut [u32]>,
     counts: &mut Counts,
 ) -> bool {
-    let w = fs.cam.w;
     let (Some((d, t)), Some(o)) = (dt, chunk(obj_row, x0)) else {
         return false;
     };
@@ -890,13 +916,13 @@ fn packet(
     if any(hit) {
         let sf = surface(fs, d, t, ids, hit);
         let mut sh = Shade::new(fs, tb, ids, hit);
-        for (li, lt) in fs.lights.iter().enumerate().take(MAX_LIGHTS) {
+        for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.0).enumerate() {
             // A lane that needs the careful path hands the packet back;
             // the factors stored so far are then stored again, the same.
             let Some(f) = light_factors(fs, lt, &sf, hit) else {
                 return false;
             };
-            store_factors(lt, f, fb, w, x0);
+            store_factors(f, planes, x0);
             if rgba.is_some() {
                 sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
             }
