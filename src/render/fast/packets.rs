@@ -704,8 +704,9 @@ fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
 }
 
 /// [`LightRows`], mutable: the factor planes of a row, per light, split
-/// off the row buffer once per chunk (found per packet, they were 7 % of
-/// a full frame's instructions, counted with callgrind).
+/// off the row buffer once per chunk. Found per packet, storing the factors
+/// was 7 % of a full frame's instructions; split once, the frame runs 3.4 %
+/// fewer (counted with callgrind).
 struct LightRowsMut<'a>([[Option<&'a mut [f32]>; 3]; MAX_LIGHTS]);
 
 impl<'a> LightRowsMut<'a> {
