@@ -752,54 +752,61 @@ fn geometry_lanes(
     // its packets are independent, so the processor overlaps one packet's
     // square roots and divisions with the next packet's work.
     let mut dirs: Chunk = [[0.0f32; CHUNK]; 4];
-    let mut ok = [false; CHUNK / W];
     let mut c0 = 0;
     while c0 < w {
         let c1 = (c0 + CHUNK).min(w);
+        // The chunk's packets this kernel does, a bit each (packet `p` is
+        // bit `p`): set by stage 1, cleared by stage 2 for a packet it
+        // hands back.
+        let mut done = 0u32;
         let mut x0 = c0;
         while x0 < c1 {
-            let p = (x0 - c0) / W;
-            ok[p] = rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0);
+            if rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0) {
+                done |= 1 << ((x0 - c0) / W);
+            }
             x0 += W;
         }
         let mut rows = LightRowsMut::new(fs, fb);
-        let mut x0 = c0;
-        while x0 < c1 {
-            let p = (x0 - c0) / W;
-            ok[p] = ok[p]
-                && packet(
-                    fs,
-                    &tb,
-                    (x0, load_dirs(&dirs, x0 - c0)),
-                    obj_row,
-                    &mut rows,
-                    rgba.as_deref_mut(),
-                    &mut counts,
-                );
-            x0 += W;
-        }
-        // The packets this kernel handed back, done by the generic one
-        // (which needs the whole row buffer, so they wait until the planes'
-        // rows are given back).
-        let mut x0 = c0;
-        while x0 < c1 {
-            if !ok[(x0 - c0) / W] {
-                // The generic kernel reads and rewrites this packet's lines,
-                // which may have been streamed: the fence comes first.
-                fence();
-                kernel::geometry_one::<W, true>(
-                    fs,
-                    y,
-                    x0,
-                    recast,
-                    obj_row,
-                    t_row,
-                    fb,
-                    rgba.as_deref_mut(),
-                    &mut generic,
-                );
+        let mut todo = done;
+        while todo != 0 {
+            let p = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let x0 = c0 + p * W;
+            let at = (x0, load_dirs(&dirs, x0 - c0));
+            if !packet(
+                fs,
+                &tb,
+                at,
+                obj_row,
+                &mut rows,
+                rgba.as_deref_mut(),
+                &mut counts,
+            ) {
+                done &= !(1 << p);
             }
-            x0 += W;
+        }
+        // The packets handed back, done by the generic kernel (which needs
+        // the whole row buffer, so they wait until the planes' rows are
+        // given back). Usually none.
+        let packets = (c1 - c0).div_ceil(W);
+        let mut back = !done & (u32::MAX >> (32 - packets));
+        while back != 0 {
+            let x0 = c0 + back.trailing_zeros() as usize * W;
+            back &= back - 1;
+            // The generic kernel reads and rewrites this packet's lines,
+            // which may have been streamed: the fence comes first.
+            fence();
+            kernel::geometry_one::<W, true>(
+                fs,
+                y,
+                x0,
+                recast,
+                obj_row,
+                t_row,
+                fb,
+                rgba.as_deref_mut(),
+                &mut generic,
+            );
         }
         c0 = c1;
     }
@@ -812,6 +819,8 @@ fn geometry_lanes(
 /// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
 /// in the first-level cache).
 const CHUNK: usize = 256;
+// A chunk's packets are the bits of a `u32` (and a chunk has at least one).
+const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 
 /// A chunk's rays between the stages of [`geometry_row`]: their
 /// directions (x, y, z) and distances `t`, in the first-level cache.
