@@ -790,12 +790,15 @@ fn geometry_lanes(
         // given back). Usually none.
         let packets = (c1 - c0).div_ceil(W);
         let mut back = !done & (u32::MAX >> (32 - packets));
+        if back != 0 {
+            // The generic kernel reads and rewrites these packets' lines,
+            // which may have been streamed (it streams nothing itself):
+            // one fence before them.
+            fence();
+        }
         while back != 0 {
             let x0 = c0 + back.trailing_zeros() as usize * W;
             back &= back - 1;
-            // The generic kernel reads and rewrites this packet's lines,
-            // which may have been streamed: the fence comes first.
-            fence();
             kernel::geometry_one::<W, true>(
                 fs,
                 y,
