@@ -443,6 +443,12 @@ impl Renderer {
 
         self.frame.width = width;
         self.frame.height = height;
+        if self.frame.rgba.capacity() < n * 4 {
+            // A larger frame: its pixels are all drawn anew, so the old ones
+            // need no copy; the new buffer asks for huge pages first.
+            self.frame.rgba = Vec::with_capacity(n * 4);
+            fast::pages::advise_huge(self.frame.rgba.as_ptr(), n * 4);
+        }
         self.frame.rgba.resize(n * 4, 255);
         if self.keep_linear {
             self.frame.linear.resize(n, Vec3::ZERO);

@@ -52,6 +52,7 @@ mod kernel;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 pub mod math;
+pub(crate) mod pages;
 pub mod simd;
 
 pub use kernel::MISS16;
@@ -756,10 +757,14 @@ const LINE: usize = 16;
 /// new buffer at once (a peak of both in the process's memory), and round
 /// the capacity up to twice the old one; the app's adaptive resolution
 /// changes the size of every drag's first frames.
+///
+/// A new buffer asks for huge pages before it is first written
+/// ([`pages::advise_huge`]).
 fn fit<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
     if v.capacity() < n {
         *v = Vec::new();
         v.reserve_exact(n);
+        pages::advise_huge(v.as_ptr().cast(), v.capacity() * size_of::<T>());
     }
     v.resize(n, fill);
 }

@@ -443,26 +443,13 @@ impl Shade {
         hit: K,
         counts: &mut Counts,
     ) {
-        let zero = splat(0.0);
-        // A term whose factor is 0 in every hit lane (an unlit packet, no
-        // highlight) adds exactly 0: skipped when its coefficients are
-        // finite. A fifth of the frame's work, on the default scene.
-        let unlit = none(hit & ne(f.dw, zero)) && tb.nums.kd_finite[li];
-        if lt.plane_dw.is_some() && fs.diffuse && !unlit {
-            let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
-            self.acc = self.acc.add_scaled(kd, f.dw);
-            counts.diffuse += pop(hit & gt(f.dw, zero));
+        if lt.plane_dw.is_some() && fs.diffuse {
+            self.diffuse(tb, li, f.dw, (ids, hit), tb.nums.kd_finite[li], counts);
         }
-        let dark = none(self.shiny & gt(f.ls, splat(LS_ZERO))) && tb.nums.ks_finite[li];
-        if lt.plane_ls.is_some() && any(self.shiny) && !dark {
-            let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
-            let sp = mul(exp2(mul(f.ls, self.n)), f.wt);
-            self.acc = self.acc.add_scaled(ks, sp);
-            let mut lit = gt(f.ls, splat(LS_ZERO));
-            if lt.plane_w.is_some() {
-                lit &= gt(f.wt, zero);
-            }
-            counts.specular += pop(self.shiny & lit);
+        if lt.plane_ls.is_some() && any(self.shiny) {
+            let wt = lt.plane_w.is_some().then_some(f.wt);
+            let finite = tb.nums.ks_finite[li];
+            self.specular(tb, li, (f.ls, wt), ids, finite, counts);
         }
         if !tb.nums.bounded {
             self.acc = V3 {
@@ -471,6 +458,61 @@ impl Shade {
                 z: cap(self.acc.z, f32::MAX),
             };
         }
+    }
+
+    /// Adds light `li`'s diffuse term (factor `dw`) and counts it. A term
+    /// whose factor is 0 in every hit lane (an unlit packet) adds exactly 0:
+    /// skipped when the light's coefficients are `finite`. (With the
+    /// specular one below, a fifth of the frame's work on the default
+    /// scene.)
+    #[inline(always)]
+    fn diffuse(
+        &mut self,
+        tb: &Tables,
+        li: usize,
+        dw: V,
+        (ids, hit): (I, K),
+        finite: bool,
+        counts: &mut Counts,
+    ) {
+        let zero = splat(0.0);
+        if finite && none(hit & ne(dw, zero)) {
+            return;
+        }
+        let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
+        self.acc = self.acc.add_scaled(kd, dw);
+        counts.diffuse += pop(hit & gt(dw, zero));
+    }
+
+    /// Adds light `li`'s specular term and counts it: `ls` is `log2` of the
+    /// specular base, `wt` the light's weight if it keeps one (a weight of
+    /// 1 otherwise). Skipped, as [`Shade::diffuse`], when no shiny lane has
+    /// a highlight and the coefficients are `finite`.
+    #[inline(always)]
+    fn specular(
+        &mut self,
+        tb: &Tables,
+        li: usize,
+        (ls, wt): (V, Option<V>),
+        ids: I,
+        finite: bool,
+        counts: &mut Counts,
+    ) {
+        let mut lit = gt(ls, splat(LS_ZERO));
+        if finite && none(self.shiny & lit) {
+            return;
+        }
+        let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
+        let w = match wt {
+            Some(w) => {
+                lit &= gt(w, splat(0.0));
+                w
+            }
+            None => splat(1.0),
+        };
+        let sp = mul(exp2(mul(ls, self.n)), w);
+        self.acc = self.acc.add_scaled(ks, sp);
+        counts.specular += pop(self.shiny & lit);
     }
 
     /// The packet's RGBA words; non-finite lanes counted.
@@ -989,6 +1031,20 @@ fn shade_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) -> R
     c
 }
 
+/// Whether a packet shows an object of a partial re-shade (`fs.dirty`).
+#[inline(always)]
+fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
+    let mut d = fs.dirty;
+    while d != 0 {
+        let k = d.trailing_zeros();
+        if any(ieq(ids, isplat(k as i32)) & hit) {
+            return true;
+        }
+        d &= d - 1;
+    }
+    false
+}
+
 /// One packet of [`shade_row`].
 #[inline(always)]
 fn shade_packet(
@@ -1001,18 +1057,9 @@ fn shade_packet(
     counts: &mut Counts,
 ) {
     let hit = ine(ids, isplat(MISS));
-    if fs.dirty != 0 {
-        // A partial re-shade: only packets showing an edited object.
-        let mut d = fs.dirty;
-        let mut shows = false;
-        while d != 0 && !shows {
-            let k = d.trailing_zeros();
-            shows = any(ieq(ids, isplat(k as i32)) & hit);
-            d &= d - 1;
-        }
-        if !shows {
-            return;
-        }
+    // A partial re-shade: only packets showing an edited object.
+    if fs.dirty != 0 && !shows_dirty(fs, ids, hit) {
+        return;
     }
     counts.hits += pop(hit);
     if none(hit) {
