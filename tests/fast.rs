@@ -206,6 +206,13 @@ fn fast_caches_give_the_bytes_of_a_fresh_frame() {
             f.rgba == fast(&scene, 123, 77, level).rgba,
             "{level:?} colour"
         );
+        // (Shadows: the generic kernels, which keep no powers.)
+        scene.lights[1].intensity *= 0.5;
+        let f = r.render(&scene, 123, 77).clone();
+        assert!(
+            f.rgba == fast(&scene, 123, 77, level).rgba && !colour_pass_ran(&f),
+            "{level:?} colour again"
+        );
         // A light move: lighting (+ fused shade), no primary.
         if let lightlab::scene::LightKind::Point { position, .. } = &mut scene.lights[1].kind {
             *position += Vec3::new(0.5, 0.25, 0.0);
@@ -504,6 +511,96 @@ fn hand_written_kernels_give_the_generic_kernels_frames() {
     }
 }
 
+/// Whether the frame's shade pass was a colour re-shade (from the stored
+/// specular powers).
+fn colour_pass_ran(f: &Frame) -> bool {
+    f.stats
+        .passes
+        .iter()
+        .any(|p| p.name == "shade" && p.ran && p.why.starts_with("only colours changed"))
+}
+
+/// The hand-written kernels' colour re-shade (an edit of light colours
+/// only, from the powers the re-shade before stored) gives the bytes and
+/// counts of a fresh frame, and is used only while the powers hold: not
+/// after an exponent changed, a light moved or a material edit of one
+/// object, and not for a frame whose coefficients are not all finite.
+#[test]
+fn colour_re_shades_give_the_bytes_of_a_fresh_frame() {
+    for level in hand_levels() {
+        for name in ["default", "attenuation"] {
+            let mut scene = preset(name);
+            scene.effects.shadows = false;
+            let (w, h) = (131, 75);
+            let mut r = Renderer::with_path(2, RenderPath::Fast);
+            r.set_simd(level);
+            r.render(&scene, w, h);
+            assert!(r.hand_written(), "{level:?} {name}");
+            let mut step = |scene: &Scene, label: &str, colour: bool| {
+                let f = r.render(scene, w, h).clone();
+                let fresh = fast(scene, w, h, level);
+                assert!(f.rgba == fresh.rgba, "{level:?} {name}: {label}");
+                assert_eq!(
+                    f.stats.terms, fresh.stats.terms,
+                    "{level:?} {name}: {label}"
+                );
+                assert_eq!(f.stats.hit_pixels, fresh.stats.hit_pixels, "{label}");
+                assert_eq!(colour_pass_ran(&f), colour, "{level:?} {name}: {label}");
+            };
+            // The first colour edit stores the powers, the next ones use them.
+            let last = scene.lights.len() - 1;
+            scene.lights[last].color = Vec3::new(0.2, 1.0, 0.4);
+            step(&scene, "first colour edit", false);
+            scene.lights[last].intensity *= 0.5;
+            step(&scene, "intensity", true);
+            for l in &mut scene.lights {
+                l.color *= 0.8;
+            }
+            step(&scene, "every light's colour", true);
+            // One material's colour and kd: a partial re-shade (its objects
+            // only), which keeps the powers.
+            scene.materials[0].color = Vec3::new(0.1, 0.3, 0.9);
+            scene.materials[0].kd *= 0.5;
+            step(&scene, "a material's colour and kd", false);
+            scene.lights[last].intensity *= 1.25;
+            step(&scene, "intensity after a colour", true);
+            // An exponent: the powers change.
+            scene.materials[0].n += 3.0;
+            step(&scene, "n", false);
+            scene.lights[0].color = Vec3::new(1.0, 0.5, 0.5);
+            step(&scene, "colour after n (stores again)", false);
+            scene.lights[0].color = Vec3::new(0.5, 1.0, 0.5);
+            step(&scene, "colour after n", true);
+            // A light move: new factors.
+            for l in &mut scene.lights {
+                if let lightlab::scene::LightKind::Point { position, .. } = &mut l.kind {
+                    *position += Vec3::new(0.3, -0.2, 0.1);
+                }
+            }
+            step(&scene, "light move", false);
+            scene.lights[0].color = Vec3::new(0.9, 0.9, 0.5);
+            step(&scene, "colour after a move (stores again)", false);
+            scene.lights[0].intensity *= 1.5;
+            step(&scene, "intensity after a move", true);
+            // An exponent in a partial re-shade (one material): the next
+            // colour edit stores the powers again.
+            scene.materials[0].n += 2.0;
+            step(&scene, "one material's n", false);
+            scene.lights[0].color = Vec3::new(0.4, 0.9, 0.9);
+            step(&scene, "colour after a partial re-shade of n", false);
+            scene.lights[0].color = Vec3::new(0.5, 0.8, 0.9);
+            step(&scene, "colour again", true);
+            // A specular term switched off: a setting, no powers.
+            scene.render.terms.specular = false;
+            step(&scene, "specular off", false);
+            // A coefficient that is not finite: no colour re-shade.
+            scene.lights[0].intensity = f32::MAX;
+            scene.materials[0].specular = Vec3::splat(f32::MAX);
+            step(&scene, "saturated", false);
+        }
+    }
+}
+
 fn hand_written_kernel_gives_the_generic_kernels_frames(level: SimdLevel) {
     let (mut taken, mut pixels, mut differ) = (0, 0, 0);
     for (name, path) in presets() {
@@ -596,9 +693,11 @@ fn hand_written_kernel_gives_the_generic_kernels_frames(level: SimdLevel) {
     r.set_simd(level);
     r.render(&scene, 160, 90);
     assert!(r.hand_written());
-    let steps: [fn(&mut Scene); 3] = [
+    let steps: [fn(&mut Scene); 4] = [
         |s| s.materials[0].ks = 0.6,
         |s| s.lights[1].color = Vec3::new(0.3, 1.0, 0.5),
+        // (The second colour edit: the colour re-shade.)
+        |s| s.lights[1].intensity *= 0.7,
         |s| {
             if let lightlab::scene::LightKind::Point { position, .. } = &mut s.lights[1].kind {
                 *position += Vec3::new(0.5, 0.25, 0.0);

@@ -600,6 +600,34 @@ impl Renderer {
         }
     }
 
+    /// The colour re-shade ([`fast::colour_pass`]) when the stored specular
+    /// powers hold (the caller checked that only colours changed since the
+    /// last frame): the last frame's counts, or `None` (nothing done).
+    fn colour_pass(
+        &mut self,
+        scene: &Scene,
+        plan: &Plan,
+        view: &View,
+        fuse: bool,
+        run: Run<'_>,
+    ) -> Option<fast::RowCounts> {
+        let last = self.fast_last.as_ref()?;
+        if !fuse || !self.fast.powers_valid() {
+            return None;
+        }
+        let counts = last.counts;
+        let fs = &fast::Ctx {
+            fs: &self.fast_scene,
+            scene,
+            plan,
+            view,
+        };
+        let (level, bufs, frame) = (self.simd, &self.fast, &mut self.frame);
+        let mut done = false;
+        run(&mut || done = fast::colour_pass(level, fs, bufs, &mut frame.rgba));
+        done.then_some(counts)
+    }
+
     /// The same passes on SIMD packets ([`fast`]). Without reflection or
     /// refraction (and without [`Renderer::keep_linear`]) the shading is
     /// fused into the packet loop of the primary or lighting pass.
@@ -726,6 +754,15 @@ impl Renderer {
         } else {
             (1u64 << self.fast_scene.objects.len()) - 1
         };
+        // The stored specular powers hold while only colours change.
+        let colours_only = self
+            .fast_last
+            .as_ref()
+            .is_some_and(|l| self.fast_scene.colours_only_since(l));
+        if !colours_only {
+            self.fast.forget_powers();
+        }
+        let t0_shade = Instant::now();
         let counts = if let Some(c) = shaded {
             stats.pass(
                 "shade",
@@ -744,10 +781,12 @@ impl Renderer {
                     plan,
                     view,
                 };
-                let bufs = &self.fast;
+                let bufs = &mut self.fast;
                 let frame = &mut self.frame;
                 run(&mut || {
-                    fast::shade_pass(level, fs, bufs, &[], &mut frame.rgba, &mut []);
+                    // (Without the powers: this pass leaves the other
+                    // objects' pixels, and so their powers, alone.)
+                    fast::shade_pass(level, fs, bufs, &[], &mut frame.rgba, &mut [], false);
                 });
                 self.fast_scene.dirty = 0;
             }
@@ -762,6 +801,17 @@ impl Renderer {
                 },
             );
             last_counts
+        } else if let Some(last_counts) = colours_only
+            .then(|| self.colour_pass(scene, plan, view, fuse, run))
+            .flatten()
+        {
+            stats.pass(
+                "shade",
+                true,
+                t0_shade,
+                &format!("only colours changed: applied to the stored factors and powers{kept}"),
+            );
+            last_counts
         } else {
             let t0 = Instant::now();
             let mut counts = fast::RowCounts::default();
@@ -772,7 +822,10 @@ impl Renderer {
                     plan,
                     view,
                 };
-                let bufs = &self.fast;
+                // A hand-written kernel keeps the specular powers for the
+                // colour edits that usually follow (a light's slider).
+                let keep_powers = fuse && self.hand_written;
+                let bufs = &mut self.fast;
                 let secondary = &self.secondary;
                 let frame = &mut self.frame;
                 let c = &mut counts;
@@ -784,6 +837,7 @@ impl Renderer {
                         secondary,
                         &mut frame.rgba,
                         &mut frame.linear,
+                        keep_powers,
                     );
                 });
             }

@@ -150,10 +150,30 @@ pub fn geometry_row(
 /// [`kernel::shade_row`] computes it (without reflection, refraction or a
 /// linear copy: those rows go to the generic kernel).
 ///
+/// With `powers`, the row's planes of specular powers (one per light),
+/// stored for a later [`colour_row`].
+///
 /// Callers make sure of what [`geometry_row`] needs.
 #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-pub fn shade_row(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) -> RowCounts {
-    shade_lanes(fs, obj_row, fb, rgba)
+pub fn shade_row(
+    fs: &Ctx<'_>,
+    obj_row: &[u16],
+    fb: &[f32],
+    rgba: &mut [u32],
+    powers: Option<&mut [f32]>,
+) -> RowCounts {
+    shade_lanes(fs, obj_row, fb, rgba, powers)
+}
+
+/// The pixels of [`shade_row`] after an edit of light colours only, from
+/// the powers that a [`shade_row`] of the same factors stored (see
+/// `colour_lanes`).
+///
+/// Callers make sure of what [`geometry_row`] needs, and that every
+/// coefficient of the frame is finite.
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
+pub fn colour_row(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba: &mut [u32]) {
+    colour_lanes(fs, obj_row, fb, powers, rgba);
 }
 
 /// The sRGB encoding of a colour. Out of line: sRGB frames are rare, and

@@ -90,7 +90,10 @@ pub fn geometry_row(
     kernel::geometry_row::<16, false>(fs, y, recast, obj, t, fb, rgba)
 }
 
-/// The shade pass of one row.
+/// The shade pass of one row; a hand-written kernel also stores the
+/// specular powers in `powers` (see [`colour_row`]), the generic kernels
+/// leave it alone.
+#[allow(clippy::too_many_arguments)]
 pub fn shade_row(
     level: SimdLevel,
     fs: &Ctx<'_>,
@@ -99,13 +102,14 @@ pub fn shade_row(
     secondary: Option<&[Vec3]>,
     rgba: &mut [u32],
     lin: Option<&mut [Vec3]>,
+    powers: Option<&mut [f32]>,
 ) -> RowCounts {
     #[cfg(target_arch = "x86_64")]
     {
         if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
             if secondary.is_none() && lin.is_none() && super::avx512::takes(fs) {
                 // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx512::shade_row(fs, obj, fb, rgba) };
+                return unsafe { super::avx512::shade_row(fs, obj, fb, rgba, powers) };
             }
             // SAFETY: the CPU has every feature `x86::shade_avx512` enables;
             // `available` checked them just above.
@@ -114,14 +118,50 @@ pub fn shade_row(
         if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
             if secondary.is_none() && lin.is_none() && super::avx2::takes(fs) {
                 // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx2::shade_row(fs, obj, fb, rgba) };
+                return unsafe { super::avx2::shade_row(fs, obj, fb, rgba, powers) };
             }
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { x86::shade_avx2(fs, obj, fb, secondary, rgba, lin) };
         }
     }
-    let _ = level;
+    let _ = (level, powers);
     kernel::shade_row::<16, false>(fs, obj, fb, secondary, rgba, lin)
+}
+
+/// The colour re-shade of one row (an edit of light colours only) from the
+/// specular powers that the hand-written kernel's [`shade_row`] stored;
+/// false, with nothing done, when no hand-written kernel takes the frame
+/// or one of its coefficients is not finite.
+pub fn colour_row(
+    level: SimdLevel,
+    fs: &Ctx<'_>,
+    obj: &[u16],
+    fb: &[f32],
+    powers: &[f32],
+    rgba: &mut [u32],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if !fs.lanes.finite {
+            return false;
+        }
+        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
+            if super::avx512::takes(fs) {
+                // SAFETY: the CPU has the features, checked just above, and
+                // `takes` holds; the coefficients are finite.
+                unsafe { super::avx512::colour_row(fs, obj, fb, powers, rgba) };
+                return true;
+            }
+            return false;
+        }
+        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) && super::avx2::takes(fs) {
+            // SAFETY: as above.
+            unsafe { super::avx2::colour_row(fs, obj, fb, powers, rgba) };
+            return true;
+        }
+    }
+    let _ = (level, fs, obj, fb, powers, rgba);
+    false
 }
 
 #[cfg(target_arch = "x86_64")]

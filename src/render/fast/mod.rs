@@ -317,6 +317,23 @@ impl FastScene {
         l.counts = counts;
     }
 
+    /// Whether only colours changed since `last`: the same settings,
+    /// objects, exponents and specular terms, only their coefficients (light
+    /// colours and intensities, material colours and `ka`, `kd`, `ks`
+    /// while no `ks` goes to or from 0), and last frame clean. The factors,
+    /// the specular powers and the counts then all stand.
+    pub(crate) fn colours_only_since(&self, last: &LastShade) -> bool {
+        self.flags() == last.flags
+            && self.objects.len() == last.objects.len()
+            && self.coef.len() == last.coef.len()
+            && last.counts.non_finite == 0
+            && self
+                .objects
+                .iter()
+                .zip(&last.objects)
+                .all(|(o, p)| o.shape == p.shape && o.n == p.n && o.ks_pos == p.ks_pos)
+    }
+
     /// The objects whose shading changed since `last` (a bit each), when a
     /// partial re-shade gives the same frame as a full one: same settings,
     /// at most 64 objects, every constant finite, no object whose `ks` went
@@ -708,6 +725,15 @@ pub struct FastBuffers {
     t: Lines,
     /// The factor planes, row-interleaved.
     factors: Lines,
+    /// The specular power of each light (`w * base^n`, one plane per light,
+    /// row-interleaved) as the last full re-shade by a hand-written kernel
+    /// stored them, for a colour re-shade ([`colour_pass`]); empty until
+    /// one is needed.
+    powers: Lines,
+    /// Whether `powers` are those of the cached factors and of the last
+    /// frame's exponents (the renderer forgets them when an exponent
+    /// changes; new factors forget them in [`FastBuffers::fit`]).
+    powers_valid: bool,
     /// Pixels whose primary ray hit (from the last primary pass).
     pub hits: u64,
 }
@@ -716,7 +742,19 @@ impl FastBuffers {
     /// Bytes held.
     #[must_use]
     pub fn bytes(&self) -> usize {
-        self.obj.capacity() * 2 + self.t.bytes() + self.factors.bytes()
+        self.obj.capacity() * 2 + self.t.bytes() + self.factors.bytes() + self.powers.bytes()
+    }
+
+    /// Whether the stored specular powers are valid for a colour re-shade.
+    #[must_use]
+    pub fn powers_valid(&self) -> bool {
+        self.powers_valid
+    }
+
+    /// Forgets the specular powers: an exponent, a specular term or a
+    /// setting changed (new factors forget them by themselves).
+    pub fn forget_powers(&mut self) {
+        self.powers_valid = false;
     }
 
     /// The factor planes, row-interleaved (`planes` planes of `width`
@@ -745,6 +783,8 @@ impl FastBuffers {
             self.t.fit(n);
         }
         self.factors.fit(planes * n);
+        // New factors: the powers are stale.
+        self.powers_valid = false;
     }
 }
 
@@ -820,44 +860,111 @@ pub(crate) fn geometry_pass(
     }
 }
 
-/// Runs the shade pass over every row.
+/// Runs the shade pass over every row. With `keep_powers` (a hand-written
+/// kernel takes the frame, nothing secondary, no linear copy: the caller
+/// checks), the specular powers are stored too, for a [`colour_pass`] to
+/// come.
 pub(crate) fn shade_pass(
     level: SimdLevel,
     fs: &Ctx<'_>,
-    bufs: &FastBuffers,
+    bufs: &mut FastBuffers,
     secondary: &[Vec3],
     rgba: &mut [u8],
     linear: &mut [Vec3],
+    keep_powers: bool,
 ) -> RowCounts {
     let w = fs.cam.w;
     let stride = fs.planes.max(1) * w;
+    let lights = fs.lights.len();
+    let keep_powers = keep_powers && lights > 0 && linear.is_empty() && secondary.is_empty();
+    if keep_powers {
+        bufs.powers_valid = false;
+        bufs.powers.fit(lights * bufs.obj.len());
+    }
+    let FastBuffers {
+        obj,
+        factors,
+        powers,
+        ..
+    } = &mut *bufs;
+    let (obj, factors) = (&obj[..], factors.get());
     let sec = |y: usize| secondary.get(y * w..(y + 1) * w);
     let row = |y: usize| {
         (
-            bufs.obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
-            bufs.factors()
-                .get(y * stride..(y + 1) * stride)
-                .unwrap_or(&[]),
+            obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
+            factors.get(y * stride..(y + 1) * stride).unwrap_or(&[]),
         )
     };
-    with_pixels(rgba, |px| {
-        if linear.is_empty() {
-            px.par_chunks_mut(w)
-                .enumerate()
-                .map(|(y, px)| {
-                    let (obj, fb) = row(y);
-                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, None)
-                })
-                .reduce(RowCounts::default, RowCounts::merged)
-        } else {
+    let counts = with_pixels(rgba, |px| {
+        if !linear.is_empty() {
             px.par_chunks_mut(w)
                 .zip(linear.par_chunks_mut(w))
                 .enumerate()
                 .map(|(y, (px, lin))| {
                     let (obj, fb) = row(y);
-                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, Some(lin))
+                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, Some(lin), None)
+                })
+                .reduce(RowCounts::default, RowCounts::merged)
+        } else if keep_powers {
+            px.par_chunks_mut(w)
+                .zip(powers.get_mut().par_chunks_mut(lights * w))
+                .enumerate()
+                .map(|(y, (px, pw))| {
+                    let (obj, fb) = row(y);
+                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, None, Some(pw))
+                })
+                .reduce(RowCounts::default, RowCounts::merged)
+        } else {
+            px.par_chunks_mut(w)
+                .enumerate()
+                .map(|(y, px)| {
+                    let (obj, fb) = row(y);
+                    dispatch::shade_row(level, fs, obj, fb, sec(y), px, None, None)
                 })
                 .reduce(RowCounts::default, RowCounts::merged)
         }
+    });
+    if keep_powers {
+        bufs.powers_valid = true;
+    }
+    counts
+}
+
+/// The colour re-shade: every row's pixels after an edit of light colours
+/// and intensities only (nothing moved, no exponent changed), from the
+/// diffuse factors and the specular powers the last [`shade_pass`] kept.
+/// False, with nothing done, when no hand-written kernel takes the frame or
+/// its coefficients are not all finite; the caller then runs
+/// [`shade_pass`]. The counts are those of that last pass: a light's colour
+/// changes no factor.
+pub(crate) fn colour_pass(
+    level: SimdLevel,
+    fs: &Ctx<'_>,
+    bufs: &FastBuffers,
+    rgba: &mut [u8],
+) -> bool {
+    let w = fs.cam.w;
+    let stride = fs.planes.max(1) * w;
+    let lights = fs.lights.len();
+    if !bufs.powers_valid || lights == 0 || !hand_written(level, fs) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if !fs.lanes.finite {
+        return false;
+    }
+    let (obj, factors, powers) = (&bufs.obj[..], bufs.factors(), bufs.powers.get());
+    with_pixels(rgba, |px| {
+        px.par_chunks_mut(w)
+            .zip(powers.par_chunks(lights * w))
+            .enumerate()
+            .map(|(y, (px, pw))| {
+                let obj = obj.get(y * w..(y + 1) * w).unwrap_or(&[]);
+                let fb = factors.get(y * stride..(y + 1) * stride).unwrap_or(&[]);
+                dispatch::colour_row(level, fs, obj, fb, pw, px)
+            })
+            // (Every row, even after one that could not: the caller then
+            // shades the whole frame again.)
+            .reduce(|| true, |a, b| a && b)
     })
 }

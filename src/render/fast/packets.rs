@@ -429,7 +429,9 @@ impl Shade {
     }
 
     /// Adds light `li`'s terms, in the order of the generic kernel's
-    /// `shade_lanes`, and counts them.
+    /// `shade_lanes`, and counts them; the light's specular power
+    /// (`wt * base^n`, what the term multiplies `ks Is Cs` by) if the
+    /// specular term was added, `None` if it adds exactly 0 here.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn add(
@@ -442,14 +444,15 @@ impl Shade {
         ids: I,
         hit: K,
         counts: &mut Counts,
-    ) {
+    ) -> Option<V> {
         if lt.plane_dw.is_some() && fs.diffuse {
             self.diffuse(tb, li, f.dw, (ids, hit), tb.nums.kd_finite[li], counts);
         }
+        let mut power = None;
         if lt.plane_ls.is_some() && any(self.shiny) {
             let wt = lt.plane_w.is_some().then_some(f.wt);
             let finite = tb.nums.ks_finite[li];
-            self.specular(tb, li, (f.ls, wt), ids, finite, counts);
+            power = self.specular(tb, li, (f.ls, wt), ids, finite, counts);
         }
         if !tb.nums.bounded {
             self.acc = V3 {
@@ -458,6 +461,7 @@ impl Shade {
                 z: cap(self.acc.z, f32::MAX),
             };
         }
+        power
     }
 
     /// Adds light `li`'s diffuse term (factor `dw`) and counts it. A term
@@ -487,7 +491,8 @@ impl Shade {
     /// Adds light `li`'s specular term and counts it: `ls` is `log2` of the
     /// specular base, `wt` the light's weight if it keeps one (a weight of
     /// 1 otherwise). Skipped, as [`Shade::diffuse`], when no shiny lane has
-    /// a highlight and the coefficients are `finite`.
+    /// a highlight and the coefficients are `finite`; the power it added
+    /// otherwise.
     #[inline(always)]
     fn specular(
         &mut self,
@@ -497,10 +502,10 @@ impl Shade {
         ids: I,
         finite: bool,
         counts: &mut Counts,
-    ) {
+    ) -> Option<V> {
         let mut lit = gt(ls, splat(LS_ZERO));
         if finite && none(self.shiny & lit) {
-            return;
+            return None;
         }
         let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
         let w = match wt {
@@ -513,6 +518,7 @@ impl Shade {
         let sp = mul(exp2(mul(ls, self.n)), w);
         self.acc = self.acc.add_scaled(ks, sp);
         counts.specular += pop(self.shiny & lit);
+        Some(sp)
     }
 
     /// The packet's RGBA words; non-finite lanes counted.
@@ -979,7 +985,7 @@ fn packet(
             };
             store_factors(f, planes, x0);
             if rgba.is_some() {
-                sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
+                let _ = sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
             }
         }
         if rgba.is_some() {
@@ -1004,45 +1010,83 @@ fn packet(
 /// The shade pass of row `y` from the cached ids and factors, as
 /// [`kernel::shade_row`] computes it (without reflection, refraction or a
 /// linear copy: those rows go to the generic kernel): the body of this
-/// module's `shade_row`.
+/// module's `shade_row`. With `powers` (the row's planes of specular
+/// powers, one per light: see [`colour_lanes`]), each light's power is
+/// stored there too, 0 where its term adds nothing.
 #[inline(always)]
-fn shade_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], rgba: &mut [u32]) -> RowCounts {
+fn shade_lanes(
+    fs: &Ctx<'_>,
+    obj_row: &[u16],
+    fb: &[f32],
+    rgba: &mut [u32],
+    powers: Option<&mut [f32]>,
+) -> RowCounts {
     let w = fs.cam.w;
     let tb = Tables::new(fs);
     let mut counts = Counts::default();
     let mut generic = Tally::<W>::default();
     let rows = LightRows::new(fs, fb);
+    let mut out = PowerRows::new(fs, powers);
     let mut x0 = 0;
     while x0 < w {
         let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
             (Some(o), Some(px)) => {
-                shade_packet(fs, &tb, load_ids(o), &rows, x0, px, &mut counts);
+                let at = (&rows, x0);
+                shade_packet(fs, &tb, load_ids(o), at, px, &mut out, &mut counts);
                 true
             }
             _ => false,
         };
         if !done {
+            // (No powers here: `colour_lanes` hands these packets to the
+            // generic kernel too.)
             kernel::shade_one::<W, true>(fs, x0, obj_row, fb, None, rgba, None, &mut generic);
         }
         x0 += W;
+    }
+    if out.any {
+        // The powers may have been streamed: ordered before the row is
+        // reported done.
+        fence();
     }
     let mut c = merge(fs, counts, generic);
     c.evals = 0;
     c
 }
 
-/// Whether a packet shows an object of a partial re-shade (`fs.dirty`).
-#[inline(always)]
-fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
-    let mut d = fs.dirty;
-    while d != 0 {
-        let k = d.trailing_zeros();
-        if any(ieq(ids, isplat(k as i32)) & hit) {
-            return true;
+/// The rows of the specular powers' planes a re-shade writes, per light
+/// (`None` for none).
+struct PowerRows<'a> {
+    rows: [Option<&'a mut [f32]>; MAX_LIGHTS],
+    any: bool,
+}
+
+impl<'a> PowerRows<'a> {
+    #[inline(always)]
+    fn new(fs: &Ctx<'_>, powers: Option<&'a mut [f32]>) -> Self {
+        let mut rows: [Option<&'a mut [f32]>; MAX_LIGHTS] = Default::default();
+        let mut any = false;
+        if let Some(p) = powers {
+            for (slot, plane) in rows.iter_mut().zip(p.chunks_exact_mut(fs.cam.w.max(1))) {
+                *slot = Some(plane);
+                any = true;
+            }
         }
-        d &= d - 1;
+        Self { rows, any }
     }
-    false
+
+    /// Stores light `li`'s powers of packet `x0` (0 for `None`).
+    #[inline(always)]
+    fn store(&mut self, li: usize, x0: usize, power: Option<V>) {
+        if let Some(c) = self
+            .rows
+            .get_mut(li)
+            .and_then(|r| r.as_deref_mut())
+            .and_then(|r| chunk_mut(r, x0))
+        {
+            store_line(power.unwrap_or(splat(0.0)), c);
+        }
+    }
 }
 
 /// One packet of [`shade_row`].
@@ -1051,9 +1095,9 @@ fn shade_packet(
     fs: &Ctx<'_>,
     tb: &Tables,
     ids: I,
-    rows: &LightRows,
-    x0: usize,
+    (rows, x0): (&LightRows, usize),
     px: &mut [u32; W],
+    powers: &mut PowerRows,
     counts: &mut Counts,
 ) {
     let hit = ine(ids, isplat(MISS));
@@ -1075,9 +1119,100 @@ fn shade_packet(
             ls: load_plane(planes[1], x0, LS_ZERO),
             wt: load_plane(planes[2], x0, 1.0),
         };
-        sh.add(fs, tb, li, lt, f, ids, hit, counts);
+        let power = sh.add(fs, tb, li, lt, f, ids, hit, counts);
+        if powers.any {
+            powers.store(li, x0, power);
+        }
     }
     store_words(sh.finish(fs, tb, hit, counts), px);
+}
+
+/// Whether a packet shows an object of a partial re-shade (`fs.dirty`).
+#[inline(always)]
+fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
+    let mut d = fs.dirty;
+    while d != 0 {
+        let k = d.trailing_zeros();
+        if any(ieq(ids, isplat(k as i32)) & hit) {
+            return true;
+        }
+        d &= d - 1;
+    }
+    false
+}
+
+/// A colour re-shade of row `y`: the pixels of [`shade_lanes`] after an
+/// edit of light colours and intensities only, from the ids, the diffuse
+/// factors and the specular powers that the re-shade before stored
+/// (`powers`, see [`shade_lanes`]). Such an edit changes only the
+/// coefficients (`kd Is Cd`, `ks Is Cs`, the ambient term), so each term
+/// is one multiply-add per channel: no power to raise, no test, no count
+/// (the caller keeps the counts, which do not depend on the colours).
+///
+/// The words are [`shade_lanes`]' own, bit for bit, for a frame whose
+/// coefficients are all finite (`LaneTables::finite`, which the caller
+/// checks): a term it skips adds `c * 0`, exactly 0, here, and the others
+/// are the same multiply-adds in the same order of the same numbers.
+#[inline(always)]
+fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba: &mut [u32]) {
+    let w = fs.cam.w;
+    let tb = Tables::new(fs);
+    let rows = LightRows::new(fs, fb);
+    let mut ks_rows: [Option<&[f32]>; MAX_LIGHTS] = [None; MAX_LIGHTS];
+    for ((slot, lt), plane) in ks_rows
+        .iter_mut()
+        .zip(&fs.lights)
+        .zip(powers.chunks_exact(w.max(1)))
+    {
+        if lt.plane_ls.is_some() {
+            *slot = Some(plane);
+        }
+    }
+    let mut generic = Tally::<W>::default();
+    let mut x0 = 0;
+    while x0 < w {
+        let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
+            (Some(o), Some(px)) => {
+                colour_packet(fs, &tb, load_ids(o), (&rows, &ks_rows, x0), px);
+                true
+            }
+            _ => false,
+        };
+        if !done {
+            kernel::shade_one::<W, true>(fs, x0, obj_row, fb, None, rgba, None, &mut generic);
+        }
+        x0 += W;
+    }
+}
+
+/// One packet of [`colour_lanes`].
+#[inline(always)]
+fn colour_packet(
+    fs: &Ctx<'_>,
+    tb: &Tables,
+    ids: I,
+    (rows, powers, x0): (&LightRows, &[Option<&[f32]>; MAX_LIGHTS], usize),
+    px: &mut [u32; W],
+) {
+    let hit = ine(ids, isplat(MISS));
+    if none(hit) {
+        if !fs.keep_background {
+            store_words(isplat(fs.background_rgba as i32), px);
+        }
+        return;
+    }
+    let mut sh = Shade::new(fs, tb, ids, hit);
+    for (li, ((lt, planes), power)) in fs.lights.iter().zip(&rows.0).zip(powers).enumerate() {
+        if lt.plane_dw.is_some() && fs.diffuse {
+            let kd = sh.coef(&tb.kd[li], &tb.nums.kd[li], ids);
+            sh.acc = sh.acc.add_scaled(kd, load_plane(planes[0], x0, 0.0));
+        }
+        if power.is_some() {
+            let ks = sh.coef(&tb.ks[li], &tb.nums.ks[li], ids);
+            sh.acc = sh.acc.add_scaled(ks, load_plane(*power, x0, 0.0));
+        }
+    }
+    store_words(rgba_words(fs, sh.acc, hit), px);
 }
 
 /// The factor planes of a row, per light (`dw`, `ls`, `wt`; `None` where
