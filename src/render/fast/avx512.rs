@@ -48,6 +48,17 @@
 //!   looks each lane's coefficients up in 16-entry tables (`vpermps`, hence
 //!   at most 16 objects) and is shaded once; a packet of one object (most)
 //!   broadcasts them. The tables are made once per frame.
+//! * **Colour re-shades from stored powers**: a full re-shade also stores
+//!   each light's specular power (`w * base^n`, one plane per light), and
+//!   an edit of light colours or intensities only (a light's slider: the
+//!   factors, the exponents and the counts all stand) is then one
+//!   multiply-add per term and channel (`colour_lanes`), bit for bit the
+//!   re-shade's words. Measured on the AVX2 machine (Zen 2, 1920x1080, 2
+//!   threads, three rounds alternating): 2.58-2.68 -> 1.81-1.93 ms a
+//!   colour edit. The first colour edit after new factors pays for the
+//!   stores (and, the first time at a size, for the plane's fresh pages:
+//!   9 ms with 4 KB pages, 22 ms with huge pages, once); memory: 4 bytes
+//!   per pixel and light more, from that edit on.
 //!
 //! What did not help, measured and left out: software prefetching of the
 //! factor planes; a per-packet bit saying which planes are all zero, so

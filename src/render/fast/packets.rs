@@ -366,6 +366,24 @@ struct Factors {
     wt: V,
 }
 
+/// The object of every hit lane, if one object is: that of the first hit
+/// lane, if it is every hit lane's. A packet of one object (most) then
+/// broadcasts its coefficients instead of looking them up.
+#[inline(always)]
+fn single_object(fs: &Ctx<'_>, ids: I, hit: K) -> Option<usize> {
+    let mut single = None;
+    for k in 0..fs.objects.len().min(W) {
+        let mk = ieq(ids, isplat(k as i32)) & hit;
+        if any(mk) {
+            if same(mk, hit) {
+                single = Some(k);
+            }
+            break;
+        }
+    }
+    single
+}
+
 /// The colour of a packet, summed light by light.
 struct Shade {
     acc: V3,
@@ -380,7 +398,9 @@ impl Shade {
     #[inline(always)]
     fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K) -> Self {
         // The object of the first hit lane: if it is every hit lane's, the
-        // packet shows one object.
+        // packet shows one object. (The loop of `single_object`, written
+        // out: calling it here made the full frame 2-3 % slower, 0.7 %
+        // more instructions, the compiler's choices in the row function.)
         let mut single = None;
         for k in 0..fs.objects.len().min(W) {
             let mk = ieq(ids, isplat(k as i32)) & hit;
@@ -1158,24 +1178,36 @@ fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba:
     let w = fs.cam.w;
     let tb = Tables::new(fs);
     let rows = LightRows::new(fs, fb);
-    let mut ks_rows: [Option<&[f32]>; MAX_LIGHTS] = [None; MAX_LIGHTS];
-    for ((slot, lt), plane) in ks_rows
-        .iter_mut()
-        .zip(&fs.lights)
-        .zip(powers.chunks_exact(w.max(1)))
-    {
-        if lt.plane_ls.is_some() {
-            *slot = Some(plane);
+    // The row's terms in the re-shade's order (per light: diffuse, then
+    // specular), each a coefficient table and its plane of `w` factors.
+    let mut terms = ColourTerms {
+        w,
+        terms: [None; 2 * MAX_LIGHTS],
+    };
+    let mut slots = terms.terms.iter_mut();
+    let mut power_rows = powers.chunks_exact(w.max(1));
+    for (li, (lt, planes)) in fs.lights.iter().zip(&rows.0).enumerate() {
+        let power = power_rows.next();
+        let (Some(kd), Some(ks)) = (tb.kd.get(li), tb.ks.get(li)) else {
+            break;
+        };
+        let (kd_nums, ks_nums) = (&tb.nums.kd[li], &tb.nums.ks[li]);
+        let diffuse = planes[0].filter(|_| lt.plane_dw.is_some() && fs.diffuse);
+        let specular = power.filter(|_| lt.plane_ls.is_some());
+        for term in [
+            diffuse.map(|p| (kd, kd_nums, p)),
+            specular.map(|p| (ks, ks_nums, p)),
+        ] {
+            if let (Some(t), Some(slot)) = (term.filter(|t| t.2.len() == w), slots.next()) {
+                *slot = Some(t);
+            }
         }
     }
     let mut generic = Tally::<W>::default();
     let mut x0 = 0;
     while x0 < w {
         let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
-            (Some(o), Some(px)) => {
-                colour_packet(fs, &tb, load_ids(o), (&rows, &ks_rows, x0), px);
-                true
-            }
+            (Some(o), Some(px)) => colour_packet(fs, &tb, load_ids(o), (&terms, x0), px),
             _ => false,
         };
         if !done {
@@ -1185,34 +1217,57 @@ fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba:
     }
 }
 
-/// One packet of [`colour_lanes`].
+/// A coefficient table (in registers and as numbers) and its row of
+/// factors (`w` of them).
+type ColourTerm<'a> = (&'a [V; 3], &'a [[f32; TABLE]; 3], &'a [f32]);
+
+/// The terms of a colour re-shade's row, in their order; every plane has
+/// exactly `w` factors.
+struct ColourTerms<'a> {
+    w: usize,
+    terms: [Option<ColourTerm<'a>>; 2 * MAX_LIGHTS],
+}
+
+/// One packet of [`colour_lanes`]; false (nothing done) if the row has not
+/// the packet's `W` pixels.
 #[inline(always)]
 fn colour_packet(
     fs: &Ctx<'_>,
     tb: &Tables,
     ids: I,
-    (rows, powers, x0): (&LightRows, &[Option<&[f32]>; MAX_LIGHTS], usize),
+    (terms, x0): (&ColourTerms, usize),
     px: &mut [u32; W],
-) {
+) -> bool {
+    if x0 > terms.w || W > terms.w - x0 {
+        return false;
+    }
     let hit = ine(ids, isplat(MISS));
     if none(hit) {
         if !fs.keep_background {
             store_words(isplat(fs.background_rgba as i32), px);
         }
-        return;
+        return true;
     }
-    let mut sh = Shade::new(fs, tb, ids, hit);
-    for (li, ((lt, planes), power)) in fs.lights.iter().zip(&rows.0).zip(powers).enumerate() {
-        if lt.plane_dw.is_some() && fs.diffuse {
-            let kd = sh.coef(&tb.kd[li], &tb.nums.kd[li], ids);
-            sh.acc = sh.acc.add_scaled(kd, load_plane(planes[0], x0, 0.0));
-        }
-        if power.is_some() {
-            let ks = sh.coef(&tb.ks[li], &tb.nums.ks[li], ids);
-            sh.acc = sh.acc.add_scaled(ks, load_plane(*power, x0, 0.0));
-        }
+    // (Only the ambient term and the coefficients of `Shade::new`: no
+    // exponent, no specular lanes.)
+    let single = single_object(fs, ids, hit);
+    let mut acc = match single {
+        Some(k) => splat3(&tb.nums.amb, k),
+        None => lookup3(&tb.amb, ids),
+    };
+    for &(table, numbers, plane) in terms.terms.iter().map_while(Option::as_ref) {
+        let c = match single {
+            Some(k) => splat3(numbers, k),
+            None => lookup3(table, ids),
+        };
+        debug_assert!(x0 + W <= plane.len());
+        // SAFETY: `plane` has `w` factors (`ColourTerms`) and
+        // `x0 + W <= w` (above): the `W` floats from `x0` are in it.
+        let f = load(unsafe { &*plane.as_ptr().add(x0).cast::<[f32; W]>() });
+        acc = acc.add_scaled(c, f);
     }
-    store_words(rgba_words(fs, sh.acc, hit), px);
+    store_words(rgba_words(fs, acc, hit), px);
+    true
 }
 
 /// The factor planes of a row, per light (`dw`, `ls`, `wt`; `None` where
