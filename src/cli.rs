@@ -930,6 +930,25 @@ fn bench_speed(
         }
         r.render(&edited, w, h);
     });
+    // The first light-colour edit after an exponent changed (the start of a
+    // light's drag): a full re-shade that also stores the specular powers
+    // for the colour re-shades that follow. Untimed: the exponent's edit.
+    let mut edited = scene.clone();
+    let reshade_light_first: Vec<f64> = (0..runs)
+        .map(|i| {
+            if let Some(m) = edited.materials.first_mut() {
+                m.n += if i % 2 == 0 { 1.0 } else { -1.0 };
+            }
+            r.render(&edited, w, h);
+            let k = if i % 2 == 0 { 0.9 } else { 1.0 / 0.9 };
+            for l in &mut edited.lights {
+                l.color *= k;
+            }
+            let t0 = Instant::now();
+            r.render(&edited, w, h);
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
     // A light move (every point light, sideways): lighting and shade.
     let mut edited = scene.clone();
     let relight = time_runs(runs, |i| {
@@ -950,6 +969,7 @@ fn bench_speed(
         "full_frame_ms": summary(full),
         "reshade_ms": summary(reshade),
         "reshade_light_ms": summary(reshade_light),
+        "reshade_light_first_ms": summary(reshade_light_first),
         "relight_ms": summary(relight),
         "cache_mb": r.cache_bytes() as f64 / 1e6,
     });
@@ -965,6 +985,7 @@ fn bench_speed(
             ("full_frame_ms", "full frame        "),
             ("reshade_ms", "re-shade material "),
             ("reshade_light_ms", "re-shade lights   "),
+            ("reshade_light_first_ms", "  (first of a drag)"),
             ("relight_ms", "move a light      "),
         ] {
             let v = &out[key];

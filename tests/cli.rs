@@ -232,3 +232,47 @@ fn bad_input_fails_cleanly() {
     ]);
     assert_clean_failure(&o, "cannot write PNG");
 }
+
+/// `bench speed --json` prints the contract's keys (`size`, `threads`,
+/// `full_frame_ms` and `reshade_ms` with median, min and max) and the ones it
+/// adds, each a summary of positive milliseconds.
+#[test]
+fn bench_speed_prints_the_json_of_the_contract() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "bench",
+            "speed",
+            "--size",
+            "64x48",
+            "--runs",
+            "3",
+            "--threads",
+            "2",
+            "--json",
+        ])
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["size"], serde_json::json!([64, 48]), "{v}");
+    assert_eq!(v["threads"], 2, "{v}");
+    for key in [
+        "full_frame_ms",
+        "reshade_ms",
+        "reshade_light_ms",
+        "reshade_light_first_ms",
+        "relight_ms",
+    ] {
+        let s = &v[key];
+        let (lo, mid, hi) = (
+            s["min"].as_f64().unwrap_or(-1.0),
+            s["median"].as_f64().unwrap_or(-1.0),
+            s["max"].as_f64().unwrap_or(-1.0),
+        );
+        assert!(0.0 < lo && lo <= mid && mid <= hi, "{key}: {s}");
+    }
+}
