@@ -96,10 +96,17 @@ pub fn shade_row(
 /// `colour_lanes`).
 ///
 /// Callers make sure of what [`geometry_row`] needs, and that every
-/// coefficient of the frame is finite.
+/// coefficient of the frame is finite. False, with nothing done, if the row
+/// buffers do not fit the frame.
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-pub fn colour_row(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba: &mut [u32]) {
-    colour_lanes(fs, obj_row, fb, powers, rgba);
+pub fn colour_row(
+    fs: &Ctx<'_>,
+    obj_row: &[u16],
+    fb: &[f32],
+    powers: &[f32],
+    rgba: &mut [u32],
+) -> bool {
+    colour_lanes(fs, obj_row, fb, powers, rgba)
 }
 
 /// The sRGB encoding of a colour, out of line (sRGB frames are rare).

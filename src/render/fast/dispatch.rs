@@ -130,8 +130,9 @@ pub fn shade_row(
 
 /// The colour re-shade of one row (an edit of light colours only) from the
 /// specular powers that the hand-written kernel's [`shade_row`] stored;
-/// false, with nothing done, when no hand-written kernel takes the frame
-/// or one of its coefficients is not finite.
+/// false, with nothing done, when no hand-written kernel takes the frame,
+/// one of its coefficients is not finite or the row's buffers do not fit
+/// it.
 pub fn colour_row(
     level: SimdLevel,
     fs: &Ctx<'_>,
@@ -149,15 +150,13 @@ pub fn colour_row(
             if super::avx512::takes(fs) {
                 // SAFETY: the CPU has the features, checked just above, and
                 // `takes` holds; the coefficients are finite.
-                unsafe { super::avx512::colour_row(fs, obj, fb, powers, rgba) };
-                return true;
+                return unsafe { super::avx512::colour_row(fs, obj, fb, powers, rgba) };
             }
             return false;
         }
         if level != SimdLevel::Baseline && available(SimdLevel::Avx2) && super::avx2::takes(fs) {
             // SAFETY: as above.
-            unsafe { super::avx2::colour_row(fs, obj, fb, powers, rgba) };
-            return true;
+            return unsafe { super::avx2::colour_row(fs, obj, fb, powers, rgba) };
         }
     }
     let _ = (level, fs, obj, fb, powers, rgba);

@@ -1173,8 +1173,16 @@ fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
 /// coefficients are all finite (`LaneTables::finite`, which the caller
 /// checks): a term it skips adds `c * 0`, exactly 0, here, and the others
 /// are the same multiply-adds in the same order of the same numbers.
+/// False, with nothing done, if a term has no plane in the row buffers
+/// (they do not fit the frame).
 #[inline(always)]
-fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba: &mut [u32]) {
+fn colour_lanes(
+    fs: &Ctx<'_>,
+    obj_row: &[u16],
+    fb: &[f32],
+    powers: &[f32],
+    rgba: &mut [u32],
+) -> bool {
     let w = fs.cam.w;
     let tb = Tables::new(fs);
     let rows = LightRows::new(fs, fb);
@@ -1192,14 +1200,12 @@ fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba:
             break;
         };
         let (kd_nums, ks_nums) = (&tb.nums.kd[li], &tb.nums.ks[li]);
-        let diffuse = planes[0].filter(|_| lt.plane_dw.is_some() && fs.diffuse);
-        let specular = power.filter(|_| lt.plane_ls.is_some());
-        for term in [
-            diffuse.map(|p| (kd, kd_nums, p)),
-            specular.map(|p| (ks, ks_nums, p)),
-        ] {
-            if let (Some(t), Some(slot)) = (term.filter(|t| t.2.len() == w), slots.next()) {
-                *slot = Some(t);
+        let diffuse = (lt.plane_dw.is_some() && fs.diffuse).then_some((kd, kd_nums, planes[0]));
+        let specular = lt.plane_ls.is_some().then_some((ks, ks_nums, power));
+        for (table, numbers, plane) in [diffuse, specular].into_iter().flatten() {
+            match (plane.filter(|p| p.len() == w), slots.next()) {
+                (Some(p), Some(slot)) => *slot = Some((table, numbers, p)),
+                _ => return false,
             }
         }
     }
@@ -1215,6 +1221,7 @@ fn colour_lanes(fs: &Ctx<'_>, obj_row: &[u16], fb: &[f32], powers: &[f32], rgba:
         }
         x0 += W;
     }
+    true
 }
 
 /// A coefficient table (in registers and as numbers) and its row of
