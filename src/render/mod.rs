@@ -443,13 +443,9 @@ impl Renderer {
 
         self.frame.width = width;
         self.frame.height = height;
-        if self.frame.rgba.capacity() < n * 4 {
-            // A larger frame: its pixels are all drawn anew, so the old ones
-            // need no copy; the new buffer asks for huge pages first.
-            self.frame.rgba = Vec::with_capacity(n * 4);
-            fast::pages::advise_huge(self.frame.rgba.as_ptr(), n * 4);
-        }
-        self.frame.rgba.resize(n * 4, 255);
+        // (A larger frame's pixels are all drawn anew: its buffer is made
+        // afresh, on huge pages, as the cache's are.)
+        fast::fit(&mut self.frame.rgba, n * 4, 255);
         if self.keep_linear {
             self.frame.linear.resize(n, Vec3::ZERO);
         } else {
@@ -600,9 +596,10 @@ impl Renderer {
         }
     }
 
-    /// The colour re-shade ([`fast::colour_pass`]) when the stored specular
-    /// powers hold (the caller checked that only colours changed since the
-    /// last frame): the last frame's counts, or `None` (nothing done).
+    /// The colour re-shade ([`fast::colour_pass`], which checks that the
+    /// stored specular powers hold; the caller checked that only colours
+    /// changed since the last frame): the last frame's counts, or `None`
+    /// (the frame is to be shaded in full).
     fn colour_pass(
         &mut self,
         scene: &Scene,
@@ -612,7 +609,7 @@ impl Renderer {
         run: Run<'_>,
     ) -> Option<fast::RowCounts> {
         let last = self.fast_last.as_ref()?;
-        if !fuse || !self.fast.powers_valid() {
+        if !fuse {
             return None;
         }
         let counts = last.counts;

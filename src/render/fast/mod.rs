@@ -52,7 +52,7 @@ mod kernel;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 pub mod math;
-pub(crate) mod pages;
+mod pages;
 pub mod simd;
 
 pub use kernel::MISS16;
@@ -745,12 +745,6 @@ impl FastBuffers {
         self.obj.capacity() * 2 + self.t.bytes() + self.factors.bytes() + self.powers.bytes()
     }
 
-    /// Whether the stored specular powers are valid for a colour re-shade.
-    #[must_use]
-    pub fn powers_valid(&self) -> bool {
-        self.powers_valid
-    }
-
     /// Forgets the specular powers: an exponent, a specular term or a
     /// setting changed (new factors forget them by themselves).
     pub fn forget_powers(&mut self) {
@@ -800,7 +794,7 @@ const LINE: usize = 16;
 ///
 /// A new buffer asks for huge pages before it is first written
 /// ([`pages::advise_huge`]).
-fn fit<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
+pub(crate) fn fit<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
     if v.capacity() < n {
         *v = Vec::new();
         v.reserve_exact(n);
@@ -860,10 +854,25 @@ pub(crate) fn geometry_pass(
     }
 }
 
-/// Runs the shade pass over every row. With `keep_powers` (a hand-written
-/// kernel takes the frame, nothing secondary, no linear copy: the caller
-/// checks), the specular powers are stored too, for a [`colour_pass`] to
-/// come.
+/// The ids and the factor planes of row `y`.
+fn row_buffers<'a>(
+    fs: &Ctx<'_>,
+    obj: &'a [u16],
+    factors: &'a [f32],
+    y: usize,
+) -> (&'a [u16], &'a [f32]) {
+    let w = fs.cam.w;
+    let stride = fs.planes.max(1) * w;
+    (
+        obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
+        factors.get(y * stride..(y + 1) * stride).unwrap_or(&[]),
+    )
+}
+
+/// Runs the shade pass over every row. With `keep_powers` (the caller: a
+/// hand-written kernel takes the frame), and nothing secondary and no
+/// linear copy, the specular powers are stored too, for a [`colour_pass`]
+/// to come.
 pub(crate) fn shade_pass(
     level: SimdLevel,
     fs: &Ctx<'_>,
@@ -874,7 +883,6 @@ pub(crate) fn shade_pass(
     keep_powers: bool,
 ) -> RowCounts {
     let w = fs.cam.w;
-    let stride = fs.planes.max(1) * w;
     let lights = fs.lights.len();
     let keep_powers = keep_powers && lights > 0 && linear.is_empty() && secondary.is_empty();
     if keep_powers {
@@ -889,12 +897,7 @@ pub(crate) fn shade_pass(
     } = &mut *bufs;
     let (obj, factors) = (&obj[..], factors.get());
     let sec = |y: usize| secondary.get(y * w..(y + 1) * w);
-    let row = |y: usize| {
-        (
-            obj.get(y * w..(y + 1) * w).unwrap_or(&[]),
-            factors.get(y * stride..(y + 1) * stride).unwrap_or(&[]),
-        )
-    };
+    let row = |y: usize| row_buffers(fs, obj, factors, y);
     let counts = with_pixels(rgba, |px| {
         if !linear.is_empty() {
             px.par_chunks_mut(w)
@@ -933,8 +936,9 @@ pub(crate) fn shade_pass(
 /// The colour re-shade: every row's pixels after an edit of light colours
 /// and intensities only (nothing moved, no exponent changed), from the
 /// diffuse factors and the specular powers the last [`shade_pass`] kept.
-/// False, with nothing done, when no hand-written kernel takes the frame or
-/// its coefficients are not all finite; the caller then runs
+/// False when there are no such powers or no hand-written kernel takes the
+/// frame (nothing done), or when a row could not be done
+/// ([`dispatch::colour_row`]: a coefficient not finite); the caller then runs
 /// [`shade_pass`]. The counts are those of that last pass: a light's colour
 /// changes no factor.
 pub(crate) fn colour_pass(
@@ -944,13 +948,8 @@ pub(crate) fn colour_pass(
     rgba: &mut [u8],
 ) -> bool {
     let w = fs.cam.w;
-    let stride = fs.planes.max(1) * w;
     let lights = fs.lights.len();
     if !bufs.powers_valid || lights == 0 || !hand_written(level, fs) {
-        return false;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if !fs.lanes.finite {
         return false;
     }
     let (obj, factors, powers) = (&bufs.obj[..], bufs.factors(), bufs.powers.get());
@@ -959,8 +958,7 @@ pub(crate) fn colour_pass(
             .zip(powers.par_chunks(lights * w))
             .enumerate()
             .map(|(y, (px, pw))| {
-                let obj = obj.get(y * w..(y + 1) * w).unwrap_or(&[]);
-                let fb = factors.get(y * stride..(y + 1) * stride).unwrap_or(&[]);
+                let (obj, fb) = row_buffers(fs, obj, factors, y);
                 dispatch::colour_row(level, fs, obj, fb, pw, px)
             })
             // (Every row, even after one that could not: the caller then

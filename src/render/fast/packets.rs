@@ -384,6 +384,16 @@ fn single_object(fs: &Ctx<'_>, ids: I, hit: K) -> Option<usize> {
     single
 }
 
+/// A coefficient per lane: broadcast for a packet of one object (`single`,
+/// see [`single_object`]), else looked up by each lane's object.
+#[inline(always)]
+fn coef(single: Option<usize>, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids: I) -> V3 {
+    match single {
+        Some(k) => splat3(numbers, k),
+        None => lookup3(table, ids),
+    }
+}
+
 /// The colour of a packet, summed light by light.
 struct Shade {
     acc: V3,
@@ -438,14 +448,10 @@ impl Shade {
         }
     }
 
-    /// A coefficient per lane: broadcast for a packet of one object, else
-    /// looked up by each lane's object.
+    /// A coefficient per lane ([`coef`]).
     #[inline(always)]
     fn coef(&self, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids: I) -> V3 {
-        match self.single {
-            Some(k) => splat3(numbers, k),
-            None => lookup3(table, ids),
-        }
+        coef(self.single, table, numbers, ids)
     }
 
     /// Adds light `li`'s terms, in the order of the generic kernel's
@@ -1258,15 +1264,9 @@ fn colour_packet(
     // (Only the ambient term and the coefficients of `Shade::new`: no
     // exponent, no specular lanes.)
     let single = single_object(fs, ids, hit);
-    let mut acc = match single {
-        Some(k) => splat3(&tb.nums.amb, k),
-        None => lookup3(&tb.amb, ids),
-    };
+    let mut acc = coef(single, &tb.amb, &tb.nums.amb, ids);
     for &(table, numbers, plane) in terms.terms.iter().map_while(Option::as_ref) {
-        let c = match single {
-            Some(k) => splat3(numbers, k),
-            None => lookup3(table, ids),
-        };
+        let c = coef(single, table, numbers, ids);
         debug_assert!(x0 + W <= plane.len());
         // SAFETY: `plane` has `w` factors (`ColourTerms`) and
         // `x0 + W <= w` (above): the `W` floats from `x0` are in it.
