@@ -244,11 +244,11 @@ pub enum PathArg {
 /// `--simd` of `bench speed`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SimdArg {
-    /// 16 lanes, AVX-512.
+    /// AVX-512: one 512-bit register per 16-lane value.
     Avx512,
-    /// 8 lanes, AVX2 and FMA.
+    /// AVX2 and FMA: two 256-bit registers per 16-lane value.
     Avx2,
-    /// 8 lanes, the target's baseline instructions.
+    /// The target's baseline instructions (SSE2 on x86-64), no FMA.
     Baseline,
 }
 

@@ -26,7 +26,7 @@
 //!   calls. This is the readable reference, and the probe's numbers are its
 //!   numbers, bit for bit.
 //! * [`RenderPath::Fast`] (the default), in [`fast`]: the same passes on
-//!   packets of 8 or 16 pixels with SIMD instructions picked at run time. Its
+//!   packets of 16 pixels with SIMD instructions picked at run time. Its
 //!   display bytes are within one code per channel of the scalar path's
 //!   (`tests/fast.rs` checks every preset), at a fraction of the cost.
 

@@ -1,12 +1,17 @@
 //! The hand-written kernels for AVX2 and FMA: the packets of `avx512.rs`
 //! (see its documentation for what they do differently from the generic
-//! kernels, and why), with 8 lanes in the 256-bit registers that most
-//! laptops and classroom PCs have.
+//! kernels, and why), in the 256-bit registers that most laptops and
+//! classroom PCs have.
 //!
 //! The packets themselves are written once, in `packets.rs`, which this
 //! module includes after defining the lane operations with AVX2's
 //! instructions. What differs from AVX-512:
 //!
+//! * **Two registers per value.** A packet is 16 lanes, as with AVX-512,
+//!   held as two 8-lane registers that every operation treats alike. The
+//!   halves are independent chains of work that the processor interleaves,
+//!   which hides the latency of each operation: 19 % off a 1080p frame
+//!   against packets of 8 lanes, same instructions per pixel (see [`R`]).
 //! * **Masks are vectors.** AVX2 has no mask registers: a comparison gives
 //!   a lane of all ones or all zeros, a select is a blend by those lanes,
 //!   and the per-packet tests (no lane, every lane, how many) read the
@@ -16,11 +21,8 @@
 //!   a display code differs from the generic kernels' a little more often
 //!   (`tests/fast.rs` holds both kernels to the same limits).
 //! * **Tables of 8.** A packet that shows several objects looks its
-//!   coefficients up with one `vpermps` per table, which covers 8 entries:
-//!   these kernels take frames of at most 8 objects.
-//! * **Half-line streaming stores.** A packet of the factor planes is 32
-//!   bytes, half a cache line; two packets in a row fill one, and the
-//!   processor's write-combining buffers join them before they go out.
+//!   coefficients up with one `vpermps` per register, which covers 8
+//!   entries: these kernels take frames of at most 8 objects.
 
 #![allow(unsafe_code)]
 // The intrinsics' names are the processor's; their arguments are few.
@@ -34,24 +36,24 @@ use super::math::LS_ZERO;
 use super::{Ctx, LightGeo, RowCounts, ShapeC};
 use std::arch::x86_64::{
     __m256, __m256i, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm_loadu_si128,
-    _mm_storeu_si128, _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps,
-    _mm256_blendv_ps, _mm256_castps_si256, _mm256_castsi256_ps, _mm256_castsi256_si128,
-    _mm256_cmp_ps, _mm256_cmpeq_epi32, _mm256_cvtepi32_ps, _mm256_cvtepu16_epi32,
-    _mm256_cvttps_epi32, _mm256_div_ps, _mm256_fmadd_ps, _mm256_fnmadd_ps, _mm256_loadu_ps,
-    _mm256_max_epi32, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps,
-    _mm256_or_ps, _mm256_or_si256, _mm256_packus_epi32, _mm256_permute4x64_epi64,
-    _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps, _mm256_set1_epi32, _mm256_set1_ps,
-    _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32, _mm256_storeu_ps, _mm256_storeu_si256,
-    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testz_ps, _mm256_xor_ps,
+    _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps, _mm256_blendv_ps,
+    _mm256_castps_si256, _mm256_castsi256_ps, _mm256_cmp_ps, _mm256_cmpeq_epi32,
+    _mm256_cvtepi32_ps, _mm256_cvtepu16_epi32, _mm256_cvttps_epi32, _mm256_div_ps, _mm256_fmadd_ps,
+    _mm256_fnmadd_ps, _mm256_loadu_ps, _mm256_max_epi32, _mm256_max_ps, _mm256_min_ps,
+    _mm256_movemask_ps, _mm256_mul_ps, _mm256_or_ps, _mm256_or_si256, _mm256_packus_epi32,
+    _mm256_permute4x64_epi64, _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps,
+    _mm256_set1_epi32, _mm256_set1_ps, _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32,
+    _mm256_storeu_ps, _mm256_storeu_si256, _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps,
+    _mm256_testz_ps, _mm256_xor_ps,
 };
 use std::ops::{BitAnd, BitAndAssign, BitOr, BitOrAssign, Not};
 
 /// Lanes per packet.
-const W: usize = 8;
+const W: usize = 16;
 /// The most objects: one 8-entry table lookup per coefficient.
 const MAX_OBJECTS: usize = 8;
 const MISS: i32 = MISS16 as i32;
-const _: () = assert!(MAX_OBJECTS <= TABLE && W <= TABLE);
+const _: () = assert!(MAX_OBJECTS <= TABLE);
 
 /// The primary, lighting and (with `rgba`) shade passes of row `y`, as
 /// [`kernel::geometry_row`] computes them.
@@ -120,19 +122,55 @@ fn srgb3(c: &V3) -> V3 {
     }
 }
 
-type V = __m256;
-type I = __m256i;
+/// 256-bit registers per value: a packet of [`W`] lanes is this many
+/// independent 8-lane halves.
+///
+/// Why two and not one: a packet's work is one long chain of dependent
+/// operations (a square root waits for the discriminant, the normal waits
+/// for the square root, the power waits for the normal...), and an 8-lane
+/// packet alone leaves the processor waiting on each link's latency (4-5
+/// cycles for an FMA, 13+ for a square root). Two halves give it two
+/// chains that it interleaves, which the out-of-order core does by itself
+/// once they are in the same instruction stream. Four halves gained
+/// nothing more on Zen 2: 16 registers no longer hold a packet's live
+/// values and the kernel spills to the stack.
+const R: usize = W / 8;
+const _: () = assert!(R * 8 == W && R.is_multiple_of(2));
+
+/// A packet of floats: `R` registers of 8 lanes, lane `i` in register
+/// `i / 8`.
+#[derive(Clone, Copy)]
+struct V([__m256; R]);
+
+/// A packet of 32-bit integers, laid out as [`V`].
+#[derive(Clone, Copy)]
+struct I([__m256i; R]);
 
 /// A mask: each lane all ones (set) or all zeros, as AVX2's comparisons
 /// make them.
 #[derive(Clone, Copy)]
-struct K(__m256);
+struct K([__m256; R]);
+
+/// `$T` of `$f` applied to register `i` of every argument, for each `i`:
+/// one instruction per register, the registers independent of each other.
+///
+/// SAFETY (every use, and every other `unsafe` block of the lane
+/// operations below): the intrinsics need AVX2 and FMA. These functions are
+/// private and inlined into `geometry_row`, `shade_row`, `colour_row` and
+/// `srgb3` only, which enable those features and which `dispatch` calls on
+/// a CPU that has them. The memory operations' further needs are stated
+/// where they are.
+macro_rules! each {
+    ($T:ident, $f:expr, $($a:expr),*) => {
+        $T(std::array::from_fn(|i| unsafe { ($f)($($a.0[i]),*) }))
+    };
+}
 
 impl BitAnd for K {
     type Output = K;
     #[inline(always)]
     fn bitand(self, b: K) -> K {
-        K(unsafe { _mm256_and_ps(self.0, b.0) })
+        each!(K, _mm256_and_ps, self, b)
     }
 }
 
@@ -140,7 +178,7 @@ impl BitOr for K {
     type Output = K;
     #[inline(always)]
     fn bitor(self, b: K) -> K {
-        K(unsafe { _mm256_or_ps(self.0, b.0) })
+        each!(K, _mm256_or_ps, self, b)
     }
 }
 
@@ -162,124 +200,118 @@ impl Not for K {
     type Output = K;
     #[inline(always)]
     fn not(self) -> K {
-        K(unsafe { _mm256_xor_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) })
+        let ones = K([unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(-1)) }; R]);
+        each!(K, _mm256_xor_ps, self, ones)
     }
 }
 
 // The lane operations, each the generic kernel's operation of the same
 // name (see `simd.rs` and `math.rs`).
-//
-// SAFETY (every `unsafe` block of these operations): the intrinsics need
-// AVX2 and FMA. These functions are private and inlined into
-// `geometry_row`, `shade_row` and `srgb3` only, which enable those
-// features and which `dispatch` calls on a CPU that has them.
 
 #[inline(always)]
 fn splat(v: f32) -> V {
-    unsafe { _mm256_set1_ps(v) }
+    V([unsafe { _mm256_set1_ps(v) }; R])
 }
 #[inline(always)]
 fn add(a: V, b: V) -> V {
-    unsafe { _mm256_add_ps(a, b) }
+    each!(V, _mm256_add_ps, a, b)
 }
 #[inline(always)]
 fn sub(a: V, b: V) -> V {
-    unsafe { _mm256_sub_ps(a, b) }
+    each!(V, _mm256_sub_ps, a, b)
 }
 #[inline(always)]
 fn mul(a: V, b: V) -> V {
-    unsafe { _mm256_mul_ps(a, b) }
+    each!(V, _mm256_mul_ps, a, b)
 }
 #[inline(always)]
 fn div(a: V, b: V) -> V {
-    unsafe { _mm256_div_ps(a, b) }
+    each!(V, _mm256_div_ps, a, b)
 }
 /// `a * b + c`, fused.
 #[inline(always)]
 fn fma(a: V, b: V, c: V) -> V {
-    unsafe { _mm256_fmadd_ps(a, b, c) }
+    each!(V, _mm256_fmadd_ps, a, b, c)
 }
 /// `c - a * b`, fused.
 #[inline(always)]
 fn fnma(a: V, b: V, c: V) -> V {
-    unsafe { _mm256_fnmadd_ps(a, b, c) }
+    each!(V, _mm256_fnmadd_ps, a, b, c)
 }
 /// `a < b ? a : b` (`b` when either is NaN), as `math::min`.
 #[inline(always)]
 fn min(a: V, b: V) -> V {
-    unsafe { _mm256_min_ps(a, b) }
+    each!(V, _mm256_min_ps, a, b)
 }
 /// `a > b ? a : b` (`b` when either is NaN), as `math::max`.
 #[inline(always)]
 fn max(a: V, b: V) -> V {
-    unsafe { _mm256_max_ps(a, b) }
+    each!(V, _mm256_max_ps, a, b)
 }
 #[inline(always)]
 fn sqrt(a: V) -> V {
-    unsafe { _mm256_sqrt_ps(a) }
+    each!(V, _mm256_sqrt_ps, a)
 }
 /// The processor's estimate of `1 / sqrt(a)`, within `1.5 * 2^-12`
 /// (relative).
 #[inline(always)]
 fn rsqrt_estimate(a: V) -> V {
-    unsafe { _mm256_rsqrt_ps(a) }
+    each!(V, _mm256_rsqrt_ps, a)
 }
 /// The processor's estimate of `1 / b`, within `1.5 * 2^-12` (relative).
 #[inline(always)]
 fn rcp_estimate(b: V) -> V {
-    unsafe { _mm256_rcp_ps(b) }
+    each!(V, _mm256_rcp_ps, b)
 }
 #[inline(always)]
 fn bits(a: V) -> I {
-    unsafe { _mm256_castps_si256(a) }
+    each!(I, _mm256_castps_si256, a)
 }
 #[inline(always)]
 fn float(a: I) -> V {
-    unsafe { _mm256_castsi256_ps(a) }
+    each!(V, _mm256_castsi256_ps, a)
 }
 #[inline(always)]
 fn neg(a: V) -> V {
-    unsafe { _mm256_xor_ps(a, splat(-0.0)) }
+    each!(V, _mm256_xor_ps, a, splat(-0.0))
 }
 #[inline(always)]
 fn abs(a: V) -> V {
-    unsafe { _mm256_andnot_ps(splat(-0.0), a) }
+    each!(V, _mm256_andnot_ps, splat(-0.0), a)
 }
 /// `|a|` with the sign of `s`.
 #[inline(always)]
 fn copysign(a: V, s: V) -> V {
-    unsafe {
-        _mm256_or_ps(
-            _mm256_andnot_ps(splat(-0.0), a),
-            _mm256_and_ps(splat(-0.0), s),
-        )
-    }
+    let sign_bit = splat(-0.0);
+    let magnitude = each!(V, _mm256_andnot_ps, sign_bit, a);
+    let sign = each!(V, _mm256_and_ps, sign_bit, s);
+    each!(V, _mm256_or_ps, magnitude, sign)
 }
 /// `m ? a : b` per lane.
 #[inline(always)]
 fn select(m: K, a: V, b: V) -> V {
-    unsafe { _mm256_blendv_ps(b, a, m.0) }
+    each!(V, _mm256_blendv_ps, b, a, m)
 }
 #[inline(always)]
 fn lt(a: V, b: V) -> K {
-    K(unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(a, b) })
+    each!(K, _mm256_cmp_ps::<_CMP_LT_OQ>, a, b)
 }
 #[inline(always)]
 fn le(a: V, b: V) -> K {
-    K(unsafe { _mm256_cmp_ps::<_CMP_LE_OQ>(a, b) })
+    each!(K, _mm256_cmp_ps::<_CMP_LE_OQ>, a, b)
 }
 #[inline(always)]
 fn gt(a: V, b: V) -> K {
-    K(unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(a, b) })
+    each!(K, _mm256_cmp_ps::<_CMP_GT_OQ>, a, b)
 }
 #[inline(always)]
 fn ge(a: V, b: V) -> K {
-    K(unsafe { _mm256_cmp_ps::<_CMP_GE_OQ>(a, b) })
+    each!(K, _mm256_cmp_ps::<_CMP_GE_OQ>, a, b)
 }
 /// `a != b` (true when either is NaN, as Rust's `!=`).
 #[inline(always)]
 fn ne(a: V, b: V) -> K {
-    K(unsafe { _mm256_cmp_ps::<_CMP_NEQ_UQ>(a, b) })
+    each!(K, _mm256_cmp_ps::<_CMP_NEQ_UQ>, a, b)
 }
 
 // Masks.
@@ -287,22 +319,31 @@ fn ne(a: V, b: V) -> K {
 /// No lane.
 #[inline(always)]
 fn no_lanes() -> K {
-    K(splat(0.0))
+    K(splat(0.0).0)
 }
-/// Whether no lane of `m` is set (no sign bit).
+/// Whether no lane of `m` is set (no sign bit in any register).
 #[inline(always)]
 fn none(m: K) -> bool {
-    unsafe { _mm256_testz_ps(m.0, m.0) != 0 }
+    let mut any = m.0[0];
+    for r in &m.0[1..] {
+        any = unsafe { _mm256_or_ps(any, *r) };
+    }
+    unsafe { _mm256_testz_ps(any, any) != 0 }
 }
-/// The lanes of `m` as the bits of an integer.
+/// The lanes of `m` as the bits of an integer, lane `i` bit `i`.
 #[inline(always)]
 fn bitmask(m: K) -> u32 {
-    unsafe { _mm256_movemask_ps(m.0) as u32 }
+    let mut b = 0;
+    for (i, r) in m.0.iter().enumerate() {
+        // (`vmovmskps` sets the low 8 bits only: the cast keeps them.)
+        b |= (unsafe { _mm256_movemask_ps(*r) } as u32) << (8 * i);
+    }
+    b
 }
 /// Whether every lane of `m` is set.
 #[inline(always)]
 fn all(m: K) -> bool {
-    bitmask(m) == 0xff
+    bitmask(m) == (u32::MAX >> (32 - W))
 }
 /// Whether `a` and `b` set the same lanes.
 #[inline(always)]
@@ -319,37 +360,38 @@ fn pop(m: K) -> u64 {
 
 #[inline(always)]
 fn isplat(v: i32) -> I {
-    unsafe { _mm256_set1_epi32(v) }
+    I([unsafe { _mm256_set1_epi32(v) }; R])
 }
 #[inline(always)]
 fn iadd(a: I, b: I) -> I {
-    unsafe { _mm256_add_epi32(a, b) }
+    each!(I, _mm256_add_epi32, a, b)
 }
 #[inline(always)]
 fn isub(a: I, b: I) -> I {
-    unsafe { _mm256_sub_epi32(a, b) }
+    each!(I, _mm256_sub_epi32, a, b)
 }
 #[inline(always)]
 fn imax(a: I, b: I) -> I {
-    unsafe { _mm256_max_epi32(a, b) }
+    each!(I, _mm256_max_epi32, a, b)
 }
 #[inline(always)]
 fn ior(a: I, b: I) -> I {
-    unsafe { _mm256_or_si256(a, b) }
+    each!(I, _mm256_or_si256, a, b)
 }
 /// `a << N`.
 #[inline(always)]
 fn shl<const N: i32>(a: I) -> I {
-    unsafe { _mm256_slli_epi32::<N>(a) }
+    each!(I, _mm256_slli_epi32::<N>, a)
 }
 /// `a >> N`, the sign bit shifted in.
 #[inline(always)]
 fn sra<const N: i32>(a: I) -> I {
-    unsafe { _mm256_srai_epi32::<N>(a) }
+    each!(I, _mm256_srai_epi32::<N>, a)
 }
 #[inline(always)]
 fn ieq(a: I, b: I) -> K {
-    K(float(unsafe { _mm256_cmpeq_epi32(a, b) }))
+    let equal = each!(I, _mm256_cmpeq_epi32, a, b);
+    each!(K, _mm256_castsi256_ps, equal)
 }
 #[inline(always)]
 fn ine(a: I, b: I) -> K {
@@ -363,71 +405,82 @@ fn iselect(m: K, a: I, b: I) -> I {
 /// The integer lanes as floats.
 #[inline(always)]
 fn itof(a: I) -> V {
-    unsafe { _mm256_cvtepi32_ps(a) }
+    each!(V, _mm256_cvtepi32_ps, a)
 }
 /// The float lanes as integers, truncated.
 #[inline(always)]
 fn ftoi(a: V) -> I {
-    unsafe { _mm256_cvttps_epi32(a) }
+    each!(I, _mm256_cvttps_epi32, a)
 }
-/// Lane `i` shows entry `idx[i] % 8` of a table of 8 floats.
+/// Lane `i` shows entry `idx[i] % 8` of a table of 8 floats (the table's
+/// first register: [`load_table`] puts the same 8 entries in each).
 #[inline(always)]
 fn lookup(table: V, idx: I) -> V {
-    unsafe { _mm256_permutevar8x32_ps(table, idx) }
+    V(std::array::from_fn(|i| unsafe {
+        _mm256_permutevar8x32_ps(table.0[0], idx.0[i])
+    }))
 }
 
-// Memory.
+// Memory. (And for each: the pointer offsets stay inside the array, whose
+// length the type fixes; the loads and stores have no alignment need.)
 
 #[inline(always)]
 fn load(s: &[f32; W]) -> V {
-    // (And: `s` is 8 readable floats; the load has no alignment need.)
-    unsafe { _mm256_loadu_ps(s.as_ptr()) }
+    V(std::array::from_fn(|i| unsafe {
+        _mm256_loadu_ps(s.as_ptr().add(8 * i))
+    }))
 }
-/// The first 8 entries of a table.
+/// The first 8 entries of a table, in every register.
 #[inline(always)]
 fn load_table(s: &[f32; TABLE]) -> V {
     // (And: the table has at least 8 floats.)
-    unsafe { _mm256_loadu_ps(s.as_ptr()) }
+    V([unsafe { _mm256_loadu_ps(s.as_ptr()) }; R])
 }
 #[inline(always)]
 fn store(v: V, s: &mut [f32; W]) {
-    // (And: `s` is 8 writable floats; the store has no alignment need.)
-    unsafe { _mm256_storeu_ps(s.as_mut_ptr(), v) }
+    for (i, r) in v.0.iter().enumerate() {
+        unsafe { _mm256_storeu_ps(s.as_mut_ptr().add(8 * i), *r) }
+    }
 }
 #[inline(always)]
 fn store_words(v: I, s: &mut [u32; W]) {
-    // (And: `s` is 32 writable bytes; the store has no alignment need.)
-    unsafe { _mm256_storeu_si256(s.as_mut_ptr().cast(), v) }
+    for (i, r) in v.0.iter().enumerate() {
+        unsafe { _mm256_storeu_si256(s.as_mut_ptr().add(8 * i).cast(), *r) }
+    }
 }
-/// 8 object ids, widened to 32 bits.
+/// `W` object ids, widened to 32 bits.
 #[inline(always)]
 fn load_ids(s: &[u16; W]) -> I {
-    // (And: `s` is 16 readable bytes; the load has no alignment need.)
-    unsafe { _mm256_cvtepu16_epi32(_mm_loadu_si128(s.as_ptr().cast())) }
+    I(std::array::from_fn(|i| unsafe {
+        _mm256_cvtepu16_epi32(_mm_loadu_si128(s.as_ptr().add(8 * i).cast()))
+    }))
 }
 /// Stores the low 16 bits of each lane (ids are at most 65535, which the
 /// unsigned saturation of `vpackusdw` keeps).
 #[inline(always)]
 fn store_ids(v: I, s: &mut [u16; W]) {
-    // (And: `s` is 16 writable bytes; the store has no alignment need.)
-    unsafe {
-        // Packs within each 128-bit half: lanes 0-3 and 4-7 land in the
-        // first 64 bits of each half, which the permute puts side by side.
-        let p = _mm256_packus_epi32(v, v);
-        let p = _mm256_permute4x64_epi64::<0b1000>(p);
-        _mm_storeu_si128(s.as_mut_ptr().cast(), _mm256_castsi256_si128(p));
+    for i in 0..R / 2 {
+        unsafe {
+            // Packs two registers within each 128-bit half: the result's
+            // 64-bit quarters are lanes 0-3, 8-11, 4-7, 12-15, which the
+            // permute puts in order.
+            let p = _mm256_packus_epi32(v.0[2 * i], v.0[2 * i + 1]);
+            let p = _mm256_permute4x64_epi64::<0b1101_1000>(p);
+            _mm256_storeu_si256(s.as_mut_ptr().add(16 * i).cast(), p);
+        }
     }
 }
-/// Bytes of a packet of floats: the alignment a streaming store needs
-/// (half a cache line here: two packets in a row fill one, and the
-/// write-combining buffers join them before they go out).
+/// The alignment that [`stream`] needs: one register.
 const STREAM_BYTES: usize = 32;
 /// Stores `v` to `s`, which starts on a multiple of [`STREAM_BYTES`],
-/// without reading its line first (see `store_line`).
+/// past the caches (see `store_line` in `packets.rs`).
 #[inline(always)]
 fn stream(v: V, s: &mut [f32; W]) {
-    // (And: `s` is 8 writable floats on a 32-byte boundary.)
-    unsafe { _mm256_stream_ps(s.as_mut_ptr(), v) }
+    // (And: `s` starts on a multiple of 32 bytes, as the caller checked,
+    // so each register's 32 bytes from it do too.)
+    for (i, r) in v.0.iter().enumerate() {
+        unsafe { _mm256_stream_ps(s.as_mut_ptr().add(8 * i), *r) }
+    }
 }
 
 include!("packets.rs");

@@ -1,7 +1,7 @@
 //! Run-time CPU dispatch: each generic kernel compiled three times, for
 //! AVX-512 (FMA), AVX2 + FMA and the baseline of the target (no FMA; SSE2 on
 //! x86-64, NEON or scalar elsewhere), all with packets of 16 lanes; and the
-//! hand-written kernels of AVX-512 (16 lanes) and AVX2 (8 lanes) for the
+//! hand-written kernels of AVX-512 and AVX2 (16 lanes too) for the
 //! frames they take.
 //!
 //! The shipped build stays generic (no `-C target-cpu`): the AVX code

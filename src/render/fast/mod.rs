@@ -69,11 +69,13 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SimdLevel {
-    /// The target's baseline (SSE2 on x86-64): 8 lanes, no FMA.
+    /// The target's baseline (SSE2 on x86-64): packets of 16 lanes, four
+    /// 128-bit registers per value, no FMA.
     Baseline,
-    /// AVX2 and FMA: 8 lanes.
+    /// AVX2 and FMA: packets of 16 lanes, two 256-bit registers per value.
     Avx2,
-    /// AVX-512 (F, BW, DQ, VL): 16 lanes.
+    /// AVX-512 (F, BW, DQ, VL): packets of 16 lanes, one 512-bit register
+    /// per value.
     Avx512,
 }
 
