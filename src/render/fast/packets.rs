@@ -664,34 +664,48 @@ struct Surface {
     nv: V,
 }
 
+/// S and N of object `o` for the rays `d` at `t` (`s0 = eye + t d`), as
+/// the generic kernel's `surface`: S put back on the sphere along its
+/// normal, or projected onto the plane.
 #[inline(always)]
-fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K) -> Surface {
-    let s0 = V3::splat(fs.cam.eye).add_scaled(d, t);
-    let mut s = s0;
-    let mut n = V3::splat([0.0; 3]);
-    for (k, o) in fs.objects.iter().enumerate() {
-        let mk = ieq(ids, isplat(k as i32)) & hit;
-        if none(mk) {
-            continue;
+fn object_surface(o: &super::ObjC, d: V3, t: V, s0: V3) -> (V3, V3) {
+    match o.shape {
+        ShapeC::Sphere { c, f, r, .. } => {
+            let radial = V3::splat(f).add_scaled(d, t);
+            let rr = max(radial.dot(radial), splat(f32::MIN_POSITIVE));
+            let nk = radial.scale(rsqrt(rr));
+            (V3::splat(c).add_scaled(nk, splat(r)), nk)
         }
-        match o.shape {
-            ShapeC::Sphere { c, f, r, .. } => {
-                let radial = V3::splat(f).add_scaled(d, t);
-                let rr = max(radial.dot(radial), splat(f32::MIN_POSITIVE));
-                let nk = radial.scale(rsqrt(rr));
-                let sk = V3::splat(c).add_scaled(nk, splat(r));
+        ShapeC::Plane { n: pn, d: pd, .. } => {
+            let pn = V3::splat(pn);
+            let res = add(pn.dot(s0), splat(pd));
+            (s0.add_scaled(pn, neg(res)), pn)
+        }
+    }
+}
+
+/// `single`: the object of every hit lane, if one is (see
+/// [`single_object`]): its surface alone, without a select per object.
+#[inline(always)]
+fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> Surface {
+    let s0 = V3::splat(fs.cam.eye).add_scaled(d, t);
+    let (s, n) = match single.and_then(|k| fs.objects.get(k)) {
+        Some(o) => object_surface(o, d, t, s0),
+        None => {
+            let mut s = s0;
+            let mut n = V3::splat([0.0; 3]);
+            for (k, o) in fs.objects.iter().enumerate() {
+                let mk = ieq(ids, isplat(k as i32)) & hit;
+                if none(mk) {
+                    continue;
+                }
+                let (sk, nk) = object_surface(o, d, t, s0);
                 s = V3::select(mk, sk, s);
                 n = V3::select(mk, nk, n);
             }
-            ShapeC::Plane { n: pn, d: pd, .. } => {
-                let pn = V3::splat(pn);
-                let res = add(pn.dot(s0), splat(pd));
-                let sk = s0.add_scaled(pn, neg(res));
-                s = V3::select(mk, sk, s);
-                n = V3::select(mk, pn, n);
-            }
+            (s, n)
         }
-    }
+    };
     let v = d.neg();
     let nv0 = n.dot(v);
     let flip = lt(nv0, splat(0.0));
@@ -1001,8 +1015,8 @@ fn packet(
     let mut local = Counts::default();
     let mut words = isplat(fs.background_rgba as i32);
     if any(hit) {
-        let sf = surface(fs, d, t, ids, hit);
         let mut sh = Shade::new(fs, tb, ids, hit);
+        let sf = surface(fs, d, t, ids, hit, sh.single);
         for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.0).enumerate() {
             // A lane that needs the careful path hands the packet back;
             // the factors stored so far are then stored again, the same.
