@@ -47,7 +47,10 @@
 //! * **Per-lane materials**: a packet that shows two objects (a silhouette)
 //!   looks each lane's coefficients up in 16-entry tables (`vpermps`, hence
 //!   at most 16 objects) and is shaded once; a packet of one object (most)
-//!   broadcasts them. The tables are made once per frame.
+//!   broadcasts them, and computes its surface (S and N) for that object
+//!   alone, without a select per object (measured on the AVX2 machine:
+//!   7 % fewer instructions, -3 % for a full frame). The tables are made
+//!   once per frame.
 //! * **Colour re-shades from stored powers**: a full re-shade also stores
 //!   each light's specular power (`w * base^n`, one plane per light), and
 //!   an edit of light colours or intensities only (a light's slider: the
