@@ -11,7 +11,7 @@
 //!   held as two 8-lane registers that every operation treats alike. The
 //!   halves are independent chains of work that the processor interleaves,
 //!   which hides the latency of each operation: 19 % off a 1080p frame
-//!   against packets of 8 lanes (and 13 % fewer instructions: the
+//!   against packets of 8 lanes (and 12 % fewer instructions: the
 //!   per-packet work is shared by twice the pixels; see [`R`]).
 //! * **Masks are vectors.** AVX2 has no mask registers: a comparison gives
 //!   a lane of all ones or all zeros, a select is a blend by those lanes,
@@ -155,14 +155,18 @@ struct K([__m256; R]);
 /// `$T` of `$f` applied to register `i` of every argument, for each `i`:
 /// one instruction per register, the registers independent of each other.
 ///
+/// The arguments are names, so that the `unsafe` block holds the
+/// intrinsic alone (an argument computed in it would escape the compiler's
+/// checks).
+///
 /// SAFETY (every use, and every other `unsafe` block of the lane
 /// operations below): the intrinsics need AVX2 and FMA. These functions are
-/// private and inlined into `geometry_row`, `shade_row`, `colour_row` and
-/// `srgb3` only, which enable those features and which `dispatch` calls on
-/// a CPU that has them. The memory operations' further needs are stated
+/// private and called only from `geometry_row`, `shade_row`, `colour_row`
+/// and `srgb3`, which enable those features and which `dispatch` calls only
+/// on a CPU that has them. The memory operations' further needs are stated
 /// where they are.
 macro_rules! each {
-    ($T:ident, $f:expr, $($a:expr),*) => {
+    ($T:ident, $f:expr, $($a:ident),*) => {
         $T(std::array::from_fn(|i| unsafe { ($f)($($a.0[i]),*) }))
     };
 }
@@ -274,11 +278,13 @@ fn float(a: I) -> V {
 }
 #[inline(always)]
 fn neg(a: V) -> V {
-    each!(V, _mm256_xor_ps, a, splat(-0.0))
+    let sign_bit = splat(-0.0);
+    each!(V, _mm256_xor_ps, a, sign_bit)
 }
 #[inline(always)]
 fn abs(a: V) -> V {
-    each!(V, _mm256_andnot_ps, splat(-0.0), a)
+    let sign_bit = splat(-0.0);
+    each!(V, _mm256_andnot_ps, sign_bit, a)
 }
 /// `|a|` with the sign of `s`.
 #[inline(always)]

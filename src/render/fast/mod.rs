@@ -1,5 +1,5 @@
 //! The fast path: the same frame as the scalar passes, computed in packets
-//! of 8 or 16 pixels with SIMD instructions chosen at run time.
+//! of 16 pixels with SIMD instructions chosen at run time.
 //!
 //! The scalar passes in `render/mod.rs` are the readable reference: one
 //! pixel at a time, in `f64` where the geometry needs it, through the very
@@ -8,7 +8,7 @@
 //! thirty-five times faster:
 //!
 //! * **Packets, not pixels.** A row is cut into packets of `W` lanes
-//!   (16 with AVX-512, 8 with AVX2 or the baseline). Every lane runs the same
+//!   (16, in one AVX-512 register, two AVX2 or four SSE2 ones). Every lane runs the same
 //!   straight-line code; `if`s become masked selects ([`simd`]), and only
 //!   whole packets branch (an object no lane hits is skipped, a packet that
 //!   is all background is written at once).
@@ -34,8 +34,9 @@
 //! * **Hand-written kernels for AVX-512 and AVX2** (`avx512.rs`,
 //!   `avx2.rs`, their packets written once in `packets.rs`) for the
 //!   commonest frames (spheres and planes, up to 8 lights, no shadows):
-//!   within one display code of the generic kernels, in a bit more than
-//!   half their time.
+//!   within one display code of the generic kernels, in 40 % of their time
+//!   for a full frame (1080p: 6.3 against 15.5 ms with AVX2, 3.8 against
+//!   9.1 ms with AVX-512).
 //!
 //! Reflection and refraction stay on the scalar secondary pass, which the
 //! fast shade pass adds in. Scenes the fast path does not take (more than

@@ -321,7 +321,8 @@ impl<'a> Tables<'a> {
     }
 }
 
-/// The first `W` entries of each of three tables.
+/// The entries of each of three tables that one lookup covers (8 with
+/// AVX2, 16 with AVX-512).
 #[inline(always)]
 fn load3(c: &[[f32; TABLE]; 3]) -> [V; 3] {
     [load_table(&c[0]), load_table(&c[1]), load_table(&c[2])]
@@ -709,7 +710,13 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
     let v = d.neg();
     let nv0 = n.dot(v);
     let flip = lt(nv0, splat(0.0));
-    let n = V3::select(flip, n.neg(), n);
+    // Every lane seen from the side its normal points to (most packets):
+    // nothing to flip.
+    let n = if none(flip) {
+        n
+    } else {
+        V3::select(flip, n.neg(), n)
+    };
     Surface {
         s,
         n,
