@@ -8,10 +8,10 @@
 //! thirty-five times faster:
 //!
 //! * **Packets, not pixels.** A row is cut into packets of `W` lanes
-//!   (16, in one AVX-512 register, two AVX2 or four SSE2 ones). Every lane runs the same
-//!   straight-line code; `if`s become masked selects ([`simd`]), and only
-//!   whole packets branch (an object no lane hits is skipped, a packet that
-//!   is all background is written at once).
+//!   (16: one AVX-512 register, two AVX2 or four SSE2 ones). Every lane
+//!   runs the same straight-line code; `if`s become masked selects
+//!   ([`simd`]), and only whole packets branch (an object no lane hits is
+//!   skipped, a packet that is all background is written at once).
 //! * **`f64` once per frame, `f32` per pixel.** Everything a primary ray
 //!   shares with the others (for a sphere `f = Q - C` and `c = |f|^2 - r^2`,
 //!   for a plane the numerator of `t`) is computed in `f64` when the frame
