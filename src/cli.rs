@@ -441,6 +441,8 @@ fn render(
         return c;
     }
     let mut r = Renderer::new(threads);
+    // One frame, no edit after it: no re-shade cache.
+    r.set_keep_cache(false);
     let frame = crate::render::quality::render_frame(&mut r, &scene, size.0, size.1);
     let mut rgba = frame.rgba.clone();
     if normal_field {
@@ -907,11 +909,38 @@ fn bench_speed(
     r.render(&scene, w, h);
     let path = r.frame().stats.path.clone();
 
-    // Every pass: invalidate() forgets the caches.
-    let full = time_runs(runs, |_| {
-        r.invalidate();
-        r.render(&scene, w, h);
-    });
+    // Every pass: invalidate() forgets the caches. A full frame as a camera
+    // drag (or `lightlab render`) renders it: the image, without the
+    // re-shade cache; side by side with one that keeps the cache, as a
+    // frame before an edit does.
+    let mut full = Vec::with_capacity(runs);
+    let mut full_cached = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        for (keep, times) in [(false, &mut full), (true, &mut full_cached)] {
+            r.set_keep_cache(keep);
+            r.invalidate();
+            let t0 = Instant::now();
+            r.render(&scene, w, h);
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    // The first material edit after a drag's frames: the lighting pass
+    // makes the cache from the cached hits. Untimed: the drag's frame.
+    let mut edited = scene.clone();
+    let first_edit: Vec<f64> = (0..runs)
+        .map(|i| {
+            r.set_keep_cache(false);
+            r.invalidate();
+            r.render(&edited, w, h);
+            r.set_keep_cache(true);
+            if let Some(m) = edited.materials.first_mut() {
+                m.ks = if i % 2 == 0 { 0.31 } else { 0.29 };
+            }
+            let t0 = Instant::now();
+            r.render(&edited, w, h);
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
     // A material edit (the first material's ks): only the shade pass reruns.
     let mut edited = scene.clone();
     r.render(&edited, w, h);
@@ -949,7 +978,9 @@ fn bench_speed(
             t0.elapsed().as_secs_f64() * 1e3
         })
         .collect();
-    // A light move (every point light, sideways): lighting and shade.
+    // A light move (every point light, sideways), as a light's drag renders
+    // it (no re-shade cache): lighting and shade.
+    r.set_keep_cache(false);
     let mut edited = scene.clone();
     let relight = time_runs(runs, |i| {
         let dx = if i % 2 == 0 { 0.05 } else { -0.05 };
@@ -967,6 +998,8 @@ fn bench_speed(
         "path": path,
         "kernels": if r.hand_written() { "hand-written" } else { "generic" },
         "full_frame_ms": summary(full),
+        "full_frame_cached_ms": summary(full_cached),
+        "reshade_first_ms": summary(first_edit),
         "reshade_ms": summary(reshade),
         "reshade_light_ms": summary(reshade_light),
         "reshade_light_first_ms": summary(reshade_light_first),
@@ -983,7 +1016,9 @@ fn bench_speed(
         ));
         for (key, what) in [
             ("full_frame_ms", "full frame        "),
+            ("full_frame_cached_ms", "  (keeping cache) "),
             ("reshade_ms", "re-shade material "),
+            ("reshade_first_ms", "  (first of a drag)"),
             ("reshade_light_ms", "re-shade lights   "),
             ("reshade_light_first_ms", "  (first of a drag)"),
             ("relight_ms", "move a light      "),

@@ -502,3 +502,78 @@ fn the_render_thread_renders_into_frames_handed_back() {
         "not the fresh frame's bytes"
     );
 }
+
+/// An orbit's frames keep no re-shade cache (see `Renderer::set_keep_cache`),
+/// its release asks for the frame again, which keeps it, and a slider moved
+/// after it reruns only the shade pass: what the pass table shows a student.
+#[test]
+fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
+    let mut h = harness();
+    let r = h.state().viewport_rect;
+    // The sky, far from the sphere, the probe point and the bulb.
+    let start = Pos2::new(r.left() + r.width() * 0.1, r.top() + r.height() * 0.06);
+    let camera = h.state().scene.camera;
+    h.event(Event::PointerMoved(start));
+    h.event(Event::PointerButton {
+        pos: start,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let mut end = start;
+    for _ in 0..6 {
+        end += Vec2::new(10.0, 0.0);
+        h.event(Event::PointerMoved(end));
+        h.run();
+    }
+    assert_ne!(h.state().scene.camera, camera, "the drag orbits the camera");
+    let during = h.state().frame().expect("a frame").stats.clone();
+    assert!(
+        during.passes.iter().any(|p| p.name == "primary" && p.ran),
+        "{:?}",
+        during.passes
+    );
+    // With a hand-written kernel (AVX2 or AVX-512), the frame keeps no cache.
+    let hand_written = during.path.starts_with("fast (avx");
+    assert_eq!(
+        during
+            .passes
+            .iter()
+            .any(|p| p.why.contains("no re-shade cache kept")),
+        hand_written,
+        "{} {:?}",
+        during.path,
+        during.passes
+    );
+    h.event(Event::PointerButton {
+        pos: end,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    // The release's frame (full size again, if the drag's were smaller)
+    // keeps the cache.
+    let settled = h.state().frame().expect("a frame").stats.clone();
+    assert!(
+        !settled
+            .passes
+            .iter()
+            .any(|p| p.why.contains("no re-shade cache kept")),
+        "{:?}",
+        settled.passes
+    );
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
+        .set_value_accesskit(0.9);
+    h.run();
+    let frame = h.state().frame().expect("a frame");
+    let ran: Vec<&str> = frame
+        .stats
+        .passes
+        .iter()
+        .filter(|p| p.ran)
+        .map(|p| p.name.as_str())
+        .collect();
+    assert_eq!(ran, ["shade"], "{:?}", frame.stats.passes);
+}

@@ -262,6 +262,8 @@ fn bench_speed_prints_the_json_of_the_contract() {
     assert_eq!(v["threads"], 2, "{v}");
     for key in [
         "full_frame_ms",
+        "full_frame_cached_ms",
+        "reshade_first_ms",
         "reshade_ms",
         "reshade_light_ms",
         "reshade_light_first_ms",

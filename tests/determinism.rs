@@ -516,3 +516,73 @@ fn frames_rendered_into_old_buffers_are_fresh_frames_in_the_same_memory() {
     assert!(out.linear.is_empty() && out.linear.capacity() == 0);
     assert!(out.rgba == render_frame(&mut Renderer::new(2), &scene, 48, 32).rgba);
 }
+
+/// The lighting pass's reason in `frame`'s stats.
+fn lighting_why(frame: &Frame) -> &str {
+    frame
+        .stats
+        .passes
+        .iter()
+        .find(|p| p.name == "lighting")
+        .map_or("", |p| p.why.as_str())
+}
+
+/// A frame that keeps no re-shade cache (a drag's) has the bytes of one that
+/// does; the next frame that could re-shade makes the cache from the cached
+/// hits (lighting and shade, no primary rays), and only the frames after it
+/// re-shade alone. Where the frame needs its factors from memory (a
+/// reflection's separate shade pass; the generic kernels' frames), they are
+/// kept anyway.
+#[test]
+fn frames_without_the_reshade_cache_are_the_same_and_make_it_when_needed() {
+    let (w, h) = (160, 120);
+    for name in ["default", "two-lights", "mirror"] {
+        let mut scene = preset(name);
+        let mut r = Renderer::new(2);
+        r.set_keep_cache(false);
+        let drag = r.render(&scene, w, h).clone();
+        assert!(drag.rgba == fresh(&scene, w, h).rgba, "{name}: drag frame");
+        assert_eq!(passes(&drag), (true, true, true), "{name}");
+        let deferred = r.hand_written() && !lightlab::render::Plan::for_scene(&scene).secondary;
+        let kept_none = drag
+            .stats
+            .passes
+            .iter()
+            .any(|p| p.why.contains("no re-shade cache kept"));
+        assert_eq!(kept_none, deferred, "{name}: {:?}", drag.stats.passes);
+
+        // A light moves during the drag: lighting and shade, still no cache.
+        for l in &mut scene.lights {
+            if let LightKind::Point { position, .. } = &mut l.kind {
+                position.x += 0.25;
+            }
+        }
+        let moved = r.render(&scene, w, h).clone();
+        assert_eq!(passes(&moved), (false, true, true), "{name}");
+        assert!(
+            moved.rgba == fresh(&scene, w, h).rgba,
+            "{name}: moved light"
+        );
+
+        // The drag ends: the same frame again, which makes the cache.
+        r.set_keep_cache(true);
+        let settled = r.render(&scene, w, h).clone();
+        assert!(settled.rgba == moved.rgba, "{name}: settled");
+        if deferred {
+            assert_eq!(passes(&settled), (false, true, true), "{name}");
+            assert!(
+                lighting_why(&settled).starts_with("the re-shade cache"),
+                "{name}: {:?}",
+                settled.stats.passes
+            );
+        } else {
+            assert_eq!(passes(&settled), (false, false, true), "{name}");
+        }
+
+        // Then a material edit re-shades alone, from the cache just made.
+        scene.materials[0].ks = 0.8;
+        let edited = r.render(&scene, w, h).clone();
+        assert_eq!(passes(&edited), (false, false, true), "{name}");
+        assert!(edited.rgba == fresh(&scene, w, h).rgba, "{name}: edited");
+    }
+}

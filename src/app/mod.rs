@@ -122,7 +122,7 @@ pub struct LightLab {
     frame: Option<Frame>,
     frame_scene: Option<Scene>,
     received: u64,
-    requested: Option<(Scene, u32, u32, Option<Misconception>)>,
+    requested: Option<(Scene, u32, u32, Option<Misconception>, bool)>,
     overlay_dirty: bool,
     undo: Vec<Scene>,
     redo: Vec<Scene>,
@@ -752,8 +752,17 @@ impl LightLab {
     fn request_frame(&mut self) {
         let (w, h) = self.viewport_px;
         let (w, h) = (w.max(1), h.max(1));
-        let wanted = (self.scene.clone(), w, h, self.lens);
+        // A camera or light drag's frames are followed by another move, not
+        // by an edit: they keep no re-shade cache. The drag's release asks
+        // for the same frame again, which makes the cache (an edit then
+        // reruns only the shade pass).
+        let keep = !matches!(
+            self.view_state.drag,
+            viewport::Drag::Orbit | viewport::Drag::Light(_)
+        );
+        let wanted = (self.scene.clone(), w, h, self.lens, keep);
         if self.requested.as_ref() != Some(&wanted) {
+            self.worker.set_keep_cache(keep);
             self.worker.submit(&self.scene, w, h, self.lens);
             self.requested = Some(wanted);
         }

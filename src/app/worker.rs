@@ -15,6 +15,8 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 
 struct Job {
     lens: Option<Misconception>,
+    /// [`Renderer::set_keep_cache`] for this frame.
+    keep_cache: bool,
     scene: Scene,
     width: u32,
     height: u32,
@@ -40,6 +42,8 @@ pub struct Worker {
     sync: Option<(Renderer, Option<Done>)>,
     next_id: u64,
     in_flight: u64,
+    /// Whether the frames submitted next keep the re-shade cache.
+    keep_cache: bool,
 }
 
 impl Worker {
@@ -67,6 +71,7 @@ impl Worker {
                         .try_iter()
                         .max_by_key(|f| f.rgba.capacity())
                         .unwrap_or_default();
+                    renderer.set_keep_cache(job.keep_cache);
                     render_job(
                         &mut renderer,
                         &job.scene,
@@ -94,6 +99,7 @@ impl Worker {
                 sync: None,
                 next_id: 0,
                 in_flight: 0,
+                keep_cache: true,
             },
             Err(_) => Self::synchronous(),
         }
@@ -109,7 +115,16 @@ impl Worker {
             sync: Some((Renderer::new(0), None)),
             next_id: 0,
             in_flight: 0,
+            keep_cache: true,
         }
+    }
+
+    /// Whether the frames submitted from now on keep the renderer's
+    /// re-shade cache (`true` at first): `false` for the frames of a camera
+    /// or light drag, which no edit follows (see
+    /// [`Renderer::set_keep_cache`]).
+    pub fn set_keep_cache(&mut self, keep: bool) {
+        self.keep_cache = keep;
     }
 
     /// Asks for a frame of `scene` at `width` x `height`; returns its id.
@@ -124,6 +139,7 @@ impl Worker {
         let id = self.next_id;
         if let Some((r, slot)) = &mut self.sync {
             let mut frame = Frame::default();
+            r.set_keep_cache(self.keep_cache);
             render_job(r, scene, width, height, lens, &mut frame);
             *slot = Some(Done {
                 id,
@@ -135,6 +151,7 @@ impl Worker {
         if let Some(tx) = &self.tx {
             let job = Job {
                 lens,
+                keep_cache: self.keep_cache,
                 scene: scene.clone(),
                 width,
                 height,

@@ -229,6 +229,9 @@ pub struct Renderer {
     lighting_key: Option<LightingKey>,
     /// The path whose buffers hold the cached passes.
     cached_path: Option<RenderPath>,
+    /// Keep the re-shade cache (the light factors) with every frame; see
+    /// [`Renderer::set_keep_cache`].
+    keep_cache: bool,
     frame: Frame,
 }
 
@@ -287,6 +290,7 @@ impl Renderer {
             geometry_key: None,
             lighting_key: None,
             cached_path: None,
+            keep_cache: true,
             frame: Frame::default(),
         }
     }
@@ -320,6 +324,34 @@ impl Renderer {
             SimdLevel::detect()
         };
         self.simd
+    }
+
+    /// Whether frames keep the re-shade cache (`true`, the default).
+    ///
+    /// A frame of the fast path can store, per pixel and light, the factors
+    /// that a material or light-colour edit re-shades from
+    /// ([`fast::FastBuffers`]): with them, such an edit reruns only the
+    /// shade pass. Storing them is a third of a full frame's memory traffic
+    /// (at 1080p with two lights, 33 of 54 MB), and a frame that no edit
+    /// follows does not need them: a frame of a camera or light drag, whose
+    /// next frame moves again, or the one frame of `lightlab render`. With
+    /// `false`, a frame shaded in the same pass as its lighting (no
+    /// reflection or refraction; a hand-written kernel; at most 4 lights)
+    /// stores no factors, only the image, the object ids and the hit
+    /// distances (which a light move needs).
+    ///
+    /// The cache is then made when it is first needed: the next frame that
+    /// could re-shade (an edit, or the same scene again, with `true`) reruns
+    /// the lighting pass from the cached hits, and says so in its stats.
+    /// The image is the same either way, byte for byte.
+    pub fn set_keep_cache(&mut self, keep: bool) {
+        self.keep_cache = keep;
+    }
+
+    /// Whether frames keep the re-shade cache ([`Renderer::set_keep_cache`]).
+    #[must_use]
+    pub fn keeps_cache(&self) -> bool {
+        self.keep_cache
     }
 
     /// Makes the fast path run its generic packet kernels everywhere, even
@@ -664,18 +696,32 @@ impl Renderer {
         };
         let level = self.simd;
         self.hand_written = fast::hand_written(level, fs);
+        // The light factors the last frame did not keep (see
+        // `set_keep_cache`): this frame lights the cached hits again.
+        let unkept = !recast && !self.fast.factors_kept();
+        let moved = relight;
+        let relight = relight || unkept;
+        // Whether this frame keeps them: always, unless it is shaded in the
+        // lighting pass by a kernel that then needs no factor from memory.
+        let store =
+            self.keep_cache || !(fuse && self.hand_written && fast::shades_without_cache(fs));
         let mut shaded = None;
         if relight {
             let t0 = Instant::now();
             let bufs = &mut self.fast;
-            bufs.fit(n, fs.planes.max(1), recast);
+            bufs.fit(n, fs.planes.max(1), recast, store);
             let rgba = &mut self.frame.rgba;
             let mut counts = fast::RowCounts::default();
             {
                 let c = &mut counts;
                 run(&mut || {
-                    *c =
-                        fast::geometry_pass(level, fs, bufs, recast, fuse.then_some(&mut rgba[..]));
+                    *c = fast::geometry_pass(
+                        level,
+                        fs,
+                        bufs,
+                        (recast, store),
+                        fuse.then_some(&mut rgba[..]),
+                    );
                 });
             }
             if recast {
@@ -685,10 +731,10 @@ impl Renderer {
             stats.hit_pixels = bufs.hits;
             stats.rays.shadow = counts.shadow_rays;
             stats.light_evaluations = counts.evals;
-            let fused = if fuse {
-                " (lighting and shade fused in)"
-            } else {
-                " (lighting fused in)"
+            let fused = match (fuse, store) {
+                (true, true) => " (lighting and shade fused in)",
+                (true, false) => " (lighting and shade fused in; no re-shade cache kept)",
+                _ => " (lighting fused in)",
             };
             if recast {
                 stats.pass(
@@ -705,11 +751,15 @@ impl Renderer {
                 );
             } else {
                 stats.skip("primary", "cached: camera, objects and size unchanged");
-                let why = lighting_why(plan, recast);
-                let why = if fuse {
-                    format!("{why} (shade fused in)")
+                let why = if moved {
+                    lighting_why(plan, recast)
                 } else {
-                    why.to_string()
+                    "the re-shade cache, which the last frame did not keep"
+                };
+                let why = match (fuse, store) {
+                    (true, true) => format!("{why} (shade fused in)"),
+                    (true, false) => format!("{why} (shade fused in; no re-shade cache kept)"),
+                    _ => why.to_string(),
                 };
                 stats.pass(
                     "lighting",

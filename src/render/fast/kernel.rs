@@ -552,7 +552,7 @@ macro_rules! each_light_slot {
 /// with a constant bound the compiler unrolls the light loop and keeps the
 /// sums in registers. Scenes with more lights take [`shade_packet`], which
 /// reads the factors from the cache light by light.
-const MAX_LANES_LIGHTS: usize = 4;
+pub(crate) const MAX_LANES_LIGHTS: usize = 4;
 // `each_light_slot!` writes out one copy per slot.
 const _: () = assert!(MAX_LANES_LIGHTS == 4);
 

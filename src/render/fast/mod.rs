@@ -737,6 +737,10 @@ pub struct FastBuffers {
     /// frame's exponents (the renderer forgets them when an exponent
     /// changes; new factors forget them in [`FastBuffers::fit`]).
     powers_valid: bool,
+    /// Whether `factors` are those of the cached hits and of the last
+    /// frame's lights: false after a pass that did not store them (see
+    /// [`crate::render::Renderer::set_keep_cache`]).
+    factors_kept: bool,
     /// Pixels whose primary ray hit (from the last primary pass).
     pub hits: u64,
 }
@@ -772,16 +776,28 @@ impl FastBuffers {
     }
 
     /// Sizes the buffers for `n` pixels and `planes` factor planes (the ids
-    /// and distances only when `recast`: otherwise they hold the frame's).
-    /// What the passes recompute is not kept: see [`fit`].
-    pub fn fit(&mut self, n: usize, planes: usize, recast: bool) {
+    /// and distances only when `recast`: otherwise they hold the frame's;
+    /// the factor planes only when the pass will `store` them: otherwise
+    /// they are left as they are and no longer count as kept). What the
+    /// passes recompute is not kept: see [`fit`].
+    pub fn fit(&mut self, n: usize, planes: usize, recast: bool, store: bool) {
         if recast {
             fit(&mut self.obj, n, MISS16);
             self.t.fit(n);
         }
-        self.factors.fit(planes * n);
+        if store {
+            self.factors.fit(planes * n);
+        }
+        self.factors_kept = store;
         // New factors: the powers are stale.
         self.powers_valid = false;
+    }
+
+    /// Whether the factor planes hold the last frame's factors (false
+    /// before the first frame, and after a frame that did not keep them).
+    #[must_use]
+    pub fn factors_kept(&self) -> bool {
+        self.factors_kept
     }
 }
 
@@ -824,23 +840,49 @@ fn with_pixels<R>(rgba: &mut [u8], f: impl FnOnce(&mut [u32]) -> R) -> R {
     r
 }
 
+/// Whether a frame shaded in its lighting pass ([`geometry_pass`] with
+/// `rgba`) can do without the factor planes in memory: each packet's
+/// factors stay in registers (the generic kernels read them back from the
+/// planes for more than 4 lights, and take the packets that the
+/// hand-written kernels hand back).
+pub(crate) fn shades_without_cache(fs: &Ctx<'_>) -> bool {
+    fs.lights.len() <= kernel::MAX_LANES_LIGHTS
+}
+
 /// Runs the primary (when `recast`) and lighting passes over every row,
-/// with the shading fused in when `rgba` is given.
+/// with the shading fused in when `rgba` is given; with `store`, the light
+/// factors are stored in the cache's planes (without, the kernels get no
+/// planes: see [`shades_without_cache`]).
 pub(crate) fn geometry_pass(
     level: SimdLevel,
     fs: &Ctx<'_>,
     bufs: &mut FastBuffers,
-    recast: bool,
+    (recast, store): (bool, bool),
     rgba: Option<&mut [u8]>,
 ) -> RowCounts {
     let w = fs.cam.w;
     let stride = fs.planes.max(1) * w;
     let (obj, t, planes) = bufs.parts_mut();
-    let rows = obj
-        .par_chunks_mut(w)
-        .zip(t.par_chunks_mut(w))
-        .zip(planes.par_chunks_mut(stride))
-        .enumerate();
+    let hits = obj.par_chunks_mut(w).zip(t.par_chunks_mut(w));
+    if store {
+        let rows = hits.zip(planes.par_chunks_mut(stride)).enumerate();
+        geometry_rows(level, fs, recast, rows, rgba)
+    } else {
+        let rows = hits.map(|hits| (hits, <&mut [f32]>::default())).enumerate();
+        geometry_rows(level, fs, recast, rows, rgba)
+    }
+}
+
+/// [`geometry_pass`] over `rows`: each row's index, ids, distances and
+/// factor planes.
+fn geometry_rows<'a>(
+    level: SimdLevel,
+    fs: &Ctx<'_>,
+    recast: bool,
+    rows: impl IndexedParallelIterator<Item = (usize, ((&'a mut [u16], &'a mut [f32]), &'a mut [f32]))>,
+    rgba: Option<&mut [u8]>,
+) -> RowCounts {
+    let w = fs.cam.w;
     match rgba {
         Some(rgba) => with_pixels(rgba, |px| {
             rows.zip(px.par_chunks_mut(w))
