@@ -25,7 +25,9 @@
 //!   base (and the weight itself for attenuated lights), not S and N: a
 //!   material or light-colour edit then costs one multiply-add and one
 //!   `exp2` per light and pixel. Object ids are `u16`, the primary hit
-//!   distance `t` is kept so that moving a light does not recast rays.
+//!   distance `t` is kept so that moving a light does not recast rays. A
+//!   frame that no edit follows (a drag's) keeps the ids and distances but
+//!   no factors ([`crate::render::Renderer::set_keep_cache`]).
 //! * **Fused passes.** When nothing has to happen between them (no
 //!   reflection or refraction), the primary, lighting and shade passes run in
 //!   one packet loop, so the factors are read back from L1, not from memory.
