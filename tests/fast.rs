@@ -860,3 +860,108 @@ fn re_shades_keep_the_background_only_while_it_is_the_same() {
         }
     }
 }
+
+/// The hand-written kernels skip, before computing its rays, a packet that
+/// lies outside the image-row interval where an object can be hit (a
+/// plane's half-row up to its horizon, a sphere's cone). Views that put
+/// those intervals' ends where rounding decides: the sphere at the image's
+/// edge and corner, a wide and a narrow field of view, the eye just outside
+/// the sphere (its cone near a right angle), a level view with the horizon
+/// along a row, a rolled camera (the horizon across the rows), looking
+/// straight down and straight up, a tilted plane. Each within one display
+/// code of the scalar path, with the same hits.
+#[test]
+fn skipping_what_a_row_cannot_reach_keeps_every_hit() {
+    let base = preset("default");
+    // (name, eye, target, up, fov_y)
+    type View = (&'static str, [f32; 3], [f32; 3], [f32; 3], f32);
+    let views: [View; 10] = [
+        (
+            "edge",
+            [0.0, 1.5, 5.0],
+            [1.9, 0.8, 0.0],
+            [0.0, 1.0, 0.0],
+            40.0,
+        ),
+        (
+            "corner",
+            [0.0, 1.5, 5.0],
+            [1.8, -0.6, 0.0],
+            [0.0, 1.0, 0.0],
+            40.0,
+        ),
+        (
+            "wide",
+            [0.0, 1.5, 5.0],
+            [0.0, 0.8, 0.0],
+            [0.0, 1.0, 0.0],
+            150.0,
+        ),
+        (
+            "narrow",
+            [0.0, 1.5, 5.0],
+            [0.3, 1.6, 0.0],
+            [0.0, 1.0, 0.0],
+            4.0,
+        ),
+        (
+            "near",
+            [0.0, 1.0, 1.02],
+            [0.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            90.0,
+        ),
+        (
+            "level",
+            [0.0, 1.5, 5.0],
+            [0.0, 1.5, 0.0],
+            [0.0, 1.0, 0.0],
+            60.0,
+        ),
+        (
+            "rolled",
+            [0.0, 1.5, 5.0],
+            [0.0, 1.0, 0.0],
+            [0.6, 1.0, 0.0],
+            60.0,
+        ),
+        (
+            "down",
+            [0.0, 6.0, 0.01],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -1.0],
+            60.0,
+        ),
+        (
+            "up",
+            [0.0, 0.5, 4.0],
+            [0.0, 30.0, 3.0],
+            [0.0, 0.0, -1.0],
+            60.0,
+        ),
+        (
+            "grazing",
+            [0.0, 0.02, 6.0],
+            [0.0, 0.02, 0.0],
+            [0.0, 1.0, 0.0],
+            50.0,
+        ),
+    ];
+    for (name, eye, target, up, fov) in views {
+        let mut scene = base.clone();
+        scene.camera.eye = Vec3::from(eye);
+        scene.camera.target = Vec3::from(target);
+        scene.camera.up = Vec3::from(up);
+        scene.camera.fov_y = fov;
+        for (w, h) in [(97, 61), (160, 120)] {
+            assert_close(name, &scene, w, h);
+        }
+        // A tilted plane under the same view.
+        for o in &mut scene.objects {
+            if let Shape::Plane { coefficients } = &mut o.shape {
+                *coefficients = [0.3, 1.0, -0.2, 0.4];
+            }
+        }
+        assert_close(&format!("{name}, tilted plane"), &scene, 97, 61);
+    }
+}

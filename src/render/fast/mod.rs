@@ -11,7 +11,9 @@
 //!   (16: one AVX-512 register, two AVX2 or four SSE2 ones). Every lane
 //!   runs the same straight-line code; `if`s become masked selects
 //!   ([`simd`]), and only whole packets branch (an object no lane hits is
-//!   skipped, a packet that is all background is written at once).
+//!   skipped, a packet that is all background is written at once; in the
+//!   hand-written kernels a packet outside every object's reach in its row
+//!   is known to be background before its rays are computed: `Reach`).
 //! * **`f64` once per frame, `f32` per pixel.** Everything a primary ray
 //!   shares with the others (for a sphere `f = Q - C` and `c = |f|^2 - r^2`,
 //!   for a plane the numerator of `t`) is computed in `f64` when the frame
@@ -453,6 +455,153 @@ fn ray_cone(f: DVec3, fl: f64, r: f64) -> [f32; 4] {
     }
     let dir = -f / fl;
     [dir.x as f32, dir.y as f32, dir.z as f32, half.cos() as f32]
+}
+
+/// Most objects a [`Reach`] covers (the hand-written kernels take at most
+/// 16).
+pub(crate) const REACH: usize = 16;
+
+/// For one image row: per object, an interval of the image-plane `x`
+/// (the `px` of [`FastScene::px`]) outside which no camera ray of the row
+/// can hit the object, widened by a few pixels. A packet of rays all outside
+/// an object's interval skips the object; a packet outside all of them is
+/// background, known before its rays are computed (a sky is often a quarter
+/// of the frame).
+///
+/// Why the intervals are safe, object by object (the rays are `D(x) = b + x
+/// r`, unnormalized, with `b = forward + py up` for the row):
+///
+/// * **Plane** `n.P + d = 0`: a ray hits where `t = num / n.D > 0`, so only
+///   where `num (n.b + x n.r) > 0`: an affine function of `x`, positive on a
+///   half-line (the horizon of the row is its end). Rounding moves the sign
+///   of `n.D` only within `1e-4 |D|` of the end, which the width covers.
+/// * **Sphere**: only rays inside its `cone` (axis `a`, cosine `c`, see
+///   [`ShapeC::Sphere`]) can hit, where `a.D >= c |D|`, which implies the
+///   quadratic `(a.D)^2 - c^2 |D|^2 >= 0`. When its leading coefficient is
+///   negative (the cone does not open along the row) that holds between the
+///   two roots: an interval; otherwise the whole row is kept. The cone was
+///   widened by a milliradian for the rounding of the kernels' rays.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reach {
+    /// Per object, the first and last column of the row whose ray may reach
+    /// it (first > last: none).
+    cols: [(usize, usize); REACH],
+    /// The objects with an interval.
+    n: usize,
+    /// The objects past those (they meet every packet): bits `n..`.
+    rest: u32,
+}
+
+impl Reach {
+    /// The intervals of row `py` (an empty interval: no ray reaches).
+    pub(crate) fn of_row(fs: &FastScene, py: f32) -> Self {
+        let w = fs.px.len();
+        let mut out = Self {
+            cols: [(0, w); REACH],
+            n: fs.objects.len().min(REACH),
+            rest: if fs.objects.len() > REACH {
+                u32::MAX << REACH
+            } else {
+                0
+            },
+        };
+        let c = &fs.cam;
+        let v = |a: [f32; 3]| DVec3::from(a.map(f64::from));
+        let (f, r, u) = (v(c.forward), v(c.right), v(c.up));
+        let b = f + u * f64::from(py);
+        // Four pixels' widths, in `px`, beyond each end.
+        let step = match fs.px.as_slice() {
+            [a, b, ..] => f64::from(b - a).abs(),
+            _ => 1.0,
+        };
+        // (`px` grows along the row: its ends are its largest magnitudes.)
+        let end = |x: Option<&f32>| x.map_or(0.0, |x| f64::from(*x).abs());
+        let x_max = end(fs.px.first()).max(end(fs.px.last()));
+        let x0 = fs.px.first().map_or(0.0, |x| f64::from(*x));
+        // The column of image-plane x `x` (`px` steps evenly), clamped to
+        // the row (an infinite end: the row's end).
+        let col = |x: f32| ((f64::from(x) - x0) / step).clamp(0.0, w as f64) as usize;
+        let wide = |lo: f64, hi: f64| {
+            let m = 4.0 * step + 1e-6 * (lo.abs().max(hi.abs()));
+            ((lo - m) as f32, (hi + m) as f32)
+        };
+        let none = (f32::INFINITY, f32::NEG_INFINITY);
+        for (cols, o) in out.cols.iter_mut().zip(&fs.objects) {
+            let (l, h) = match o.shape {
+                ShapeC::Plane { n, num, .. } => {
+                    let (n, num) = (v(n), f64::from(num));
+                    if num == 0.0 {
+                        // The eye on the plane: t = 0 for every ray, no hit.
+                        none
+                    } else {
+                        // Hit only where p + q x > 0; rounding blurs the
+                        // sign within `tol` of 0.
+                        let (p, q) = (num.signum() * n.dot(b), num.signum() * n.dot(r));
+                        let tol = 1e-4 * (b.length() + r.length() * x_max);
+                        if q == 0.0 {
+                            if p > -tol {
+                                (f32::NEG_INFINITY, f32::INFINITY)
+                            } else {
+                                none
+                            }
+                        } else if q > 0.0 {
+                            let x = (-tol - p) / q;
+                            (wide(x, x).0, f32::INFINITY)
+                        } else {
+                            let x = (-tol - p) / q;
+                            (f32::NEG_INFINITY, wide(x, x).1)
+                        }
+                    }
+                }
+                ShapeC::Sphere { cone, .. } if cone[3] > 0.0 => {
+                    let a = v([cone[0], cone[1], cone[2]]);
+                    let c2 = f64::from(cone[3]).powi(2);
+                    let (al, be) = (a.dot(b), a.dot(r));
+                    let qa = be * be - c2 * r.dot(r);
+                    let qb = al * be - c2 * b.dot(r);
+                    let qc = al * al - c2 * b.dot(b);
+                    if !(qa < -1e-9) {
+                        (f32::NEG_INFINITY, f32::INFINITY)
+                    } else {
+                        let disc = qb * qb - qa * qc;
+                        if disc < 0.0 {
+                            none
+                        } else {
+                            let s = disc.sqrt();
+                            let (x1, x2) = ((-qb + s) / qa, (-qb - s) / qa);
+                            wide(x1.min(x2), x1.max(x2))
+                        }
+                    }
+                }
+                ShapeC::Sphere { .. } => (f32::NEG_INFINITY, f32::INFINITY),
+            };
+            // (NaN from a degenerate camera: the whole row.)
+            if l.is_nan() || h.is_nan() {
+                continue;
+            }
+            *cols = if l > h {
+                (1, 0)
+            } else {
+                // The columns whose x lies in [l, h], one more each side.
+                (col(l).saturating_sub(1), col(h).saturating_add(1))
+            };
+        }
+        out
+    }
+
+    /// The objects (bit `k`: object `k`) that a ray of columns `x0..=x1`
+    /// may reach; the objects past [`REACH`] always.
+    #[inline(always)]
+    pub(crate) fn meets(&self, x0: usize, x1: usize) -> u32 {
+        let mut m = self.rest;
+        for k in 0..self.n.min(REACH) {
+            let (lo, hi) = self.cols[k];
+            if lo <= x1 && x0 <= hi {
+                m |= 1 << k;
+            }
+        }
+        m
+    }
 }
 
 /// `a * b * c`, saturated at `f32::MAX` with NaN kept (as the scalar path's

@@ -587,16 +587,22 @@ fn ray_dirs(fs: &Ctx<'_>, py: f32, px: &[f32; W]) -> V3 {
     d.scale(rsqrt(len2))
 }
 
-/// The closest hit of the rays `d`: object ids (MISS for none), `t` (0 for
-/// none), or `None` when a lane is unsure (the generic kernel decides).
+/// The closest hit of the rays `d` among the objects `meets` (bit `k`:
+/// object `k`): object ids (MISS for none), `t` (0 for none), or `None`
+/// when a lane is unsure (the generic kernel decides).
 #[inline(always)]
-fn primary(fs: &Ctx<'_>, d: V3) -> Option<(I, V)> {
+fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
     let zero = splat(0.0);
     let one = splat(1.0);
     let mut tbest = splat(f32::INFINITY);
     let mut obj = isplat(MISS);
     let mut unsure = no_lanes();
     for (k, o) in fs.objects.iter().enumerate() {
+        // An object whose row interval the packet is outside (see
+        // `Reach`): no ray of the packet reaches it.
+        if meets & (1 << k) == 0 {
+            continue;
+        }
         let kk = isplat(k as i32);
         match o.shape {
             ShapeC::Sphere {
@@ -841,6 +847,8 @@ fn geometry_lanes(
     let c = &fs.cam;
     let sy = y as f32 + 0.5;
     let py = (1.0 - 2.0 * sy / c.height) * c.half_h;
+    // Which objects each packet's rays can reach (only for new hits).
+    let reach = recast.then(|| super::Reach::of_row(fs, py));
     // In chunks, in two stages: the rays and closest hits of all the
     // chunk's packets, then their surfaces, lights and shading. Each stage
     // is a shorter chain of dependent operations than a whole packet, and
@@ -856,7 +864,14 @@ fn geometry_lanes(
         let mut done = 0u32;
         let mut x0 = c0;
         while x0 < c1 {
-            if rays_and_hits(fs, (py, x0, recast), obj_row, t_row, &mut dirs, x0 - c0) {
+            if rays_and_hits(
+                fs,
+                (py, x0, reach.as_ref()),
+                obj_row,
+                t_row,
+                &mut dirs,
+                x0 - c0,
+            ) {
                 done |= 1 << ((x0 - c0) / W);
             }
             x0 += W;
@@ -925,13 +940,15 @@ const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 type Chunk = [[f32; CHUNK]; 4];
 
 /// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
-/// `dirs` at `at`) and, when `recast`, the closest hits, stored in the row.
-/// False when the generic kernel has to do the packet (an unsure lane, the
-/// row's end).
+/// `dirs` at `at`) and, with the row's `reach` (a new frame's hits), the
+/// closest hits, stored in the row. A packet that shows no object (all
+/// background: outside every object's reach, or, in a frame from cached
+/// hits, all misses) computes no rays. False when the generic kernel has to
+/// do the packet (an unsure lane, the row's end).
 #[inline(always)]
 fn rays_and_hits(
     fs: &Ctx<'_>,
-    (py, x0, recast): (f32, usize, bool),
+    (py, x0, reach): (f32, usize, Option<&super::Reach>),
     obj_row: &mut [u16],
     t_row: &mut [f32],
     dirs: &mut Chunk,
@@ -940,6 +957,33 @@ fn rays_and_hits(
     let Some(px) = chunk(&fs.px, x0) else {
         return false;
     };
+    let meets = match reach {
+        Some(r) => r.meets(x0, x0 + W - 1),
+        None => u32::MAX,
+    };
+    let recast = reach.is_some();
+    if meets == 0 {
+        // Background: the hits' row and the chunk's distances, no rays.
+        let Some(tc) = chunk_mut(&mut dirs[3], at) else {
+            return false;
+        };
+        return match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
+            (Some(o), Some(tr)) => {
+                store_ids(isplat(MISS), o);
+                store(splat(0.0), tc);
+                store_line(splat(0.0), tr);
+                true
+            }
+            _ => false,
+        };
+    }
+    if !recast
+        && let Some(o) = chunk(obj_row, x0)
+        && none(ine(load_ids(o), isplat(MISS)))
+    {
+        // Cached misses: stage 2 writes the background (or keeps it).
+        return true;
+    }
     let d = ray_dirs(fs, py, px);
     let [dx, dy, dz, dt] = dirs;
     let (Some(x), Some(y), Some(z), Some(tc)) = (
@@ -963,7 +1007,7 @@ fn rays_and_hits(
             _ => false,
         };
     }
-    let Some((ids, t)) = primary(fs, d) else {
+    let Some((ids, t)) = primary(fs, d, meets) else {
         return false;
     };
     match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
