@@ -27,6 +27,17 @@ fn click_at(h: &mut Harness<'static, LightLab>, pos: Pos2) {
     h.run();
 }
 
+/// The names of the passes that ran for `frame`.
+fn passes_run(frame: &lightlab::render::Frame) -> Vec<&str> {
+    frame
+        .stats
+        .passes
+        .iter()
+        .filter(|p| p.ran)
+        .map(|p| p.name.as_str())
+        .collect()
+}
+
 /// A point on the sphere of the default scene: the sphere is in the middle
 /// of the image, a little above the centre.
 fn sphere_pos(h: &Harness<'static, LightLab>) -> Pos2 {
@@ -52,14 +63,7 @@ fn moving_the_ks_slider_changes_the_material_and_the_pixels() {
     assert_ne!(frame.rgba, before, "the image must change when ks changes");
     assert!(frame.stats.terms.specular < spec_before);
     // Only the shade pass reran: a material edit casts no new rays.
-    let ran: Vec<&str> = frame
-        .stats
-        .passes
-        .iter()
-        .filter(|p| p.ran)
-        .map(|p| p.name.as_str())
-        .collect();
-    assert_eq!(ran, ["shade"]);
+    assert_eq!(passes_run(frame), ["shade"]);
 }
 
 #[test]
@@ -568,12 +572,5 @@ fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
         .set_value_accesskit(0.9);
     h.run();
     let frame = h.state().frame().expect("a frame");
-    let ran: Vec<&str> = frame
-        .stats
-        .passes
-        .iter()
-        .filter(|p| p.ran)
-        .map(|p| p.name.as_str())
-        .collect();
-    assert_eq!(ran, ["shade"], "{:?}", frame.stats.passes);
+    assert_eq!(passes_run(frame), ["shade"], "{:?}", frame.stats.passes);
 }
