@@ -484,7 +484,8 @@ pub(crate) const REACH: usize = 16;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Reach {
     /// Per object, the first and last column of the row whose ray may reach
-    /// it (first > last: none).
+    /// it; `(usize::MAX, 0)` for none (an empty range written `(1, 0)`
+    /// would still meet the packet at column 0).
     cols: [(usize, usize); REACH],
     /// The objects with an interval.
     n: usize,
@@ -580,7 +581,7 @@ impl Reach {
                 continue;
             }
             *cols = if l > h {
-                (1, 0)
+                (usize::MAX, 0)
             } else {
                 // The columns whose x lies in [l, h], one more each side.
                 (col(l).saturating_sub(1), col(h).saturating_add(1))
