@@ -348,12 +348,6 @@ impl Renderer {
         self.keep_cache = keep;
     }
 
-    /// Whether frames keep the re-shade cache ([`Renderer::set_keep_cache`]).
-    #[must_use]
-    pub fn keeps_cache(&self) -> bool {
-        self.keep_cache
-    }
-
     /// Makes the fast path run its generic packet kernels everywhere, even
     /// for the frames a hand-written kernel (AVX-512, AVX2) takes (`false`, the
     /// default: the hand-written one where it applies). Their frames are

@@ -527,6 +527,7 @@ impl Reach {
             ((lo - m) as f32, (hi + m) as f32)
         };
         let none = (f32::INFINITY, f32::NEG_INFINITY);
+        let whole = (f32::NEG_INFINITY, f32::INFINITY);
         for (cols, o) in out.cols.iter_mut().zip(&fs.objects) {
             let (l, h) = match o.shape {
                 ShapeC::Plane { n, num, .. } => {
@@ -540,11 +541,7 @@ impl Reach {
                         let (p, q) = (num.signum() * n.dot(b), num.signum() * n.dot(r));
                         let tol = 1e-4 * (b.length() + r.length() * x_max);
                         if q == 0.0 {
-                            if p > -tol {
-                                (f32::NEG_INFINITY, f32::INFINITY)
-                            } else {
-                                none
-                            }
+                            if p > -tol { whole } else { none }
                         } else if q > 0.0 {
                             let x = (-tol - p) / q;
                             (wide(x, x).0, f32::INFINITY)
@@ -562,7 +559,7 @@ impl Reach {
                     let qb = al * be - c2 * b.dot(r);
                     let qc = al * al - c2 * b.dot(b);
                     if !(qa < -1e-9) {
-                        (f32::NEG_INFINITY, f32::INFINITY)
+                        whole
                     } else {
                         let disc = qb * qb - qa * qc;
                         if disc < 0.0 {
@@ -574,7 +571,7 @@ impl Reach {
                         }
                     }
                 }
-                ShapeC::Sphere { .. } => (f32::NEG_INFINITY, f32::INFINITY),
+                ShapeC::Sphere { .. } => whole,
             };
             // (NaN from a degenerate camera: the whole row.)
             if l.is_nan() || h.is_nan() {

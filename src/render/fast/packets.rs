@@ -964,17 +964,9 @@ fn rays_and_hits(
     let recast = reach.is_some();
     if meets == 0 {
         // Background: the hits' row and the chunk's distances, no rays.
-        let Some(tc) = chunk_mut(&mut dirs[3], at) else {
-            return false;
-        };
-        return match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
-            (Some(o), Some(tr)) => {
-                store_ids(isplat(MISS), o);
-                store(splat(0.0), tc);
-                store_line(splat(0.0), tr);
-                true
-            }
-            _ => false,
+        return match chunk_mut(&mut dirs[3], at) {
+            Some(tc) => store_hits((isplat(MISS), splat(0.0)), tc, (obj_row, t_row), x0),
+            None => false,
         };
     }
     if !recast
@@ -1007,14 +999,26 @@ fn rays_and_hits(
             _ => false,
         };
     }
-    let Some((ids, t)) = primary(fs, d, meets) else {
+    let Some(hits) = primary(fs, d, meets) else {
         return false;
     };
+    store_hits(hits, tc, (obj_row, t_row), x0)
+}
+
+/// Stores packet `x0`'s closest hits (ids and `t`): `t` into the chunk's
+/// distances `tc`, which the second stage reads, and both into the row,
+/// whose copy of `t` is for later frames (a light move) and is streamed
+/// out. False when the row has no such packet.
+#[inline(always)]
+fn store_hits(
+    (ids, t): (I, V),
+    tc: &mut [f32; W],
+    (obj_row, t_row): (&mut [u16], &mut [f32]),
+    x0: usize,
+) -> bool {
     match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
         (Some(o), Some(tr)) => {
             store_ids(ids, o);
-            // The second stage reads `t` from the chunk; the row's copy is
-            // for later frames (a light move) and is streamed out.
             store(t, tc);
             store_line(t, tr);
             true
