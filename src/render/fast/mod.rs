@@ -587,18 +587,39 @@ impl Reach {
         out
     }
 
-    /// The objects (bit `k`: object `k`) that a ray of columns `x0..=x1`
-    /// may reach; the objects past [`REACH`] always.
+    /// The objects (bit `k`: object `k`) that a ray of each of the `N`
+    /// packets of `w` columns from column `c0` on may reach (packet `p`:
+    /// columns `c0 + p w ..= c0 + p w + w - 1`); the objects past [`REACH`]
+    /// always.
+    ///
+    /// Why a chunk at once: asked packet by packet, every object was tested
+    /// for every packet (3.5 % of a 1080p frame's instructions, counted with
+    /// callgrind); here each object sets its bit in the packets of its range
+    /// only, and a packet reads one word.
     #[inline(always)]
-    pub(crate) fn meets(&self, x0: usize, x1: usize) -> u32 {
-        let mut m = self.rest;
+    pub(crate) fn meets_chunk<const N: usize>(&self, c0: usize, w: usize) -> [u32; N] {
+        let mut out = [self.rest; N];
+        let w = w.max(1);
         for k in 0..self.n.min(REACH) {
             let (lo, hi) = self.cols[k];
-            if lo <= x1 && x0 <= hi {
-                m |= 1 << k;
+            if lo > hi {
+                continue;
+            }
+            // Packet `p` meets `[lo, hi]` when `c0 + p w <= hi` and
+            // `lo <= c0 + p w + w - 1`.
+            let first = lo
+                .saturating_sub(c0)
+                .saturating_add(1)
+                .saturating_sub(w)
+                .div_ceil(w);
+            let Some(last) = hi.checked_sub(c0).map(|d| d / w) else {
+                continue;
+            };
+            for m in out.iter_mut().take(last.saturating_add(1)).skip(first) {
+                *m |= 1 << k;
             }
         }
-        m
+        out
     }
 }
 

@@ -807,8 +807,10 @@ fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
 /// [`LightRows`], mutable: the factor planes of a row, per light, split
 /// off the row buffer once per chunk. Found per packet, storing the factors
 /// was 7 % of a full frame's instructions; split once, the frame runs 3.4 %
-/// fewer (counted with callgrind).
-struct LightRowsMut<'a>([[Option<&'a mut [f32]>; 3]; MAX_LIGHTS]);
+/// fewer (counted with callgrind). The second field: whether any plane is
+/// kept (none in a frame without the re-shade cache, whose packets then
+/// skip the stores' checks: 1.5 % of that frame's instructions).
+struct LightRowsMut<'a>([[Option<&'a mut [f32]>; 3]; MAX_LIGHTS], bool);
 
 impl<'a> LightRowsMut<'a> {
     #[inline(always)]
@@ -822,7 +824,8 @@ impl<'a> LightRowsMut<'a> {
         for (r, lt) in rows.iter_mut().zip(&fs.lights) {
             *r = [take(lt.plane_dw), take(lt.plane_ls), take(lt.plane_w)];
         }
-        Self(rows)
+        let kept = rows.iter().flatten().any(Option::is_some);
+        Self(rows, kept)
     }
 }
 
@@ -862,17 +865,21 @@ fn geometry_lanes(
         // bit `p`): set by stage 1, cleared by stage 2 for a packet it
         // hands back.
         let mut done = 0u32;
+        let meets = reach
+            .as_ref()
+            .map(|r| r.meets_chunk::<{ CHUNK / W }>(c0, W));
         let mut x0 = c0;
         while x0 < c1 {
+            let p = (x0 - c0) / W;
             if rays_and_hits(
                 fs,
-                (py, x0, reach.as_ref()),
+                (py, x0, meets.as_ref().and_then(|m| m.get(p).copied())),
                 obj_row,
                 t_row,
                 &mut dirs,
                 x0 - c0,
             ) {
-                done |= 1 << ((x0 - c0) / W);
+                done |= 1 << p;
             }
             x0 += W;
         }
@@ -940,7 +947,8 @@ const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 type Chunk = [[f32; CHUNK]; 4];
 
 /// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
-/// `dirs` at `at`) and, with the row's `reach` (a new frame's hits), the
+/// `dirs` at `at`) and, with `meets` (a new frame's hits: the objects that
+/// the packet's rays may reach, from the row's [`super::Reach`]), the
 /// closest hits, stored in the row. A packet that shows no object (all
 /// background: outside every object's reach, or, in a frame from cached
 /// hits, all misses) computes no rays. False when the generic kernel has to
@@ -948,7 +956,7 @@ type Chunk = [[f32; CHUNK]; 4];
 #[inline(always)]
 fn rays_and_hits(
     fs: &Ctx<'_>,
-    (py, x0, reach): (f32, usize, Option<&super::Reach>),
+    (py, x0, meets): (f32, usize, Option<u32>),
     obj_row: &mut [u16],
     t_row: &mut [f32],
     dirs: &mut Chunk,
@@ -957,11 +965,8 @@ fn rays_and_hits(
     let Some(px) = chunk(&fs.px, x0) else {
         return false;
     };
-    let meets = match reach {
-        Some(r) => r.meets(x0, x0 + W - 1),
-        None => u32::MAX,
-    };
-    let recast = reach.is_some();
+    let recast = meets.is_some();
+    let meets = meets.unwrap_or(u32::MAX);
     if meets == 0 {
         // Background: the hits' row and the chunk's distances, no rays.
         return match chunk_mut(&mut dirs[3], at) {
@@ -1078,7 +1083,9 @@ fn packet(
             let Some(f) = light_factors(fs, lt, &sf, hit) else {
                 return false;
             };
-            store_factors(f, planes, x0);
+            if rows.1 {
+                store_factors(f, planes, x0);
+            }
             if rgba.is_some() {
                 let _ = sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
             }
