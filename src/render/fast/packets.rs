@@ -597,12 +597,15 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
     let mut tbest = splat(f32::INFINITY);
     let mut obj = isplat(MISS);
     let mut unsure = no_lanes();
-    for (k, o) in fs.objects.iter().enumerate() {
-        // An object whose row interval the packet is outside (see
-        // `Reach`): no ray of the packet reaches it.
-        if meets & (1 << k) == 0 {
-            continue;
-        }
+    // The objects whose row interval the packet meets (see `Reach`): no
+    // ray of the packet reaches the others.
+    let mut rest = meets;
+    while rest != 0 {
+        let k = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        let Some(o) = fs.objects.get(k) else {
+            break;
+        };
         let kk = isplat(k as i32);
         match o.shape {
             ShapeC::Sphere {
