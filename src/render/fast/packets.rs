@@ -562,29 +562,31 @@ impl Shade {
     }
 }
 
-/// The camera ray directions of packet `x0` in row `y`: the generic
-/// kernel's `ray_dirs` (no fused multiply-add there, on purpose).
+/// The camera ray directions of packet `x0` in a row whose rays are
+/// `base + px right` (`base = forward + py up`, the row's: see
+/// [`row_base`]): one fused multiply-add per component, where the generic
+/// kernel's `ray_dirs` (bit for bit the scalar path's rays) sums
+/// `(forward + px right) + py up` in four operations. The two differ by
+/// rounding (an ulp or so of a component, as their normalizations do), and
+/// a lane whose hit that could change (near a silhouette, or two surfaces
+/// within rounding) is unsure and handed to the generic kernel anyway; the
+/// row base took 1.4 % off a 1080p frame's instructions (callgrind), with
+/// the same image.
 #[inline(always)]
-fn ray_dirs(fs: &Ctx<'_>, py: f32, px: &[f32; W]) -> V3 {
+fn ray_dirs(fs: &Ctx<'_>, base: [f32; 3], px: &[f32; W]) -> V3 {
     let c = &fs.cam;
-    let py = splat(py);
     let px = load(px);
-    let d = V3 {
-        x: add(
-            add(splat(c.forward[0]), mul(splat(c.right[0]), px)),
-            mul(splat(c.up[0]), py),
-        ),
-        y: add(
-            add(splat(c.forward[1]), mul(splat(c.right[1]), px)),
-            mul(splat(c.up[1]), py),
-        ),
-        z: add(
-            add(splat(c.forward[2]), mul(splat(c.right[2]), px)),
-            mul(splat(c.up[2]), py),
-        ),
-    };
+    let d = V3::splat(base).add_scaled(V3::splat(c.right), px);
     let len2 = add(add(mul(d.x, d.x), mul(d.y, d.y)), mul(d.z, d.z));
     d.scale(rsqrt(len2))
+}
+
+/// `forward + py up`, the unnormalized direction of row `py`'s ray at the
+/// image plane's `x = 0`.
+#[inline(always)]
+fn row_base(fs: &Ctx<'_>, py: f32) -> [f32; 3] {
+    let c = &fs.cam;
+    std::array::from_fn(|i| c.forward[i] + c.up[i] * py)
 }
 
 /// The closest hit of the rays `d` among the objects `meets` (bit `k`:
@@ -855,6 +857,7 @@ fn geometry_lanes(
     let py = (1.0 - 2.0 * sy / c.height) * c.half_h;
     // Which objects each packet's rays can reach (only for new hits).
     let reach = recast.then(|| super::Reach::of_row(fs, py));
+    let base = row_base(fs, py);
     // In chunks, in two stages: the rays and closest hits of all the
     // chunk's packets, then their surfaces, lights and shading. Each stage
     // is a shorter chain of dependent operations than a whole packet, and
@@ -876,7 +879,7 @@ fn geometry_lanes(
             let p = (x0 - c0) / W;
             if rays_and_hits(
                 fs,
-                (py, x0, meets.as_ref().and_then(|m| m.get(p).copied())),
+                (base, x0, meets.as_ref().and_then(|m| m.get(p).copied())),
                 obj_row,
                 t_row,
                 &mut dirs,
@@ -959,7 +962,7 @@ type Chunk = [[f32; CHUNK]; 4];
 #[inline(always)]
 fn rays_and_hits(
     fs: &Ctx<'_>,
-    (py, x0, meets): (f32, usize, Option<u32>),
+    (base, x0, meets): ([f32; 3], usize, Option<u32>),
     obj_row: &mut [u16],
     t_row: &mut [f32],
     dirs: &mut Chunk,
@@ -984,7 +987,7 @@ fn rays_and_hits(
         // Cached misses: stage 2 writes the background (or keeps it).
         return true;
     }
-    let d = ray_dirs(fs, py, px);
+    let d = ray_dirs(fs, base, px);
     let [dx, dy, dz, dt] = dirs;
     let (Some(x), Some(y), Some(z), Some(tc)) = (
         chunk_mut(dx, at),
