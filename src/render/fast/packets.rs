@@ -150,14 +150,6 @@ impl V3 {
         }
     }
     #[inline(always)]
-    fn add(self, b: Self) -> Self {
-        Self {
-            x: add(self.x, b.x),
-            y: add(self.y, b.y),
-            z: add(self.z, b.z),
-        }
-    }
-    #[inline(always)]
     fn sub(self, b: Self) -> Self {
         Self {
             x: sub(self.x, b.x),
@@ -667,12 +659,19 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
     Some((obj, select(miss, zero, tbest)))
 }
 
-/// S, N (facing the viewer), V and |N.V| of the hit lanes: the generic
-/// kernel's `surface`.
+/// S, N (facing the viewer), the ray `d` (V is `-d`) and |N.V| of the hit
+/// lanes: the generic kernel's `surface`.
+///
+/// Why `d` and not V: V's products are `d`'s negated, exactly (rounding is
+/// symmetric), so each formula takes `d` with its sign folded in (`N.V =
+/// -N.d`, `L.V = -L.d`, `L + V = L - d`), bit for bit the same numbers.
+/// Kept as V, its six registers were negated (and stored: there are not
+/// registers enough to keep it) for every packet: 0.4 % more of a 1080p
+/// frame's instructions (callgrind).
 struct Surface {
     s: V3,
     n: V3,
-    v: V3,
+    d: V3,
     nv: V,
 }
 
@@ -718,8 +717,8 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
             (s, n)
         }
     };
-    let v = d.neg();
-    let nv0 = n.dot(v);
+    // N.V = -(N.d), exactly.
+    let nv0 = neg(n.dot(d));
     let flip = lt(nv0, splat(0.0));
     // Every lane seen from the side its normal points to (most packets):
     // nothing to flip.
@@ -731,7 +730,7 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
     Surface {
         s,
         n,
-        v,
+        d,
         nv: abs(nv0),
     }
 }
@@ -774,14 +773,15 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
     };
     if lt.plane_ls.is_some() {
         let base = if fs.blinn {
-            let h = l.add(sf.v);
+            // L + V.
+            let h = l.sub(sf.d);
             let h2 = h.dot(h);
             let ok = gt(h2, splat(1e-30));
             let nh = mul(sf.n.dot(h), rsqrt(select(ok, h2, one)));
             select(ok, nh, zero)
         } else {
-            let lv = l.dot(sf.v);
-            fma(add(nl, nl), sf.nv, neg(lv))
+            // R.V = 2 (N.L) (N.V) - L.V, with -L.V = L.d.
+            fma(add(nl, nl), sf.nv, l.dot(sf.d))
         };
         let s = min(max(base, zero), one);
         let valid = lit & gt(s, zero) & gt(wt, zero);
