@@ -266,7 +266,11 @@ fn byte(e: V) -> I {
 #[inline(always)]
 fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
     let e = if fs.srgb {
-        srgb(&c)
+        // (A copy made here: with the address of `c` itself taken, the
+        // compiler stored every packet's colour for this rare branch, nine
+        // instructions a packet.)
+        let copy = c;
+        srgb(&copy)
     } else {
         let (zero, one) = (splat(0.0), splat(1.0));
         V3 {
