@@ -502,13 +502,17 @@ impl Shade {
         finite: bool,
         counts: &mut Counts,
     ) {
-        let zero = splat(0.0);
-        if finite && none(hit & ne(dw, zero)) {
+        // The lanes the term lights. (A factor is never negative or NaN:
+        // `light_factors` makes it `min(N.L, 1)` times a positive weight
+        // where `N.L > 0`, and 0 elsewhere; so "not 0" is "above 0", and
+        // the one mask serves the test and the count.)
+        let lit = hit & gt(dw, splat(0.0));
+        if finite && none(lit) {
             return;
         }
         let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
         self.acc = self.acc.add_scaled(kd, dw);
-        counts.diffuse += pop(hit & gt(dw, zero));
+        counts.diffuse += pop(lit);
     }
 
     /// Adds light `li`'s specular term and counts it: `ls` is `log2` of the
