@@ -352,6 +352,11 @@ fn all(m: K) -> bool {
 fn same(a: K, b: K) -> bool {
     a == b
 }
+/// The lanes set, as a `u32` (see `Counts::hits`).
+#[inline(always)]
+fn pop32(m: K) -> u32 {
+    m.count_ones()
+}
 /// The lanes set.
 #[inline(always)]
 fn pop(m: K) -> u64 {

@@ -349,7 +349,12 @@ fn splat3(numbers: &[[f32; TABLE]; 3], k: usize) -> V3 {
 /// their own tally).
 #[derive(Default)]
 struct Counts {
-    hits: u64,
+    /// (A `u32`, unlike the others: four counts of one type, added in a
+    /// row per packet, the compiler packed into one vector register, which
+    /// took more instructions to build than it saved: 0.5 % of a 1080p
+    /// frame's, counted with callgrind. A row has far fewer pixels than
+    /// `u32::MAX`.)
+    hits: u32,
     diffuse: u64,
     specular: u64,
     non_finite: u64,
@@ -1116,7 +1121,7 @@ fn packet(
             None => return false,
         }
     }
-    counts.hits += pop(hit);
+    counts.hits += pop32(hit);
     counts.diffuse += local.diffuse;
     counts.specular += local.specular;
     counts.non_finite += local.non_finite;
@@ -1221,7 +1226,7 @@ fn shade_packet(
     if fs.dirty != 0 && !shows_dirty(fs, ids, hit) {
         return;
     }
-    counts.hits += pop(hit);
+    counts.hits += pop32(hit);
     if none(hit) {
         if !fs.keep_background {
             store_words(isplat(fs.background_rgba as i32), px);
@@ -1398,6 +1403,11 @@ fn load_plane(plane: Option<&[f32]>, x0: usize, none: f32) -> V {
 /// This kernel's counts plus those of the packets the generic kernel did
 /// (no shadow rays: this kernel takes no frame with shadows).
 fn merge(fs: &Ctx<'_>, c: Counts, generic: Tally<W>) -> RowCounts {
-    RowCounts::of_hits(fs, c.hits, 0, [c.diffuse, c.specular, c.non_finite])
-        .merged(generic.finish(fs))
+    RowCounts::of_hits(
+        fs,
+        u64::from(c.hits),
+        0,
+        [c.diffuse, c.specular, c.non_finite],
+    )
+    .merged(generic.finish(fs))
 }
