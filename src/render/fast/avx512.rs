@@ -360,7 +360,7 @@ fn pop32(m: K) -> u32 {
 /// The lanes set.
 #[inline(always)]
 fn pop(m: K) -> u64 {
-    u64::from(m.count_ones())
+    u64::from(pop32(m))
 }
 
 // Integer lanes.

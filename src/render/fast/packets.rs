@@ -825,10 +825,14 @@ fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
 /// [`LightRows`], mutable: the factor planes of a row, per light, split
 /// off the row buffer once per chunk. Found per packet, storing the factors
 /// was 7 % of a full frame's instructions; split once, the frame runs 3.4 %
-/// fewer (counted with callgrind). The second field: whether any plane is
-/// kept (none in a frame without the re-shade cache, whose packets then
-/// skip the stores' checks: 1.5 % of that frame's instructions).
-struct LightRowsMut<'a>([[Option<&'a mut [f32]>; 3]; MAX_LIGHTS], bool);
+/// fewer (counted with callgrind).
+struct LightRowsMut<'a> {
+    planes: [[Option<&'a mut [f32]>; 3]; MAX_LIGHTS],
+    /// Whether any plane is kept (none in a frame without the re-shade
+    /// cache, whose packets then skip the stores' checks: 1.5 % of that
+    /// frame's instructions).
+    kept: bool,
+}
 
 impl<'a> LightRowsMut<'a> {
     #[inline(always)]
@@ -843,7 +847,7 @@ impl<'a> LightRowsMut<'a> {
             *r = [take(lt.plane_dw), take(lt.plane_ls), take(lt.plane_w)];
         }
         let kept = rows.iter().flatten().any(Option::is_some);
-        Self(rows, kept)
+        Self { planes: rows, kept }
     }
 }
 
@@ -892,7 +896,8 @@ fn geometry_lanes(
             let p = (x0 - c0) / W;
             if rays_and_hits(
                 fs,
-                (base, x0, meets.as_ref().and_then(|m| m.get(p).copied())),
+                // (`p < CHUNK / W`, the words' count, by the loop's bound.)
+                (base, x0, meets.as_ref().map(|m| m[p])),
                 obj_row,
                 t_row,
                 &mut dirs,
@@ -1096,13 +1101,13 @@ fn packet(
     if any(hit) {
         let mut sh = Shade::new(fs, tb, ids, hit);
         let sf = surface(fs, d, t, ids, hit, sh.single);
-        for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.0).enumerate() {
+        for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.planes).enumerate() {
             // A lane that needs the careful path hands the packet back;
             // the factors stored so far are then stored again, the same.
             let Some(f) = light_factors(fs, lt, &sf, hit) else {
                 return false;
             };
-            if rows.1 {
+            if rows.kept {
                 store_factors(f, planes, x0);
             }
             if rgba.is_some() {
