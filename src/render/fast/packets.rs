@@ -407,20 +407,24 @@ struct Shade {
 }
 
 impl Shade {
+    /// `only`: the one object that the packet's rays can reach, if there
+    /// is one (see [`packet`]): then every hit lane shows it.
     #[inline(always)]
-    fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K) -> Self {
-        // The object of the first hit lane: if it is every hit lane's, the
-        // packet shows one object. (The loop of `single_object`, written
+    fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K, only: Option<usize>) -> Self {
+        // Else the object of the first hit lane: if it is every hit lane's,
+        // the packet shows one object. (The loop of `single_object`, written
         // out: calling it here made the full frame 2-3 % slower, 0.7 %
         // more instructions, the compiler's choices in the row function.)
-        let mut single = None;
-        for k in 0..fs.objects.len().min(W) {
-            let mk = ieq(ids, isplat(k as i32)) & hit;
-            if any(mk) {
-                if same(mk, hit) {
-                    single = Some(k);
+        let mut single = only;
+        if only.is_none() {
+            for k in 0..fs.objects.len().min(W) {
+                let mk = ieq(ids, isplat(k as i32)) & hit;
+                if any(mk) {
+                    if same(mk, hit) {
+                        single = Some(k);
+                    }
+                    break;
                 }
-                break;
             }
         }
         if let Some(k) = single {
@@ -913,7 +917,9 @@ fn geometry_lanes(
             let p = todo.trailing_zeros() as usize;
             todo &= todo - 1;
             let x0 = c0 + p * W;
-            let at = (x0, load_dirs(&dirs, x0 - c0));
+            // (`p < CHUNK / W`, as above.)
+            let only = meets.as_ref().and_then(|m| one_object(m[p]));
+            let at = (x0, load_dirs(&dirs, x0 - c0), only);
             if !packet(
                 fs,
                 &tb,
@@ -958,6 +964,17 @@ fn geometry_lanes(
     // whatever tells another thread (the shade pass) that the row is done.
     fence();
     merge(fs, counts, generic)
+}
+
+/// The object of `meets` (a packet's reach, see [`super::Reach`]) if it
+/// holds exactly one: the packet's hits are all of it (`primary` looks for
+/// no other), so the packet needs no search for its single object (most
+/// packets of a floor: 1.2 % of a 1080p frame's instructions, callgrind).
+#[inline(always)]
+fn one_object(meets: u32) -> Option<usize> {
+    meets
+        .is_power_of_two()
+        .then_some(meets.trailing_zeros() as usize)
 }
 
 /// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
@@ -1077,15 +1094,16 @@ fn load_dirs(dirs: &Chunk, at: usize) -> Option<(V3, V)> {
     }
 }
 
-/// Stage 2 of [`geometry_row`] for packet `x0` with ray directions `d`:
-/// surface, lights and (with `rgba`) shading; false (the generic kernel
-/// then does the packet) when a lane needs the careful path.
+/// Stage 2 of [`geometry_row`] for packet `x0` with ray directions `d`
+/// (and `only`, the one object its rays can reach, if stage 1 knows it:
+/// [`one_object`]): surface, lights and (with `rgba`) shading; false (the
+/// generic kernel then does the packet) when a lane needs the careful path.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn packet(
     fs: &Ctx<'_>,
     tb: &Tables,
-    (x0, dt): (usize, Option<(V3, V)>),
+    (x0, dt, only): (usize, Option<(V3, V)>, Option<usize>),
     obj_row: &[u16],
     rows: &mut LightRowsMut,
     rgba: Option<&mut [u32]>,
@@ -1099,7 +1117,7 @@ fn packet(
     let mut local = Counts::default();
     let mut words = isplat(fs.background_rgba as i32);
     if any(hit) {
-        let mut sh = Shade::new(fs, tb, ids, hit);
+        let mut sh = Shade::new(fs, tb, ids, hit, only);
         let sf = surface(fs, d, t, ids, hit, sh.single);
         for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.planes).enumerate() {
             // A lane that needs the careful path hands the packet back;
@@ -1238,7 +1256,7 @@ fn shade_packet(
         }
         return;
     }
-    let mut sh = Shade::new(fs, tb, ids, hit);
+    let mut sh = Shade::new(fs, tb, ids, hit, None);
     for (li, (lt, planes)) in fs.lights.iter().zip(&rows.0).enumerate() {
         let f = Factors {
             dw: load_plane(planes[0], x0, 0.0),
