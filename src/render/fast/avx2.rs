@@ -34,7 +34,7 @@
 use super::kernel::{self, MISS16, Tally};
 use super::lanes::{LaneTables, MAX_LIGHTS, TABLE};
 use super::math::LS_ZERO;
-use super::{Ctx, LightGeo, RowCounts, ShapeC};
+use super::{Ctx, LightGeo, RowCounts, RowScratch, ShapeC};
 use std::arch::x86_64::{
     __m256, __m256i, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm_loadu_si128,
     _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps, _mm256_blendv_ps,
@@ -71,8 +71,9 @@ pub fn geometry_row(
     t_row: &mut [f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
+    scratch: &mut RowScratch,
 ) -> RowCounts {
-    geometry_lanes(fs, y, recast, obj_row, t_row, fb, rgba)
+    geometry_lanes(fs, y, recast, obj_row, t_row, fb, rgba, &mut scratch.rays)
 }
 
 /// The shade pass of row `y` from the cached ids and factors, as

@@ -120,7 +120,7 @@
 use super::kernel::{self, MISS16, Tally};
 use super::lanes::{LaneTables, MAX_LIGHTS, TABLE};
 use super::math::LS_ZERO;
-use super::{Ctx, LightGeo, RowCounts, ShapeC};
+use super::{Ctx, LightGeo, RowCounts, RowScratch, ShapeC};
 use std::arch::x86_64::{
     __m512, __m512i, __mmask16, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ,
     _mm256_loadu_si256, _mm256_storeu_si256, _mm512_add_epi32, _mm512_add_ps, _mm512_and_si512,
@@ -156,8 +156,9 @@ pub fn geometry_row(
     t_row: &mut [f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
+    scratch: &mut RowScratch,
 ) -> RowCounts {
-    geometry_lanes(fs, y, recast, obj_row, t_row, fb, rgba)
+    geometry_lanes(fs, y, recast, obj_row, t_row, fb, rgba, &mut scratch.rays)
 }
 
 /// The shade pass of row `y` from the cached ids and factors, as

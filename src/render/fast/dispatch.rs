@@ -13,7 +13,7 @@
 #![allow(unsafe_code)]
 
 use super::kernel;
-use super::{Ctx, RowCounts, SimdLevel};
+use super::{Ctx, RowCounts, RowScratch, SimdLevel};
 use glam::Vec3;
 
 /// Whether the CPU can run the kernels of `level`.
@@ -54,7 +54,8 @@ pub fn pixels_mut(rgba: &mut [u8]) -> Option<&mut [u32]> {
     (head.is_empty() && tail.is_empty()).then_some(mid)
 }
 
-/// The primary and lighting passes (and optionally the shading) of one row.
+/// The primary and lighting passes (and optionally the shading) of one row;
+/// `scratch` is the thread's, for the hand-written kernels.
 #[allow(clippy::too_many_arguments)]
 pub fn geometry_row(
     level: SimdLevel,
@@ -65,13 +66,16 @@ pub fn geometry_row(
     t: &mut [f32],
     fb: &mut [f32],
     rgba: Option<&mut [u32]>,
+    scratch: &mut RowScratch,
 ) -> RowCounts {
     #[cfg(target_arch = "x86_64")]
     {
         if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
             if super::avx512::takes(fs) {
                 // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx512::geometry_row(fs, y, recast, obj, t, fb, rgba) };
+                return unsafe {
+                    super::avx512::geometry_row(fs, y, recast, obj, t, fb, rgba, scratch)
+                };
             }
             // SAFETY: the CPU has every feature `x86::geometry_avx512`
             // enables; `available` checked them just above.
@@ -80,13 +84,15 @@ pub fn geometry_row(
         if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
             if super::avx2::takes(fs) {
                 // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx2::geometry_row(fs, y, recast, obj, t, fb, rgba) };
+                return unsafe {
+                    super::avx2::geometry_row(fs, y, recast, obj, t, fb, rgba, scratch)
+                };
             }
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { x86::geometry_avx2(fs, y, recast, obj, t, fb, rgba) };
         }
     }
-    let _ = level;
+    let _ = (level, scratch);
     kernel::geometry_row::<16, false>(fs, y, recast, obj, t, fb, rgba)
 }
 

@@ -1043,6 +1043,29 @@ pub(crate) fn geometry_pass(
     }
 }
 
+/// Pixels per chunk of a hand-written kernel's row (see `geometry_lanes`
+/// in `packets.rs`): the chunk's rays stay in the first-level cache between
+/// its two stages.
+pub(crate) const RAY_CHUNK: usize = 256;
+
+/// A thread's scratch memory for the rows of [`geometry_pass`]: the ray
+/// directions and distances of a chunk (x, y, z, t) between the stages of
+/// a hand-written kernel. Made once per batch of rows a thread takes, not
+/// per row: zeroed per row, its 4 KB were 4 % of a 1080p frame's
+/// instructions as callgrind counts them (`rep stosb` byte by byte; in
+/// time a few hundred cycles a row).
+pub(crate) struct RowScratch {
+    pub(crate) rays: [[f32; RAY_CHUNK]; 4],
+}
+
+impl RowScratch {
+    fn new() -> Self {
+        Self {
+            rays: [[0.0; RAY_CHUNK]; 4],
+        }
+    }
+}
+
 /// [`geometry_pass`] over `rows`: each row's index, ids, distances and
 /// factor planes.
 fn geometry_rows<'a>(
@@ -1056,14 +1079,14 @@ fn geometry_rows<'a>(
     match rgba {
         Some(rgba) => with_pixels(rgba, |px| {
             rows.zip(px.par_chunks_mut(w))
-                .map(|((y, ((obj, t), fb)), px)| {
-                    dispatch::geometry_row(level, fs, y, recast, obj, t, fb, Some(px))
+                .map_init(RowScratch::new, |scratch, ((y, ((obj, t), fb)), px)| {
+                    dispatch::geometry_row(level, fs, y, recast, obj, t, fb, Some(px), scratch)
                 })
                 .reduce(RowCounts::default, RowCounts::merged)
         }),
         None => rows
-            .map(|(y, ((obj, t), fb))| {
-                dispatch::geometry_row(level, fs, y, recast, obj, t, fb, None)
+            .map_init(RowScratch::new, |scratch, (y, ((obj, t), fb))| {
+                dispatch::geometry_row(level, fs, y, recast, obj, t, fb, None, scratch)
             })
             .reduce(RowCounts::default, RowCounts::merged),
     }

@@ -868,6 +868,7 @@ fn geometry_lanes(
     t_row: &mut [f32],
     fb: &mut [f32],
     mut rgba: Option<&mut [u32]>,
+    dirs: &mut Chunk,
 ) -> RowCounts {
     let w = fs.cam.w;
     let tb = Tables::new(fs);
@@ -884,7 +885,6 @@ fn geometry_lanes(
     // is a shorter chain of dependent operations than a whole packet, and
     // its packets are independent, so the processor overlaps one packet's
     // square roots and divisions with the next packet's work.
-    let mut dirs: Chunk = [[0.0f32; CHUNK]; 4];
     let mut c0 = 0;
     while c0 < w {
         let c1 = (c0 + CHUNK).min(w);
@@ -904,7 +904,7 @@ fn geometry_lanes(
                 (base, x0, meets.as_ref().map(|m| m[p])),
                 obj_row,
                 t_row,
-                &mut dirs,
+                dirs,
                 x0 - c0,
             ) {
                 done |= 1 << p;
@@ -919,7 +919,7 @@ fn geometry_lanes(
             let x0 = c0 + p * W;
             // (`p < CHUNK / W`, as above.)
             let only = meets.as_ref().and_then(|m| one_object(m[p]));
-            let at = (x0, load_dirs(&dirs, x0 - c0), only);
+            let at = (x0, load_dirs(dirs, x0 - c0), only);
             if !packet(
                 fs,
                 &tb,
@@ -979,12 +979,15 @@ fn one_object(meets: u32) -> Option<usize> {
 
 /// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
 /// in the first-level cache).
-const CHUNK: usize = 256;
+const CHUNK: usize = super::RAY_CHUNK;
 // A chunk's packets are the bits of a `u32` (and a chunk has at least one).
 const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 
 /// A chunk's rays between the stages of [`geometry_row`]: their
-/// directions (x, y, z) and distances `t`, in the first-level cache.
+/// directions (x, y, z) and distances `t`, in the first-level cache (the
+/// thread's [`RowScratch`]: what stage 2 uses of it, stage 1 wrote for
+/// the same chunk; a packet without a hit loads the directions that an
+/// earlier row left and uses none of them).
 type Chunk = [[f32; CHUNK]; 4];
 
 /// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
