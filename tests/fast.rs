@@ -409,6 +409,75 @@ fn pow_is_exact_at_0_and_1_and_close_elsewhere() {
 }
 
 #[test]
+fn integer_exponents_are_squared_exactly_at_0_and_1_and_never_denormal() {
+    use math::Power;
+    // Which exponents are squared: integers from 1 to MAX_SQUARES_N.
+    for n in [1.0f32, 2.0, 8.0, 32.0, 1000.0, 1024.0] {
+        assert!(
+            matches!(Power::of(n), Power::Squares { n: k, .. } if k as f32 == n),
+            "{n}"
+        );
+    }
+    for n in [1.5f32, 31.7, 1025.0, 1e7, f32::INFINITY] {
+        assert_eq!(Power::of(n), Power::Exp { n }, "{n}");
+    }
+    // Hand values: powers of two are exact; 0.9^8 = 0.43046721 (0.9 as an
+    // f32 is 0.9 - 2.4e-8, whose 8th power is 1.8e-7 lower).
+    let p32 = Power::of(32.0);
+    assert_eq!(p32.apply::<true>(0.5), 2f32.powi(-32));
+    assert_eq!(p32.apply::<false>(0.25), 2f32.powi(-64));
+    assert!((f64::from(Power::of(8.0).apply::<true>(0.9)) - 0.430_467_21).abs() < 3e-7);
+    assert_eq!(Power::of(1.0).apply::<true>(0.3), 0.3);
+    // 5 = 101b: s * s^4, three multiplications.
+    let s = 0.7f32;
+    assert_eq!(Power::of(5.0).apply::<true>(s), s * ((s * s) * (s * s)));
+    for n in [1u32, 2, 3, 5, 8, 17, 32, 100, 255, 512, 1000, 1023, 1024] {
+        let p = Power::of(n as f32);
+        let Power::Squares { min_base, .. } = p else {
+            panic!("{n} is squared");
+        };
+        assert_eq!(p.apply::<true>(0.0), 0.0);
+        assert_eq!(p.apply::<true>(1.0), 1.0);
+        assert_eq!(
+            p.apply::<true>(f32::MIN_POSITIVE / 2.0),
+            0.0,
+            "denormal base"
+        );
+        // The smallest base kept gives a normal power, the one below 0.
+        assert!(p.apply::<true>(min_base) >= f32::MIN_POSITIVE, "{n}");
+        assert_eq!(p.apply::<true>(f32::from_bits(min_base.to_bits() - 1)), 0.0);
+        let mut worst = 0.0f64;
+        for x in ulp_steps(1e-6, 1.0, 100_000) {
+            let got = p.apply::<true>(x);
+            assert!(
+                got == 0.0 || (f32::MIN_POSITIVE..=1.0).contains(&got),
+                "{x}^{n}"
+            );
+            let want = f64::from(x).powi(n as i32);
+            if x < min_base {
+                assert!(got == 0.0 && want < 2f64.powi(-124), "{x}^{n}: {got}");
+                continue;
+            }
+            // Each squaring doubles the relative error: below n 2^-24.
+            worst = worst.max((f64::from(got) - want).abs() / want / f64::from(n));
+        }
+        assert!(worst < 2f64.powi(-24), "{n}: {worst:e}");
+        // Close to the polynomials' power where both are well above 0.
+        for x in [0.5f32, 0.9, 0.99, 0.999_9] {
+            let (a, b) = (p.apply::<true>(x), math::pow::<true>(x, n as f32));
+            if b > 1e-30 {
+                assert!(((a - b) / b).abs() < 1e-4, "{x}^{n}: {a} vs {b}");
+            }
+        }
+    }
+    // Other exponents: the polynomials' power, bit for bit.
+    let p = Power::of(31.7);
+    for x in [0.0f32, 0.3, 0.9, 1.0] {
+        assert_eq!(p.apply::<true>(x), math::pow::<true>(x, 31.7));
+    }
+}
+
+#[test]
 fn srgb_is_within_1e_6_of_the_curve() {
     for fma in [false, true] {
         let s = |v: f32| {
@@ -571,6 +640,16 @@ fn colour_re_shades_give_the_bytes_of_a_fresh_frame() {
             step(&scene, "colour after n (stores again)", false);
             scene.lights[0].color = Vec3::new(0.5, 1.0, 0.5);
             step(&scene, "colour after n", true);
+            // An exponent between integers (a slider's): raised the other
+            // way, the same bytes as a fresh frame.
+            scene.materials[0].n += 0.25;
+            step(&scene, "a fractional n", false);
+            scene.lights[0].color = Vec3::new(0.6, 1.0, 0.5);
+            step(&scene, "colour after a fractional n (stores again)", false);
+            scene.lights[0].color = Vec3::new(0.5, 1.0, 0.6);
+            step(&scene, "colour after a fractional n", true);
+            scene.materials[0].n -= 0.25;
+            step(&scene, "an integer n again", false);
             // A light move: new factors.
             for l in &mut scene.lights {
                 if let lightlab::scene::LightKind::Point { position, .. } = &mut l.kind {
@@ -669,6 +748,18 @@ fn hand_written_kernel_gives_the_generic_kernels_frames(level: SimdLevel) {
     let mut scene = base.clone();
     scene.camera.eye = Vec3::new(0.0, 1.2, 0.1);
     assert!(assert_same_kernels(level, "inside", &scene, 97, 61).0);
+    // Exponents between integers (raised by the polynomials, not by
+    // squaring), one of each kind on the two objects, in Phong and Blinn.
+    for model in [Model::Phong, Model::Blinn] {
+        let mut scene = base.clone();
+        scene.render.model = model;
+        scene.materials[0].n = 31.7;
+        scene.materials[1].n = 1500.0;
+        assert!(assert_same_kernels(level, "fractional n", &scene, 97, 61).0);
+        scene.materials[0].n = 2.5;
+        scene.materials[1].n = 3.0;
+        assert!(assert_same_kernels(level, "mixed n", &scene, 97, 61).0);
+    }
     // A plane seen exactly edge-on by the middle row (odd height, the eye
     // in the plane's height, a normal with a denormal component): N.d is
     // tiny there, where an estimate of 1 / (N.d) would overflow; the hits

@@ -33,7 +33,7 @@
 
 use super::kernel::{self, MISS16, Tally};
 use super::lanes::{LaneTables, MAX_LIGHTS, TABLE};
-use super::math::LS_ZERO;
+use super::math::{LS_ZERO, Power};
 use super::{Ctx, LightGeo, RowCounts, RowScratch, ShapeC};
 use std::arch::x86_64::{
     __m256, __m256i, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm_loadu_si128,

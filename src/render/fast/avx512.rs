@@ -30,7 +30,7 @@
 //!   one long chain of dependent square roots, divisions and polynomials;
 //!   cut in two, the processor overlaps independent packets (-11 %).
 //! * **Terms that are zero in every lane are skipped**: no highlight in the
-//!   packet, no `log2` or `exp2` polynomial; an unlit packet adds no
+//!   packet, no power raised; an unlit packet adds no
 //!   diffuse term (-16 %). Exact: such a term adds exactly 0 (only done when
 //!   the coefficients are finite, where `inf * 0` cannot make a NaN).
 //! * **A sphere's cone**: a packet whose rays all miss a sphere's cone of
@@ -76,8 +76,8 @@
 //!
 //! **The same numbers, to the last bit or two.** Every operation is the
 //! one the generic kernel performs with `FMA = true`, in the same order:
-//! the same fused multiply-adds and the same polynomials for `log2`, `exp2`
-//! and the sRGB curve; but not the same square roots and divisions. Those
+//! the same fused multiply-adds, the same squarings for an integer exponent
+//! and the same polynomials for `log2`, `exp2` and the sRGB curve; but not the same square roots and divisions. Those
 //! run on a unit of the CPU that is not pipelined (a 16-lane square root
 //! or division occupies it for 10-20 cycles, and a packet needs up to six).
 //! Here the unit vectors (the ray, the sphere's normal, L, Blinn's H) use
@@ -119,7 +119,7 @@
 
 use super::kernel::{self, MISS16, Tally};
 use super::lanes::{LaneTables, MAX_LIGHTS, TABLE};
-use super::math::LS_ZERO;
+use super::math::{LS_ZERO, Power};
 use super::{Ctx, LightGeo, RowCounts, RowScratch, ShapeC};
 use std::arch::x86_64::{
     __m512, __m512i, __mmask16, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ,

@@ -19,7 +19,7 @@
 // Lane loops index several arrays at once, on purpose.
 #![allow(clippy::needless_range_loop)]
 
-use super::math::{self, LS_ZERO};
+use super::math;
 use super::simd::{F, M, U, V3};
 use super::{Ctx, LightGeo, RowCounts, ShapeC};
 use glam::Vec3;
@@ -501,13 +501,13 @@ fn lighting<const W: usize, const FMA: bool>(
 }
 
 /// One light's factors for a packet, as the cache keeps them: `N.L` times
-/// the weight, `log2` of the specular base ([`LS_ZERO`] where there is no
-/// highlight) and the weight (1 where the light is not attenuated, or no
-/// specular is planned).
+/// the weight, the specular base (`R.V` or `N.H` in `[0, 1]`, 0 where there
+/// is no highlight) and the weight (1 where the light is not attenuated, or
+/// no specular is planned).
 #[derive(Clone, Copy)]
 struct LightLanes<const W: usize> {
     dw: F<W>,
-    ls: F<W>,
+    base: F<W>,
     wt: F<W>,
 }
 
@@ -516,7 +516,7 @@ impl<const W: usize> LightLanes<W> {
     fn none() -> Self {
         Self {
             dw: F::splat(0.0),
-            ls: F::splat(LS_ZERO),
+            base: F::splat(0.0),
             wt: F::splat(1.0),
         }
     }
@@ -630,7 +630,7 @@ fn light_factors<const W: usize, const FMA: bool>(
         dw.store(plane_mut(fb, p, w), x0);
         out.dw = dw;
     }
-    if let Some(p) = lt.plane_ls {
+    if let Some(p) = lt.plane_base {
         let base = if fs.blinn {
             let h = l.add(sf.v);
             let h2 = h.dot::<FMA>(h);
@@ -643,11 +643,9 @@ fn light_factors<const W: usize, const FMA: bool>(
         };
         let s = base.max(zero).min(F::splat(1.0));
         let valid = lit & s.gt(zero) & wt.gt(zero);
-        // spec_log(0) = LS_ZERO: the select is on the input, not on the
-        // logarithm.
-        let ls = F::select(valid, s, zero).map(math::spec_log::<FMA>);
-        ls.store(plane_mut(fb, p, w), x0);
-        out.ls = ls;
+        let base = F::select(valid, s, zero);
+        base.store(plane_mut(fb, p, w), x0);
+        out.base = base;
         if let Some(pw) = lt.plane_w {
             let wl = F::select(lit, wt, zero);
             wl.store(plane_mut(fb, pw, w), x0);
@@ -662,7 +660,7 @@ fn light_factors<const W: usize, const FMA: bool>(
 /// no such plane (or the term is off).
 struct RowPlanes<'a> {
     dw: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
-    ls: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
+    base: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
     wt: [Option<&'a [f32]>; MAX_LANES_LIGHTS],
 }
 
@@ -672,13 +670,13 @@ impl<'a> RowPlanes<'a> {
         let w = fs.cam.w;
         let mut r = Self {
             dw: [None; MAX_LANES_LIGHTS],
-            ls: [None; MAX_LANES_LIGHTS],
+            base: [None; MAX_LANES_LIGHTS],
             wt: [None; MAX_LANES_LIGHTS],
         };
         let at = |p: Option<usize>| p.and_then(|p| fb.get(p * w..(p + 1) * w));
         for (i, lt) in fs.lights.iter().take(MAX_LANES_LIGHTS).enumerate() {
             r.dw[i] = at(lt.plane_dw);
-            r.ls[i] = at(lt.plane_ls);
+            r.base[i] = at(lt.plane_base);
             r.wt[i] = at(lt.plane_w);
         }
         r
@@ -693,8 +691,8 @@ impl<'a> RowPlanes<'a> {
                 if let Some(p) = self.dw[I] {
                     pl.l[I].dw = F::load(p, x0, 0.0);
                 }
-                if let Some(p) = self.ls[I] {
-                    pl.l[I].ls = F::load(p, x0, LS_ZERO);
+                if let Some(p) = self.base[I] {
+                    pl.l[I].base = F::load(p, x0, 0.0);
                 }
                 if let Some(p) = self.wt[I] {
                     pl.l[I].wt = F::load(p, x0, 0.0);
@@ -708,7 +706,7 @@ impl<'a> RowPlanes<'a> {
 /// The linear colour of the hit lanes of a packet from its lights' factors
 /// `pl` (at most [`MAX_LANES_LIGHTS`] lights, already in registers): per
 /// object that a lane shows, its ambient term plus, per light, `kd Is Cd`
-/// times `N.L w` and `ks Is Cs` times `exp2(n log2 base) w`. The light loop
+/// times `N.L w` and `ks Is Cs` times `base^n w` ([`power`]). The light loop
 /// has a constant bound, so it is unrolled and the sums stay in registers.
 #[inline(always)]
 fn shade_lanes<const W: usize, const FMA: bool>(
@@ -747,8 +745,8 @@ fn shade_lanes<const W: usize, const FMA: bool>(
                     if lt.plane_dw.is_some() && fs.diffuse {
                         acc = acc.add_scaled::<FMA>(V3::splat(c.kd), f.dw);
                     }
-                    if lt.plane_ls.is_some() && o.ks_pos {
-                        let sp = (f.ls * o.n).map(math::exp2::<FMA>) * f.wt;
+                    if lt.plane_base.is_some() && o.ks_pos {
+                        let sp = power::<W, FMA>(o.pow, f.base) * f.wt;
                         acc = acc.add_scaled::<FMA>(V3::splat(c.ks), sp);
                     }
                     acc = acc.cap(f32::MAX);
@@ -765,8 +763,8 @@ fn shade_lanes<const W: usize, const FMA: bool>(
             if lt.plane_dw.is_some() && fs.diffuse {
                 Tally::add(&mut counts.diffuse, hit & f.dw.gt(zero));
             }
-            if lt.plane_ls.is_some() {
-                let mut lit = f.ls.gt(F::splat(LS_ZERO));
+            if lt.plane_base.is_some() {
+                let mut lit = has_power(f.base);
                 if lt.plane_w.is_some() {
                     lit = lit & f.wt.gt(zero);
                 }
@@ -815,11 +813,10 @@ fn shade_packet<const W: usize, const FMA: bool>(
                     Tally::add(&mut counts.diffuse, mk & dw.gt(zero));
                     acc = acc.add_scaled::<FMA>(V3::splat(coef.kd), dw);
                 }
-                if let (Some(p), true) = (lt.plane_ls, o.ks_pos) {
-                    let ls = F::load(plane(fb, p, w), x0, LS_ZERO);
-                    let nls = ls * o.n;
-                    let mut sp = nls.map(math::exp2::<FMA>);
-                    let mut lit = ls.gt(F::splat(LS_ZERO));
+                if let (Some(p), true) = (lt.plane_base, o.ks_pos) {
+                    let base = F::load(plane(fb, p, w), x0, 0.0);
+                    let mut sp = power::<W, FMA>(o.pow, base);
+                    let mut lit = has_power(base);
                     if let Some(pw) = lt.plane_w {
                         let wt = F::load(plane(fb, pw, w), x0, 0.0);
                         sp = sp * wt;
@@ -847,6 +844,28 @@ fn shade_packet<const W: usize, const FMA: bool>(
     let fin = out.x.le(max) & out.y.le(max) & out.z.le(max);
     Tally::add(&mut counts.non_finite, hit & !fin);
     out
+}
+
+/// `base^n` per lane for an object's [`math::Power`]: the operations of
+/// [`math::Power::apply`], in the same order (so each lane is its number,
+/// bit for bit, as in the hand-written kernels).
+#[inline(always)]
+fn power<const W: usize, const FMA: bool>(p: math::Power, base: F<W>) -> F<W> {
+    match p {
+        math::Power::Squares { n, min_base } => {
+            let m = F::splat(min_base);
+            let c = math::squares(base.max(m), n, |a, b| a * b);
+            F::select(base.ge(m), c, F::splat(0.0))
+        }
+        math::Power::Exp { n } => (base.map(math::spec_log::<FMA>) * n).map(math::exp2::<FMA>),
+    }
+}
+
+/// The lanes whose specular term is counted: a normal base (a denormal's
+/// power is 0 for every exponent, as is 0's).
+#[inline(always)]
+fn has_power<const W: usize>(base: F<W>) -> M<W> {
+    base.ge(F::splat(f32::MIN_POSITIVE))
 }
 
 /// One display byte per lane (truncating `e * 255 + 0.5`, as the scalar

@@ -8,6 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::FastScene;
+use super::math::Power;
 
 /// Entries per table (the lanes of the widest kernel, AVX-512's).
 pub(crate) const TABLE: usize = 16;
@@ -22,7 +23,8 @@ pub(crate) const MAX_WEIGHT: f32 = 1e6;
 #[derive(Clone, Debug, Default)]
 pub(crate) struct LaneTables {
     pub(crate) amb: [[f32; TABLE]; 3],
-    pub(crate) n: [f32; TABLE],
+    /// How each object's exponent is raised.
+    pub(crate) pow: [Power; TABLE],
     /// Bit `k`: object `k` has a specular term.
     pub(crate) shiny: u32,
     /// Per light: `kd Is Cd`, and `ks Is Cs` (zero for objects without a
@@ -52,6 +54,7 @@ impl LaneTables {
     pub(crate) fn new(fs: &FastScene) -> Self {
         let mut amb = [[0.0f32; TABLE]; 3];
         let mut n = [1.0f32; TABLE];
+        let mut pow = [Power::of(1.0); TABLE];
         let mut kd = [[[0.0f32; TABLE]; 3]; MAX_LIGHTS];
         let mut ks = [[[0.0f32; TABLE]; 3]; MAX_LIGHTS];
         let mut shiny = 0;
@@ -63,6 +66,7 @@ impl LaneTables {
                 amb[c][k] = o.ambient[c];
             }
             n[k] = o.n;
+            pow[k] = o.pow;
             if o.ks_pos {
                 shiny |= 1 << k;
             }
@@ -92,7 +96,7 @@ impl LaneTables {
         }
         Self {
             amb,
-            n,
+            pow,
             shiny,
             kd,
             ks,

@@ -14,6 +14,8 @@
 //! * [`pow`]: `x^n = exp2(n log2 x)` for `x` in `[0, 1]`, `n >= 1`: exactly 0
 //!   for `x = 0` and exactly 1 for `x = 1`; `n` up to `1e7` (and beyond)
 //!   cannot overflow because `n log2 x <= 0`.
+//! * [`Power`]: how the kernels raise a specular base to an exponent:
+//!   integer exponents by repeated squaring, others by [`pow`].
 //! * [`srgb_encode`]: the sRGB curve with `v^(1/2.4) = exp2(log2(v) / 2.4)`.
 //!
 //! The coefficients are minimax fits (relative error) rounded to `f32`.
@@ -26,8 +28,8 @@
 //! `FMA` selects fused multiply-adds (for CPUs that have them); results then
 //! differ from the unfused ones in the last bit, never by more.
 
-/// The stored `log2` of a zero specular base: `exp2(n * LS_ZERO)` is 0 for
-/// every `n >= 1`.
+/// [`spec_log`] of a zero specular base: `exp2(n * LS_ZERO)` is 0 for every
+/// `n >= 1`.
 pub const LS_ZERO: f32 = -1.0e30;
 
 const SQRT_HALF_BITS: u32 = 0x3f35_04f3;
@@ -158,7 +160,7 @@ pub fn exp2<const FMA: bool>(y: f32) -> f32 {
     p * scale
 }
 
-/// The cached form of a specular base `s` in `[0, 1]`: `log2(s)`, or
+/// `log2` of a specular base `s` in `[0, 1]` for [`pow`]: `log2(s)`, or
 /// [`LS_ZERO`] for `s = 0` (and for denormal `s`, whose powers are below
 /// every display code).
 #[inline(always)]
@@ -176,6 +178,110 @@ pub fn spec_log<const FMA: bool>(s: f32) -> f32 {
 #[must_use]
 pub fn pow_from_log<const FMA: bool>(ls: f32, n: f32) -> f32 {
     exp2::<FMA>(n * ls)
+}
+
+/// The largest exponent that [`Power::of`] raises by multiplications.
+pub const MAX_SQUARES_N: u32 = 1024;
+
+/// How the fast kernels raise a specular base `s` (in `[0, 1]`) to an
+/// object's exponent `n`, the same way in every kernel (so that a pixel's
+/// power is the same number whichever kernel shades it).
+///
+/// * `Squares`: an integer `n` from 1 to [`MAX_SQUARES_N`] (every preset's,
+///   and the lecture's `cos^n`) by repeated squaring: `s^32` is five
+///   multiplications, `s^8` three, where `exp2(n log2 s)` is some 40
+///   operations. Each squaring doubles the relative error it is given, so
+///   the result is within about `n 2^-24` of `s^n` (2e-6 for `n = 32`,
+///   6e-5 at most: a 60th of a display code for a power of 1). A base
+///   below `min_base` gives 0: its power is below `2^-125`, far below a
+///   display code, and the products would become denormal (which `exp2`
+///   never produces either), so every product of the chain is a normal
+///   number.
+/// * `Exp`: any other `n` (a slider between integers): `exp2(n log2 s)`
+///   ([`pow`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Power {
+    /// `s^n` by squaring, 0 below `min_base`.
+    Squares {
+        /// The exponent.
+        n: u32,
+        /// The smallest base whose power is kept (at least `2^-125`).
+        min_base: f32,
+    },
+    /// `exp2(n log2 s)`.
+    Exp {
+        /// The exponent.
+        n: f32,
+    },
+}
+
+impl Default for Power {
+    fn default() -> Self {
+        Self::of(1.0)
+    }
+}
+
+impl Power {
+    /// The way to raise a base to `n` (at least 1, as the fast scene makes
+    /// it).
+    #[must_use]
+    pub fn of(n: f32) -> Self {
+        if n.fract() == 0.0 && (1.0..=MAX_SQUARES_N as f32).contains(&n) {
+            let n = n as u32;
+            // The smallest f32 whose n-th power is at least 2^-125 (in
+            // exact arithmetic; the chain's error, below n 2^-24 <= 2^-14
+            // relative, keeps it above 2^-126, the smallest normal number).
+            let b = 2f64.powf(-125.0 / f64::from(n));
+            let mut min_base = b as f32;
+            if f64::from(min_base) < b {
+                min_base = f32::from_bits(min_base.to_bits() + 1);
+            }
+            Self::Squares { n, min_base }
+        } else {
+            Self::Exp { n }
+        }
+    }
+
+    /// `s^n` for a base `s` in `[0, 1]` (0 and denormals give 0, 1 gives
+    /// exactly 1): what each lane of the kernels' powers is, bit for bit
+    /// (the multiplications in the same order; `FMA` as in [`pow`]).
+    #[must_use]
+    pub fn apply<const FMA: bool>(self, s: f32) -> f32 {
+        match self {
+            Self::Squares { n, min_base } => {
+                // (The chain runs on a base of at least `min_base`, so
+                // that no product is denormal, and is then dropped.)
+                let p = squares(max(s, min_base), n, |a, b| a * b);
+                if s >= min_base { p } else { 0.0 }
+            }
+            Self::Exp { n } => pow::<FMA>(s, n),
+        }
+    }
+}
+
+/// `s^n` (`n >= 1`) by repeated squaring with the multiplication `mul`:
+/// from the lowest bit of `n` up, the running product times each square
+/// whose bit is set. Every kernel calls this with its own lanes, so the
+/// products are the same, in the same order.
+#[inline(always)]
+pub(crate) fn squares<T: Copy>(s: T, n: u32, mul: impl Fn(T, T) -> T) -> T {
+    let mut square = s;
+    let mut e = n.max(1);
+    // The lowest set bit starts the product (no multiplication by 1).
+    while e & 1 == 0 {
+        square = mul(square, square);
+        e >>= 1;
+    }
+    let mut p = square;
+    e >>= 1;
+    while e != 0 {
+        square = mul(square, square);
+        if e & 1 != 0 {
+            p = mul(p, square);
+        }
+        e >>= 1;
+    }
+    p
 }
 
 /// `x^n` for `x` in `[0, 1]` and `n >= 1`: exactly 0 for `x = 0`, exactly 1

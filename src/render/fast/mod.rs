@@ -20,13 +20,15 @@
 //!   starts, so a camera one unit above a sphere of radius 1e6 keeps its
 //!   digits; per pixel the arithmetic is `f32`, with the same cancellation-free
 //!   formulas as [`crate::geometry`] and the same re-projection of hit points.
-//! * **No libm per pixel.** Powers are `exp2(n log2 x)` and the sRGB curve
-//!   `exp2(log2(v) / 2.4)`, with short polynomials ([`math`]).
+//! * **No libm per pixel.** Powers `x^n` are repeated squarings for an
+//!   integer `n` (`x^32`: five multiplications) and `exp2(n log2 x)` for
+//!   any other, the sRGB curve `exp2(log2(v) / 2.4)`, with short
+//!   polynomials ([`math`], [`math::Power`]).
 //! * **A cache made for re-shading.** The lighting pass stores, per pixel
-//!   and light, `N.L` times the light's weight and `log2` of the specular
-//!   base (and the weight itself for attenuated lights), not S and N: a
-//!   material or light-colour edit then costs one multiply-add and one
-//!   `exp2` per light and pixel. Object ids are `u16`, the primary hit
+//!   and light, `N.L` times the light's weight and the specular base
+//!   (`R.V` or `N.H`; and the weight itself for attenuated lights), not S
+//!   and N: a material or light-colour edit then costs one multiply-add and
+//!   one power per light and pixel. Object ids are `u16`, the primary hit
 //!   distance `t` is kept so that moving a light does not recast rays. A
 //!   frame that no edit follows (a drag's) keeps the ids and distances but
 //!   no factors ([`crate::render::Renderer::set_keep_cache`]).
@@ -217,6 +219,8 @@ pub(crate) struct ObjC {
     pub ks_pos: bool,
     /// The specular exponent (at least 1).
     pub n: f32,
+    /// How the kernels raise a specular base to `n`.
+    pub pow: math::Power,
 }
 
 /// Per object and light: `kd Is Cd` and `ks Is Cs`.
@@ -240,8 +244,9 @@ pub(crate) struct LightC {
     pub shadows: bool,
     /// Plane of `min(N.L, 1) * weight`.
     pub plane_dw: Option<usize>,
-    /// Plane of `log2(spec base)` (only when specular is planned).
-    pub plane_ls: Option<usize>,
+    /// Plane of the specular base, `R.V` or `N.H` clamped to `[0, 1]`, 0
+    /// without a highlight (only when specular is planned).
+    pub plane_base: Option<usize>,
     /// Plane of the weight (attenuated lights with specular only).
     pub plane_w: Option<usize>,
 }
@@ -724,6 +729,7 @@ impl FastScene {
                 ambient: [0.0; 3],
                 ks_pos: false,
                 n: 1.0,
+                pow: math::Power::of(1.0),
             });
         }
 
@@ -756,7 +762,7 @@ impl FastScene {
             };
             let plane_dw = Some(planes);
             planes += 1;
-            let plane_ls = terms.specular.then(|| {
+            let plane_base = terms.specular.then(|| {
                 planes += 1;
                 planes - 1
             });
@@ -769,7 +775,7 @@ impl FastScene {
                 att,
                 shadows: pl.shadows,
                 plane_dw,
-                plane_ls,
+                plane_base,
                 plane_w,
             });
         }
@@ -800,6 +806,7 @@ impl FastScene {
             o.ambient = shading::ambient(m, ia, terms).to_array();
             o.ks_pos = m.ks > 0.0;
             o.n = m.n.max(1.0);
+            o.pow = math::Power::of(o.n);
             for pl in &plan.lights {
                 let is = scene
                     .lights

@@ -240,6 +240,20 @@ fn spec_log(s: V) -> V {
     )
 }
 
+/// `base^n` per lane: the operations of `math::Power::apply`, in its
+/// order (each lane the generic kernel's number, bit for bit).
+#[inline(always)]
+fn power(p: Power, base: V) -> V {
+    match p {
+        Power::Squares { n, min_base } => {
+            let m = splat(min_base);
+            let c = super::math::squares(max(base, m), n, mul);
+            select(ge(base, m), c, splat(0.0))
+        }
+        Power::Exp { n } => exp2(mul(spec_log(base), splat(n))),
+    }
+}
+
 /// `math::srgb_encode`: the blend there is exact, so a select gives the
 /// same value.
 #[inline(always)]
@@ -291,7 +305,6 @@ fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
 /// [`LaneTables`], which also give the numbers themselves).
 struct Tables<'a> {
     amb: [V; 3],
-    n: V,
     kd: [[V; 3]; MAX_LIGHTS],
     ks: [[V; 3]; MAX_LIGHTS],
     nums: &'a LaneTables,
@@ -309,7 +322,6 @@ impl<'a> Tables<'a> {
         }
         Self {
             amb: load3(&t.amb),
-            n: load_table(&t.n),
             kd,
             ks,
             nums: t,
@@ -364,7 +376,8 @@ struct Counts {
 #[derive(Clone, Copy)]
 struct Factors {
     dw: V,
-    ls: V,
+    /// The specular base in `[0, 1]` (0 without a highlight).
+    base: V,
     wt: V,
 }
 
@@ -399,7 +412,6 @@ fn coef(single: Option<usize>, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids:
 /// The colour of a packet, summed light by light.
 struct Shade {
     acc: V3,
-    n: V,
     /// The lanes whose object has a specular term.
     shiny: K,
     /// The object of every hit lane, when the packet shows one.
@@ -430,7 +442,6 @@ impl Shade {
         if let Some(k) = single {
             return Self {
                 acc: splat3(&tb.nums.amb, k),
-                n: splat(tb.nums.n[k]),
                 shiny: if tb.nums.shiny & (1 << k) != 0 {
                     hit
                 } else {
@@ -448,7 +459,6 @@ impl Shade {
         }
         Self {
             acc: lookup3(&tb.amb, ids),
-            n: lookup(tb.n, ids),
             shiny: shiny & hit,
             single,
         }
@@ -481,10 +491,10 @@ impl Shade {
             self.diffuse(tb, li, f.dw, (ids, hit), tb.nums.kd_finite[li], counts);
         }
         let mut power = None;
-        if lt.plane_ls.is_some() && any(self.shiny) {
+        if lt.plane_base.is_some() && any(self.shiny) {
             let wt = lt.plane_w.is_some().then_some(f.wt);
             let finite = tb.nums.ks_finite[li];
-            power = self.specular(tb, li, (f.ls, wt), ids, finite, counts);
+            power = self.specular(tb, li, (f.base, wt), ids, finite, counts);
         }
         if !tb.nums.bounded {
             self.acc = V3 {
@@ -524,7 +534,7 @@ impl Shade {
         counts.diffuse += pop(lit);
     }
 
-    /// Adds light `li`'s specular term and counts it: `ls` is `log2` of the
+    /// Adds light `li`'s specular term and counts it: `base` is the
     /// specular base, `wt` the light's weight if it keeps one (a weight of
     /// 1 otherwise). Skipped, as [`Shade::diffuse`], when no shiny lane has
     /// a highlight and the coefficients are `finite`; the power it added
@@ -534,12 +544,13 @@ impl Shade {
         &mut self,
         tb: &Tables,
         li: usize,
-        (ls, wt): (V, Option<V>),
+        (base, wt): (V, Option<V>),
         ids: I,
         finite: bool,
         counts: &mut Counts,
     ) -> Option<V> {
-        let mut lit = gt(ls, splat(LS_ZERO));
+        // (A denormal base's power is 0, as the generic kernel counts it.)
+        let mut lit = ge(base, splat(f32::MIN_POSITIVE));
         if finite && none(self.shiny & lit) {
             return None;
         }
@@ -551,10 +562,31 @@ impl Shade {
             }
             None => splat(1.0),
         };
-        let sp = mul(exp2(mul(ls, self.n)), w);
+        let sp = mul(self.power(tb, base, ids), w);
         self.acc = self.acc.add_scaled(ks, sp);
         counts.specular += pop(self.shiny & lit);
         Some(sp)
+    }
+
+    /// `base^n` in the shiny lanes, each with its object's exponent (0 in
+    /// the others, whose coefficient is 0).
+    #[inline(always)]
+    fn power(&self, tb: &Tables, base: V, ids: I) -> V {
+        if let Some(&p) = self.single.and_then(|k| tb.nums.pow.get(k)) {
+            return power(p, base);
+        }
+        // Several objects (a silhouette): each shiny one's lanes.
+        let mut out = splat(0.0);
+        let mut rest = tb.nums.shiny;
+        while rest != 0 {
+            let k = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let mk = ieq(ids, isplat(k as i32)) & self.shiny;
+            if let (true, Some(&p)) = (any(mk), tb.nums.pow.get(k)) {
+                out = select(mk, power(p, base), out);
+            }
+        }
+        out
     }
 
     /// The packet's RGBA words; non-finite lanes counted.
@@ -785,10 +817,10 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
     let dw = select(lit, mul(min(nl, one), wt), zero);
     let mut f = Factors {
         dw,
-        ls: splat(LS_ZERO),
+        base: splat(0.0),
         wt: one,
     };
-    if lt.plane_ls.is_some() {
+    if lt.plane_base.is_some() {
         let base = if fs.blinn {
             // L + V.
             let h = l.sub(sf.d);
@@ -802,13 +834,7 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
         };
         let s = min(max(base, zero), one);
         let valid = lit & gt(s, zero) & gt(wt, zero);
-        // No lane with a highlight: every lane's `spec_log(0)` is exactly
-        // `LS_ZERO`, without the polynomial.
-        f.ls = if none(valid) {
-            splat(LS_ZERO)
-        } else {
-            spec_log(select(valid, s, zero))
-        };
+        f.base = select(valid, s, zero);
         if lt.plane_w.is_some() {
             f.wt = select(lit, wt, zero);
         }
@@ -819,7 +845,7 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
 /// Stores light factors into their planes of the row.
 #[inline(always)]
 fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
-    for (plane, v) in planes.iter_mut().zip([f.dw, f.ls, f.wt]) {
+    for (plane, v) in planes.iter_mut().zip([f.dw, f.base, f.wt]) {
         if let Some(c) = plane.as_deref_mut().and_then(|s| chunk_mut(s, x0)) {
             store_line(v, c);
         }
@@ -848,7 +874,7 @@ impl<'a> LightRowsMut<'a> {
         let mut take = |p: Option<usize>| p.and_then(|p| all.get_mut(p)?.take());
         let mut rows: [[Option<&'a mut [f32]>; 3]; MAX_LIGHTS] = Default::default();
         for (r, lt) in rows.iter_mut().zip(&fs.lights) {
-            *r = [take(lt.plane_dw), take(lt.plane_ls), take(lt.plane_w)];
+            *r = [take(lt.plane_dw), take(lt.plane_base), take(lt.plane_w)];
         }
         let kept = rows.iter().flatten().any(Option::is_some);
         Self { planes: rows, kept }
@@ -1263,7 +1289,7 @@ fn shade_packet(
     for (li, (lt, planes)) in fs.lights.iter().zip(&rows.0).enumerate() {
         let f = Factors {
             dw: load_plane(planes[0], x0, 0.0),
-            ls: load_plane(planes[1], x0, LS_ZERO),
+            base: load_plane(planes[1], x0, 0.0),
             wt: load_plane(planes[2], x0, 1.0),
         };
         let power = sh.add(fs, tb, li, lt, f, ids, hit, counts);
@@ -1328,7 +1354,7 @@ fn colour_lanes(
         };
         let (kd_nums, ks_nums) = (&tb.nums.kd[li], &tb.nums.ks[li]);
         let diffuse = (lt.plane_dw.is_some() && fs.diffuse).then_some((kd, kd_nums, planes[0]));
-        let specular = lt.plane_ls.is_some().then_some((ks, ks_nums, power));
+        let specular = lt.plane_base.is_some().then_some((ks, ks_nums, power));
         for (table, numbers, plane) in [diffuse, specular].into_iter().flatten() {
             match (plane.filter(|p| p.len() == w), slots.next()) {
                 (Some(p), Some(slot)) => *slot = Some((table, numbers, p)),
@@ -1411,7 +1437,7 @@ impl<'a> LightRows<'a> {
         let at = |p: Option<usize>| p.and_then(|p| fb.get(p * w..p * w + w));
         let mut rows = [[None; 3]; MAX_LIGHTS];
         for (r, lt) in rows.iter_mut().zip(&fs.lights) {
-            *r = [at(lt.plane_dw), at(lt.plane_ls), at(lt.plane_w)];
+            *r = [at(lt.plane_dw), at(lt.plane_base), at(lt.plane_w)];
         }
         Self(rows)
     }
