@@ -916,15 +916,16 @@ fn geometry_lanes(
         let c1 = (c0 + CHUNK).min(w);
         // The chunk's packets this kernel does, a bit each (packet `p` is
         // bit `p`): set by stage 1, cleared by stage 2 for a packet it
-        // hands back.
+        // hands back; and those of them that show only background.
         let mut done = 0u32;
+        let mut sky = 0u32;
         let meets = reach
             .as_ref()
             .map(|r| r.meets_chunk::<{ CHUNK / W }>(c0, W));
         let mut x0 = c0;
         while x0 < c1 {
             let p = (x0 - c0) / W;
-            if rays_and_hits(
+            match rays_and_hits(
                 fs,
                 // (`p < CHUNK / W`, the words' count, by the loop's bound.)
                 (base, x0, meets.as_ref().map(|m| m[p])),
@@ -933,12 +934,29 @@ fn geometry_lanes(
                 dirs,
                 x0 - c0,
             ) {
-                done |= 1 << p;
+                Rays::Hits => done |= 1 << p,
+                Rays::Sky => sky |= 1 << p,
+                Rays::Back => {}
             }
             x0 += W;
         }
+        // The background packets have no stage 2: their pixels, here.
+        if let Some(px) = rgba.as_deref_mut()
+            && !fs.keep_background
+        {
+            let mut rest = sky;
+            while rest != 0 {
+                let p = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                match chunk_mut(px, c0 + p * W) {
+                    Some(c) => store_words(isplat(fs.background_rgba as i32), c),
+                    None => sky &= !(1 << p),
+                }
+            }
+        }
         let mut rows = LightRowsMut::new(fs, fb);
         let mut todo = done;
+        done |= sky;
         while todo != 0 {
             let p = todo.trailing_zeros() as usize;
             todo &= todo - 1;
@@ -1016,13 +1034,24 @@ const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 /// earlier row left and uses none of them).
 type Chunk = [[f32; CHUNK]; 4];
 
+/// What stage 1 of [`geometry_row`] leaves for a packet.
+enum Rays {
+    /// The generic kernel does the packet (an unsure lane, the row's end).
+    Back,
+    /// Rays and hits for stage 2.
+    Hits,
+    /// No object: background, written by stage 1 (stage 2 loaded the
+    /// sky's rays only to find no hit: 1.2 % of a 1080p frame's
+    /// instructions, callgrind).
+    Sky,
+}
+
 /// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
 /// `dirs` at `at`) and, with `meets` (a new frame's hits: the objects that
 /// the packet's rays may reach, from the row's [`super::Reach`]), the
 /// closest hits, stored in the row. A packet that shows no object (all
 /// background: outside every object's reach, or, in a frame from cached
-/// hits, all misses) computes no rays. False when the generic kernel has to
-/// do the packet (an unsure lane, the row's end).
+/// hits, all misses) computes no rays: [`Rays::Sky`].
 #[inline(always)]
 fn rays_and_hits(
     fs: &Ctx<'_>,
@@ -1031,25 +1060,29 @@ fn rays_and_hits(
     t_row: &mut [f32],
     dirs: &mut Chunk,
     at: usize,
-) -> bool {
+) -> Rays {
     let Some(px) = chunk(&fs.px, x0) else {
-        return false;
+        return Rays::Back;
     };
     let recast = meets.is_some();
     let meets = meets.unwrap_or(u32::MAX);
     if meets == 0 {
-        // Background: the hits' row and the chunk's distances, no rays.
-        return match chunk_mut(&mut dirs[3], at) {
-            Some(tc) => store_hits((isplat(MISS), splat(0.0)), tc, (obj_row, t_row), x0),
-            None => false,
+        // Background: the hits' row, no rays.
+        return match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
+            (Some(o), Some(tr)) => {
+                store_ids(isplat(MISS), o);
+                store_line(splat(0.0), tr);
+                Rays::Sky
+            }
+            _ => Rays::Back,
         };
     }
     if !recast
         && let Some(o) = chunk(obj_row, x0)
         && none(ine(load_ids(o), isplat(MISS)))
     {
-        // Cached misses: stage 2 writes the background (or keeps it).
-        return true;
+        // Cached misses.
+        return Rays::Sky;
     }
     let d = ray_dirs(fs, base, px);
     let [dx, dy, dz, dt] = dirs;
@@ -1059,7 +1092,7 @@ fn rays_and_hits(
         chunk_mut(dz, at),
         chunk_mut(dt, at),
     ) else {
-        return false;
+        return Rays::Back;
     };
     store(d.x, x);
     store(d.y, y);
@@ -1069,15 +1102,19 @@ fn rays_and_hits(
         return match (chunk(obj_row, x0), chunk(t_row, x0)) {
             (Some(_), Some(tr)) => {
                 store(load(tr), tc);
-                true
+                Rays::Hits
             }
-            _ => false,
+            _ => Rays::Back,
         };
     }
     let Some(hits) = primary(fs, d, meets) else {
-        return false;
+        return Rays::Back;
     };
-    store_hits(hits, tc, (obj_row, t_row), x0)
+    if store_hits(hits, tc, (obj_row, t_row), x0) {
+        Rays::Hits
+    } else {
+        Rays::Back
+    }
 }
 
 /// Stores packet `x0`'s closest hits (ids and `t`): `t` into the chunk's
