@@ -744,6 +744,13 @@ fn hand_written_kernel_gives_the_generic_kernels_frames(level: SimdLevel) {
     scene.materials[0].ks = 1.0;
     scene.materials[0].specular = Vec3::splat(f32::MAX);
     assert!(assert_same_kernels(level, "saturated", &scene, 97, 61).0);
+    // A NaN coefficient (a scene built in code, past the file checks): its
+    // pixels must be the generic kernels' (0, the clamp of NaN), counted.
+    let mut scene = base.clone();
+    scene.materials[0].specular = Vec3::new(0.5, f32::NAN, 0.5);
+    let (hand, _) = kernels(level, &scene, 97, 61, false);
+    assert!(hand.stats.non_finite > 0, "NaN made");
+    assert!(assert_same_kernels(level, "NaN", &scene, 97, 61).0);
     // A camera inside the sphere (every ray starts inside: no cone to skip).
     let mut scene = base.clone();
     scene.camera.eye = Vec3::new(0.0, 1.2, 0.1);

@@ -41,11 +41,10 @@ use std::arch::x86_64::{
     _mm256_castps_si256, _mm256_castsi256_ps, _mm256_cmp_ps, _mm256_cmpeq_epi32,
     _mm256_cvtepi32_ps, _mm256_cvtepu16_epi32, _mm256_cvttps_epi32, _mm256_div_ps, _mm256_fmadd_ps,
     _mm256_fnmadd_ps, _mm256_loadu_ps, _mm256_max_epi32, _mm256_max_ps, _mm256_min_ps,
-    _mm256_movemask_ps, _mm256_mul_ps, _mm256_or_ps, _mm256_or_si256, _mm256_packus_epi32,
-    _mm256_permute4x64_epi64, _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps,
-    _mm256_set1_epi32, _mm256_set1_ps, _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32,
-    _mm256_storeu_ps, _mm256_storeu_si256, _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps,
-    _mm256_testz_ps, _mm256_xor_ps,
+    _mm256_movemask_ps, _mm256_mul_ps, _mm256_or_ps, _mm256_packus_epi32, _mm256_permute4x64_epi64,
+    _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps, _mm256_set1_epi32, _mm256_set1_ps,
+    _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32, _mm256_storeu_ps, _mm256_storeu_si256,
+    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testz_ps, _mm256_xor_ps,
 };
 use std::ops::{BitAnd, BitAndAssign, BitOr, BitOrAssign, Not};
 
@@ -387,10 +386,6 @@ fn isub(a: I, b: I) -> I {
 fn imax(a: I, b: I) -> I {
     each!(I, _mm256_max_epi32, a, b)
 }
-#[inline(always)]
-fn ior(a: I, b: I) -> I {
-    each!(I, _mm256_or_si256, a, b)
-}
 /// `a << N`.
 #[inline(always)]
 fn shl<const N: i32>(a: I) -> I {
@@ -482,6 +477,28 @@ fn store_ids(v: I, s: &mut [u16; W]) {
             _mm256_storeu_si256(s.as_mut_ptr().add(16 * i).cast(), p);
         }
     }
+}
+/// RGBA words (alpha 255) from one channel per argument, each lane's
+/// value saturated to `[0, 255]`: packed to 16 and then 8 bits (with
+/// unsigned saturation, within each 128-bit half), then the bytes of each
+/// 4-pixel group reordered from `r0 r1 r2 r3 g0 ...` to `r0 g0 b0 a0 r1 ...`.
+/// Four instructions a register, where shifting and or-ing the channels
+/// took five and a clamp below 0 two more.
+#[inline(always)]
+fn pack_rgba(r: I, g: I, b: I) -> I {
+    use std::arch::x86_64::{_mm256_packus_epi16, _mm256_setr_epi8, _mm256_shuffle_epi8};
+    let order = unsafe {
+        _mm256_setr_epi8(
+            0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15, 0, 4, 8, 12, 1, 5, 9, 13, 2, 6,
+            10, 14, 3, 7, 11, 15,
+        )
+    };
+    let alpha = unsafe { _mm256_set1_epi32(255) };
+    I(std::array::from_fn(|i| unsafe {
+        let rg = _mm256_packus_epi32(r.0[i], g.0[i]);
+        let ba = _mm256_packus_epi32(b.0[i], alpha);
+        _mm256_shuffle_epi8(_mm256_packus_epi16(rg, ba), order)
+    }))
 }
 /// The alignment that [`stream`] needs: one register.
 const STREAM_BYTES: usize = 32;

@@ -382,10 +382,6 @@ fn isub(a: I, b: I) -> I {
 fn imax(a: I, b: I) -> I {
     unsafe { _mm512_max_epi32(a, b) }
 }
-#[inline(always)]
-fn ior(a: I, b: I) -> I {
-    unsafe { _mm512_or_si512(a, b) }
-}
 /// `a << N`.
 #[inline(always)]
 fn shl<const N: u32>(a: I) -> I {
@@ -459,6 +455,23 @@ fn load_ids(s: &[u16; W]) -> I {
 fn store_ids(v: I, s: &mut [u16; W]) {
     // (And: `s` is 32 writable bytes; the store has no alignment need.)
     unsafe { _mm256_storeu_si256(s.as_mut_ptr().cast(), _mm512_cvtepi32_epi16(v)) }
+}
+/// RGBA words (alpha 255) from one channel per argument, saturated to
+/// `[0, 255]`: `avx2.rs`'s `pack_rgba`, whose instructions work within each
+/// 128-bit quarter here too.
+#[inline(always)]
+fn pack_rgba(r: I, g: I, b: I) -> I {
+    use std::arch::x86_64::{
+        _mm512_packus_epi16, _mm512_packus_epi32, _mm512_set4_epi32, _mm512_shuffle_epi8,
+    };
+    unsafe {
+        // Bytes 0, 4, 8, 12, 1, 5, ... of each quarter (little-endian words).
+        let order = _mm512_set4_epi32(0x0f0b_0703, 0x0e0a_0602, 0x0d09_0501, 0x0c08_0400);
+        let alpha = _mm512_set1_epi32(255);
+        let rg = _mm512_packus_epi32(r, g);
+        let ba = _mm512_packus_epi32(b, alpha);
+        _mm512_shuffle_epi8(_mm512_packus_epi16(rg, ba), order)
+    }
 }
 /// Bytes of a packet of floats: the alignment a streaming store needs (a
 /// whole cache line here).

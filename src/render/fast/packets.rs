@@ -286,17 +286,17 @@ fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
         let copy = c;
         srgb(&copy)
     } else {
-        let (zero, one) = (splat(0.0), splat(1.0));
+        // Capped at 1 only (NaN kept: `min(1, NaN)` is NaN): below 0 (and
+        // NaN, whose conversion is `i32::MIN`), `byte` is 0 or negative,
+        // which the packing saturates to 0, the byte of the clamped value.
+        let one = splat(1.0);
         V3 {
-            x: min(max(c.x, zero), one),
-            y: min(max(c.y, zero), one),
-            z: min(max(c.z, zero), one),
+            x: min(one, c.x),
+            y: min(one, c.y),
+            z: min(one, c.z),
         }
     };
-    let r = byte(e.x);
-    let g = shl::<8>(byte(e.y));
-    let b = shl::<16>(byte(e.z));
-    let px = ior(ior(r, g), ior(b, isplat(0xff00_0000_u32 as i32)));
+    let px = pack_rgba(byte(e.x), byte(e.y), byte(e.z));
     iselect(hit, px, isplat(fs.background_rgba as i32))
 }
 
