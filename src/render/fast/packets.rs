@@ -833,7 +833,14 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
             fma(add(nl, nl), sf.nv, l.dot(sf.d))
         };
         let s = min(max(base, zero), one);
-        let valid = lit & gt(s, zero) & gt(wt, zero);
+        // The generic kernel's `lit & (s > 0) & (wt > 0)`, the same lanes'
+        // `s`: a lane with `s = 0` gives 0 either way (`s` is never NaN:
+        // `max` gives 0 for it), and without attenuation `wt` is 1.
+        let valid = if lt.att.is_some() {
+            lit & gt(wt, zero)
+        } else {
+            lit
+        };
         f.base = select(valid, s, zero);
         if lt.plane_w.is_some() {
             f.wt = select(lit, wt, zero);
