@@ -645,6 +645,9 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
     let mut rest = meets;
     while rest != 0 {
         let k = rest.trailing_zeros() as usize;
+        // The first object met: every `tbest` is still infinite, so no
+        // lane is within rounding of an earlier hit.
+        let first = rest == meets;
         rest &= rest - 1;
         let Some(o) = fs.objects.get(k) else {
             break;
@@ -682,7 +685,9 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
                 let tf = max(t0, q);
                 let t = select(gt(tn, zero), tn, tf);
                 let cand = m & qnz & gt(t, zero);
-                unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                if !first {
+                    unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                }
                 let hit = cand & lt(t, tbest);
                 tbest = select(hit, t, tbest);
                 obj = iselect(hit, kk, obj);
@@ -694,7 +699,9 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
                 // 3e-39), where the estimate of `1 / den` would overflow.
                 let t = div(splat(num), select(dnz, den, one));
                 let cand = dnz & gt(t, zero);
-                unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                if !first {
+                    unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                }
                 let hit = cand & lt(t, tbest);
                 tbest = select(hit, t, tbest);
                 obj = iselect(hit, kk, obj);
