@@ -773,9 +773,9 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
             (s, n)
         }
     };
-    // N.V = -(N.d), exactly.
-    let nv0 = neg(n.dot(d));
-    let flip = lt(nv0, splat(0.0));
+    // N.V = -(N.d), exactly: flipped where N.d > 0, |N.V| = |N.d|.
+    let nd = n.dot(d);
+    let flip = gt(nd, splat(0.0));
     // Every lane seen from the side its normal points to (most packets):
     // nothing to flip.
     let n = if none(flip) {
@@ -787,7 +787,7 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
         s,
         n,
         d,
-        nv: abs(nv0),
+        nv: abs(nd),
     }
 }
 
@@ -807,7 +807,10 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
             if any(hit & !ok) {
                 return None;
             }
-            let inv = rsqrt(select(ok, d2, one));
+            // (A lane outside `ok` has no hit: whatever its `inv`, the
+            // masks by `hit` below give its factors 0, as the generic
+            // kernel's.)
+            let inv = rsqrt(d2);
             (to.scale(inv), mul(d2, inv))
         }
     };
