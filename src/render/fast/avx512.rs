@@ -77,9 +77,10 @@
 //! **The same numbers, to the last bit or two.** Every operation is the
 //! one the generic kernel performs with `FMA = true`, in the same order:
 //! the same fused multiply-adds, the same squarings for an integer exponent
-//! and the same polynomials for `log2`, `exp2` and the sRGB curve; but not the same square roots and divisions. Those
-//! run on a unit of the CPU that is not pipelined (a 16-lane square root
-//! or division occupies it for 10-20 cycles, and a packet needs up to six).
+//! and the same polynomials for `log2`, `exp2` and the sRGB curve; but not
+//! the same square roots and divisions. Those run on a unit of the CPU that
+//! is not pipelined (a 16-lane square root or division occupies it for
+//! 10-20 cycles, and a packet needs up to six).
 //! Here the unit vectors (the ray, the sphere's normal, L, Blinn's H) use
 //! the processor's 14-bit estimate of `1 / sqrt(x)` with one Newton step,
 //! and the sphere's division its estimate of `1 / x` with one Newton step
