@@ -1005,6 +1005,7 @@ fn bench_speed(
         "reshade_light_first_ms": summary(reshade_light_first),
         "relight_ms": summary(relight),
         "cache_mb": r.cache_bytes() as f64 / 1e6,
+        "last_level_cache_mb": r.llc_bytes() as f64 / 1e6,
     });
     if json {
         say(&out.to_string());
@@ -1032,8 +1033,12 @@ fn bench_speed(
             ));
         }
         say(&format!(
-            "caches and frame: {:.1} MB",
-            r.cache_bytes() as f64 / 1e6
+            "caches and frame: {:.1} MB (last-level cache: {})",
+            r.cache_bytes() as f64 / 1e6,
+            match r.llc_bytes() {
+                0 => "unknown".to_string(),
+                b => format!("{:.1} MB", b as f64 / 1e6),
+            }
         ));
     }
     ExitCode::SUCCESS

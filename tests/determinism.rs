@@ -586,3 +586,47 @@ fn frames_without_the_reshade_cache_are_the_same_and_make_it_when_needed() {
         assert!(edited.rgba == fresh(&scene, w, h).rgba, "{name}: edited");
     }
 }
+
+/// A frame writes its hit distances with plain stores while its image and
+/// hits fit in the processor's last-level cache, and streams them when they
+/// do not (`Renderer::set_llc_bytes`; the hand-written kernels): the frames
+/// that read them again (a light move, the first edit after a drag) have a
+/// fresh frame's bytes either way, and the same bytes as each other.
+#[test]
+fn streamed_and_plain_hit_distances_give_the_same_frames() {
+    let (w, h) = (160, 120);
+    for name in ["default", "two-lights", "shiny"] {
+        let mut seen = Vec::new();
+        // 0: the cache's size is unknown, every frame streams; 1 GiB: the
+        // frame fits, none does.
+        for llc in [0, 1 << 30] {
+            let mut scene = preset(name);
+            let mut r = Renderer::new(2);
+            r.set_llc_bytes(llc);
+            assert_eq!(r.llc_bytes(), llc);
+            r.set_keep_cache(false);
+            let first = r.render(&scene, w, h).clone();
+            assert!(first.rgba == fresh(&scene, w, h).rgba, "{name} {llc}");
+            for l in &mut scene.lights {
+                if let LightKind::Point { position, .. } = &mut l.kind {
+                    position.y += 0.5;
+                }
+            }
+            let moved = r.render(&scene, w, h).clone();
+            assert_eq!(passes(&moved), (false, true, true), "{name} {llc}");
+            assert!(
+                moved.rgba == fresh(&scene, w, h).rgba,
+                "{name} {llc}: moved"
+            );
+            r.set_keep_cache(true);
+            scene.materials[0].kd = 0.35;
+            let edited = r.render(&scene, w, h).clone();
+            assert!(
+                edited.rgba == fresh(&scene, w, h).rgba,
+                "{name} {llc}: edited"
+            );
+            seen.push((first.rgba, moved.rgba, edited.rgba));
+        }
+        assert!(seen[0] == seen[1], "{name}: streamed and plain differ");
+    }
+}

@@ -232,6 +232,9 @@ pub struct Renderer {
     /// Keep the re-shade cache (the light factors) with every frame; see
     /// [`Renderer::set_keep_cache`].
     keep_cache: bool,
+    /// The last-level cache's size in bytes (see
+    /// [`Renderer::set_llc_bytes`]).
+    llc_bytes: usize,
     frame: Frame,
 }
 
@@ -291,6 +294,7 @@ impl Renderer {
             lighting_key: None,
             cached_path: None,
             keep_cache: true,
+            llc_bytes: fast::last_level_cache_bytes().unwrap_or(0),
             frame: Frame::default(),
         }
     }
@@ -346,6 +350,26 @@ impl Renderer {
     /// The image is the same either way, byte for byte.
     pub fn set_keep_cache(&mut self, keep: bool) {
         self.keep_cache = keep;
+    }
+
+    /// Sets the size of the processor's last-level cache, in bytes, which
+    /// decides how a frame writes its hit distances (read again by the next
+    /// frame from the same hits: a light move, a first edit): with plain
+    /// stores while the frame's image, object ids and distances take at most
+    /// three quarters of it (the next frame then finds them in the cache),
+    /// with streaming stores otherwise (which skip reading each line from
+    /// memory first). Detected when the renderer is made (0 where the
+    /// processor does not say: every frame streams); the image is the same
+    /// either way, byte for byte.
+    pub fn set_llc_bytes(&mut self, bytes: usize) {
+        self.llc_bytes = bytes;
+    }
+
+    /// The last-level cache's size that [`Renderer::set_llc_bytes`] set
+    /// or the processor reported (0: unknown).
+    #[must_use]
+    pub fn llc_bytes(&self) -> usize {
+        self.llc_bytes
     }
 
     /// Makes the fast path run its generic packet kernels everywhere, even
@@ -677,6 +701,8 @@ impl Renderer {
                 .as_ref()
                 .is_some_and(|l| l.background_rgba() == self.fast_scene.background_rgba);
         self.fast_scene.keep_background = keep_background;
+        // The image (4 bytes a pixel), the ids (2) and the distances (4).
+        self.fast_scene.stream_hits = n.saturating_mul(10) > self.llc_bytes / 4 * 3;
         let kept = if keep_background {
             "; background pixels kept"
         } else {

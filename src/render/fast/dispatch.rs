@@ -43,6 +43,73 @@ pub fn available(level: SimdLevel) -> bool {
     }
 }
 
+/// The size in bytes of the CPU's last-level cache (the largest one, which
+/// the cores share), as the processor itself reports it (`cpuid`), or
+/// `None` where it does not say (or on another architecture).
+///
+/// Why the renderer asks: a buffer that the next frame reads again is best
+/// written with plain stores while the frame's buffers fit in this cache
+/// (the next frame finds them there), and with streaming stores once they
+/// do not (which skip reading each line from memory before overwriting it);
+/// see `FastScene::stream_hits`. Called once, when a renderer is made (in a
+/// virtual machine each `cpuid` can cost microseconds).
+#[must_use]
+pub fn last_level_cache_bytes() -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::__cpuid_count;
+        // The cache parameters, one sub-leaf per cache: leaf 0x8000_001D on
+        // AMD (with its topology extensions), leaf 4 on Intel, in the same
+        // layout. The sub-leaves end with a cache of type 0.
+        let largest = |leaf: u32| {
+            let mut best: Option<(u32, usize)> = None;
+            for sub in 0..16 {
+                let r = __cpuid_count(leaf, sub);
+                if r.eax & 0x1f == 0 {
+                    break;
+                }
+                let level = (r.eax >> 5) & 0x7;
+                let ways = ((r.ebx >> 22) & 0x3ff) as usize + 1;
+                let partitions = ((r.ebx >> 12) & 0x3ff) as usize + 1;
+                let line = (r.ebx & 0xfff) as usize + 1;
+                let sets = r.ecx as usize + 1;
+                let bytes = ways * partitions * line * sets;
+                if best.is_none_or(|(l, _)| level > l) {
+                    best = Some((level, bytes));
+                }
+            }
+            best.map(|(_, bytes)| bytes)
+        };
+        let max_basic = __cpuid_count(0, 0).eax;
+        let max_extended = __cpuid_count(0x8000_0000, 0).eax;
+        let topology =
+            max_extended >= 0x8000_0001 && __cpuid_count(0x8000_0001, 0).ecx & (1 << 22) != 0;
+        let from_leaves = if topology && max_extended >= 0x8000_001d {
+            largest(0x8000_001d)
+        } else if max_basic >= 4 {
+            largest(4)
+        } else {
+            None
+        };
+        // Older AMD processors: the L3 size in units of 512 KB (or the L2's
+        // in KB, where there is no L3).
+        from_leaves
+            .or_else(|| {
+                (max_extended >= 0x8000_0006).then(|| {
+                    let r = __cpuid_count(0x8000_0006, 0);
+                    let l3 = (r.edx >> 18) as usize * 512 * 1024;
+                    let l2 = (r.ecx >> 16) as usize * 1024;
+                    l3.max(l2)
+                })
+            })
+            .filter(|&b| b > 0)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        None
+    }
+}
+
 /// The RGBA8 bytes of a frame as one `u32` per pixel (in memory order, so
 /// a pixel is `u32::from_le_bytes([r, g, b, a])`), or `None` if the buffer is
 /// not aligned for `u32` (the caller then renders into a temporary).

@@ -62,6 +62,7 @@ pub mod math;
 mod pages;
 pub mod simd;
 
+pub use dispatch::last_level_cache_bytes;
 pub use kernel::MISS16;
 
 use super::plan::Plan;
@@ -282,6 +283,16 @@ pub struct FastScene {
     /// background (same hits, same colour): packets that show no object
     /// are not written again.
     pub(crate) keep_background: bool,
+    /// The hand-written kernels write the hit distances with streaming
+    /// stores (straight to memory, without reading each line first)
+    /// instead of plain ones: set by the renderer when the frame's image
+    /// and hits are more than its last-level cache holds well (see
+    /// [`crate::render::Renderer::set_llc_bytes`]). While they fit, a plain
+    /// store leaves them in the cache, where the next frame (or the next
+    /// light move) finds them: the 1080p default scene's full frame took
+    /// 3.90 ms with plain stores against 4.28 ms streamed (medians of eight
+    /// interleaved rounds, AVX2, 32 MB cache); a no-store bound, 3.87 ms.
+    pub(crate) stream_hits: bool,
     /// Run the generic kernels even where a hand-written one takes the
     /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).
     pub(crate) generic_only: bool,
