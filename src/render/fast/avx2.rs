@@ -44,7 +44,7 @@ use std::arch::x86_64::{
     _mm256_movemask_ps, _mm256_mul_ps, _mm256_or_ps, _mm256_packus_epi32, _mm256_permute4x64_epi64,
     _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps, _mm256_set1_epi32, _mm256_set1_ps,
     _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32, _mm256_storeu_ps, _mm256_storeu_si256,
-    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testz_ps, _mm256_xor_ps,
+    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testc_ps, _mm256_testz_ps, _mm256_xor_ps,
 };
 use std::ops::{BitAnd, BitAndAssign, BitOr, BitOrAssign, Not};
 
@@ -347,15 +347,22 @@ fn bitmask(m: K) -> u32 {
     }
     b
 }
-/// Whether every lane of `m` is set.
+/// Whether every lane of `m` is set (every sign bit of the registers'
+/// `and`: `vtestps` sets its carry when no sign bit of the operand's
+/// complement is).
 #[inline(always)]
 fn all(m: K) -> bool {
-    bitmask(m) == (u32::MAX >> (32 - W))
+    let mut every = m.0[0];
+    for r in &m.0[1..] {
+        every = unsafe { _mm256_and_ps(every, *r) };
+    }
+    let ones = unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(-1)) };
+    unsafe { _mm256_testc_ps(every, ones) != 0 }
 }
-/// Whether `a` and `b` set the same lanes.
+/// Whether `a` and `b` set the same lanes (no lane of `a ^ b`).
 #[inline(always)]
 fn same(a: K, b: K) -> bool {
-    bitmask(a) == bitmask(b)
+    none(each!(K, _mm256_xor_ps, a, b))
 }
 /// The lanes set, as a `u32` (see `Counts::hits`).
 #[inline(always)]
