@@ -44,7 +44,8 @@ use std::arch::x86_64::{
     _mm256_movemask_ps, _mm256_mul_ps, _mm256_or_ps, _mm256_packus_epi32, _mm256_permute4x64_epi64,
     _mm256_permutevar8x32_ps, _mm256_rcp_ps, _mm256_rsqrt_ps, _mm256_set1_epi32, _mm256_set1_ps,
     _mm256_slli_epi32, _mm256_sqrt_ps, _mm256_srai_epi32, _mm256_storeu_ps, _mm256_storeu_si256,
-    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testc_ps, _mm256_testz_ps, _mm256_xor_ps,
+    _mm256_stream_ps, _mm256_sub_epi32, _mm256_sub_ps, _mm256_testc_ps, _mm256_testz_ps,
+    _mm256_xor_ps,
 };
 use std::ops::{BitAnd, BitAndAssign, BitOr, BitOrAssign, Not};
 
