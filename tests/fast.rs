@@ -1063,3 +1063,18 @@ fn skipping_what_a_row_cannot_reach_keeps_every_hit() {
         assert_close(&format!("{name}, tilted plane"), &scene, 97, 61);
     }
 }
+
+/// The last-level cache that the processor reports (where it reports one;
+/// it decides whether a frame streams its hit distances) has a plausible
+/// size: whole 64-byte lines, at least 256 KiB (no x86-64 processor's last
+/// level is smaller) and at most 4 GiB; a renderer starts with it.
+#[test]
+fn the_last_level_cache_size_is_plausible() {
+    let Some(bytes) = lightlab::render::fast::last_level_cache_bytes() else {
+        assert_eq!(Renderer::new(1).llc_bytes(), 0);
+        return;
+    };
+    assert_eq!(bytes % 64, 0, "{bytes}");
+    assert!((256 << 10..=4 << 30).contains(&bytes), "{bytes}");
+    assert_eq!(Renderer::new(1).llc_bytes(), bytes);
+}

@@ -73,8 +73,14 @@ pub fn last_level_cache_bytes() -> Option<usize> {
                 let partitions = ((r.ebx >> 12) & 0x3ff) as usize + 1;
                 let line = (r.ebx & 0xfff) as usize + 1;
                 let sets = r.ecx as usize + 1;
-                let bytes = ways * partitions * line * sets;
-                if best.is_none_or(|(l, _)| level > l) {
+                // (Checked: a hypervisor may report anything.)
+                let bytes = ways
+                    .checked_mul(partitions)
+                    .and_then(|b| b.checked_mul(line))
+                    .and_then(|b| b.checked_mul(sets));
+                if let Some(bytes) = bytes
+                    && best.is_none_or(|(l, _)| level > l)
+                {
                     best = Some((level, bytes));
                 }
             }
@@ -97,6 +103,7 @@ pub fn last_level_cache_bytes() -> Option<usize> {
             .or_else(|| {
                 (max_extended >= 0x8000_0006).then(|| {
                     let r = __cpuid_count(0x8000_0006, 0);
+                    // (At most 2^14 x 2^19 and 2^16 x 2^10: no overflow.)
                     let l3 = (r.edx >> 18) as usize * 512 * 1024;
                     let l2 = (r.ecx >> 16) as usize * 1024;
                     l3.max(l2)
