@@ -53,7 +53,6 @@ impl LaneTables {
     /// kernel takes no frame with more).
     pub(crate) fn new(fs: &FastScene) -> Self {
         let mut amb = [[0.0f32; TABLE]; 3];
-        let mut n = [1.0f32; TABLE];
         let mut pow = [Power::of(1.0); TABLE];
         let mut kd = [[[0.0f32; TABLE]; 3]; MAX_LIGHTS];
         let mut ks = [[[0.0f32; TABLE]; 3]; MAX_LIGHTS];
@@ -65,7 +64,6 @@ impl LaneTables {
             for c in 0..3 {
                 amb[c][k] = o.ambient[c];
             }
-            n[k] = o.n;
             pow[k] = o.pow;
             if o.ks_pos {
                 shiny |= 1 << k;
@@ -108,7 +106,7 @@ impl LaneTables {
             finite: bound < 1e36
                 && kd_finite.iter().chain(&ks_finite).all(|&f| f)
                 && amb.iter().flatten().all(|v| v.is_finite())
-                && n.iter().all(|v| v.is_finite()),
+                && fs.objects.iter().take(TABLE).all(|o| o.n.is_finite()),
         }
     }
 }
