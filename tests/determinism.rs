@@ -2,7 +2,7 @@
 //! the renderer reruns only the passes whose inputs changed, and work that
 //! cannot contribute is not done.
 
-use crate::util::{preset, presets};
+use crate::util::{move_point_lights, preset, presets};
 use glam::Vec3;
 use lightlab::camera::View;
 use lightlab::probe::probe;
@@ -552,11 +552,7 @@ fn frames_without_the_reshade_cache_are_the_same_and_make_it_when_needed() {
         assert_eq!(kept_none, deferred, "{name}: {:?}", drag.stats.passes);
 
         // A light moves during the drag: lighting and shade, still no cache.
-        for l in &mut scene.lights {
-            if let LightKind::Point { position, .. } = &mut l.kind {
-                position.x += 0.25;
-            }
-        }
+        move_point_lights(&mut scene, Vec3::new(0.25, 0.0, 0.0));
         let moved = r.render(&scene, w, h).clone();
         assert_eq!(passes(&moved), (false, true, true), "{name}");
         assert!(
@@ -607,11 +603,7 @@ fn streamed_and_plain_hit_distances_give_the_same_frames() {
             r.set_keep_cache(false);
             let first = r.render(&scene, w, h).clone();
             assert!(first.rgba == fresh(&scene, w, h).rgba, "{name} {llc}");
-            for l in &mut scene.lights {
-                if let LightKind::Point { position, .. } = &mut l.kind {
-                    position.y += 0.5;
-                }
-            }
+            move_point_lights(&mut scene, Vec3::new(0.0, 0.5, 0.0));
             let moved = r.render(&scene, w, h).clone();
             assert_eq!(passes(&moved), (false, true, true), "{name} {llc}");
             assert!(

@@ -5,7 +5,7 @@
 //! the polynomial `exp2`, `log2`, power and sRGB curve stay within their
 //! stated error bounds.
 
-use crate::util::{preset, presets};
+use crate::util::{move_point_lights, preset, presets};
 use glam::Vec3;
 use lightlab::render::fast::math;
 use lightlab::render::{Frame, RenderPath, Renderer, SimdLevel};
@@ -651,11 +651,7 @@ fn colour_re_shades_give_the_bytes_of_a_fresh_frame() {
             scene.materials[0].n -= 0.25;
             step(&scene, "an integer n again", false);
             // A light move: new factors.
-            for l in &mut scene.lights {
-                if let lightlab::scene::LightKind::Point { position, .. } = &mut l.kind {
-                    *position += Vec3::new(0.3, -0.2, 0.1);
-                }
-            }
+            move_point_lights(&mut scene, Vec3::new(0.3, -0.2, 0.1));
             step(&scene, "light move", false);
             scene.lights[0].color = Vec3::new(0.9, 0.9, 0.5);
             step(&scene, "colour after a move (stores again)", false);

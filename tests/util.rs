@@ -100,6 +100,15 @@ pub fn plane_scene(eye: Vec3, material: Material, lights: Vec<Light>) -> Scene {
     }
 }
 
+/// Moves every point light of `scene` by `by` (a light's drag).
+pub fn move_point_lights(scene: &mut Scene, by: Vec3) {
+    for l in &mut scene.lights {
+        if let lightlab::scene::LightKind::Point { position, .. } = &mut l.kind {
+            *position += by;
+        }
+    }
+}
+
 /// Asserts two floats agree within `tol`.
 #[track_caller]
 pub fn close(actual: f32, expected: f32, tol: f32) {
