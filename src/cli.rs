@@ -18,6 +18,10 @@ pub struct Cli {
     /// What to do; without a command the app opens with the default scene.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Start the app in presenter mode (the picture large, the numbers at S
+    /// beside it, high contrast): for a projector.
+    #[arg(long, global = true)]
+    pub presenter: bool,
 }
 
 /// A `WxH` image size.
@@ -303,6 +307,8 @@ pub struct OpenRequest {
     pub screenshot: Option<PathBuf>,
     /// A viewport pixel to probe.
     pub probe: Option<(u32, u32)>,
+    /// Start in presenter mode.
+    pub presenter: bool,
 }
 
 /// Runs a parsed command line. `open_app` opens the GUI (None when built
@@ -310,7 +316,10 @@ pub struct OpenRequest {
 pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> ExitCode {
     match cli.command {
         None => match open_app {
-            Some(f) => f(OpenRequest::default()),
+            Some(f) => f(OpenRequest {
+                presenter: cli.presenter,
+                ..OpenRequest::default()
+            }),
             None => no_gui(),
         },
         Some(Command::Open {
@@ -322,6 +331,7 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 file: Some(file),
                 screenshot,
                 probe,
+                presenter: cli.presenter,
             }),
             None => no_gui(),
         },

@@ -166,6 +166,382 @@ pub fn screen_arrow(view: &View, s: Vec3, dir: Vec3, length_px: f32) -> Option<(
     Some((p0, end))
 }
 
+/// An axis-aligned box in image pixels (labels, arrow heads, glyphs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Box2 {
+    /// Top-left corner.
+    pub min: Vec2,
+    /// Bottom-right corner.
+    pub max: Vec2,
+}
+
+impl Box2 {
+    /// The box of `size` with its top-left corner at `min`.
+    #[must_use]
+    pub fn at(min: Vec2, size: Vec2) -> Self {
+        Self {
+            min,
+            max: min + size,
+        }
+    }
+
+    /// The square of half-side `r` around `c`.
+    #[must_use]
+    pub fn around(c: Vec2, r: f32) -> Self {
+        Self {
+            min: c - Vec2::splat(r),
+            max: c + Vec2::splat(r),
+        }
+    }
+
+    /// Whether the two boxes overlap (touching edges do not count).
+    #[must_use]
+    pub fn intersects(&self, o: &Box2) -> bool {
+        self.min.x < o.max.x && o.min.x < self.max.x && self.min.y < o.max.y && o.min.y < self.max.y
+    }
+
+    /// Whether the box lies inside `outer`.
+    #[must_use]
+    pub fn inside(&self, outer: &Box2) -> bool {
+        self.min.x >= outer.min.x
+            && self.min.y >= outer.min.y
+            && self.max.x <= outer.max.x
+            && self.max.y <= outer.max.y
+    }
+}
+
+/// The size of `s` drawn by [`text`] at `size` px with line width `lw`
+/// (subscript digits included, and the dark outline).
+#[must_use]
+pub fn label_extent(s: &str, size: f32, lw: f32) -> Vec2 {
+    let mut w = 0.0;
+    let mut sub = false;
+    for (i, c) in s.chars().enumerate() {
+        let scale = if i > 0 && c.is_ascii_digit() {
+            sub = true;
+            0.65
+        } else {
+            1.0
+        };
+        w += size * scale * 0.95;
+    }
+    let h = if sub { size * 1.1 } else { size };
+    Vec2::new(w, h) + Vec2::splat(lw * 2.6)
+}
+
+/// One vector of the overlay, laid out: where its arrow runs on screen and
+/// where its label sits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedArrow {
+    /// "N", "V", "L1", ...
+    pub label: String,
+    /// Where the arrow starts (S on screen).
+    pub p0: Vec2,
+    /// Where it ends.
+    pub p1: Vec2,
+    /// True when the vector points (almost) at or away from the camera and
+    /// is drawn as a ring around S.
+    pub ring: bool,
+    /// The label's box (top-left corner is where [`text`] draws it).
+    pub label_box: Box2,
+}
+
+/// The overlay of a probe, laid out in a `width` x `height` image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeLayout {
+    /// S on screen.
+    pub s: Vec2,
+    /// Line width, label height (px).
+    pub line_width: f32,
+    /// The label height in pixels.
+    pub label_size: f32,
+    /// The arrows.
+    pub arrows: Vec<PlacedArrow>,
+    /// What labels must not cover: S and its ring, every arrow head, and
+    /// the `obstacles` given (the light glyphs and their captions).
+    pub keep_clear: Vec<Box2>,
+}
+
+/// Lays out the probe's arrows and labels (no drawing): labels never
+/// overlap each other, an arrow head, S, or any of `obstacles` (boxes in
+/// image pixels, e.g. the light glyphs), and stay inside the image.
+///
+/// Each label tries positions around its arrow's tip, nearest first (on
+/// from the tip along the arrow, then to either side, then further out);
+/// when none is free, it goes to the first free slot of a column along the
+/// image's left or right edge (the arrow's colour and letter still tie it
+/// to its arrow).
+#[must_use]
+pub fn layout_probe(
+    width: u32,
+    height: u32,
+    scene: &Scene,
+    probe: &Probe,
+    opt: &OverlayOptions,
+    obstacles: &[Box2],
+) -> Option<ProbeLayout> {
+    let point = probe.point?;
+    let view = View::new(&scene.camera, width, height);
+    let h = height as f32;
+    let lw = (opt.line_width * h).max(1.5);
+    let length = (opt.arrow_length * h).max(20.0);
+    let label = (opt.label_size * h).max(9.0);
+    let s = Vec3::from(point);
+    let s2 = view.project(s)?;
+    let mut all = arrows(probe);
+    if opt.tangents
+        && let Some(crate::probe::NormalDerivation::Parametric { du, dv, .. }) =
+            &probe.normal_derivation
+    {
+        for (name, t) in [("PU", du), ("PV", dv)] {
+            let d = glam::DVec3::from_array(*t).normalize_or_zero().as_vec3();
+            if d != Vec3::ZERO {
+                all.push(Arrow {
+                    label: name.into(),
+                    dir: d,
+                });
+            }
+        }
+    }
+    let bounds = Box2 {
+        min: Vec2::ZERO,
+        max: Vec2::new(width as f32, h),
+    };
+    let mut geometry = Vec::new();
+    let mut keep_clear: Vec<Box2> = obstacles.to_vec();
+    keep_clear.push(Box2::around(s2, lw * 4.5));
+    for a in all {
+        let Some((p0, p1)) = screen_arrow(&view, s, a.dir, length) else {
+            continue;
+        };
+        let ring = (p1 - p0).length() < lw * 4.0;
+        if !ring {
+            keep_clear.push(Box2::around(p1, lw * 3.0));
+        }
+        geometry.push((a.label, p0, p1, ring));
+    }
+    let mut placed: Vec<Box2> = Vec::new();
+    let mut out = Vec::new();
+    // A column along each side for labels that find no room at their tip.
+    let mut column = [lw * 2.0; 2];
+    for (name, p0, p1, ring) in geometry {
+        let size = label_extent(&name, label, lw * 0.9);
+        let tip = if ring {
+            p0 + Vec2::new(lw * 3.5, -lw * 3.5)
+        } else {
+            p1
+        };
+        let dir = (p1 - p0).normalize_or(Vec2::new(0.7071, -0.7071));
+        let side = Vec2::new(-dir.y, dir.x);
+        let free = |b: &Box2| {
+            b.inside(&bounds)
+                && placed.iter().all(|o| !o.intersects(b))
+                && keep_clear.iter().all(|o| !o.intersects(b))
+        };
+        let mut chosen = None;
+        'search: for reach in [0.7f32, 1.3, 2.0, 3.0] {
+            let r = reach * label.max(size.x * 0.6);
+            for off in [
+                dir,
+                dir + side,
+                dir - side,
+                side,
+                -side,
+                -dir + side,
+                -dir - side,
+                -dir,
+            ] {
+                let c = tip + off.normalize_or_zero() * r;
+                let b = Box2::at(c - size * 0.5, size);
+                if free(&b) {
+                    chosen = Some(b);
+                    break 'search;
+                }
+            }
+        }
+        let chosen = chosen.unwrap_or_else(|| {
+            // The edge column on the tip's side, then the other one.
+            let right = tip.x > bounds.max.x * 0.5;
+            let mut found = None;
+            for k in [usize::from(right), usize::from(!right)] {
+                while column[k] + size.y < bounds.max.y {
+                    let x = if k == 1 {
+                        bounds.max.x - size.x - lw * 2.0
+                    } else {
+                        lw * 2.0
+                    };
+                    let b = Box2::at(Vec2::new(x, column[k]), size);
+                    column[k] += size.y * 0.5;
+                    if free(&b) {
+                        found = Some(b);
+                        break;
+                    }
+                }
+                if found.is_some() {
+                    break;
+                }
+            }
+            // No room at all (an image smaller than its labels): the
+            // top-left corner, clamped into the picture.
+            found.unwrap_or(Box2::at(Vec2::ZERO, size))
+        });
+        placed.push(chosen);
+        out.push(PlacedArrow {
+            label: name,
+            p0,
+            p1,
+            ring,
+            label_box: chosen,
+        });
+    }
+    Some(ProbeLayout {
+        s: s2,
+        line_width: lw,
+        label_size: label,
+        arrows: out,
+        keep_clear,
+    })
+}
+
+/// A light's glyph over the picture: a bulb where a point light is, a sun
+/// where a directional light comes from, at the border (pointing the way)
+/// when it is off screen; and its caption.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightMark {
+    /// The light's index in the scene.
+    pub index: usize,
+    /// True for a directional light (a sun), false for a point light.
+    pub sun: bool,
+    /// The glyph's centre, image pixels.
+    pub center: Vec2,
+    /// True when the light itself is outside the picture.
+    pub off_screen: bool,
+    /// "bulb 2", "sun 1", "bulb 2 (off screen)".
+    pub caption: String,
+    /// Where the caption goes (top-left corner = where it is drawn).
+    pub caption_box: Box2,
+    /// The glyph's radius (a sun's rays included), pixels.
+    pub radius: f32,
+}
+
+impl LightMark {
+    /// The glyph's box.
+    #[must_use]
+    pub fn glyph_box(&self) -> Box2 {
+        Box2::around(self.center, self.radius)
+    }
+}
+
+/// Lays out the light glyphs of `scene` over a `width` x `height` image,
+/// `scale` pixels to the UI point (glyphs 7 points in radius, captions 14
+/// points high): each caption beside its glyph, towards the inside of the
+/// picture, and off every glyph and every caption placed before it.
+#[must_use]
+pub fn light_marks(scene: &Scene, width: u32, height: u32, scale: f32) -> Vec<LightMark> {
+    let view = View::new(&scene.camera, width, height);
+    let (w, h) = (width as f32, height as f32);
+    let bounds = Box2 {
+        min: Vec2::ZERO,
+        max: Vec2::new(w, h),
+    };
+    let inset = 16.0 * scale;
+    let mut out: Vec<LightMark> = Vec::new();
+    for (i, l) in scene.lights.iter().enumerate() {
+        if !l.enabled {
+            continue;
+        }
+        let (at, toward, sun) = match l.kind {
+            crate::scene::LightKind::Point { position, .. } => {
+                (position, position - scene.camera.target, false)
+            }
+            crate::scene::LightKind::Directional { direction } => {
+                let toward = -direction.normalize_or_zero();
+                (scene.camera.target + toward * 1e4, toward, true)
+            }
+            crate::scene::LightKind::Ambient => continue,
+        };
+        let projected = view.project(at).filter(|p| {
+            p.x >= 8.0 * scale
+                && p.y >= 8.0 * scale
+                && p.x <= w - 8.0 * scale
+                && p.y <= h - 8.0 * scale
+        });
+        let (center, off) = match projected {
+            Some(p) => (p, false),
+            None => {
+                let d = Vec2::new(toward.dot(view.right), -toward.dot(view.up)).normalize_or_zero();
+                if d == Vec2::ZERO {
+                    continue;
+                }
+                let half = Vec2::new((w * 0.5 - inset).max(1.0), (h * 0.5 - inset).max(1.0));
+                let k = (half.x / d.x.abs().max(1e-6)).min(half.y / d.y.abs().max(1e-6));
+                (Vec2::new(w * 0.5, h * 0.5) + d * k, true)
+            }
+        };
+        let radius = if sun { 14.0 * scale } else { 8.0 * scale };
+        let name = if sun { "sun" } else { "bulb" };
+        let caption = if off && !sun {
+            format!("{name} {i} (off screen)")
+        } else {
+            format!("{name} {i}")
+        };
+        let size = Vec2::new(caption.chars().count() as f32 * 7.4 * scale, 16.0 * scale);
+        let inward = Vec2::new(
+            if center.x > w * 0.5 { -1.0 } else { 1.0 },
+            if center.y > h * 0.5 { -1.0 } else { 1.0 },
+        );
+        let gap = radius + 3.0 * scale;
+        let candidates = [
+            // beside, towards the inside; then under or over; then the other side
+            Vec2::new(
+                if inward.x > 0.0 { gap } else { -gap - size.x },
+                -size.y * 0.5,
+            ),
+            Vec2::new(
+                -size.x * 0.5,
+                if inward.y > 0.0 { gap } else { -gap - size.y },
+            ),
+            Vec2::new(
+                if inward.x > 0.0 { gap } else { -gap - size.x },
+                if inward.y > 0.0 { gap } else { -gap - size.y },
+            ),
+            Vec2::new(
+                -size.x * 0.5,
+                if inward.y > 0.0 { -gap - size.y } else { gap },
+            ),
+            Vec2::new(
+                if inward.x > 0.0 { -gap - size.x } else { gap },
+                -size.y * 0.5,
+            ),
+        ];
+        let taken: Vec<Box2> = out
+            .iter()
+            .flat_map(|m| [m.glyph_box(), m.caption_box])
+            .chain([Box2::around(center, radius)])
+            .collect();
+        let mut caption_box = Box2::at(center + candidates[0], size);
+        'search: for push in [0.0f32, 1.0, 2.0, 3.0, 4.0] {
+            for c in candidates {
+                let b = Box2::at(center + c + Vec2::new(0.0, push * size.y * inward.y), size);
+                if b.inside(&bounds) && taken.iter().all(|t| !t.intersects(&b)) {
+                    caption_box = b;
+                    break 'search;
+                }
+            }
+        }
+        out.push(LightMark {
+            index: i,
+            sun,
+            center,
+            off_screen: off,
+            caption,
+            caption_box,
+            radius,
+        });
+    }
+    out
+}
+
 /// Draws the probe's vectors onto `rgba` (an image of `scene` at
 /// `width` x `height`). Does nothing for a miss.
 pub fn draw_probe(
@@ -176,7 +552,21 @@ pub fn draw_probe(
     probe: &Probe,
     opt: &OverlayOptions,
 ) {
-    let Some(point) = probe.point else {
+    draw_probe_avoiding(rgba, width, height, scene, probe, opt, &[]);
+}
+
+/// [`draw_probe`], with labels kept off `obstacles` (the light glyphs the
+/// app draws over the picture).
+pub fn draw_probe_avoiding(
+    rgba: &mut [u8],
+    width: u32,
+    height: u32,
+    scene: &Scene,
+    probe: &Probe,
+    opt: &OverlayOptions,
+    obstacles: &[Box2],
+) {
+    let Some(layout) = layout_probe(width, height, scene, probe, opt, obstacles) else {
         return;
     };
     // Drawn in place: the frame is opaque, so its bytes are already the
@@ -184,57 +574,30 @@ pub fn draw_probe(
     let Some(mut pixmap) = PixmapMut::from_bytes(rgba, width, height) else {
         return;
     };
-    let view = View::new(&scene.camera, width, height);
-    let h = height as f32;
-    let lw = (opt.line_width * h).max(1.5);
-    let length = (opt.arrow_length * h).max(20.0);
-    let label = (opt.label_size * h).max(9.0);
-    let s = Vec3::from(point);
-    let Some(s2) = view.project(s) else {
-        return;
-    };
-    let mut placed: Vec<Vec2> = vec![s2];
-    let mut all = arrows(probe);
-    if opt.tangents
-        && let Some(crate::probe::NormalDerivation::Parametric { du, dv, .. }) =
-            &probe.normal_derivation
-    {
-        for (label, t) in [("PU", du), ("PV", dv)] {
-            let d = glam::DVec3::from_array(*t).normalize_or_zero().as_vec3();
-            if d != Vec3::ZERO {
-                all.push(Arrow {
-                    label: label.into(),
-                    dir: d,
-                });
-            }
-        }
-    }
-    for a in all {
+    let lw = layout.line_width;
+    for a in &layout.arrows {
         let st = style_of(&a.label);
-        let Some((p0, p1)) = screen_arrow(&view, s, a.dir, length) else {
-            continue;
-        };
-        let tip = if (p1 - p0).length() < lw * 4.0 {
-            // Pointing at (or away from) the camera: a ring around S.
-            ring(&mut pixmap, p0, lw * 3.0, lw, st);
-            p0 + Vec2::new(lw * 3.5, -lw * 3.5)
+        if a.ring {
+            // Pointing at (or away from) the camera: a ring around S, the
+            // drawing convention for a vector coming out of the page.
+            ring(&mut pixmap, a.p0, lw * 3.0, lw, st);
         } else {
-            arrow(&mut pixmap, p0, p1, lw, st);
-            p1
-        };
-        let dir = (p1 - p0).normalize_or(Vec2::new(1.0, -1.0));
-        let mut at = tip + dir * label * 0.6 + Vec2::new(-label * 0.3, -label * 0.5);
-        // Labels must not cover each other: slide along the arrow until free.
-        for _ in 0..8 {
-            if placed.iter().all(|p| (*p - at).length() > label * 1.3) {
-                break;
-            }
-            at += dir * label * 0.8;
+            arrow(&mut pixmap, a.p0, a.p1, lw, st);
         }
-        placed.push(at);
-        text(&mut pixmap, &a.label, at, label, st.rgb, lw * 0.9);
     }
-    dot(&mut pixmap, s2, lw * 1.6);
+    for a in &layout.arrows {
+        let st = style_of(&a.label);
+        let at = a.label_box.min + Vec2::splat(lw * 0.9 * 1.3);
+        text(
+            &mut pixmap,
+            &a.label,
+            at,
+            layout.label_size,
+            st.rgb,
+            lw * 0.9,
+        );
+    }
+    dot(&mut pixmap, layout.s, lw * 1.6);
 }
 
 /// Draws the normal field: the shading normal N (face-forwarded, as the

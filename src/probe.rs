@@ -173,6 +173,31 @@ pub fn probe_at(scene: &Scene, width: u32, height: u32, sx: f32, sy: f32) -> Pro
     probe_ray(scene, &view, x, y, view.ray_at(sx, sy))
 }
 
+/// The pixel of a `width` x `height` image of `scene` in which the surface
+/// point `point` is seen: its projection, floored to the pixel that
+/// contains it. `None` when the point is behind the camera or outside the
+/// image.
+///
+/// This is how a point fixed in 3-D (a lesson's S, a clicked S after the
+/// camera has turned) is found again in a viewport of another size or
+/// shape: the same fraction of the width and height would land on another
+/// surface point as soon as the aspect ratio changes.
+#[must_use]
+pub fn pixel_of(scene: &Scene, width: u32, height: u32, point: glam::Vec3) -> Option<(u32, u32)> {
+    if width == 0 || height == 0 {
+        return None;
+    }
+    let view = View::new(&scene.camera, width, height);
+    let s = view.project(point)?;
+    let inside = s.x.is_finite()
+        && s.y.is_finite()
+        && s.x >= 0.0
+        && s.y >= 0.0
+        && s.x < width as f32
+        && s.y < height as f32;
+    inside.then(|| ((s.x as u32).min(width - 1), (s.y as u32).min(height - 1)))
+}
+
 fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::Ray) -> Probe {
     let plan = Plan::for_scene(scene);
     let transfer = scene.render.transfer;

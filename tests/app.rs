@@ -128,6 +128,8 @@ fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
     let before = h.state().scene.clone();
     h.state_mut().path_input = path.display().to_string();
     h.run();
+    h.get_by_label("File").click();
+    h.run();
     h.get_by_label("Open").click();
     h.run();
     let app = h.state();
@@ -249,6 +251,8 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     let text = lightlab::cli::DEFAULT_SCENE.replace("ks = 0.3", "ks = 0.55");
     std::fs::write(dir.join("sub/picked.toml"), text).expect("write");
     let mut h = harness();
+    h.get_by_label("File").click();
+    h.run();
     h.get_by_label("Open…").click();
     h.run();
     h.state_mut().file_dialog.as_mut().expect("dialog open").dir = dir.clone();
@@ -262,6 +266,8 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     assert!(h.state().file_dialog.is_none());
     assert_eq!(h.state().scene.materials[0].ks, 0.55);
     // Save through the dialog, then the file loads again.
+    h.get_by_label("File").click();
+    h.run();
     h.get_by_label("Save…").click();
     h.run();
     h.state_mut().file_dialog.as_mut().expect("dialog").name = "saved.toml".into();
@@ -298,15 +304,28 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
         !h.state().scene.render.terms.specular,
         "the highlight is hidden"
     );
-    let lightlab::lesson::quiz::Answer::Point { u, v, .. } = h.state().quiz.questions[i].answer
+    let lightlab::lesson::quiz::Answer::Point { point, .. } = h.state().quiz.questions[i].answer
     else {
         panic!("point answer");
     };
-    // Click the right point in the viewport.
+    // Before the answer, the computation panel shows no numbers at S.
+    let centre = h.state().viewport_rect.center();
+    click_at(&mut h, centre);
+    assert!(
+        h.query_by_label_contains("cos θ").is_none() && h.query_by_label_contains("R·V").is_none(),
+        "no cos phi readout before the answer"
+    );
+    // Click the right point: the 3-D peak, wherever this viewport shows it.
     let r = h.state().viewport_rect;
+    let (fw, fh) = h.state().probe_size();
+    let (x, y) = lightlab::probe::pixel_of(&h.state().scene, fw, fh, glam::Vec3::from(point))
+        .expect("the peak is in view");
     click_at(
         &mut h,
-        egui::Pos2::new(r.min.x + u * r.width(), r.min.y + v * r.height()),
+        egui::Pos2::new(
+            r.min.x + (x as f32 + 0.5) / fw as f32 * r.width(),
+            r.min.y + (y as f32 + 0.5) / fh as f32 * r.height(),
+        ),
     );
     h.get_by_label("Submit").click();
     h.run();

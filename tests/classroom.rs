@@ -24,7 +24,11 @@ fn presenter_mode_scales_the_ui_and_f5_switches_it_back() {
     h.key_press(Key::F5);
     h.run();
     assert!(h.state().presenter);
-    assert!(h.ctx.zoom_factor() >= 1.6, "zoom {}", h.ctx.zoom_factor());
+    assert!(
+        h.ctx.zoom_factor() >= lightlab::app::classroom::PRESENTER_SCALE,
+        "zoom {}",
+        h.ctx.zoom_factor()
+    );
     assert_eq!(
         h.state().theme,
         lightlab::app::classroom::Theme::HighContrast
@@ -85,7 +89,7 @@ fn every_shortcut_does_what_the_help_overlay_says() {
     assert!(h.state().compare.is_some());
     // L cycles the light of the diagram (with a probe selected).
     h.state_mut()
-        .select(Some(lightlab::app::Selection { u: 0.45, v: 0.35 }));
+        .select(Some(lightlab::app::Selection::at(0.45, 0.35)));
     h.run();
     let d = h.state().diagram_light;
     h.key_press(Key::L);
@@ -96,7 +100,10 @@ fn every_shortcut_does_what_the_help_overlay_says() {
 #[test]
 fn every_interactive_widget_has_a_non_empty_unique_label() {
     use egui::accesskit::Role;
-    let h = harness();
+    let mut h = harness();
+    // The path box lives in the File menu.
+    h.get_by_label("File").click();
+    h.run();
     let mut seen = std::collections::HashSet::new();
     for role in [
         Role::Button,
@@ -155,7 +162,7 @@ fn png_export_then_import_restores_the_same_scene() {
     let mut h = harness();
     h.state_mut().scene.materials[0].ks = 0.77;
     h.state_mut()
-        .select(Some(lightlab::app::Selection { u: 0.45, v: 0.35 }));
+        .select(Some(lightlab::app::Selection::at(0.45, 0.35)));
     h.run();
     let path = temp_path("export", "png");
     h.state_mut().export_png(&path);
@@ -275,6 +282,8 @@ fn the_screenshot_command_writes_a_png_of_the_window() {
 #[test]
 fn the_accuracy_window_measures_a_knob_and_shows_the_lesson_line() {
     let mut h = harness();
+    h.get_by_label("View").click();
+    h.run();
     h.get_by_label("Accuracy vs time").click();
     h.run();
     assert!(h.state().accuracy.open);

@@ -403,7 +403,7 @@ fn misconception_renders_differ_from_the_correct_image() {
 #[test]
 fn predict_questions_grade_by_the_angle_between_normals() {
     for q in quiz::generate(21, 6, &[Kind::Predict]) {
-        let Answer::Point { u, v, degrees } = q.answer else {
+        let Answer::Point { u, v, degrees, .. } = q.answer else {
             panic!("a point answer");
         };
         assert!(q.grade(&Response::Point(u, v)).correct);

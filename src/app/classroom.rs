@@ -75,7 +75,17 @@ pub const SHORTCUTS: &[Shortcut] = &[
     Shortcut {
         key: Key::F5,
         keys: "F5",
-        does: "presenter mode (full screen, large text, high contrast)",
+        does: "presenter mode (the picture large, the numbers at S beside it, high contrast)",
+    },
+    Shortcut {
+        key: Key::F6,
+        keys: "F6 or [",
+        does: "show or hide the left panel (controls, lesson or quiz)",
+    },
+    Shortcut {
+        key: Key::F7,
+        keys: "F7 or ]",
+        does: "show or hide the computation at S (the numbers, in presenter mode)",
     },
     Shortcut {
         key: Key::F1,
@@ -93,6 +103,9 @@ pub const SHORTCUTS: &[Shortcut] = &[
         does: "previous lesson step",
     },
 ];
+
+/// The UI scale presenter mode uses at least.
+pub const PRESENTER_SCALE: f32 = 1.25;
 
 impl LightLab {
     /// Applies the theme and the UI scale to the context.
@@ -134,7 +147,9 @@ impl LightLab {
         if self.presenter {
             self.saved_look = Some((self.theme, self.ui_scale));
             self.theme = Theme::HighContrast;
-            self.ui_scale = self.ui_scale.max(1.6);
+            // Large enough for the back row, small enough that the picture
+            // keeps most of a 1280 x 800 projector (`layout::plan`).
+            self.ui_scale = self.ui_scale.max(PRESENTER_SCALE);
         } else if let Some((t, s)) = self.saved_look.take() {
             self.theme = t;
             self.ui_scale = s;
@@ -165,6 +180,12 @@ impl LightLab {
         }
         if pressed(Key::Escape) {
             self.help = false;
+        }
+        if pressed(Key::F6) || pressed(Key::OpenBracket) {
+            self.toggle_controls();
+        }
+        if pressed(Key::F7) || pressed(Key::CloseBracket) {
+            self.toggle_computation();
         }
         if self.mode == Mode::Quiz {
             return;
@@ -244,7 +265,8 @@ pub fn help_window(app: &mut LightLab, ctx: &egui::Context) {
     app.help = open;
 }
 
-/// Theme, UI scale and presenter mode controls (top bar).
+/// Theme, UI scale, the compare view and the accuracy window (the View
+/// menu).
 pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
     egui::ComboBox::from_label("Theme")
         .selected_text(match app.theme {
@@ -262,26 +284,16 @@ pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
             .text("UI scale")
             .step_by(0.05),
     );
-    let ctx = ui.ctx().clone();
-    if ui
-        .selectable_label(app.presenter, "Presenter (F5)")
-        .clicked()
-    {
-        app.toggle_presenter(&ctx);
-    }
     if ui
         .selectable_label(app.compare.is_some(), "Compare A/B (C)")
         .clicked()
     {
-        app.toggle_compare();
+        app.command(super::Command::ToggleCompare);
     }
     if ui
         .selectable_label(app.accuracy.open, "Accuracy vs time")
         .clicked()
     {
         app.accuracy.open = !app.accuracy.open;
-    }
-    if ui.button("Help (F1)").clicked() {
-        app.help = !app.help;
     }
 }

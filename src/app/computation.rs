@@ -12,6 +12,10 @@ use glam::Vec3;
 /// The panel.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     ui.heading("The computation at S");
+    if hidden_for_quiz(app) {
+        ui.label("The numbers at S appear once your answer is submitted.");
+        return;
+    }
     let Some(p) = app.probe.clone() else {
         ui.label("Click a point on a surface to see how its normal and its colour are computed.");
         return;
@@ -20,7 +24,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         ui.label("No surface here.");
         return;
     }
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         if ui.button("Copy computation").clicked() {
             ui.ctx().copy_text(p.explain());
         }
@@ -53,7 +57,170 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     ui.add(egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap());
 }
 
-/// The Phong sum with the numbers substituted, per channel.
+/// One term of the printed sum: what it is, the lecture's product with the
+/// numbers substituted, and its value per channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    /// "ambient", "diffuse, light 2", "specular, light 2", "reflection +
+    /// refraction".
+    pub what: String,
+    /// The product with the numbers put in.
+    pub expr: String,
+    /// Its value, red, green, blue.
+    pub value: [f32; 3],
+}
+
+/// The sum at S as the lecture writes it: only the terms that are on, each
+/// once, and a list of what was left out and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sum {
+    /// The formula of the terms that are summed.
+    pub formula: String,
+    /// The terms, in the lecture's order (ambient, then per light diffuse
+    /// and specular, then reflection and refraction).
+    pub parts: Vec<Part>,
+    /// What adds nothing here, and why ("specular: switched off").
+    pub omitted: Vec<String>,
+    /// The printed total: the sum of the parts (the probe's colour I,
+    /// except for a Gouraud-shaded mesh, whose pixel is a blend of its
+    /// corners).
+    pub total: [f32; 3],
+    /// The bytes on screen for `total`.
+    pub display: [u8; 3],
+}
+
+fn v3(v: [f32; 3]) -> String {
+    format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2])
+}
+
+/// The number as the panel prints it (4 decimals).
+#[must_use]
+pub fn printed(x: f32) -> String {
+    format!("{x:.4}")
+}
+
+/// Builds the printed sum for a probe (a hit).
+#[must_use]
+pub fn sum(p: &Probe) -> Sum {
+    let on = |t: &str| p.terms.contains(&t);
+    let [ka, kd, ks, n] = p.coefficients.unwrap_or([0.0; 4]);
+    let cd = p.material_color.unwrap_or([1.0; 3]);
+    let cs = p.material_specular.unwrap_or([1.0; 3]);
+    let blinn = p.model == Model::Blinn;
+    let (base, base_name) = if blinn {
+        ("N·H", "N·H")
+    } else {
+        ("R·V", "R·V")
+    };
+    let mut formula: Vec<String> = Vec::new();
+    let mut parts = Vec::new();
+    let mut omitted = Vec::new();
+    if on("ambient") {
+        formula.push("ka·Ia·Cd".into());
+        parts.push(Part {
+            what: "ambient".into(),
+            expr: format!("ka·Ia·Cd = {ka}·{}·{}", v3(p.ambient_light), v3(cd)),
+            value: p.ambient.unwrap_or([0.0; 3]),
+        });
+    } else {
+        omitted.push("ambient: switched off (key 1)".into());
+    }
+    if on("diffuse") {
+        formula.push("Σ kd·Is·Cd·max(0, N·L)".into());
+    } else {
+        omitted.push("diffuse: switched off (key 2)".into());
+    }
+    if on("specular") {
+        formula.push(format!("Σ ks·Is·Cs·max(0, {base})^n"));
+    } else {
+        omitted.push("specular: switched off (key 3)".into());
+    }
+    for l in &p.lights {
+        let name = format!("light {}", l.index);
+        if !l.active {
+            omitted.push(format!(
+                "{name}: adds nothing (no diffuse or specular term is on)"
+            ));
+            continue;
+        }
+        if l.shadowed {
+            omitted.push(format!(
+                "{name}: in shadow{}, adds neither diffuse nor specular",
+                l.occluder
+                    .map_or(String::new(), |o| format!(" of object {o}"))
+            ));
+            continue;
+        }
+        let att = if l.attenuation == 1.0 {
+            String::new()
+        } else {
+            format!("·{:.3} (attenuation)", l.attenuation)
+        };
+        if on("diffuse") {
+            parts.push(Part {
+                what: format!("diffuse, {name}"),
+                expr: format!(
+                    "kd·Is·Cd·max(0, N·L) = {kd}·{}·{}·{:.4}{att}",
+                    v3(l.strength),
+                    v3(cd),
+                    l.cos_theta
+                ),
+                value: l.diffuse,
+            });
+        }
+        if on("specular") {
+            if l.n_dot_l <= 0.0 {
+                omitted.push(format!("specular, {name}: 0, because N·L = {:.4} ≤ 0 (the light is behind the surface)", l.n_dot_l));
+            } else {
+                parts.push(Part {
+                    what: format!("specular, {name}"),
+                    expr: format!(
+                        "ks·Is·Cs·max(0, {base_name})^n = {ks}·{}·{}·{:.4}^{n} (= {:.4}){att}",
+                        v3(l.strength),
+                        v3(cs),
+                        l.cos_phi,
+                        l.cos_phi_n
+                    ),
+                    value: l.specular,
+                });
+            }
+        }
+    }
+    if let Some(sec) = &p.secondary {
+        formula.push("kr·I_reflected + kt·I_refracted".into());
+        parts.push(Part {
+            what: "reflection + refraction".into(),
+            expr: "kr·I_reflected + kt·I_refracted".into(),
+            value: sec.color,
+        });
+    }
+    let mut total = [0.0f32; 3];
+    for part in &parts {
+        for c in 0..3 {
+            total[c] += part.value[c];
+        }
+    }
+    let display = if p.gouraud.is_some() {
+        crate::color::to_rgb8(glam::Vec3::from(total), p.transfer)
+    } else {
+        total = p.color;
+        p.display
+    };
+    let formula = if formula.is_empty() {
+        "I = 0 (every term is switched off)".into()
+    } else {
+        format!("I = {}", formula.join(" + "))
+    };
+    Sum {
+        formula,
+        parts,
+        omitted,
+        total,
+        display,
+    }
+}
+
+/// The Phong sum with the numbers substituted.
 fn substituted(ui: &mut Ui, p: &Probe) {
     if let Some(g) = &p.gouraud {
         // Gouraud: the pixel is a blend of three lit corners, not the sum
@@ -65,44 +232,148 @@ fn substituted(ui: &mut Ui, p: &Probe) {
         let [w0, w1, w2] = g.weights;
         for (c, name) in ["red", "green", "blue"].iter().enumerate() {
             let i = |k: usize| g.corners.get(k).map_or(0.0, |x| x.color[c]);
-            ui.monospace(format!(
-                "{name}: {w0:.3}·{:.4} + {w1:.3}·{:.4} + {w2:.3}·{:.4} = {:.4} → {}",
-                i(0),
-                i(1),
-                i(2),
-                p.color[c],
-                p.display[c]
-            ));
+            ui.add(
+                egui::Label::new(
+                    egui::RichText::new(format!(
+                        "{name}: {w0:.3}·{:.4} + {w1:.3}·{:.4} + {w2:.3}·{:.4} = {:.4} → {}",
+                        i(0),
+                        i(1),
+                        i(2),
+                        p.color[c],
+                        p.display[c]
+                    ))
+                    .monospace(),
+                )
+                .wrap(),
+            );
         }
         ui.label("What Phong shading would compute at S instead:");
     }
-    let [ka, kd, ks, n] = p.coefficients.unwrap_or([0.0; 4]);
-    let cd = p.material_color.unwrap_or([1.0; 3]);
-    let cs = p.material_specular.unwrap_or([1.0; 3]);
-    ui.label(egui::RichText::new("I = ka·Ia·Cd + Σ kd·Is·Cd·cos θ + Σ ks·Is·Cs·cos^n φ").strong());
-    for (c, name) in ["red", "green", "blue"].iter().enumerate() {
-        let mut s = format!("{name}: {ka}·{:.3}·{:.3}", p.ambient_light[c], cd[c]);
-        for l in &p.lights {
-            s += &format!(
-                " + {kd}·{:.3}·{:.3}·{:.4}",
-                l.strength[c], cd[c], l.cos_theta
-            );
-            s += &format!(
-                " + {ks}·{:.3}·{:.3}·{:.4}^{n}",
-                l.strength[c], cs[c], l.cos_phi
-            );
-            if l.attenuation != 1.0 || l.shadowed {
-                s += " (×att/shadow)";
-            }
-        }
-        if let Some(sec) = &p.secondary {
-            s += &format!(" + {:.4} (kr·I_reflected + kt·I_refracted)", sec.color[c]);
-        }
-        if p.gouraud.is_none() {
-            s += &format!(" = {:.4} → {}", p.color[c], p.display[c]);
-        }
-        ui.monospace(s);
+    let s = sum(p);
+    ui.add(egui::Label::new(egui::RichText::new(&s.formula).strong()).wrap());
+    for part in &s.parts {
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(format!("{}: {} = {}", part.what, part.expr, v3(part.value)))
+                    .monospace(),
+            )
+            .wrap(),
+        );
     }
+    for o in &s.omitted {
+        ui.add(egui::Label::new(egui::RichText::new(format!("left out: {o}")).weak()).wrap());
+    }
+    for (c, name) in ["red", "green", "blue"].iter().enumerate() {
+        let terms: Vec<String> = s.parts.iter().map(|x| printed(x.value[c])).collect();
+        let line = if terms.is_empty() {
+            format!("{name}: I = 0 → {}", s.display[c])
+        } else {
+            format!(
+                "{name}: I = {} = {} → {}",
+                terms.join(" + "),
+                printed(s.total[c]),
+                s.display[c]
+            )
+        };
+        ui.add(egui::Label::new(egui::RichText::new(line).monospace().strong()).wrap());
+    }
+}
+
+/// Presenter mode's column: the few numbers at S a class reads from the
+/// back row, large.
+pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
+    let big = |t: String| egui::RichText::new(t).size(20.0);
+    let mid = |t: String| egui::RichText::new(t).size(15.0).monospace();
+    if hidden_for_quiz(app) {
+        ui.label(big("The numbers at S appear once the answer is in.".into()));
+        return;
+    }
+    let Some(p) = app.probe.clone() else {
+        ui.label(big("Click a surface point S.".into()));
+        return;
+    };
+    if !p.hit {
+        ui.label(big("No surface here.".into()));
+        return;
+    }
+    ui.label(big(format!(
+        "S on {} {}",
+        p.kind.unwrap_or("object"),
+        p.object.map_or(String::new(), |o| o.to_string())
+    )));
+    for l in p.lights.iter().filter(|l| l.active) {
+        let spec = if p.model == Model::Blinn {
+            format!("N·H = {:.3}", l.n_dot_h)
+        } else {
+            format!("R·V = {:.3}", l.r_dot_v)
+        };
+        ui.label(mid(format!("light {}: N·L = {:.3}", l.index, l.n_dot_l)));
+        ui.label(mid(format!("         {spec}")));
+    }
+    ui.separator();
+    let s = sum(&p);
+    ui.label(
+        egui::RichText::new("          red   green blue")
+            .size(15.0)
+            .monospace()
+            .weak(),
+    );
+    egui::Grid::new("presenter-sum")
+        .num_columns(2)
+        .show(ui, |ui| {
+            for part in &s.parts {
+                ui.label(mid(short(&part.what)));
+                ui.label(mid(format!(
+                    "{:.3} {:.3} {:.3}",
+                    part.value[0], part.value[1], part.value[2]
+                )));
+                ui.end_row();
+            }
+            ui.label(big("I".into()).strong());
+            ui.label(
+                big(format!(
+                    "{:.3} {:.3} {:.3}",
+                    s.total[0], s.total[1], s.total[2]
+                ))
+                .strong(),
+            );
+            ui.end_row();
+            ui.label(big("byte".into()).strong());
+            ui.label(
+                big(format!(
+                    "{:>5} {:>5} {:>5}",
+                    s.display[0], s.display[1], s.display[2]
+                ))
+                .monospace()
+                .strong(),
+            );
+            ui.end_row();
+        });
+    for o in &s.omitted {
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(format!("left out: {o}"))
+                    .size(13.0)
+                    .weak(),
+            )
+            .wrap(),
+        );
+    }
+}
+
+/// "diffuse, light 2" as "diffuse 2"; "reflection + refraction" as
+/// "kr+kt".
+fn short(what: &str) -> String {
+    if what.starts_with("reflection") {
+        return "kr·Ir+kt·It".into();
+    }
+    what.replace(", light ", " ")
+}
+
+/// While a quiz's predict question waits for its answer, the numbers at
+/// S (cos phi above all) would give the answer away.
+fn hidden_for_quiz(app: &LightLab) -> bool {
+    app.mode == super::Mode::Quiz && app.quiz.awaits_point()
 }
 
 /// The 2-D figure: the surface at S, N up, L to one side, R mirrored, V

@@ -85,12 +85,13 @@ impl LightLab {
             return;
         };
         self.scene = step.scene.clone();
+        self.history_reset = true;
         self.home_camera = step.scene.camera;
         self.material = 0;
         self.gate = step.controls.clone();
         self.player.verdict = None;
         self.set_progress(p);
-        self.select(step.probe.map(|[u, v]| Selection { u, v }));
+        self.select_step_point(step);
     }
 
     /// Checks the current step's task and records the result.
@@ -102,7 +103,13 @@ impl LightLab {
         let Some(step) = lesson.steps.get(p.step) else {
             return;
         };
-        let verdict = match step.check(&self.scene) {
+        let step = step.clone();
+        // Graded where the viewport shows the step's S, and S shown again
+        // if the student had clicked elsewhere: the panel's numbers are the
+        // graded ones.
+        self.select_step_point(&step);
+        let size = self.probe_size();
+        let verdict = match step.check_in(&self.scene, size) {
             Ok(v) => v,
             Err(e) => Verdict {
                 done: false,
@@ -112,6 +119,18 @@ impl LightLab {
         p.record(&verdict);
         self.player.verdict = Some(verdict);
         self.set_progress(p);
+    }
+
+    /// Selects the step's surface point S (fixed in 3-D by the step's own
+    /// scene), or clears the selection when the step has none.
+    fn select_step_point(&mut self, step: &crate::lesson::Step) {
+        let sel = step.probe.map(
+            |[u, v]| match crate::lesson::anchor_of(&step.scene, [u, v]) {
+                Some(p) => Selection::at_point(u, v, p.to_array()),
+                None => Selection::at(u, v),
+            },
+        );
+        self.select(sel);
     }
 
     /// Applies the worked solution of the current step ("show me").
@@ -124,6 +143,8 @@ impl LightLab {
             && let Ok(s) = step.solved()
         {
             self.scene = s;
+            // The last check's "Not yet" no longer describes the scene.
+            self.player.verdict = None;
         }
     }
 
@@ -151,7 +172,7 @@ impl LightLab {
 
 /// The lesson panel.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label("Student:");
         ui.add(egui::TextEdit::singleline(&mut app.student).desired_width(120.0))
             .on_hover_text("Progress is saved per student name");
@@ -178,7 +199,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
     let p = app.progress();
     let n = lesson.steps.len();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         if ui
             .add_enabled(p.step > 0, egui::Button::new("Previous"))
             .on_hover_text("PageUp or Left arrow")
@@ -216,7 +237,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         ui.separator();
         let done = p.done.contains(&p.step);
         ui.label(egui::RichText::new(format!("Task: {}", task.goal)).strong());
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             if ui.button("Check my answer").clicked() {
                 app.check_step();
             }

@@ -21,6 +21,7 @@ pub mod classroom;
 pub mod compare;
 pub mod computation;
 pub mod files;
+pub mod layout;
 pub mod lesson_panel;
 pub mod markdown;
 pub mod panels;
@@ -31,7 +32,7 @@ pub mod worker;
 use crate::io;
 use crate::lesson::Progress;
 use crate::lesson::misconception::Misconception;
-use crate::probe::{self, Probe};
+use crate::probe::Probe;
 use crate::render::{Frame, Stats};
 use crate::scene::{Camera, Scene};
 use serde::{Deserialize, Serialize};
@@ -58,6 +59,8 @@ pub struct Persisted {
     pub theme: classroom::Theme,
     /// The UI scale (zoom factor), 0.75 to 2.
     pub ui_scale: f32,
+    /// Which side panels are open.
+    pub panels: layout::PanelPrefs,
 }
 
 /// What the left panel is for.
@@ -72,17 +75,55 @@ pub enum Mode {
     Quiz,
 }
 
+/// Something a button or a key asks the app to do that is more than a
+/// change of one scene value; carried out in one place
+/// ([`LightLab::ui`]) before the panels draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Command {
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Open or close the A/B compare view.
+    ToggleCompare,
+}
+
 /// Which controls the current lesson step shows, highlights and locks.
 pub use crate::lesson::Controls as Gate;
 
-/// The selected surface point: a position in the image, as a fraction of
-/// its width and height (so it survives a window resize).
+/// The selected surface point S.
+///
+/// A click gives a position in the image, as a fraction of its width and
+/// height; once it has hit a surface, S is kept as a point in 3-D
+/// (`anchor`), so that a resized viewport of another shape, or a camera
+/// turned by an orbit, still shows the numbers of the same surface point
+/// (found again by projecting it, [`crate::lesson::probe_seen`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Selection {
-    /// 0 = left edge, 1 = right edge.
+    /// 0 = left edge, 1 = right edge (where S is seen now).
     pub u: f32,
     /// 0 = top edge, 1 = bottom edge.
     pub v: f32,
+    /// S in the world, once known.
+    pub anchor: Option<[f32; 3]>,
+}
+
+impl Selection {
+    /// The point seen at fraction (u, v) of the image.
+    #[must_use]
+    pub fn at(u: f32, v: f32) -> Self {
+        Self { u, v, anchor: None }
+    }
+
+    /// The surface point `point`, seen at (u, v) when it is not in view.
+    #[must_use]
+    pub fn at_point(u: f32, v: f32, point: [f32; 3]) -> Self {
+        Self {
+            u,
+            v,
+            anchor: Some(point),
+        }
+    }
 }
 
 /// The whole app state.
@@ -127,6 +168,10 @@ pub struct LightLab {
     undo: Vec<Scene>,
     redo: Vec<Scene>,
     pending_undo: Option<Scene>,
+    commands: Vec<Command>,
+    /// A lesson step replaced the scene: the undo history starts again.
+    history_reset: bool,
+    pointer_down: bool,
     /// Size in pixels the viewport wants.
     pub viewport_px: (u32, u32),
     /// Where the viewport was drawn last frame (screen points).
@@ -155,6 +200,8 @@ pub struct LightLab {
     pub theme: classroom::Theme,
     /// Presenter mode: full screen, large, high contrast.
     pub presenter: bool,
+    /// Which side panels are open (saved).
+    pub panels: layout::PanelPrefs,
     saved_look: Option<(classroom::Theme, f32)>,
     /// The keyboard help overlay is open.
     pub help: bool,
@@ -257,6 +304,9 @@ impl LightLab {
             undo: Vec::new(),
             redo: Vec::new(),
             pending_undo: None,
+            commands: Vec::new(),
+            history_reset: false,
+            pointer_down: false,
             viewport_px: (640, 480),
             viewport_rect: egui::Rect::NOTHING,
             view_state: viewport::ViewState::default(),
@@ -275,6 +325,7 @@ impl LightLab {
             normal_field: false,
             theme: classroom::Theme::Dark,
             presenter: false,
+            panels: layout::PanelPrefs::default(),
             saved_look: None,
             help: false,
             compare: None,
@@ -311,6 +362,7 @@ impl LightLab {
         self.redo.clear();
         self.home_camera = scene.camera;
         self.scene = scene;
+        self.view_state.forget();
         self.scene_path = path;
         self.material = 0;
         self.selection = None;
@@ -469,13 +521,26 @@ impl LightLab {
             crate::overlay::draw_normal_field(rgba, frame.width, frame.height, s, spacing);
         }
         if let (Some(p), Some(s)) = (&self.probe, &self.frame_scene) {
-            crate::overlay::draw_probe(
+            // The labels keep clear of the light glyphs the viewport draws
+            // over the picture.
+            let scale = if self.viewport_rect.width() > 0.0 {
+                frame.width as f32 / self.viewport_rect.width()
+            } else {
+                1.0
+            };
+            let obstacles: Vec<crate::overlay::Box2> =
+                crate::overlay::light_marks(s, frame.width, frame.height, scale)
+                    .iter()
+                    .flat_map(|m| [m.glyph_box(), m.caption_box])
+                    .collect();
+            crate::overlay::draw_probe_avoiding(
                 rgba,
                 frame.width,
                 frame.height,
                 s,
                 p,
                 &self.overlay_options(),
+                &obstacles,
             );
         }
     }
@@ -512,23 +577,58 @@ impl LightLab {
     }
 
     /// Selects the surface point at image position (u, v) in [0, 1]^2
-    /// (None clears the selection).
+    /// (None clears the selection). A selection without a 3-D point takes
+    /// the one it hits, and the material panel follows the object clicked.
     pub fn select(&mut self, sel: Option<Selection>) {
         self.selection = sel;
         self.update_probe();
+        if let (Some(s), Some(p)) = (&mut self.selection, &self.probe)
+            && s.anchor.is_none()
+        {
+            s.anchor = p.point;
+            if let Some(m) = p
+                .material
+                .as_ref()
+                .and_then(|name| self.scene.materials.iter().position(|m| &m.name == name))
+            {
+                self.material = m;
+            }
+        }
+    }
+
+    /// The size of the image the probe point is taken in: the frame on
+    /// screen (or, before the first one, the size asked for).
+    #[must_use]
+    pub fn probe_size(&self) -> (u32, u32) {
+        self.frame
+            .as_ref()
+            .map_or(self.viewport_px, |f| (f.width, f.height))
     }
 
     fn update_probe(&mut self) {
-        let (w, h) = self
-            .frame
-            .as_ref()
-            .map_or(self.viewport_px, |f| (f.width, f.height));
+        let (w, h) = self.probe_size();
+        let (w, h) = (w.max(1), h.max(1));
         self.probe = self.selection.map(|s| {
-            let x = ((s.u * w as f32) as u32).min(w.saturating_sub(1));
-            let y = ((s.v * h as f32) as u32).min(h.saturating_sub(1));
-            probe::probe(&self.scene, w, h, x, y)
+            crate::lesson::probe_seen(
+                &self.scene,
+                (w, h),
+                s.anchor.map(glam::Vec3::from),
+                [s.u, s.v],
+            )
         });
+        // (u, v) follow where S is seen now.
+        if let (Some(s), Some(p)) = (&mut self.selection, &self.probe) {
+            s.u = (p.pixel[0] as f32 + 0.5) / w as f32;
+            s.v = (p.pixel[1] as f32 + 0.5) / h as f32;
+        }
         self.overlay_dirty = true;
+    }
+
+    /// True while a continuous edit is under way (a slider held down):
+    /// the viewport then renders at the resolution its budget allows.
+    #[must_use]
+    pub fn editing(&self) -> bool {
+        self.pending_undo.is_some() && self.pointer_down
     }
 
     /// Undo the last edit.
@@ -558,11 +658,7 @@ impl LightLab {
         if let Some(s) = self.pending_undo.take()
             && s != self.scene
         {
-            self.undo.push(s);
-            self.redo.clear();
-            if self.undo.len() > 500 {
-                self.undo.remove(0);
-            }
+            self.push_undo(s);
         }
     }
 
@@ -575,22 +671,88 @@ impl LightLab {
             path_input: self.path_input.clone(),
             student: self.student.clone(),
             progress: self.progress.clone(),
-            theme: self.theme,
-            ui_scale: self.ui_scale,
+            theme: self.saved_look.map_or(self.theme, |(t, _)| t),
+            ui_scale: self.saved_look.map_or(self.ui_scale, |(_, s)| s),
+            panels: self.panels,
+        }
+    }
+
+    /// Asks for `c` to be carried out at the start of the next UI pass,
+    /// before anything is drawn (see [`LightLab::ui`]).
+    pub fn command(&mut self, c: Command) {
+        self.commands.push(c);
+    }
+
+    fn run_commands(&mut self) {
+        for c in std::mem::take(&mut self.commands) {
+            match c {
+                Command::Undo => self.undo(),
+                Command::Redo => self.redo(),
+                Command::ToggleCompare => self.toggle_compare(),
+            }
+        }
+    }
+
+    /// The one place where a change of the scene takes effect: whatever
+    /// made it (a slider, a checkbox, a key, a lesson's *Show me*, a quiz,
+    /// the camera), the probe, the arrows and the computation panel are
+    /// brought up to date here, and the undo history records it. A
+    /// `discrete` change (a key press, a button) is an undo step of its
+    /// own at once; a continuous one (a slider or camera drag) becomes one
+    /// step when the pointer is released.
+    fn settle_edit(&mut self, before: Scene, discrete: bool, pointer_down: bool) {
+        if std::mem::take(&mut self.history_reset) {
+            // A new lesson step: its scene is not an edit of the last one.
+            self.undo.clear();
+            self.redo.clear();
+            self.pending_undo = None;
+            self.update_probe();
+            return;
+        }
+        if self.scene != before {
+            if discrete {
+                self.commit_pending();
+                self.push_undo(before);
+            } else if self.pending_undo.is_none() {
+                self.pending_undo = Some(before);
+            }
+            self.update_probe();
+        }
+        if self.pending_undo.is_some() && !pointer_down {
+            self.commit_pending();
+        }
+    }
+
+    fn push_undo(&mut self, s: Scene) {
+        self.undo.push(s);
+        self.redo.clear();
+        if self.undo.len() > 500 {
+            self.undo.remove(0);
         }
     }
 
     /// Draws the whole app into `ui` and handles its input.
+    ///
+    /// The order is the edit path: commands (undo, redo, compare) first,
+    /// then the keys, each key's change settled as its own undo step, then
+    /// the panels and the viewport, whose changes are settled at the end;
+    /// only then is a frame requested. So the picture, the arrows, the
+    /// computation panel and the undo history always describe one scene.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.apply_look(&ctx);
+        self.run_commands();
         self.shortcuts(&ctx);
         self.lesson_keys(&ctx);
+        let pointer_down = ctx.input(|i| i.pointer.any_down());
+        self.pointer_down = pointer_down;
         // With the compare view, the shortcuts act on the side being edited.
         let swap = self.edit_b && self.compare.is_some();
+        let before_keys = self.scene.clone();
         self.swap_b_in(swap);
         self.classroom_keys(&ctx);
         self.swap_b_in(swap);
+        self.settle_edit(before_keys, true, pointer_down);
         if std::mem::take(&mut self.compare_toggle_requested) {
             self.toggle_compare();
         }
@@ -604,67 +766,59 @@ impl LightLab {
         // the fills a frame of the window is drawn in a fifth less time.
         let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
         let central = egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        let plan = layout::plan(
+            ui.max_rect().size(),
+            self.panels,
+            self.presenter,
+            self.mode == Mode::Explore,
+        );
         egui::Panel::top("menu")
             .frame(side)
             .show(ui, |ui| self.top_bar(ui));
         egui::Panel::bottom("status")
             .frame(side)
             .show(ui, |ui| self.status_bar(ui));
-        egui::Panel::left("controls")
-            .frame(side)
-            .resizable(true)
-            .default_size(330.0)
-            .size_range(240.0..=600.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
-                    Mode::Explore if self.compare.is_some() => {
-                        ui.horizontal(|ui| {
-                            ui.label("Compare: edit");
-                            ui.selectable_value(&mut self.edit_b, false, "A (left)");
-                            ui.selectable_value(&mut self.edit_b, true, "B (right)");
-                        });
-                        // The panels edit `self.scene`; for B, swap B in for
-                        // the duration of the panels.
-                        let swap = self.edit_b;
-                        self.swap_b_in(swap);
-                        panels::controls(self, ui);
-                        self.swap_b_in(swap);
-                    }
-                    Mode::Explore => panels::controls(self, ui),
-                    Mode::Lesson => {
-                        lesson_panel::ui(self, ui);
-                        ui.separator();
-                        panels::controls(self, ui);
-                    }
-                    Mode::Quiz => quiz_panel::ui(self, ui),
-                });
-            });
-        if self.gate.shows("computation") || self.mode != Mode::Lesson {
-            let r = egui::Panel::right("computation")
+        // Exact sizes from the window alone (`layout::plan`): what a panel
+        // shows never moves the picture.
+        if let Some(w) = plan.controls {
+            egui::Panel::left("controls")
                 .frame(side)
-                .resizable(true)
-                .default_size(400.0)
-                .size_range(260.0..=700.0)
+                .resizable(false)
+                .exact_size(w)
                 .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| computation::ui(self, ui));
+                    egui::ScrollArea::vertical().show(ui, |ui| self.left_panel(ui));
                 });
-            self.computation_rect = r.response.rect;
+        }
+        let computation_shown = self.gate.shows("computation") || self.mode != Mode::Lesson;
+        self.computation_rect = egui::Rect::NOTHING;
+        if computation_shown {
+            let panel = match plan.numbers {
+                layout::Numbers::Right(w) => Some(egui::Panel::right("computation").exact_size(w)),
+                layout::Numbers::Bottom(h) => {
+                    Some(egui::Panel::bottom("computation-below").exact_size(h))
+                }
+                layout::Numbers::Hidden => None,
+            };
+            if let Some(panel) = panel {
+                let presenter = self.presenter;
+                let r = panel.frame(side).resizable(false).show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        if presenter {
+                            computation::presenter_ui(self, ui);
+                        } else {
+                            computation::ui(self, ui);
+                        }
+                    });
+                });
+                self.computation_rect = r.response.rect;
+            }
         }
         egui::CentralPanel::default()
             .frame(central)
             .show(ui, |ui| viewport::ui(self, ui));
 
         // Undo: one step per gesture (a whole slider drag is one step).
-        let changed = self.scene != before;
-        if changed && self.pending_undo.is_none() {
-            self.pending_undo = Some(before);
-        }
-        if self.pending_undo.is_some() && !ctx.input(|i| i.pointer.any_down()) {
-            self.commit_pending();
-        }
-        if changed {
-            self.update_probe();
-        }
+        self.settle_edit(before, false, pointer_down);
         self.request_frame();
         self.receive_frame(&ctx);
         if let Some(c) = &mut self.compare {
@@ -771,6 +925,15 @@ impl LightLab {
     fn receive_frame(&mut self, ctx: &egui::Context) {
         if let Some(done) = self.worker.poll() {
             self.received = done.id;
+            {
+                let st = &done.frame.stats;
+                let recast = st
+                    .passes
+                    .iter()
+                    .any(|p| (p.name == "primary" || p.name == "lighting") && p.ran);
+                let px = f64::from(done.frame.width) * f64::from(done.frame.height);
+                self.view_state.measured(st.total_ms, px, recast);
+            }
             if self.frame_log {
                 let s = &done.frame.stats;
                 eprintln!(
@@ -790,11 +953,11 @@ impl LightLab {
             }
             self.frame_scene = Some(done.scene);
             if let (Some((x, y)), Some(f)) = (self.pending_probe.take(), &self.frame) {
-                self.selection = Some(Selection {
-                    u: (x as f32 + 0.5) / f.width as f32,
-                    v: (y as f32 + 0.5) / f.height as f32,
-                });
-                self.update_probe();
+                let (w, h) = (f.width, f.height);
+                self.select(Some(Selection::at(
+                    (x.min(w - 1) as f32 + 0.5) / w as f32,
+                    (y.min(h - 1) as f32 + 0.5) / h as f32,
+                )));
             }
             if size_changed {
                 self.update_probe();
@@ -869,6 +1032,8 @@ impl LightLab {
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui) {
+        // One row at 1024 points: the file and view commands live in two
+        // menus, the panel toggles and undo stay in sight.
         ui.horizontal_wrapped(|ui| {
             ui.strong("Light Lab");
             ui.separator();
@@ -877,73 +1042,79 @@ impl LightLab {
             ui.selectable_value(&mut self.mode, Mode::Lesson, "Lessons");
             ui.selectable_value(&mut self.mode, Mode::Quiz, "Quiz");
             if self.mode != before {
-                if self.mode == Mode::Lesson && self.player.current.is_none() && !self.player.lessons.is_empty() {
+                if self.mode == Mode::Lesson
+                    && self.player.current.is_none()
+                    && !self.player.lessons.is_empty()
+                {
                     self.open_lesson(0);
                 } else if self.mode != Mode::Lesson {
                     self.gate = Gate::default();
                 }
             }
             ui.separator();
-            let current = self.scene_path.clone();
-            for (label, purpose) in [
-                ("Open…", files::Purpose::Open),
-                ("Save…", files::Purpose::Save),
-                ("Export…", files::Purpose::Export),
-                ("Export with computation…", files::Purpose::ExportWithComputation),
-            ] {
-                if ui.button(label).clicked() {
-                    self.file_dialog = Some(files::FileDialog::new(purpose, current.as_deref()));
+            ui.menu_button("File", |ui| self.file_menu(ui));
+            ui.menu_button("Built-in scenes", |ui| {
+                for (name, _, text) in io::presets::SCENES {
+                    if ui.button(*name).clicked() {
+                        self.open_text(text, &format!("{name} (built in)"));
+                        ui.close();
+                    }
                 }
-            }
-            ui.label("File:");
-            ui.add(
-                egui::TextEdit::singleline(&mut self.path_input)
-                    .hint_text("path/to/scene.toml")
-                    .desired_width(220.0),
-            )
-            .on_hover_text("A scene file path for Open, Save and Export (you can also drop a .toml file on the window)");
-            let path = PathBuf::from(self.path_input.trim());
-            let has_path = !self.path_input.trim().is_empty();
-            if ui.add_enabled(has_path, egui::Button::new("Open")).clicked() {
-                self.open_path(&path);
-            }
-            if ui.add_enabled(has_path, egui::Button::new("Save scene")).clicked() {
-                self.save_to(&path);
-            }
+            });
+            ui.menu_button("View", |ui| classroom::look_controls(self, ui));
+            ui.separator();
+            let (left, right) = self.panels_open();
+            let left_name = if self.mode == Mode::Explore {
+                "Controls"
+            } else {
+                "Lesson"
+            };
             if ui
-                .add_enabled(has_path, egui::Button::new("Export PNG"))
-                .on_hover_text("The viewport image with the vectors, as PNG (use a .png path)")
+                .selectable_label(left, format!("{left_name} [F6]"))
+                .on_hover_text("show or hide the left panel (F6 or [)")
                 .clicked()
             {
-                let p = files::png_path(path);
-                self.export_png(&p);
+                self.toggle_controls();
+            }
+            let right_name = if self.presenter {
+                "Numbers"
+            } else {
+                "Computation"
+            };
+            if ui
+                .selectable_label(right, format!("{right_name} [F7]"))
+                .on_hover_text("show or hide the numbers at S (F7 or ])")
+                .clicked()
+            {
+                self.toggle_computation();
+            }
+            let ctx = ui.ctx().clone();
+            if ui
+                .selectable_label(self.presenter, "Presenter (F5)")
+                .clicked()
+            {
+                self.toggle_presenter(&ctx);
             }
             ui.separator();
-            egui::ComboBox::from_label("Built-in scene")
-                .selected_text("choose…")
-                .show_ui(ui, |ui| {
-                    for (name, _, text) in io::presets::SCENES {
-                        if ui.selectable_label(false, *name).clicked() {
-                            self.open_text(text, &format!("{name} (built in)"));
-                        }
-                    }
-                });
-            ui.separator();
-            classroom::look_controls(self, ui);
-            ui.separator();
             if ui
-                .add_enabled(!self.undo.is_empty() || self.pending_undo.is_some(), egui::Button::new("Undo"))
+                .add_enabled(
+                    !self.undo.is_empty() || self.pending_undo.is_some(),
+                    egui::Button::new("Undo"),
+                )
                 .on_hover_text("Ctrl+Z")
                 .clicked()
             {
-                self.undo();
+                self.command(Command::Undo);
             }
             if ui
                 .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo"))
                 .on_hover_text("Ctrl+Shift+Z")
                 .clicked()
             {
-                self.redo();
+                self.command(Command::Redo);
+            }
+            if ui.button("Help (F1)").clicked() {
+                self.help = !self.help;
             }
         });
         if let Some(e) = self.error.clone() {
@@ -958,6 +1129,116 @@ impl LightLab {
         }
         for w in &self.warnings {
             ui.colored_label(egui::Color32::from_rgb(230, 180, 60), w);
+        }
+    }
+
+    /// The File menu: dialogs, and a typed path for Open, Save and Export.
+    fn file_menu(&mut self, ui: &mut egui::Ui) {
+        let current = self.scene_path.clone();
+        for (label, purpose) in [
+            ("Open…", files::Purpose::Open),
+            ("Save…", files::Purpose::Save),
+            ("Export…", files::Purpose::Export),
+            (
+                "Export with computation…",
+                files::Purpose::ExportWithComputation,
+            ),
+        ] {
+            if ui.button(label).clicked() {
+                self.file_dialog = Some(files::FileDialog::new(purpose, current.as_deref()));
+                ui.close();
+            }
+        }
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label("Path:");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.path_input)
+                    .hint_text("path/to/scene.toml")
+                    .desired_width(220.0),
+            )
+            .on_hover_text("A scene file path for Open, Save and Export (you can also drop a .toml file on the window)");
+        });
+        let path = PathBuf::from(self.path_input.trim());
+        let has_path = !self.path_input.trim().is_empty();
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(has_path, egui::Button::new("Open"))
+                .clicked()
+            {
+                self.open_path(&path);
+            }
+            if ui
+                .add_enabled(has_path, egui::Button::new("Save scene"))
+                .clicked()
+            {
+                self.save_to(&path);
+            }
+            if ui
+                .add_enabled(has_path, egui::Button::new("Export PNG"))
+                .on_hover_text("The viewport image with the vectors, as PNG (use a .png path)")
+                .clicked()
+            {
+                let p = files::png_path(path);
+                self.export_png(&p);
+            }
+        });
+    }
+
+    /// The left panel: the controls, the lesson or the quiz.
+    fn left_panel(&mut self, ui: &mut egui::Ui) {
+        match self.mode {
+            Mode::Explore if self.compare.is_some() => {
+                ui.horizontal(|ui| {
+                    ui.label("Compare: edit");
+                    ui.selectable_value(&mut self.edit_b, false, "A (left)");
+                    ui.selectable_value(&mut self.edit_b, true, "B (right)");
+                });
+                // The panels edit `self.scene`; for B, swap B in for
+                // the duration of the panels.
+                let swap = self.edit_b;
+                self.swap_b_in(swap);
+                panels::controls(self, ui);
+                self.swap_b_in(swap);
+            }
+            Mode::Explore => panels::controls(self, ui),
+            Mode::Lesson => {
+                lesson_panel::ui(self, ui);
+                ui.separator();
+                panels::controls(self, ui);
+            }
+            Mode::Quiz => quiz_panel::ui(self, ui),
+        }
+    }
+
+    /// Collapses or restores the left panel (in the current mode's layout).
+    pub fn toggle_controls(&mut self) {
+        let p = &mut self.panels;
+        match (self.presenter, self.mode == Mode::Explore) {
+            (true, true) => p.presenter_controls = !p.presenter_controls,
+            (true, false) => p.presenter_lesson = !p.presenter_lesson,
+            (false, _) => p.controls = !p.controls,
+        }
+    }
+
+    /// Collapses or restores the computation (or presenter numbers) panel.
+    pub fn toggle_computation(&mut self) {
+        let p = &mut self.panels;
+        if self.presenter {
+            p.presenter_numbers = !p.presenter_numbers;
+        } else {
+            p.computation = !p.computation;
+        }
+    }
+
+    /// Whether the left and the computation panel are open now.
+    #[must_use]
+    pub fn panels_open(&self) -> (bool, bool) {
+        let p = self.panels;
+        match (self.presenter, self.mode == Mode::Explore) {
+            (true, true) => (p.presenter_controls, p.presenter_numbers),
+            (true, false) => (p.presenter_lesson, p.presenter_numbers),
+            (false, _) => (p.controls, p.computation),
         }
     }
 
@@ -1124,6 +1405,14 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
                     s.student.clone()
                 };
                 app.progress = s.progress.clone();
+                app.theme = s.theme;
+                if s.ui_scale.is_finite() && s.ui_scale > 0.0 {
+                    app.ui_scale = s.ui_scale.clamp(0.75, 2.0);
+                }
+                app.panels = s.panels;
+            }
+            if req.presenter {
+                app.toggle_presenter(&cc.egui_ctx);
             }
             if let Some(l) = lesson.clone() {
                 app.add_lesson(l);

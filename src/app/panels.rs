@@ -88,7 +88,7 @@ pub fn lens_panel(app: &mut LightLab, ui: &mut Ui) {
 pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     let r = &mut app.scene.render;
     gated(ui, g, "terms", "terms", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Terms:");
             ui.checkbox(&mut r.terms.ambient, "ambient");
             ui.checkbox(&mut r.terms.diffuse, "diffuse");
@@ -96,14 +96,14 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         });
     });
     gated(ui, g, "model", "model", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Specular:");
             ui.radio_value(&mut r.model, Model::Phong, "Phong (R.V)^n");
             ui.radio_value(&mut r.model, Model::Blinn, "Blinn (N.H)^n");
         });
     });
     gated(ui, g, "transfer", "transfer", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Display:");
             ui.radio_value(&mut r.transfer, Transfer::Linear, "linear")
                 .on_hover_text(
@@ -115,7 +115,7 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     });
     let fx = &mut app.scene.effects;
     gated(ui, g, "effects", "effects", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Effects:");
             ui.checkbox(&mut fx.shadows, "shadows");
             ui.checkbox(&mut fx.fresnel, "Fresnel")
@@ -126,14 +126,14 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     });
     let q = &mut app.scene.render.quality;
     gated(ui, g, "quality", "quality", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Samples per pixel:");
             for n in [1u32, 4, 16, 64] {
                 ui.radio_value(&mut q.samples, n, format!("{n} spp"))
                     .on_hover_text("more rays per pixel: smooth edges, more time");
             }
         });
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Arithmetic:");
             ui.radio_value(&mut q.arithmetic, crate::scene::Arithmetic::F32, "f32");
             ui.radio_value(
@@ -142,7 +142,7 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 "f64 reference",
             );
         });
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut q.fast_power, "fast power")
                 .on_hover_text("cos^n by exp2(n log2 x) polynomials instead of powf");
             ui.checkbox(&mut q.srgb_table, "sRGB table")
@@ -238,26 +238,8 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
     });
     gated(ui, g, "material", "colors", |ui| {
-        ui.horizontal(|ui| {
-            let mut c = m.color.to_array();
-            if ui
-                .color_edit_button_rgb(&mut c)
-                .on_hover_text("Cd")
-                .changed()
-            {
-                m.color = Vec3::from_array(c);
-            }
-            ui.label("diffuse colour Cd");
-            let mut s = m.specular.to_array();
-            if ui
-                .color_edit_button_rgb(&mut s)
-                .on_hover_text("Cs")
-                .changed()
-            {
-                m.specular = Vec3::from_array(s);
-            }
-            ui.label("specular colour Cs");
-        });
+        linear_color_edit(ui, "Cd", "diffuse colour Cd", &mut m.color, 1.0);
+        linear_color_edit(ui, "Cs", "specular colour Cs", &mut m.specular, 1.0);
     });
     if !(g.show.is_empty() || g.shows("material")) {
         return;
@@ -279,6 +261,23 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
             }
         }
     });
+}
+
+/// Where a new point light goes: in front of the camera, up and to the
+/// left of the centre of the picture, so that its bulb is seen (and can be
+/// dragged) at once.
+#[must_use]
+pub fn in_view(camera: &crate::scene::Camera) -> Vec3 {
+    let view = crate::camera::View::new(camera, 4, 3);
+    let dist = (camera.target - camera.eye).length();
+    let depth = dist * 0.7;
+    let p = view.eye + view.forward * depth + view.up * (depth * view.half_h * 0.55)
+        - view.right * (depth * view.half_w * 0.4);
+    if p.is_finite() {
+        p
+    } else {
+        camera.target + Vec3::Y
+    }
 }
 
 /// Spherical angles of a light's direction of travel: azimuth around +y
@@ -311,9 +310,8 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
                 .push(Light::directional(Vec3::new(1.0, -1.0, -1.0), 0.5));
         }
         if ui.button("+ point").clicked() {
-            app.scene
-                .lights
-                .push(Light::point(Vec3::new(-2.0, 3.0, 2.0), 0.6));
+            let at = in_view(&app.scene.camera);
+            app.scene.lights.push(Light::point(at, 0.6));
         }
     });
     let mut remove = None;
@@ -326,19 +324,19 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
             .id_salt(("light", i))
             .default_open(true)
             .show(ui, |ui| {
-                ui.horizontal(|ui| {
+                ui.horizontal_wrapped(|ui| {
                     ui.checkbox(&mut light.enabled, format!("Light {i} on"));
                     if ui.button(format!("Remove light {i}")).clicked() {
                         remove = Some(i);
                     }
                 });
-                ui.horizontal(|ui| {
-                    let mut c = light.color.to_array();
-                    if ui.color_edit_button_rgb(&mut c).changed() {
-                        light.color = Vec3::from_array(c);
-                    }
-                    ui.label(format!("Light {i} colour"));
-                });
+                linear_color_edit(
+                    ui,
+                    &format!("Light {i} colour"),
+                    &format!("Light {i} colour"),
+                    &mut light.color,
+                    1.0,
+                );
                 ui.add(
                     egui::Slider::new(&mut light.intensity, 0.0..=2.0)
                         .text(format!("Light {i} intensity")),
@@ -346,7 +344,16 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
                 match &mut light.kind {
                     LightKind::Ambient => {}
                     LightKind::Directional { direction } => {
-                        let (mut az, mut el) = angles_of(*direction);
+                        // The angles the slider set last, while the direction
+                        // is still the one they made: recomputing them from the
+                        // direction would jump from -180 to +180, and lose the
+                        // azimuth altogether straight overhead.
+                        let id = ui.make_persistent_id(("azimuth-elevation", i));
+                        let kept: Option<(f32, f32, [f32; 3])> = ui.data(|d| d.get_temp(id));
+                        let (mut az, mut el) = match kept {
+                            Some((a, e, d)) if d == direction.to_array() => (a, e),
+                            _ => angles_of(*direction),
+                        };
                         let a = ui.add(
                             egui::Slider::new(&mut az, -180.0..=180.0)
                                 .text(format!("Light {i} azimuth °")),
@@ -357,6 +364,8 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
                         );
                         if a.changed() || e.changed() {
                             *direction = direction_from(az, el);
+                            let d = direction.to_array();
+                            ui.data_mut(|m| m.insert_temp(id, (az, el, d)));
                         }
                         vec3_edit(ui, &format!("Light {i} direction"), direction, true);
                     }
@@ -374,7 +383,7 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
                             *attenuation = on.then_some([1.0, 0.09, 0.032]);
                         }
                         if let Some(a) = attenuation {
-                            ui.horizontal(|ui| {
+                            ui.horizontal_wrapped(|ui| {
                                 for (k, name) in a.iter_mut().zip(["kc", "kl", "kq"]) {
                                     ui.label(name);
                                     named_drag(
@@ -400,6 +409,34 @@ pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
     }
 }
 
+/// A colour edited as the lecture writes it: three linear values (what
+/// the formulas multiply), each a drag value named "`name` r/g/b", with a
+/// swatch of the colour as the screen shows it and, on hover, its sRGB
+/// bytes (secondary: a monitor's encoding, not a number of the model).
+fn linear_color_edit(ui: &mut Ui, name: &str, caption: &str, c: &mut Vec3, max: f32) {
+    ui.horizontal_wrapped(|ui| {
+        let shown = crate::color::to_rgb8(*c, crate::scene::Transfer::Srgb);
+        let (rect, resp) = ui.allocate_exact_size(egui::vec2(22.0, 16.0), egui::Sense::hover());
+        ui.painter().rect_filled(
+            rect,
+            3.0,
+            egui::Color32::from_rgb(shown[0], shown[1], shown[2]),
+        );
+        resp.on_hover_text(format!(
+            "linear ({:.3}, {:.3}, {:.3}); on a monitor (sRGB bytes) ({}, {}, {})",
+            c.x, c.y, c.z, shown[0], shown[1], shown[2]
+        ));
+        let mut a = c.to_array();
+        for (k, ch) in a.iter_mut().zip(["r", "g", "b"]) {
+            named_drag(ui, k, format!("{name} {ch}"), 0.005, Some(max));
+        }
+        ui.label(caption);
+        if a != c.to_array() {
+            *c = Vec3::from_array(a);
+        }
+    });
+}
+
 /// A drag value with an accessible name (screen readers, tests).
 fn named_drag(ui: &mut Ui, v: &mut f32, name: String, speed: f64, max: Option<f32>) {
     let mut d = egui::DragValue::new(v).speed(speed).max_decimals(3);
@@ -417,7 +454,7 @@ fn named_drag(ui: &mut Ui, v: &mut f32, name: String, speed: f64, max: Option<f3
 
 /// x, y, z drag values; a direction is kept non-zero.
 fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label(label);
         let before = *v;
         for (c, axis) in [(&mut v.x, "x"), (&mut v.y, "y"), (&mut v.z, "z")] {
@@ -438,7 +475,7 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     use crate::scene::{NormalMethod, ShadingMode, Shape};
     let r = &mut app.scene.render;
     gated(ui, g, "shading", "shading", |ui| {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Shading:");
             for m in ShadingMode::ALL {
                 let tip = match m {
@@ -454,7 +491,7 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     });
     gated(ui, g, "normals", "normals", |ui| {
         let n = &mut r.normals;
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Gradient:");
             ui.radio_value(&mut n.method, NormalMethod::Exact, "exact (dual numbers)");
             ui.radio_value(&mut n.method, NormalMethod::Central, "central differences");
@@ -469,7 +506,7 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
             .on_hover_text(
                 "h = step x the surface's size; too large blurs, too small drowns in rounding",
             );
-            ui.horizontal(|ui| {
+            ui.horizontal_wrapped(|ui| {
                 if ui.button("step too large").clicked() {
                     n.step = 0.2;
                 }
@@ -481,7 +518,7 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 }
             });
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Mistakes:");
             let mut raw = !n.normalize;
             ui.checkbox(&mut raw, "unnormalized N")

@@ -28,6 +28,8 @@ pub struct QuizState {
     pub csv_path: String,
     /// The clicked point of a predict question.
     pub point: Option<(f32, f32)>,
+    /// The size of the viewport frame it was clicked in.
+    pub point_size: (u32, u32),
     /// The question whose scene is in the viewport (predict questions).
     staged: Option<usize>,
     /// The scene the viewport showed before a predict question took it.
@@ -48,6 +50,7 @@ impl Default for QuizState {
             submitted: false,
             csv_path: "quiz-scores.csv".into(),
             point: None,
+            point_size: (1, 1),
             staged: None,
             saved_scene: None,
             pictures: Vec::new(),
@@ -83,7 +86,13 @@ impl QuizState {
     pub fn response(&self) -> Option<Response> {
         let q = self.questions.get(self.index)?;
         if matches!(q.answer, quiz::Answer::Point { .. }) {
-            return self.point.map(|(u, v)| Response::Point(u, v));
+            let (width, height) = self.point_size;
+            return self.point.map(|(u, v)| Response::Seen {
+                u,
+                v,
+                width,
+                height,
+            });
         }
         if q.choices.is_empty() {
             self.number
@@ -95,6 +104,17 @@ impl QuizState {
         } else {
             self.choice.map(Response::Choice)
         }
+    }
+
+    /// True while the current question is a predict question that has not
+    /// been answered (its numbers at S must stay hidden).
+    #[must_use]
+    pub fn awaits_point(&self) -> bool {
+        !self.submitted
+            && self
+                .questions
+                .get(self.index)
+                .is_some_and(|q| q.kind == quiz::Kind::Predict)
     }
 
     /// Records the current answer.
@@ -149,6 +169,7 @@ fn stage_predict(app: &mut LightLab) {
             }
             if !app.quiz.submitted {
                 app.quiz.point = app.selection.map(|s| (s.u, s.v));
+                app.quiz.point_size = app.frame().map_or(app.viewport_px, |f| (f.width, f.height));
             }
         }
         _ => {
@@ -167,9 +188,9 @@ fn reveal_predict(app: &mut LightLab) {
     let Some(question) = app.quiz.questions.get(app.quiz.index) else {
         return;
     };
-    if let quiz::Answer::Point { u, v, .. } = question.answer {
+    if let quiz::Answer::Point { u, v, point, .. } = question.answer {
         app.scene.render.terms.specular = true;
-        app.select(Some(super::Selection { u, v }));
+        app.select(Some(super::Selection::at_point(u, v, point)));
     }
 }
 
@@ -178,7 +199,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     stage_predict(app);
     let mut revealed = false;
     let q = &mut app.quiz;
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut q.seed).range(0..=u64::MAX))
             .labelled_by(l.id);
@@ -206,7 +227,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                 g.map_or("not answered".into(), |g| g.feedback)
             ));
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             let l = ui.label("CSV file:");
             ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0))
                 .labelled_by(l.id);
@@ -256,7 +277,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                 .collect();
         }
         let w = ((ui.available_width() - 8.0) / q.pictures.len() as f32).clamp(80.0, 320.0);
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             for (_, t) in &q.pictures {
                 ui.image((t.id(), egui::vec2(w, w * 0.75)));
             }
@@ -274,7 +295,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         if question.kind == quiz::Kind::Predict {
             // The answer is the point clicked in the viewport.
         } else if question.choices.is_empty() {
-            ui.horizontal(|ui| {
+            ui.horizontal_wrapped(|ui| {
                 let l = ui.label("Your answer:");
                 ui.add(egui::TextEdit::singleline(&mut q.number).desired_width(100.0))
                     .labelled_by(l.id);

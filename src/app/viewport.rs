@@ -38,34 +38,127 @@ pub enum Drag {
 pub struct ViewState {
     /// The drag in progress.
     pub drag: Drag,
-    /// Milliseconds per pixel of the last frame that cast rays.
-    pub ms_per_pixel: f64,
+    /// Milliseconds per pixel of the latest frames that cast primary rays
+    /// (a camera or light move, a new scene).
+    pub recast_ms_per_pixel: f64,
+    /// Milliseconds per pixel of the latest frames that did not (an edit
+    /// of a material or a light's colour: the re-shade).
+    pub edit_ms_per_pixel: f64,
+    /// The share of the full resolution used while something moves
+    /// (one of [`SCALES`]), kept from one frame of a drag to the next so
+    /// that the re-shade cache of that size is used again.
+    pub scale: f64,
 }
 
-/// The frame time a drag aims at (60 frames per second).
-const SLOW_FRAME_MS: f64 = 16.0;
+/// The frame time an interaction aims at (about 30 frames per second
+/// with the window's own drawing).
+pub const FRAME_BUDGET_MS: f64 = 25.0;
+
+/// The resolutions an interaction may use, as shares of the full width
+/// and height: a few fixed steps, so that a drag keeps one size (and its
+/// re-shade cache) instead of a new size every frame.
+pub const SCALES: [f64; 6] = [1.0, 0.75, 0.5, 0.35, 0.25, 0.18];
+
+impl ViewState {
+    /// Records a received frame of `pixels` pixels that took `ms`.
+    pub fn measured(&mut self, ms: f64, pixels: f64, recast: bool) {
+        if !(pixels > 0.0 && ms.is_finite() && ms >= 0.0) {
+            return;
+        }
+        let now = ms / pixels;
+        let slot = if recast {
+            &mut self.recast_ms_per_pixel
+        } else {
+            &mut self.edit_ms_per_pixel
+        };
+        // Mostly the latest frame: a slow first frame must not hold the
+        // picture at a low resolution for the rest of the drag.
+        *slot = if *slot > 0.0 {
+            0.3 * *slot + 0.7 * now
+        } else {
+            now
+        };
+    }
+
+    /// Forgets the measurements (another scene: another cost).
+    pub fn forget(&mut self) {
+        self.recast_ms_per_pixel = 0.0;
+        self.edit_ms_per_pixel = 0.0;
+        self.scale = 1.0;
+    }
+
+    /// The size to render at while something moves (`moving`: a camera or
+    /// light drag recasts every frame; `editing`: a slider drag re-shades),
+    /// given the full size. At rest: the full size.
+    ///
+    /// The largest of [`SCALES`] whose predicted time (from the measured
+    /// cost per pixel of that kind of frame) fits [`FRAME_BUDGET_MS`];
+    /// never a full-resolution first frame that is predicted to be slow.
+    #[must_use]
+    pub fn interactive_size(
+        &mut self,
+        full: (u32, u32),
+        moving: bool,
+        editing: bool,
+    ) -> (u32, u32) {
+        if !moving && !editing {
+            self.scale = 1.0;
+            return full;
+        }
+        let mpp = if moving || self.edit_ms_per_pixel <= 0.0 {
+            self.recast_ms_per_pixel
+        } else {
+            self.edit_ms_per_pixel
+        };
+        let px = f64::from(full.0) * f64::from(full.1);
+        let fits = |k: f64| mpp * px * k * k <= FRAME_BUDGET_MS;
+        let k = SCALES
+            .iter()
+            .copied()
+            .find(|&k| fits(k))
+            .unwrap_or(SCALES[SCALES.len() - 1]);
+        // Up again only by one step at a time (no flicker between sizes).
+        let current = if self.scale > 0.0 { self.scale } else { 1.0 };
+        let k = if k > current {
+            SCALES
+                .iter()
+                .copied()
+                .filter(|&s| s > current)
+                .fold(k, f64::min)
+        } else {
+            k
+        };
+        self.scale = k;
+        (
+            ((f64::from(full.0) * k).round() as u32).max(1),
+            ((f64::from(full.1) * k).round() as u32).max(1),
+        )
+    }
+}
 
 /// Draws the viewport and handles its input.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
-    ui.horizontal(|ui| {
-        if ui.button("Reset view").clicked() {
-            app.scene.camera = app.home_camera;
-        }
-        // Cut with "…" where the viewport is narrow (the whole hint shows
-        // on hover), rather than running under the computation panel.
-        ui.add(
-            egui::Label::new(
-                "drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light",
-            )
-            .truncate(),
-        );
-    });
+    if !app.presenter {
+        ui.horizontal(|ui| {
+            if ui.button("Reset view").clicked() {
+                app.scene.camera = app.home_camera;
+            }
+            // Cut with "…" where the viewport is narrow (the whole hint shows
+            // on hover), rather than running under the computation panel.
+            ui.add(
+                egui::Label::new(
+                    "drag: orbit · scroll: zoom · click: pick S · Shift+drag: move S · drag a bulb: move the light",
+                )
+                .truncate(),
+            );
+        });
+    }
     let whole = ui.available_rect_before_wrap();
     let response = ui.allocate_rect(whole, Sense::click_and_drag());
-    // With the compare view: A | B | |A - B|, side by side.
-    // With the compare view: A and B side by side, |A - B| below A.
+    // With the compare view: A and B side by side, |A - B| under A, and
+    // the difference's numbers under B.
     let half = Vec2::new(whole.width() / 2.0 - 2.0, whole.height() / 2.0 - 2.0);
-    let parts: Vec<Rect> = if app.compare.is_some() {
+    let cells: Vec<Rect> = if app.compare.is_some() {
         [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
             .iter()
             .map(|&(i, j)| {
@@ -78,17 +171,29 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     } else {
         vec![whole]
     };
+    // The picture is landscape (`layout::image_aspect`): the space's own
+    // shape between 4:3 and 16:9, never a portrait strip.
+    let space = cells[0].size();
+    let aspect = super::layout::image_aspect(space);
+    let ppp = ui.ctx().pixels_per_point();
+    let target = fit(cells[0], aspect);
+    let full_wanted = (
+        ((target.width() * ppp).round() as u32).max(1),
+        ((target.height() * ppp).round() as u32).max(1),
+    );
     // The image keeps its own aspect ratio: while a new size is being
     // rendered the old frame is shown letterboxed, never stretched.
     // Corners on the pixel grid, so that an image shown pixel for pixel
     // maps each texel to one pixel (see `sampling`).
-    let ppp = ui.ctx().pixels_per_point();
     let frame_aspect = app.frame().map(|f| f.width as f32 / f.height as f32);
-    let parts: Vec<Rect> = parts
+    let parts: Vec<Rect> = cells
         .into_iter()
-        .map(|r| match frame_aspect {
-            Some(a) if a.is_finite() && a > 0.0 => fit(r, a),
-            _ => r,
+        .map(|r| {
+            let r = fit(r, aspect);
+            match frame_aspect {
+                Some(a) if a.is_finite() && a > 0.0 => fit(r, a),
+                _ => r,
+            }
         })
         .map(|r| snap(r, ppp))
         .collect();
@@ -98,54 +203,19 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // (a resize, the compare view, another UI scale), not only the one
     // it had when the frame arrived.
     app.resample_texture(rect, ppp);
-    // The wanted size comes from the space available, not from the
-    // letterboxed image.
-    let space = if app.compare.is_some() {
-        half
-    } else {
-        whole.size()
-    };
-    let full_wanted = (
-        ((space.x * ppp).round() as u32).max(1),
-        ((space.y * ppp).round() as u32).max(1),
-    );
     let full = (
         ((rect.width() * ppp).round() as u32).max(1),
         ((rect.height() * ppp).round() as u32).max(1),
     );
-    // While the camera (or a light) is dragged, every frame recasts rays.
-    // From the last recast's cost per pixel, predict the full-size frame
-    // and, if it would take longer than SLOW_FRAME_MS, render fewer pixels
-    // (scaled down evenly); the release of the drag renders full size again.
-    if let Some(s) = app.stats() {
-        let recast = s
-            .passes
-            .iter()
-            .any(|p| (p.name == "primary" || p.name == "lighting") && p.ran);
-        let px = f64::from(s.size[0]) * f64::from(s.size[1]);
-        if recast && px > 0.0 && s.total_ms.is_finite() {
-            // A running average: one slow frame must not halve the picture.
-            let now = s.total_ms / px;
-            let old = app.view_state.ms_per_pixel;
-            app.view_state.ms_per_pixel = if old > 0.0 {
-                0.7 * old + 0.3 * now
-            } else {
-                now
-            };
-        }
-    }
-    let dragging = matches!(app.view_state.drag, Drag::Orbit | Drag::Light(_));
-    let predicted =
-        app.view_state.ms_per_pixel * f64::from(full_wanted.0) * f64::from(full_wanted.1);
-    app.viewport_px = if dragging && predicted > SLOW_FRAME_MS {
-        let k = (SLOW_FRAME_MS / predicted).sqrt().clamp(0.25, 1.0);
-        (
-            ((f64::from(full_wanted.0) * k) as u32).max(1),
-            ((f64::from(full_wanted.1) * k) as u32).max(1),
-        )
-    } else {
-        full_wanted
-    };
+    // While the camera (or a light) is dragged every frame recasts rays;
+    // while a slider is dragged every frame re-shades. From the measured
+    // cost per pixel of that kind of frame, pick the largest resolution
+    // that keeps the frame within budget; at rest, the full size.
+    let moving = matches!(app.view_state.drag, Drag::Orbit | Drag::Light(_));
+    let editing = app.editing();
+    app.viewport_px = app
+        .view_state
+        .interactive_size(full_wanted, moving, editing);
 
     let painter = ui.painter_at(whole);
     // Dark bars around the image, not a dark rectangle under it: on a
@@ -194,7 +264,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         view.project(p)
             .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
     };
-    draw_light_glyphs(app, &painter, &view, rect, ppp);
+    draw_light_glyphs(app, &painter, rect, full, ppp);
 
     // A point in any of the images selects the same (u, v) in all of them.
     let to_uv = |p: Pos2| {
@@ -203,10 +273,10 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             .find(|r| r.contains(p))
             .copied()
             .unwrap_or(rect);
-        Selection {
-            u: ((p.x - r.min.x) / r.width()).clamp(0.0, 1.0),
-            v: ((p.y - r.min.y) / r.height()).clamp(0.0, 1.0),
-        }
+        Selection::at(
+            ((p.x - r.min.x) / r.width()).clamp(0.0, 1.0),
+            ((p.y - r.min.y) / r.height()).clamp(0.0, 1.0),
+        )
     };
 
     if response.double_clicked() {
@@ -265,12 +335,19 @@ fn pick_drag(
     start: Pos2,
     shift: bool,
 ) -> Drag {
-    for (i, l) in app.scene.lights.iter().enumerate() {
-        if let LightKind::Point { position, .. } = l.kind
-            && to_screen(position)
-                .is_some_and(|p| p.distance(start) < 14.0 && rect_contains(app, p))
-        {
-            return Drag::Light(i);
+    // Every glyph can be dragged, also one at the border for a light out
+    // of the picture.
+    let rect = app.viewport_rect;
+    let full = app.frame().map_or(app.viewport_px, |f| (f.width, f.height));
+    let ppp = if rect.width() > 0.0 {
+        full.0 as f32 / rect.width()
+    } else {
+        1.0
+    };
+    for m in crate::overlay::light_marks(&app.scene, full.0, full.1, ppp) {
+        let c = rect.min + Vec2::new(m.center.x / ppp, m.center.y / ppp);
+        if c.distance(start) < 14.0 {
+            return Drag::Light(m.index);
         }
     }
     let near_s = app
@@ -284,10 +361,6 @@ fn pick_drag(
     } else {
         Drag::Orbit
     }
-}
-
-fn rect_contains(app: &LightLab, p: Pos2) -> bool {
-    app.viewport_rect.contains(p)
 }
 
 /// Orbits the camera around its target: horizontal drag turns around the
@@ -323,44 +396,32 @@ fn move_light(app: &mut LightLab, i: usize, view: &View, sx: f32, sy: f32) {
     let Some(light) = app.scene.lights.get_mut(i) else {
         return;
     };
-    if let LightKind::Point { position, .. } = &mut light.kind {
-        let depth = (*position - view.eye).dot(view.forward);
-        if depth <= 0.0 {
-            return;
+    match &mut light.kind {
+        LightKind::Point { position, .. } => {
+            // Keep the depth along the view; a light behind the camera is
+            // brought to the target's depth.
+            let depth = (*position - view.eye).dot(view.forward);
+            let depth = if depth > 0.0 {
+                depth
+            } else {
+                (app.scene.camera.target - view.eye).dot(view.forward)
+            };
+            let dir = view.direction_at(sx, sy);
+            let p = view.eye + dir * (depth / dir.dot(view.forward));
+            if p.is_finite() {
+                *position = p;
+            }
         }
-        let dir = view.direction_at(sx, sy);
-        let p = view.eye + dir * (depth / dir.dot(view.forward));
-        if p.is_finite() {
-            *position = p;
+        LightKind::Directional { direction } => {
+            // The sun goes where the pointer is: its light comes from the
+            // direction of the pointer's ray.
+            let d = -view.direction_at(sx, sy);
+            if d.is_finite() && d != Vec3::ZERO {
+                *direction = d;
+            }
         }
+        LightKind::Ambient => {}
     }
-}
-
-/// Where a light appears on screen: its projection if that is inside
-/// `rect`, else the point on the border (inset by 16 points) in its
-/// direction from the centre. The flag says whether it is off screen.
-fn glyph_pos(
-    view: &View,
-    rect: Rect,
-    ppp: f32,
-    toward: Vec3,
-    at: Option<Vec3>,
-) -> Option<(Pos2, bool)> {
-    if let Some(p) = at.and_then(|p| view.project(p)) {
-        let c = rect.min + Vec2::new(p.x / ppp, p.y / ppp);
-        if rect.shrink(8.0).contains(c) {
-            return Some((c, false));
-        }
-    }
-    let d = Vec2::new(toward.dot(view.right), -toward.dot(view.up));
-    let d = d.normalized();
-    if !d.is_finite() {
-        return None;
-    }
-    let inner = rect.shrink(16.0);
-    let half = inner.size() / 2.0;
-    let s = (half.x / d.x.abs().max(1e-6)).min(half.y / d.y.abs().max(1e-6));
-    Some((inner.center() + d * s, true))
 }
 
 /// How the viewport's texture is sampled when `frame` (its size in pixels)
@@ -445,68 +506,52 @@ fn fit(r: Rect, aspect: f32) -> Rect {
     Rect::from_center_size(r.center(), Vec2::new(w, h))
 }
 
-/// Labels go towards the inside of the viewport.
-fn label_side(c: Pos2, rect: Rect) -> (f32, egui::Align2) {
-    if c.x > rect.center().x {
-        (-12.0, egui::Align2::RIGHT_CENTER)
-    } else {
-        (12.0, egui::Align2::LEFT_CENTER)
-    }
-}
-
 /// Small glyphs where the lights are: a bulb at a point light's position, a
 /// sun where a directional light comes from; at the border, pointing the
-/// way, when the light is off screen.
-fn draw_light_glyphs(app: &LightLab, painter: &egui::Painter, view: &View, rect: Rect, ppp: f32) {
+/// way, when the light is off screen. Laid out by
+/// [`crate::overlay::light_marks`] (the same boxes the overlay's labels
+/// keep clear of).
+fn draw_light_glyphs(
+    app: &LightLab,
+    painter: &egui::Painter,
+    rect: Rect,
+    full: (u32, u32),
+    ppp: f32,
+) {
     let yellow = Color32::from_rgb(240, 228, 66);
     let dark = Stroke::new(3.0, Color32::BLACK);
     let font = egui::FontId::proportional(14.0);
-    for (i, l) in app.scene.lights.iter().enumerate() {
-        if !l.enabled {
-            continue;
-        }
-        match l.kind {
-            LightKind::Point { position, .. } => {
-                let toward = position - app.scene.camera.target;
-                if let Some((c, off)) = glyph_pos(view, rect, ppp, toward, Some(position)) {
-                    painter.circle(c, 7.0, yellow, dark);
-                    painter.circle_stroke(c, 7.0, Stroke::new(1.0, Color32::WHITE));
-                    let text = if off {
-                        format!("bulb {i} (off screen)")
-                    } else {
-                        format!("bulb {i}")
-                    };
-                    let (off_x, align) = label_side(c, rect);
-                    painter.text(
-                        c + Vec2::new(off_x, -10.0),
-                        align,
-                        text,
-                        font.clone(),
-                        yellow,
-                    );
-                }
+    let to_pt = |p: glam::Vec2| rect.min + Vec2::new(p.x / ppp, p.y / ppp);
+    for m in crate::overlay::light_marks(&app.scene, full.0, full.1, ppp) {
+        let c = to_pt(m.center);
+        if m.sun {
+            for k in 0..8 {
+                let a = k as f32 * std::f32::consts::TAU / 8.0;
+                let d = Vec2::angled(a);
+                painter.line_segment([c + d * 9.0, c + d * 14.0], Stroke::new(2.0, yellow));
             }
-            LightKind::Directional { direction } => {
-                let toward = -direction.normalize_or_zero();
-                let far = app.scene.camera.target + toward * 1e4;
-                if let Some((c, _)) = glyph_pos(view, rect, ppp, toward, Some(far)) {
-                    for k in 0..8 {
-                        let a = k as f32 * std::f32::consts::TAU / 8.0;
-                        let d = Vec2::angled(a);
-                        painter.line_segment([c + d * 9.0, c + d * 14.0], Stroke::new(2.0, yellow));
-                    }
-                    painter.circle(c, 7.0, yellow, dark);
-                    let (off_x, align) = label_side(c, rect);
-                    painter.text(
-                        c + Vec2::new(off_x, 18.0),
-                        align,
-                        format!("sun {i}"),
-                        font.clone(),
-                        yellow,
-                    );
-                }
-            }
-            LightKind::Ambient => {}
+            painter.circle(c, 7.0, yellow, dark);
+        } else {
+            painter.circle(c, 7.0, yellow, dark);
+            painter.circle_stroke(c, 7.0, Stroke::new(1.0, Color32::WHITE));
         }
+        let at = to_pt(m.caption_box.min);
+        // A dark backing keeps the caption readable on a bright floor.
+        let size = Vec2::new(
+            (m.caption_box.max.x - m.caption_box.min.x) / ppp,
+            (m.caption_box.max.y - m.caption_box.min.y) / ppp,
+        );
+        painter.rect_filled(
+            Rect::from_min_size(at, size),
+            3.0,
+            Color32::from_black_alpha(150),
+        );
+        painter.text(
+            at + Vec2::new(2.0, 0.0),
+            egui::Align2::LEFT_TOP,
+            m.caption,
+            font.clone(),
+            yellow,
+        );
     }
 }

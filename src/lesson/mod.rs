@@ -141,16 +141,56 @@ pub struct Lesson {
     pub steps: Vec<Step>,
 }
 
-/// The image size tasks probe at (the point is given as a fraction, so the
-/// size only sets the probe's resolution).
+/// The image size a step's probe point is authored at: `probe = [u, v]`
+/// names the surface point seen at that fraction of a 640 x 480 image of
+/// the step's own scene. From then on the point is fixed in 3-D
+/// ([`anchor_of`]), so a viewport of another shape, or a camera the
+/// student has turned, still looks at the same S.
 pub const TASK_PROBE_SIZE: (u32, u32) = (640, 480);
 
-/// The probe of `scene` at the fractional point `at`.
+/// The pixel at fraction `at` of a `size` image (clamped inside it).
+#[must_use]
+pub fn pixel_at(at: [f32; 2], size: (u32, u32)) -> (u32, u32) {
+    let (w, h) = (size.0.max(1), size.1.max(1));
+    let x = ((at[0].clamp(0.0, 1.0) * w as f32) as u32).min(w - 1);
+    let y = ((at[1].clamp(0.0, 1.0) * h as f32) as u32).min(h - 1);
+    (x, y)
+}
+
+/// The probe of `scene` at the fractional point `at` of a
+/// [`TASK_PROBE_SIZE`] image.
 #[must_use]
 pub fn probe_at(scene: &Scene, at: [f32; 2]) -> Probe {
     let (w, h) = TASK_PROBE_SIZE;
-    let x = ((at[0].clamp(0.0, 1.0) * w as f32) as u32).min(w - 1);
-    let y = ((at[1].clamp(0.0, 1.0) * h as f32) as u32).min(h - 1);
+    let (x, y) = pixel_at(at, TASK_PROBE_SIZE);
+    probe::probe(scene, w, h, x, y)
+}
+
+/// The surface point S that a step's `probe = [u, v]` names in `scene`
+/// (the step's starting scene), or `None` when that pixel sees no surface.
+#[must_use]
+pub fn anchor_of(scene: &Scene, at: [f32; 2]) -> Option<glam::Vec3> {
+    probe_at(scene, at).point.map(glam::Vec3::from)
+}
+
+/// The probe at the pixel of a `size` image of `scene` where the 3-D
+/// point `anchor` is seen; where it is not seen (behind the camera, out of
+/// the picture, or no anchor at all), at the fraction `at` instead.
+///
+/// The app's computation panel and a task's grader both call this with
+/// the viewport's size, so the number the student reads and the number
+/// that is graded come from the same pixel.
+#[must_use]
+pub fn probe_seen(
+    scene: &Scene,
+    size: (u32, u32),
+    anchor: Option<glam::Vec3>,
+    at: [f32; 2],
+) -> Probe {
+    let (w, h) = (size.0.max(1), size.1.max(1));
+    let (x, y) = anchor
+        .and_then(|a| probe::pixel_of(scene, w, h, a))
+        .unwrap_or_else(|| pixel_at(at, (w, h)));
     probe::probe(scene, w, h, x, y)
 }
 
@@ -218,26 +258,46 @@ pub fn holds(
 }
 
 impl Step {
-    /// The probe of the current scene at this step's probe point.
+    /// The probe of the current scene at this step's probe point, in an
+    /// image of [`TASK_PROBE_SIZE`].
     #[must_use]
     pub fn probe_of(&self, scene: &Scene) -> Option<Probe> {
-        self.probe.map(|at| probe_at(scene, at))
+        self.probe_in(scene, TASK_PROBE_SIZE)
     }
 
-    /// Checks the task against the current scene (`now`); the step's own
-    /// scene is the "before".
+    /// The probe of the current scene at this step's surface point S, seen
+    /// in an image of `size` (the viewport's): S is fixed in 3-D by the
+    /// step's own scene ([`anchor_of`]) and projected through the current
+    /// camera.
+    #[must_use]
+    pub fn probe_in(&self, scene: &Scene, size: (u32, u32)) -> Option<Probe> {
+        self.probe
+            .map(|at| probe_seen(scene, size, anchor_of(&self.scene, at), at))
+    }
+
+    /// Checks the task against the current scene (`now`) in an image of
+    /// [`TASK_PROBE_SIZE`]; the step's own scene is the "before".
     ///
     /// # Errors
     /// When a condition names something the scene does not have (the lesson
     /// checker rejects such lessons before they are shown).
     pub fn check(&self, now: &Scene) -> Result<Verdict, String> {
+        self.check_in(now, TASK_PROBE_SIZE)
+    }
+
+    /// Checks the task with its probe quantities taken where the viewport
+    /// of `size` shows S ([`Step::probe_in`]): the values the student sees.
+    ///
+    /// # Errors
+    /// As [`Step::check`].
+    pub fn check_in(&self, now: &Scene, size: (u32, u32)) -> Result<Verdict, String> {
         let Some(task) = &self.task else {
             return Ok(Verdict {
                 done: true,
                 report: Vec::new(),
             });
         };
-        let probe = self.probe_of(now);
+        let probe = self.probe_in(now, size);
         let mut report = Vec::new();
         let mut done = true;
         for c in &task.all {

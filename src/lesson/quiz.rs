@@ -146,6 +146,12 @@ pub enum Answer {
         v: f32,
         /// Accepted angle between the normals, degrees.
         degrees: f32,
+        /// The right point S in 3-D (where the viewport shows it, whatever
+        /// its shape, is found by projecting it).
+        point: [f32; 3],
+        /// The ball's normal at S: a click is graded by the angle between
+        /// this normal and the normal at the clicked surface point.
+        normal: [f32; 3],
     },
 }
 
@@ -192,8 +198,22 @@ pub enum Response {
     Choice(usize),
     /// A number.
     Number(f64),
-    /// A clicked point (fractions of width and height).
+    /// A clicked point (fractions of width and height of a
+    /// [`PREDICT_SIZE`] picture).
     Point(f32, f32),
+    /// A point clicked in a `width` x `height` view of the question's
+    /// scene (the app's viewport): graded at exactly the surface point that
+    /// the student saw under the pointer.
+    Seen {
+        /// Fraction of the width, from the left.
+        u: f32,
+        /// Fraction of the height, from the top.
+        v: f32,
+        /// The view's width in pixels.
+        width: u32,
+        /// The view's height in pixels.
+        height: u32,
+    },
 }
 
 /// Grading.
@@ -228,18 +248,38 @@ impl Question {
                     ),
                 }
             }
-            (Answer::Point { u, v, degrees }, Response::Point(pu, pv)) => {
-                match self
+            (
+                Answer::Point {
+                    degrees, normal, ..
+                },
+                r @ (Response::Point(..) | Response::Seen { .. }),
+            ) => {
+                let (pu, pv, size) = match *r {
+                    Response::Seen {
+                        u,
+                        v,
+                        width,
+                        height,
+                    } => (u, v, (width, height)),
+                    Response::Point(u, v) => (u, v, PREDICT_SIZE),
+                    _ => (0.0, 0.0, PREDICT_SIZE),
+                };
+                let clicked = self
                     .pictures
                     .first()
-                    .and_then(|p| angle_between_points(&p.scene, [*u, *v], [*pu, *pv]))
-                {
-                    Some(angle) => {
+                    .and_then(|p| ball_normal_at(&p.scene, [pu, pv], size));
+                match clicked {
+                    Some(n) => {
+                        let angle = n
+                            .dot(Vec3::from(*normal))
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees();
                         let ok = angle <= *degrees;
                         Grade {
                             correct: ok,
                             feedback: format!(
-                                "{}: the normals differ by {angle:.1}° (accepted up to {degrees}°)",
+                                "{}: the normal where you clicked is {angle:.1}° from the normal at the brightest point (accepted up to {degrees}°)",
                                 if ok { "right" } else { "wrong" }
                             ),
                         }
@@ -649,19 +689,27 @@ pub fn highlight_peak(scene: &Scene) -> Option<[f32; 2]> {
         .map(|(_, x, y)| [(x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32])
 }
 
-/// The angle in degrees between the ball's normals at two image points, or
-/// None when a point misses the ball.
+/// The ball's (object 0's) normal N at fraction `at` of a `size` image of
+/// `scene`, or None when that pixel does not see the ball.
+#[must_use]
+pub fn ball_normal_at(scene: &Scene, at: [f32; 2], size: (u32, u32)) -> Option<Vec3> {
+    let (w, h) = (size.0.max(1), size.1.max(1));
+    let (x, y) = crate::lesson::pixel_at(at, (w, h));
+    let pr = probe::probe(scene, w, h, x, y);
+    (pr.object == Some(0))
+        .then_some(pr.normal)
+        .flatten()
+        .map(Vec3::from)
+}
+
+/// The angle in degrees between the ball's normals at two image points of
+/// a [`PREDICT_SIZE`] picture, or None when a point misses the ball.
 #[must_use]
 pub fn angle_between_points(scene: &Scene, a: [f32; 2], b: [f32; 2]) -> Option<f32> {
-    let (w, h) = PREDICT_SIZE;
-    let at = |p: [f32; 2]| {
-        let pr = probe::probe_at(scene, w, h, p[0] * w as f32, p[1] * h as f32);
-        (pr.object == Some(0))
-            .then_some(pr.normal)
-            .flatten()
-            .map(Vec3::from)
-    };
-    let (na, nb) = (at(a)?, at(b)?);
+    let (na, nb) = (
+        ball_normal_at(scene, a, PREDICT_SIZE)?,
+        ball_normal_at(scene, b, PREDICT_SIZE)?,
+    );
     Some(na.dot(nb).clamp(-1.0, 1.0).acos().to_degrees())
 }
 
@@ -678,6 +726,11 @@ fn predict(rng: &mut Rng, number: usize) -> Question {
     );
     scene.lights = vec![Light::ambient(0.2), Light::point(p, 0.9)];
     let (u, v) = highlight_peak(&scene).map_or((0.5, 0.4), |[u, v]| (u, v));
+    let (w, h) = PREDICT_SIZE;
+    let (x, y) = crate::lesson::pixel_at([u, v], PREDICT_SIZE);
+    let peak = probe::probe(&scene, w, h, x, y);
+    let point = peak.point.unwrap_or([0.0, 1.0, 1.0]);
+    let normal = peak.normal.unwrap_or([0.0, 0.0, 1.0]);
     Question {
         number,
         kind: Kind::Predict,
@@ -689,7 +742,13 @@ fn predict(rng: &mut Rng, number: usize) -> Question {
         code: None,
         pictures: vec![Picture { scene, bug: None }],
         choices: Vec::new(),
-        answer: Answer::Point { u, v, degrees: 10.0 },
+        answer: Answer::Point {
+            u,
+            v,
+            degrees: 10.0,
+            point,
+            normal,
+        },
         asked: None,
         solution: "The highlight is where R = 2(N·L)N − L points at the eye, i.e. where N is half-way between L and V, so N is parallel to L + V.".into(),
         probe: None,
@@ -725,7 +784,9 @@ pub fn scores_csv(questions: &[Question], responses: &[Option<Response>]) -> Str
         let yours = match r {
             Some(Response::Choice(i)) => q.choices.get(*i).cloned().unwrap_or_default(),
             Some(Response::Number(x)) => format!("{x}"),
-            Some(Response::Point(u, v)) => format!("({u:.3}, {v:.3})"),
+            Some(Response::Point(u, v) | Response::Seen { u, v, .. }) => {
+                format!("({u:.3}, {v:.3})")
+            }
             None => String::new(),
         };
         let ok = r.as_ref().is_some_and(|r| q.grade(r).correct);
