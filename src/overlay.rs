@@ -485,59 +485,57 @@ pub fn light_marks(scene: &Scene, width: u32, height: u32, scale: f32) -> Vec<Li
         } else {
             format!("{name} {i}")
         };
-        let size = Vec2::new(caption.chars().count() as f32 * 7.4 * scale, 16.0 * scale);
-        let inward = Vec2::new(
-            if center.x > w * 0.5 { -1.0 } else { 1.0 },
-            if center.y > h * 0.5 { -1.0 } else { 1.0 },
-        );
-        let gap = radius + 3.0 * scale;
-        let candidates = [
-            // beside, towards the inside; then under or over; then the other side
-            Vec2::new(
-                if inward.x > 0.0 { gap } else { -gap - size.x },
-                -size.y * 0.5,
-            ),
-            Vec2::new(
-                -size.x * 0.5,
-                if inward.y > 0.0 { gap } else { -gap - size.y },
-            ),
-            Vec2::new(
-                if inward.x > 0.0 { gap } else { -gap - size.x },
-                if inward.y > 0.0 { gap } else { -gap - size.y },
-            ),
-            Vec2::new(
-                -size.x * 0.5,
-                if inward.y > 0.0 { -gap - size.y } else { gap },
-            ),
-            Vec2::new(
-                if inward.x > 0.0 { -gap - size.x } else { gap },
-                -size.y * 0.5,
-            ),
-        ];
-        let taken: Vec<Box2> = out
-            .iter()
-            .flat_map(|m| [m.glyph_box(), m.caption_box])
-            .chain([Box2::around(center, radius)])
-            .collect();
-        let mut caption_box = Box2::at(center + candidates[0], size);
-        'search: for push in [0.0f32, 1.0, 2.0, 3.0, 4.0] {
-            for c in candidates {
-                let b = Box2::at(center + c + Vec2::new(0.0, push * size.y * inward.y), size);
-                if b.inside(&bounds) && taken.iter().all(|t| !t.intersects(&b)) {
-                    caption_box = b;
-                    break 'search;
-                }
-            }
-        }
         out.push(LightMark {
             index: i,
             sun,
             center,
             off_screen: off,
             caption,
-            caption_box,
+            caption_box: Box2::around(center, 0.0),
             radius,
         });
+    }
+    // The captions, once every glyph is known: off all glyphs and off the
+    // captions placed before.
+    let glyphs: Vec<Box2> = out.iter().map(LightMark::glyph_box).collect();
+    let mut captions: Vec<Box2> = Vec::new();
+    for m in &mut out {
+        let center = m.center;
+        let size = Vec2::new(m.caption.chars().count() as f32 * 7.4 * scale, 16.0 * scale);
+        let inward = Vec2::new(
+            if center.x > w * 0.5 { -1.0 } else { 1.0 },
+            if center.y > h * 0.5 { -1.0 } else { 1.0 },
+        );
+        let gap = m.radius + 3.0 * scale;
+        let near_x = if inward.x > 0.0 { gap } else { -gap - size.x };
+        let far_x = if inward.x > 0.0 { -gap - size.x } else { gap };
+        let near_y = if inward.y > 0.0 { gap } else { -gap - size.y };
+        let far_y = if inward.y > 0.0 { -gap - size.y } else { gap };
+        let candidates = [
+            // beside, towards the inside; then under or over; then the other side
+            Vec2::new(near_x, -size.y * 0.5),
+            Vec2::new(-size.x * 0.5, near_y),
+            Vec2::new(near_x, near_y),
+            Vec2::new(-size.x * 0.5, far_y),
+            Vec2::new(far_x, -size.y * 0.5),
+        ];
+        let free = |b: &Box2| {
+            b.inside(&bounds)
+                && glyphs.iter().all(|t| !t.intersects(b))
+                && captions.iter().all(|t| !t.intersects(b))
+        };
+        let mut chosen = Box2::at(center + candidates[0], size);
+        'search: for push in [0.0f32, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0] {
+            for c in candidates {
+                let b = Box2::at(center + c + Vec2::new(0.0, push * size.y * inward.y), size);
+                if free(&b) {
+                    chosen = b;
+                    break 'search;
+                }
+            }
+        }
+        m.caption_box = chosen;
+        captions.push(chosen);
     }
     out
 }

@@ -14,7 +14,7 @@ fn harness() -> Harness<'static, LightLab> {
     h
 }
 
-fn click_at(h: &mut Harness<'static, LightLab>, pos: Pos2) {
+pub fn click_at(h: &mut Harness<'static, LightLab>, pos: Pos2) {
     h.event(Event::PointerMoved(pos));
     for pressed in [true, false] {
         h.event(Event::PointerButton {

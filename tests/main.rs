@@ -8,6 +8,7 @@ mod determinism;
 mod effects;
 mod fast;
 mod golden;
+mod layout;
 mod lessons;
 mod probe;
 mod robust;

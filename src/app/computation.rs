@@ -9,20 +9,53 @@ use crate::scene::Model;
 use egui::{Color32, Pos2, Stroke, Ui, Vec2};
 use glam::Vec3;
 
-/// The panel.
+/// The panel (beside the picture: one column).
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
+    let Some(p) = header(app, ui) else {
+        return;
+    };
+    if !p.lights.is_empty() {
+        ui.separator();
+        incidence(app, ui, &p);
+    }
+    ui.separator();
+    substituted(ui, &p);
+    ui.separator();
+    ui.add(egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap());
+}
+
+/// The panel under the picture (a narrow window): the figure on the left,
+/// the sum and the whole computation on the right.
+pub fn ui_wide(app: &mut LightLab, ui: &mut Ui) {
+    let Some(p) = header(app, ui) else {
+        return;
+    };
+    ui.columns(2, |cols| {
+        if !p.lights.is_empty() {
+            incidence(app, &mut cols[0], &p);
+        }
+        substituted(&mut cols[1], &p);
+        cols[1].separator();
+        cols[1]
+            .add(egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap());
+    });
+}
+
+/// The heading and the copy buttons; the probe, when there is a hit to
+/// explain.
+fn header(app: &mut LightLab, ui: &mut Ui) -> Option<Probe> {
     ui.heading("The computation at S");
     if hidden_for_quiz(app) {
         ui.label("The numbers at S appear once your answer is submitted.");
-        return;
+        return None;
     }
     let Some(p) = app.probe.clone() else {
         ui.label("Click a point on a surface to see how its normal and its colour are computed.");
-        return;
+        return None;
     };
     if !p.hit {
         ui.label("No surface here.");
-        return;
+        return None;
     }
     ui.horizontal_wrapped(|ui| {
         if ui.button("Copy computation").clicked() {
@@ -38,23 +71,21 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             app.select(None);
         }
     });
-    if !p.lights.is_empty() {
-        ui.separator();
-        ui.label("Plane of incidence");
-        if p.lights.len() > 1 {
-            ui.horizontal_wrapped(|ui| {
-                for (k, l) in p.lights.iter().enumerate() {
-                    ui.radio_value(&mut app.diagram_light, k, format!("light {}", l.index));
-                }
-            });
-        }
-        let k = app.diagram_light.min(p.lights.len() - 1);
-        diagram(ui, &p, k);
+    Some(p)
+}
+
+/// The plane-of-incidence figure, with the choice of light.
+fn incidence(app: &mut LightLab, ui: &mut Ui, p: &Probe) {
+    ui.label("Plane of incidence");
+    if p.lights.len() > 1 {
+        ui.horizontal_wrapped(|ui| {
+            for (k, l) in p.lights.iter().enumerate() {
+                ui.radio_value(&mut app.diagram_light, k, format!("light {}", l.index));
+            }
+        });
     }
-    ui.separator();
-    substituted(ui, &p);
-    ui.separator();
-    ui.add(egui::Label::new(egui::RichText::new(p.explain()).monospace().size(12.0)).wrap());
+    let k = app.diagram_light.min(p.lights.len() - 1);
+    diagram(ui, p, k);
 }
 
 /// One term of the printed sum: what it is, the lecture's product with the

@@ -106,7 +106,7 @@ pub fn image_area(space: Vec2) -> f32 {
 /// Explore (`explore`; a lesson or a quiz otherwise): controls about a
 /// fifth of the width (230 to 310 points), the computation beside the
 /// picture (270 to 380 points) or, when that gives the picture more room,
-/// under it (a third of the height, 170 to 300 points). Presenter: the
+/// under it (28 % of the height, 160 to 280 points, in two columns). Presenter: the
 /// controls collapsed unless asked for (a lesson's panel shown unless
 /// collapsed), the large numbers in a column of 240 to 340 points.
 #[must_use]
@@ -130,7 +130,7 @@ pub fn plan(window: Vec2, prefs: PanelPrefs, presenter: bool, explore: bool) -> 
         Numbers::Right((window.x * 0.26).clamp(240.0, 340.0))
     } else {
         let right = (window.x * 0.24).clamp(270.0, 380.0);
-        let bottom = (window.y * 0.33).clamp(170.0, 300.0);
+        let bottom = (window.y * 0.28).clamp(160.0, 280.0);
         let beside = image_area(Vec2::new(body.x - right, body.y));
         let under = image_area(Vec2::new(body.x, body.y - bottom));
         if under > beside * 1.05 {

@@ -801,10 +801,13 @@ impl LightLab {
             };
             if let Some(panel) = panel {
                 let presenter = self.presenter;
+                let below = matches!(plan.numbers, layout::Numbers::Bottom(_));
                 let r = panel.frame(side).resizable(false).show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
                         if presenter {
                             computation::presenter_ui(self, ui);
+                        } else if below {
+                            computation::ui_wide(self, ui);
                         } else {
                             computation::ui(self, ui);
                         }
@@ -1070,7 +1073,7 @@ impl LightLab {
                 "Lesson"
             };
             if ui
-                .selectable_label(left, format!("{left_name} [F6]"))
+                .selectable_label(left, left_name)
                 .on_hover_text("show or hide the left panel (F6 or [)")
                 .clicked()
             {
@@ -1082,7 +1085,7 @@ impl LightLab {
                 "Computation"
             };
             if ui
-                .selectable_label(right, format!("{right_name} [F7]"))
+                .selectable_label(right, right_name)
                 .on_hover_text("show or hide the numbers at S (F7 or ])")
                 .clicked()
             {
@@ -1090,7 +1093,8 @@ impl LightLab {
             }
             let ctx = ui.ctx().clone();
             if ui
-                .selectable_label(self.presenter, "Presenter (F5)")
+                .selectable_label(self.presenter, "Presenter")
+                .on_hover_text("F5: the picture large, the numbers at S beside it")
                 .clicked()
             {
                 self.toggle_presenter(&ctx);
@@ -1113,7 +1117,11 @@ impl LightLab {
             {
                 self.command(Command::Redo);
             }
-            if ui.button("Help (F1)").clicked() {
+            if ui
+                .button("Help")
+                .on_hover_text("F1: the keyboard shortcuts")
+                .clicked()
+            {
                 self.help = !self.help;
             }
         });

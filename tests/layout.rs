@@ -1,0 +1,419 @@
+//! In front of a class: the layout plan, grading at the point the student
+//! sees, one edit path for keys and undo, the printed sum, and overlay
+//! labels that never collide.
+
+use crate::util::presets;
+use egui::{Key, Modifiers, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use lightlab::app::{LightLab, Mode, layout};
+use lightlab::overlay::{self, OverlayOptions};
+
+fn harness_at(size: Vec2) -> Harness<'static, LightLab> {
+    let app = LightLab::new_synchronous(LightLab::default_scene());
+    let mut h = Harness::builder()
+        .with_size(size)
+        .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
+    h.run();
+    h
+}
+
+// The layout plan (src/app/layout.rs).
+
+#[test]
+fn a_portrait_space_gets_a_landscape_picture() {
+    assert!((layout::image_aspect(Vec2::new(500.0, 700.0)) - 4.0 / 3.0).abs() < 1e-6);
+    assert!((layout::image_aspect(Vec2::new(1600.0, 700.0)) - 16.0 / 9.0).abs() < 1e-6);
+    assert!((layout::image_aspect(Vec2::new(1500.0, 1000.0)) - 1.5).abs() < 1e-6);
+    // 600 x 600: the image is 600 x 450.
+    assert!((layout::image_area(Vec2::new(600.0, 600.0)) - 600.0 * 450.0).abs() < 1e-2);
+}
+
+#[test]
+fn a_narrow_window_puts_the_numbers_under_the_picture() {
+    let prefs = layout::PanelPrefs::default();
+    let p = layout::plan(Vec2::new(1024.0, 700.0), prefs, false, true);
+    assert!(matches!(p.numbers, layout::Numbers::Bottom(_)), "{p:?}");
+    let p = layout::plan(Vec2::new(1920.0, 1080.0), prefs, false, true);
+    assert!(matches!(p.numbers, layout::Numbers::Right(_)), "{p:?}");
+}
+
+#[test]
+fn collapsed_panels_take_no_room_and_presenter_mode_starts_without_controls() {
+    let prefs = layout::PanelPrefs {
+        controls: false,
+        computation: false,
+        ..layout::PanelPrefs::default()
+    };
+    let p = layout::plan(Vec2::new(1280.0, 800.0), prefs, false, true);
+    assert_eq!(p.controls, None);
+    assert_eq!(p.numbers, layout::Numbers::Hidden);
+    let p = layout::plan(
+        Vec2::new(1280.0, 800.0),
+        layout::PanelPrefs::default(),
+        true,
+        true,
+    );
+    assert_eq!(p.controls, None);
+    assert!(matches!(p.numbers, layout::Numbers::Right(_)));
+    // A lesson in presenter mode keeps its text.
+    let p = layout::plan(
+        Vec2::new(1280.0, 800.0),
+        layout::PanelPrefs::default(),
+        true,
+        false,
+    );
+    assert!(p.controls.is_some());
+}
+
+#[test]
+fn the_picture_is_landscape_and_large_at_classroom_sizes() {
+    // Window sizes in points at UI scale 1 (Explore) and at the presenter
+    // scale (a 1280 x 800 projector is 1024 x 640 points at 1.25).
+    for (w, h) in [
+        (1280.0, 800.0),
+        (1600.0, 1000.0),
+        (1920.0, 1080.0),
+        (1024.0, 700.0),
+    ] {
+        let mut hr = harness_at(Vec2::new(w, h));
+        let r = hr.state().viewport_rect;
+        assert!(
+            r.width() > r.height(),
+            "{w}x{h}: viewport {r:?} is not landscape"
+        );
+        let share = r.area() / (w * h);
+        assert!(
+            share >= 0.35,
+            "{w}x{h}: the picture gets {share:.2} of the window"
+        );
+        // F6 and F7 collapse the panels: the picture grows; again: back.
+        hr.key_press(Key::F6);
+        hr.run();
+        hr.key_press(Key::F7);
+        hr.run();
+        assert_eq!(hr.state().panels_open(), (false, false));
+        assert!(hr.state().viewport_rect.area() > r.area() * 1.3);
+        assert!(!hr.state().persisted().panels.controls, "remembered");
+        hr.key_press(Key::F6);
+        hr.run();
+        hr.key_press(Key::F7);
+        hr.run();
+        assert_eq!(hr.state().viewport_rect, r);
+    }
+}
+
+#[test]
+fn presenter_mode_gives_the_picture_most_of_a_projector() {
+    // 1280 x 800 pixels at the presenter scale.
+    // (The harness's size is in pixels at scale 1; F5 sets the presenter
+    // scale, so the window is then 1024 x 640 points.)
+    let mut hr = harness_at(Vec2::new(1280.0, 800.0));
+    hr.key_press(Key::F5);
+    hr.run();
+    hr.run();
+    assert!(hr.state().presenter);
+    let r = hr.state().viewport_rect;
+    let share = r.area() / (hr.ctx.content_rect().area());
+    assert!(r.width() > r.height());
+    assert!(
+        share >= 0.6,
+        "presenter: the picture gets {share:.2} of the window"
+    );
+    // The numbers at S are beside it, large.
+    let sphere = r.center() + Vec2::new(0.0, -r.height() * 0.1);
+    crate::app::click_at(&mut hr, sphere);
+    hr.get_by_label_contains("byte");
+    assert!(hr.get_all_by_label_contains("N·L =").count() >= 1);
+}
+
+#[test]
+fn a_click_does_not_move_the_picture() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let before = h.state().viewport_rect;
+    let c = before.center();
+    crate::app::click_at(&mut h, c);
+    assert!(h.state().probe.is_some());
+    assert_eq!(
+        h.state().viewport_rect,
+        before,
+        "the viewport moved on a click"
+    );
+    // A lesson's feedback appearing does not move it either.
+    h.state_mut().mode = Mode::Lesson;
+    h.state_mut().open_lesson(6);
+    h.state_mut().go_to_step(1);
+    h.run();
+    let lesson_rect = h.state().viewport_rect;
+    h.state_mut().check_step();
+    h.run();
+    assert!(h.state().player.verdict.is_some());
+    assert_eq!(h.state().viewport_rect, lesson_rect);
+}
+
+// Grading at the point the student sees.
+
+#[test]
+fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
+    // Lesson 8, step 4: "make I (red) at the probe above 1".
+    for (size, controls, computation) in [
+        (Vec2::new(700.0, 1000.0), true, true),   // a portrait window
+        (Vec2::new(1200.0, 900.0), false, true),  // 4:3
+        (Vec2::new(1600.0, 900.0), false, false), // 16:9, panels collapsed
+    ] {
+        let mut h = harness_at(size);
+        h.state_mut().panels.controls = controls;
+        h.state_mut().panels.computation = computation;
+        h.state_mut().mode = Mode::Lesson;
+        let i = h
+            .state()
+            .player
+            .lessons
+            .iter()
+            .position(|l| l.id == "08-phong-sum")
+            .expect("lesson 8");
+        h.state_mut().open_lesson(i);
+        h.state_mut().go_to_step(3);
+        h.run();
+        h.run();
+        let (fw, fh) = h.state().probe_size();
+        let shown = h.state().probe.clone().expect("the step selects S");
+        assert_eq!(shown.size, [fw, fh], "the panel probes the frame on screen");
+        let want = lightlab::lesson::path::probe_value(&shown, "probe.color")
+            .expect("probe.color")
+            .as_f64()
+            .expect("a number");
+        // (What the "Check my answer" button calls.)
+        h.state_mut().check_step();
+        h.run();
+        let app = h.state();
+        let verdict = app.player.verdict.clone().expect("checked");
+        let line = verdict.report.first().expect("one condition");
+        assert!(
+            line.contains(&format!("now {want:.4}")),
+            "{size:?}: graded {line:?}, the panel shows {want:.4}"
+        );
+        // The whole probe is the same: the grader's and the panel's.
+        let lesson = app.player.lesson().expect("open");
+        let step = &lesson.steps[3];
+        assert_eq!(
+            step.probe_in(&app.scene, (fw, fh)).as_ref(),
+            app.probe.as_ref()
+        );
+    }
+}
+
+#[test]
+fn an_orbit_keeps_s_on_the_same_surface_point() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let r = h.state().viewport_rect;
+    crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
+    let s0 = h
+        .state()
+        .probe
+        .as_ref()
+        .and_then(|p| p.point)
+        .expect("on the ball");
+    let anchor = h
+        .state()
+        .selection
+        .and_then(|s| s.anchor)
+        .expect("anchored");
+    assert_eq!(anchor, s0);
+    lightlab::app::viewport::orbit(&mut h.state_mut().scene.camera, Vec2::new(40.0, 10.0));
+    h.run();
+    let s1 = h
+        .state()
+        .probe
+        .as_ref()
+        .and_then(|p| p.point)
+        .expect("still on the ball");
+    let d = glam::Vec3::from(s0).distance(glam::Vec3::from(s1));
+    assert!(d < 0.02, "S moved by {d} in the world");
+}
+
+// One edit path.
+
+#[test]
+fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let r = h.state().viewport_rect;
+    crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
+    let original = h.state().scene.clone();
+    let terms =
+        |h: &Harness<'static, LightLab>| h.state().probe.as_ref().expect("probe").terms.clone();
+    assert_eq!(terms(&h), ["ambient", "diffuse", "specular"]);
+    let undo = |h: &mut Harness<'static, LightLab>| {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        h.run();
+    };
+    h.key_press(Key::Num3);
+    h.run();
+    assert_eq!(terms(&h), ["ambient", "diffuse"], "the panel follows key 3");
+    h.key_press(Key::Num2);
+    h.run();
+    assert_eq!(terms(&h), ["ambient"]);
+    h.key_press(Key::B);
+    h.run();
+    assert_eq!(
+        h.state().probe.as_ref().map(|p| p.model),
+        Some(lightlab::scene::Model::Blinn)
+    );
+    undo(&mut h);
+    assert_eq!(
+        h.state().probe.as_ref().map(|p| p.model),
+        Some(lightlab::scene::Model::Phong)
+    );
+    assert_eq!(terms(&h), ["ambient"], "one Ctrl+Z undoes only B");
+    undo(&mut h);
+    assert_eq!(terms(&h), ["ambient", "diffuse"], "then key 2");
+    undo(&mut h);
+    assert_eq!(terms(&h), ["ambient", "diffuse", "specular"], "then key 3");
+    assert_eq!(h.state().scene, original);
+    // The Undo and Redo buttons agree with the keys.
+    h.key_press(Key::Num1);
+    h.run();
+    h.get_by_label("Undo").click();
+    h.run();
+    h.run();
+    assert_eq!(h.state().scene, original);
+    h.get_by_label("Redo").click();
+    h.run();
+    h.run();
+    assert!(!h.state().scene.render.terms.ambient);
+    // The picture follows too: the frame on screen is of this scene.
+    assert!(
+        !h.state()
+            .probe
+            .as_ref()
+            .expect("probe")
+            .terms
+            .contains(&"ambient")
+    );
+}
+
+// The printed sum.
+
+fn printed_sum_adds_up(p: &lightlab::probe::Probe, what: &str) {
+    use lightlab::app::computation::{printed, sum};
+    let s = sum(p);
+    for c in 0..3 {
+        let parts: f64 = s
+            .parts
+            .iter()
+            .map(|x| printed(x.value[c]).parse::<f64>().expect("a number"))
+            .sum();
+        let total: f64 = printed(s.total[c]).parse().expect("a number");
+        let slack = 5e-5 * (s.parts.len() as f64 + 1.0);
+        assert!(
+            (parts - total).abs() <= slack + 1e-6 * total.abs(),
+            "{what}: channel {c}: the printed terms add to {parts}, the printed sum is {total}"
+        );
+    }
+    for part in &s.parts {
+        let term = part.what.split(',').next().unwrap_or_default();
+        if ["ambient", "diffuse", "specular"].contains(&term) {
+            assert!(p.terms.contains(&term), "{what}: {term} is off but printed");
+        }
+    }
+    if p.terms.is_empty() && p.secondary.is_none() {
+        assert!(s.formula.contains("switched off"), "{what}: {}", s.formula);
+    }
+}
+
+#[test]
+fn the_printed_sum_equals_its_value_with_any_subset_of_terms() {
+    for (name, path) in presets() {
+        let base = crate::util::load(&path);
+        for mask in 0..8u8 {
+            let mut scene = base.clone();
+            scene.render.terms.ambient = mask & 1 != 0;
+            scene.render.terms.diffuse = mask & 2 != 0;
+            scene.render.terms.specular = mask & 4 != 0;
+            for (x, y) in [(160, 200), (320, 240), (400, 300), (250, 380)] {
+                let p = lightlab::probe::probe(&scene, 640, 480, x, y);
+                if p.hit {
+                    printed_sum_adds_up(&p, &format!("{name} terms {mask:03b} at {x},{y}"));
+                }
+            }
+        }
+    }
+}
+
+// Overlay labels.
+
+#[test]
+fn no_two_overlay_labels_overlap_on_any_preset() {
+    let opts = [
+        OverlayOptions::default(),
+        OverlayOptions {
+            line_width: 0.012,
+            arrow_length: 0.24,
+            label_size: 0.063,
+            tangents: true,
+        },
+    ];
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        for (w, h, scale) in [(640u32, 480u32, 1.0f32), (1280, 720, 1.25)] {
+            let marks = overlay::light_marks(&scene, w, h, scale);
+            let bounds = overlay::Box2::at(glam::Vec2::ZERO, glam::Vec2::new(w as f32, h as f32));
+            let mut boxes: Vec<overlay::Box2> = Vec::new();
+            for m in &marks {
+                assert!(
+                    m.caption_box.inside(&bounds),
+                    "{name}: {} outside",
+                    m.caption
+                );
+                for b in &boxes {
+                    assert!(
+                        !b.intersects(&m.caption_box),
+                        "{name}: caption {} covers a glyph or caption",
+                        m.caption
+                    );
+                }
+                boxes.push(m.glyph_box());
+                boxes.push(m.caption_box);
+            }
+            let obstacles: Vec<overlay::Box2> = marks
+                .iter()
+                .flat_map(|m| [m.glyph_box(), m.caption_box])
+                .collect();
+            for opt in &opts {
+                for gy in 1..8 {
+                    for gx in 1..10 {
+                        let (x, y) = (w * gx / 10, h * gy / 8);
+                        let p = lightlab::probe::probe(&scene, w, h, x, y);
+                        let Some(l) = overlay::layout_probe(w, h, &scene, &p, opt, &obstacles)
+                        else {
+                            continue;
+                        };
+                        let at = format!("{name} {w}x{h} at {x},{y}");
+                        for (i, a) in l.arrows.iter().enumerate() {
+                            assert!(
+                                a.label_box.inside(&bounds),
+                                "{at}: {} leaves the picture",
+                                a.label
+                            );
+                            for b in &l.arrows[..i] {
+                                assert!(
+                                    !a.label_box.intersects(&b.label_box),
+                                    "{at}: {} covers {}",
+                                    a.label,
+                                    b.label
+                                );
+                            }
+                            for k in &l.keep_clear {
+                                assert!(
+                                    !a.label_box.intersects(k),
+                                    "{at}: {} covers an arrow head, S or a light glyph",
+                                    a.label
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
