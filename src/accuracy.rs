@@ -406,8 +406,16 @@ pub fn render_setting(
         renderer.render(s, w, h).linear.clone()
     };
     match setting {
-        Setting::Samples(1) | Setting::F32 => fresh(scene),
+        // Every sample count on the same (scalar) path, so that the time
+        // column compares the samples and nothing else: 1 spp on the
+        // packet path would make 4 spp look 90 times dearer instead of 4.
         Setting::Samples(n) => supersample::render_linear(scene, w, h, *n).0,
+        // f32 against f64 likewise: both the scalar per-pixel code.
+        Setting::F32 => {
+            let mut scalar = Renderer::with_path(0, RenderPath::Scalar);
+            scalar.keep_linear = true;
+            scalar.render(scene, w, h).linear.clone()
+        }
         Setting::F64 => reference::render_linear(scene, w, h, 1),
         Setting::Depth(d) => {
             let mut s = scene.clone();

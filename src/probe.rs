@@ -801,24 +801,31 @@ impl Probe {
                 let _ = writeln!(s, "{line}");
             }
         }
-        let how = match kind {
-            "sphere" => "(S - C)/r",
-            "plane" => "normalize(A, B, C)",
-            "implicit" => "grad f/|grad f|",
-            "parametric" => "the tessellation's normal",
-            "mesh" => "the triangle's normal",
-            _ => "the surface normal",
-        };
-        let _ = writeln!(
-            s,
-            "   N = {how} = {}{}",
-            v3(self.geometric_normal.unwrap_or(normal)),
-            if self.flipped == Some(true) {
-                format!(", negated because N.V < 0: N = {}", v3(normal))
-            } else {
-                String::new()
-            }
-        );
+        // The derivation ends with the N it computes; a second "N = ..."
+        // line would repeat it (or, for a mesh, show the face normal the
+        // lighting does not use). What follows it is only the flip.
+        if self.normal_derivation.is_none() {
+            let how = match kind {
+                "sphere" => "(S - C)/r",
+                "plane" => "normalize(A, B, C)",
+                "implicit" => "grad f/|grad f|",
+                "parametric" => "the tessellation's normal",
+                "mesh" => "the triangle's normal",
+                _ => "the surface normal",
+            };
+            let _ = writeln!(
+                s,
+                "   N = {how} = {}",
+                v3(self.geometric_normal.unwrap_or(normal))
+            );
+        }
+        if self.flipped == Some(true) {
+            let _ = writeln!(
+                s,
+                "   N.V < 0 (the viewer sees the other side): N is negated, N = {}",
+                v3(normal)
+            );
+        }
         let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
         let _ = writeln!(s, "\n3. Material: ka = {ka}, kd = {kd}, ks = {ks}, n = {n}");
         let _ = writeln!(
@@ -829,10 +836,13 @@ impl Probe {
         );
         let _ = writeln!(s, "\n4. Ambient: Ia = {}", v3(self.ambient_light));
         let _ = writeln!(s, "   ka Ia Cd = {}", v3(self.ambient.unwrap_or([0.0; 3])));
+        let on = |t: &str| self.terms.contains(&t);
+        let mut section = 0;
         for l in &self.lights {
+            section += 1;
             let _ = writeln!(
                 s,
-                "\n5. Light {} ({}){}",
+                "\n5.{section} Light {} ({}){}",
                 l.index,
                 l.kind,
                 if l.active {
@@ -869,48 +879,45 @@ impl Probe {
                 "   cos(theta) = N.L = {:.4}  ->  max(0, N.L) = {:.4}",
                 l.n_dot_l, l.cos_theta
             );
-            match self.model {
-                Model::Phong => {
-                    let _ = writeln!(
-                        s,
-                        "   cos(phi) = R.V = {:.4}  ->  clamped = {:.4}",
-                        l.r_dot_v, l.cos_phi
-                    );
-                }
-                Model::Blinn => {
-                    let _ = writeln!(
-                        s,
-                        "   N.H = {:.4}  ->  clamped = {:.4}",
-                        l.n_dot_h, l.cos_phi
-                    );
-                }
-            }
-            if l.n_dot_l <= 0.0 {
+            let base = match self.model {
+                Model::Phong => format!("cos(phi) = R.V = {:.4}", l.r_dot_v),
+                Model::Blinn => format!("N.H = {:.4}", l.n_dot_h),
+            };
+            if !on("specular") {
+                let _ = writeln!(s, "   {base} (the specular term is off: not used)");
+            } else if l.n_dot_l <= 0.0 {
                 let _ = writeln!(
                     s,
-                    "   N.L <= 0: the light is behind the surface, so no diffuse and no specular"
+                    "   {base}, but N.L <= 0: the light is behind the surface, so the specular term is 0"
+                );
+            } else {
+                let _ = writeln!(s, "   {base}  ->  max(0, .) = {:.4}", l.cos_phi);
+                let _ = writeln!(
+                    s,
+                    "   cos^n(phi) = {:.4}^{n} = {:.6}",
+                    l.cos_phi, l.cos_phi_n
                 );
             }
-            let _ = writeln!(
-                s,
-                "   cos^n(phi) = {:.4}^{n} = {:.6}",
-                l.cos_phi, l.cos_phi_n
-            );
             if l.attenuation != 1.0 {
                 let _ = writeln!(s, "   attenuation = {:.4}", l.attenuation);
             }
             if l.shadowed {
                 let _ = writeln!(
                     s,
-                    "   in shadow: object {} blocks the light",
+                    "   in shadow: object {} blocks the light (no diffuse, no specular)",
                     l.occluder.unwrap_or(0)
                 );
             }
-            let _ = writeln!(s, "   diffuse  = kd Is Cd cos(theta) = {}", v3(l.diffuse));
-            let _ = writeln!(s, "   specular = ks Is Cs cos^n(phi) = {}", v3(l.specular));
+            if on("diffuse") {
+                let _ = writeln!(s, "   diffuse  = kd Is Cd max(0, N.L) = {}", v3(l.diffuse));
+            }
+            if on("specular") {
+                let _ = writeln!(s, "   specular = ks Is Cs cos^n(phi) = {}", v3(l.specular));
+            }
         }
         if let Some(sec) = &self.secondary {
-            let _ = writeln!(s, "\n5b. Reflection and refraction");
+            section += 1;
+            let _ = writeln!(s, "\n5.{section} Reflection and refraction");
             if let Some(f) = sec.fresnel {
                 let _ = writeln!(s, "   Schlick Fresnel F = {f:.4}");
             }
@@ -938,9 +945,10 @@ impl Probe {
             let _ = writeln!(s, "   added: {}", v3(sec.color));
         }
         if let Some(g) = &self.gouraud {
+            section += 1;
             let _ = writeln!(
                 s,
-                "\n5'. Gouraud shading: the values above are what Phong shading would compute at S;"
+                "\n5.{section} Gouraud shading: the values above are what Phong shading would compute at S;"
             );
             let _ = writeln!(
                 s,
@@ -962,7 +970,28 @@ impl Probe {
                 v3(g.blended)
             );
         }
-        let _ = writeln!(s, "\n6. Sum (terms: {})", self.terms.join(" + "));
+        let mut summed: Vec<&str> = Vec::new();
+        if on("ambient") {
+            summed.push("ka Ia Cd");
+        }
+        if on("diffuse") {
+            summed.push("sum of the diffuse terms");
+        }
+        if on("specular") {
+            summed.push("sum of the specular terms");
+        }
+        if self.secondary.is_some() {
+            summed.push("reflection and refraction");
+        }
+        let _ = writeln!(
+            s,
+            "\n6. Sum: I = {}",
+            if summed.is_empty() {
+                "0 (every term is off)".to_string()
+            } else {
+                summed.join(" + ")
+            }
+        );
         let _ = writeln!(s, "   I = {}", v3(self.color));
         let clamped = self.color.map(color::clamp01);
         let _ = writeln!(s, "   clamp(I, 0, 1) = {}", v3(clamped));

@@ -20,6 +20,8 @@ pub struct Compare {
     dirty: bool,
     /// The largest channel difference between A and B, in display codes.
     pub max_difference: u8,
+    /// The share of the pixels where A and B differ at all.
+    pub changed_share: f32,
     a_id: u64,
 }
 
@@ -35,8 +37,23 @@ impl Compare {
             textures: None,
             dirty: true,
             max_difference: 0,
+            changed_share: 0.0,
             a_id: 0,
         }
+    }
+
+    /// What B changes of A, as the lines of B's scene file that differ
+    /// from A's (at most `max` of them).
+    #[must_use]
+    pub fn differences(&self, a: &Scene, max: usize) -> Vec<String> {
+        let ta = crate::io::scene_to_toml(a);
+        let tb = crate::io::scene_to_toml(&self.scene);
+        let la: std::collections::HashSet<&str> = ta.lines().collect();
+        tb.lines()
+            .filter(|l| !l.trim().is_empty() && !la.contains(l))
+            .take(max)
+            .map(str::to_string)
+            .collect()
     }
 
     /// Requests B's frame at `size`, with A's camera; receives a finished
@@ -72,18 +89,23 @@ impl Compare {
         let size = [b.width as usize, b.height as usize];
         let mut diff = vec![255u8; b.rgba.len()];
         let mut max = 0u8;
+        let mut changed = 0usize;
         for ((d, pa), pb) in diff
             .chunks_mut(4)
             .zip(a.rgba.chunks(4))
             .zip(b.rgba.chunks(4))
         {
+            let mut any = false;
             for c in 0..3 {
                 let v = pa[c].abs_diff(pb[c]);
                 max = max.max(v);
+                any |= v > 0;
                 d[c] = v.saturating_mul(4);
             }
+            changed += usize::from(any);
         }
         self.max_difference = max;
+        self.changed_share = changed as f32 / (b.width as f32 * b.height as f32).max(1.0);
         let img_b = egui::ColorImage::from_rgba_unmultiplied(size, &b.rgba);
         let img_d = egui::ColorImage::from_rgba_unmultiplied(size, &diff);
         match &mut self.textures {

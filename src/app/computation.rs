@@ -45,6 +45,24 @@ pub fn ui_wide(app: &mut LightLab, ui: &mut Ui) {
 /// explain.
 fn header(app: &mut LightLab, ui: &mut Ui) -> Option<Probe> {
     ui.heading("The computation at S");
+    if let Some(bug) = app.lens {
+        let (wrong, right) = bug.formulas();
+        egui::Frame::new()
+            .fill(egui::Color32::from_rgb(110, 25, 15))
+            .inner_margin(6.0)
+            .corner_radius(4.0)
+            .show(ui, |ui| {
+                ui.add(
+                    egui::Label::new(
+                        egui::RichText::new(format!(
+                            "The picture uses a mistake: {wrong}. The numbers below are the correct model: {right}."
+                        ))
+                        .color(egui::Color32::WHITE),
+                    )
+                    .wrap(),
+                );
+            });
+    }
     if hidden_for_quiz(app) {
         ui.label("The numbers at S appear once your answer is submitted.");
         return None;

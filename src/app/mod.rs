@@ -88,6 +88,41 @@ pub enum Command {
     ToggleCompare,
 }
 
+/// The size of an exported PNG.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ExportSize {
+    /// The viewport's image, as on screen.
+    #[default]
+    Viewport,
+    /// Twice the viewport's width and height (for print).
+    Double,
+    /// 1920 x 1080 (slides), the picture's aspect kept by the camera.
+    FullHd,
+    /// 1280 x 720.
+    Hd,
+}
+
+impl ExportSize {
+    /// Every choice, with its name in the File menu.
+    pub const ALL: [(ExportSize, &'static str); 4] = [
+        (ExportSize::Viewport, "as on screen"),
+        (ExportSize::Double, "2x the screen"),
+        (ExportSize::Hd, "1280 x 720"),
+        (ExportSize::FullHd, "1920 x 1080"),
+    ];
+
+    /// The size in pixels, for a viewport image of `viewport` pixels.
+    #[must_use]
+    pub fn pixels(self, viewport: (u32, u32)) -> (u32, u32) {
+        match self {
+            ExportSize::Viewport => viewport,
+            ExportSize::Double => (viewport.0.saturating_mul(2), viewport.1.saturating_mul(2)),
+            ExportSize::FullHd => (1920, 1080),
+            ExportSize::Hd => (1280, 720),
+        }
+    }
+}
+
 /// Which controls the current lesson step shows, highlights and locks.
 pub use crate::lesson::Controls as Gate;
 
@@ -151,6 +186,7 @@ pub struct LightLab {
     pub path_input: String,
     /// A short message in the status bar ("saved scene.toml").
     pub notice: String,
+    notice_seen: (String, std::time::Instant),
     worker: worker::Worker,
     texture: Option<egui::TextureHandle>,
     /// The last image handed to the texture: once egui has uploaded it
@@ -202,6 +238,8 @@ pub struct LightLab {
     pub presenter: bool,
     /// Which side panels are open (saved).
     pub panels: layout::PanelPrefs,
+    /// The size "Export PNG" writes.
+    pub export_size: ExportSize,
     saved_look: Option<(classroom::Theme, f32)>,
     /// The keyboard help overlay is open.
     pub help: bool,
@@ -292,6 +330,7 @@ impl LightLab {
             warnings: Vec::new(),
             path_input: String::new(),
             notice: String::new(),
+            notice_seen: (String::new(), std::time::Instant::now()),
             worker,
             texture: None,
             upload: None,
@@ -326,6 +365,7 @@ impl LightLab {
             theme: classroom::Theme::Dark,
             presenter: false,
             panels: layout::PanelPrefs::default(),
+            export_size: ExportSize::Viewport,
             saved_look: None,
             help: false,
             compare: None,
@@ -431,17 +471,45 @@ impl LightLab {
         }
     }
 
-    /// Writes the viewport image with the overlay as PNG: the same pixels as
-    /// `lightlab render --probe` at this size.
+    /// Writes the picture with the overlay as PNG, at the size chosen in
+    /// the File menu ([`LightLab::export_size`]): the viewport's own size
+    /// (the pixels on screen, the same as `lightlab render --probe` at this
+    /// size), or a size of its own, rendered afresh, with S found again by
+    /// its 3-D point and the overlay scaled to the image.
     pub fn export_png(&mut self, path: &Path) {
         let Some(frame) = &self.frame else {
             self.error = Some("nothing rendered yet".into());
             return;
         };
-        let rgba = self.composed_rgba(frame);
+        let size = self.export_size.pixels((frame.width, frame.height));
         let toml = io::scene_to_toml(&self.scene);
-        match io::png_scene::write(path, frame.width, frame.height, &rgba, &toml) {
-            Ok(()) => self.notice = format!("exported {}", path.display()),
+        let result = if size == (frame.width, frame.height) {
+            let rgba = self.composed_rgba(frame);
+            io::png_scene::write(path, frame.width, frame.height, &rgba, &toml)
+        } else {
+            let (w, h) = size;
+            let mut renderer = crate::render::Renderer::new(0);
+            let big = crate::render::quality::render_frame(&mut renderer, &self.scene, w, h);
+            let mut rgba = big.rgba.clone();
+            if self.normal_field {
+                let spacing = (h / 16).max(12);
+                crate::overlay::draw_normal_field(&mut rgba, w, h, &self.scene, spacing);
+            }
+            if let Some(sel) = self.selection {
+                let p = crate::lesson::probe_seen(
+                    &self.scene,
+                    (w, h),
+                    sel.anchor.map(glam::Vec3::from),
+                    [sel.u, sel.v],
+                );
+                crate::overlay::draw_probe(&mut rgba, w, h, &self.scene, &p, &self.overlay_options());
+            }
+            io::png_scene::write(path, w, h, &rgba, &toml)
+        };
+        match result {
+            Ok(()) => {
+                self.notice = format!("exported {} ({}x{})", path.display(), size.0, size.1);
+            }
             Err(e) => self.error = Some(e),
         }
     }
@@ -955,7 +1023,17 @@ impl LightLab {
                 self.worker.recycle(old);
             }
             self.frame_scene = Some(done.scene);
-            if let (Some((x, y)), Some(f)) = (self.pending_probe.take(), &self.frame) {
+            // `open --probe X,Y` names a pixel of the settled viewport
+            // image: wait for a frame of that size (the first frames may be
+            // of the window's size before it was laid out).
+            let settled = self
+                .frame
+                .as_ref()
+                .is_some_and(|f| (f.width, f.height) == self.viewport_px);
+            if settled
+                && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame)
+            {
+                self.pending_probe = None;
                 let (w, h) = (f.width, f.height);
                 self.select(Some(Selection::at(
                     (x.min(w - 1) as f32 + 0.5) / w as f32,
@@ -1182,6 +1260,18 @@ impl LightLab {
             {
                 self.save_to(&path);
             }
+            egui::ComboBox::from_label("PNG size")
+                .selected_text(
+                    ExportSize::ALL
+                        .iter()
+                        .find(|(s, _)| *s == self.export_size)
+                        .map_or("as on screen", |(_, n)| n),
+                )
+                .show_ui(ui, |ui| {
+                    for (s, name) in ExportSize::ALL {
+                        ui.selectable_value(&mut self.export_size, s, name);
+                    }
+                });
             if ui
                 .add_enabled(has_path, egui::Button::new("Export PNG"))
                 .on_hover_text("The viewport image with the vectors, as PNG (use a .png path)")
@@ -1251,18 +1341,36 @@ impl LightLab {
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
+        // A notice is news: it fades after a while instead of describing a
+        // state long gone.
+        if self.notice != self.notice_seen.0 {
+            self.notice_seen = (self.notice.clone(), std::time::Instant::now());
+        } else if !self.notice.is_empty() && self.notice_seen.1.elapsed().as_secs_f32() > 8.0 {
+            self.notice.clear();
+            self.notice_seen.0.clear();
+        }
         ui.horizontal(|ui| {
             match &self.frame {
                 Some(f) => {
+                    let r = &f.stats.rays;
+                    let recast = r.primary + r.shadow + r.reflection + r.refraction > 0;
+                    let rays = if recast {
+                        format!(
+                            "rays: {} primary, {} shadow, {} reflection, {} refraction",
+                            f.stats.rays.primary,
+                            f.stats.rays.shadow,
+                            f.stats.rays.reflection,
+                            f.stats.rays.refraction
+                        )
+                    } else {
+                        "re-shaded from the cached hits: no rays cast".to_string()
+                    };
                     ui.label(format!(
-                        "{}  |  {}x{} px  |  {} threads  |  rays: {} shadow, {} reflection, {} refraction",
+                        "{}  |  {}x{} px  |  {} threads  |  {rays}",
                         f.stats.summary(),
                         f.width,
                         f.height,
                         f.stats.threads,
-                        f.stats.rays.shadow,
-                        f.stats.rays.reflection,
-                        f.stats.rays.refraction
                     ));
                 }
                 None => {

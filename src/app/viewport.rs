@@ -258,6 +258,33 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             egui::FontId::proportional(13.0),
             Color32::WHITE,
         );
+        // The fourth quarter: what B changes, in words and numbers.
+        let q = Rect::from_min_max(
+            Pos2::new(parts[1].min.x, parts[2].min.y),
+            Pos2::new(parts[1].max.x, parts[2].max.y),
+        );
+        let mut lines = vec![
+            "B differs from A in:".to_string(),
+        ];
+        let diff = c.differences(&app.scene, 12);
+        if diff.is_empty() {
+            lines.push("  nothing yet: choose \"B (right)\" and edit".into());
+        } else {
+            lines.extend(diff.into_iter().map(|l| format!("  {l}")));
+        }
+        lines.push(String::new());
+        lines.push(format!(
+            "{:.1} % of the pixels differ; largest difference {} of 255",
+            c.changed_share * 100.0,
+            c.max_difference
+        ));
+        painter.text(
+            q.min + Vec2::new(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            lines.join("\n"),
+            egui::FontId::monospace(12.0),
+            Color32::WHITE,
+        );
     }
     let view = View::new(&app.scene.camera, full.0, full.1);
     let to_screen = |p: Vec3| -> Option<Pos2> {
@@ -265,6 +292,23 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
     };
     draw_light_glyphs(app, &painter, rect, full, ppp);
+    if let Some(bug) = app.lens {
+        // The picture says that it is wrong, on the picture itself.
+        let text = format!("misconception: {}", bug.describe());
+        let galley = painter.layout(
+            text,
+            egui::FontId::proportional(16.0),
+            Color32::from_rgb(255, 210, 200),
+            rect.width() - 16.0,
+        );
+        let at = rect.left_bottom() + Vec2::new(8.0, -galley.size().y - 10.0);
+        painter.rect_filled(
+            Rect::from_min_size(at - Vec2::splat(4.0), galley.size() + Vec2::splat(8.0)),
+            4.0,
+            Color32::from_rgba_unmultiplied(120, 20, 10, 220),
+        );
+        painter.galley(at, galley, Color32::WHITE);
+    }
 
     // A point in any of the images selects the same (u, v) in all of them.
     let to_uv = |p: Pos2| {

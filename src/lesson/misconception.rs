@@ -43,6 +43,29 @@ impl Misconception {
         Misconception::UnnormalizedL,
     ];
 
+    /// The wrong formula the lens shades with, and the right one, in the
+    /// lecture's notation.
+    #[must_use]
+    pub fn formulas(self) -> (&'static str, &'static str) {
+        match self {
+            Misconception::NoClampOfNDotL => (
+                "diffuse = kd·Is·Cd·(N·L)",
+                "diffuse = kd·Is·Cd·max(0, N·L)",
+            ),
+            Misconception::LPointsTheWrongWay => ("L = (S − P)/|S − P|", "L = (P − S)/|P − S|"),
+            Misconception::RPlusL => ("R = 2(N·L)N + L", "R = 2(N·L)N − L"),
+            Misconception::SpecularOnUnlitSide => (
+                "specular = ks·Is·Cs·max(0, R·V)^n, also where N·L ≤ 0",
+                "specular = 0 where N·L ≤ 0",
+            ),
+            Misconception::AmbientPerLight => (
+                "I = Σ over every light (ka·Ia·Cd + …)",
+                "I = ka·Ia·Cd (once) + Σ (diffuse + specular)",
+            ),
+            Misconception::UnnormalizedL => ("L = P − S", "L = (P − S)/|P − S|"),
+        }
+    }
+
     /// The mistake in words.
     #[must_use]
     pub fn describe(self) -> &'static str {

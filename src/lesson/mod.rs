@@ -237,21 +237,24 @@ pub fn holds(
             path::get(start, &c.quantity)? != v
         }
     };
-    let want = match &c.check {
-        Check::Equals(w) => format!("= {w}"),
-        Check::Below(x) => format!("< {x}"),
-        Check::Above(x) => format!("> {x}"),
-        Check::Changed => "changed".into(),
-    };
-    let shown = match v {
+    let words = |v: &Value| match v {
         Value::Num(x) => format!("{x:.4}"),
-        other => other.to_string(),
+        Value::Bool(true) => "yes".into(),
+        Value::Bool(false) => "no".into(),
+        Value::Text(t) => t.clone(),
+    };
+    let want = match &c.check {
+        Check::Equals(w) => format!("should be {}", words(w)),
+        Check::Below(x) => format!("should be below {x}"),
+        Check::Above(x) => format!("should be above {x}"),
+        Check::Changed => "should change".into(),
     };
     Ok((
         ok,
         format!(
-            "{} {want}: now {shown} {}",
-            c.quantity,
+            "{} {want}: now {} {}",
+            path::describe(&c.quantity),
+            words(&v),
             if ok { "- yes" } else { "- not yet" }
         ),
     ))
@@ -322,7 +325,8 @@ impl Step {
             let ok = path::same(&self.scene, now, u)?;
             done &= ok;
             report.push(format!(
-                "{u} unchanged: {}",
+                "{} unchanged: {}",
+                path::describe(u),
                 if ok { "yes" } else { "no (put it back)" }
             ));
         }

@@ -279,6 +279,69 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
     }
 }
 
+/// A value's name in the lecture's words, for task feedback:
+/// `probe.color` is "I at S (its largest channel)", `lights[1].enabled`
+/// "light 1 is on", `materials.red.ks` "ks of the material red". Names it
+/// does not know are returned as they are.
+#[must_use]
+pub fn describe(path: &str) -> String {
+    let Ok(segs) = segments(path) else {
+        return path.to_string();
+    };
+    let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
+    let light = |k: usize| segs.get(k).and_then(|s| s.1).map_or(String::new(), |i| i.to_string());
+    let channel = |c: &str| match c {
+        "r" | "x" => "red",
+        "g" | "y" => "green",
+        "b" | "z" => "blue",
+        _ => "",
+    };
+    let coord = |c: &str| match c {
+        "x" | "y" | "z" => c.to_string(),
+        other => other.to_string(),
+    };
+    match names.as_slice() {
+        ["probe", "hit"] => "S is on a surface".into(),
+        ["probe", "ambient"] => "the ambient term ka·Ia·Cd at S".into(),
+        ["probe", "diffuse"] => "the diffuse term at S (summed over the lights)".into(),
+        ["probe", "specular"] => "the specular term at S (summed over the lights)".into(),
+        ["probe", "color"] => "I at S (its largest channel)".into(),
+        ["probe", "display"] => "the byte on screen at S (its largest channel)".into(),
+        ["probe", "lights", field] => {
+            let i = light(1);
+            match *field {
+                "n_dot_l" => format!("N·L for light {i} (before clamping)"),
+                "r_dot_v" => format!("R·V for light {i} (before clamping)"),
+                "cos_theta" => format!("cos θ = max(0, N·L) for light {i}"),
+                "cos_phi" => format!("cos φ = max(0, R·V) for light {i}"),
+                "diffuse" => format!("the diffuse term of light {i}"),
+                "specular" => format!("the specular term of light {i}"),
+                "shadowed" => format!("S is in the shadow of light {i}"),
+                other => format!("{other} of light {i}"),
+            }
+        }
+        ["lights", "enabled"] => format!("light {} is on", light(0)),
+        ["lights", "intensity"] => format!("the intensity of light {}", light(0)),
+        ["lights", "color", c] => format!("the {} of light {}'s colour", channel(c), light(0)),
+        ["lights", "position", c] => format!("the {} of light {}'s position P", coord(c), light(0)),
+        ["lights", "direction", c] => format!("the {} of light {}'s direction", coord(c), light(0)),
+        ["lights", field] => format!("the {field} of light {}", light(0)),
+        ["materials", m, "color", c] => format!("the {} of Cd of the material {m}", channel(c)),
+        ["materials", m, "specular", c] => format!("the {} of Cs of the material {m}", channel(c)),
+        ["materials", m, field] => format!("{field} of the material {m}"),
+        ["render", "terms", t] => format!("the {t} term is on"),
+        ["render", "model"] => "the specular model".into(),
+        ["render", "shading"] => "the shading (flat, Gouraud or Phong)".into(),
+        ["quality", "samples"] => "samples per pixel".into(),
+        ["quality", "arithmetic"] => "the arithmetic (f32 or f64)".into(),
+        ["effects", "max_depth"] => "the reflection/refraction depth".into(),
+        ["effects", "shadows"] => "shadows are on".into(),
+        ["camera", "eye", c] => format!("the {} of the eye Q", coord(c)),
+        ["normals", "flip"] => "the normals are flipped".into(),
+        _ => path.to_string(),
+    }
+}
+
 /// True when the part of the scene named by `prefix` (e.g. `lights`,
 /// `lights[1]`, `camera`, `materials`, `materials.red`, or any value name)
 /// is the same in `a` and `b`.

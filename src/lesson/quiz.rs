@@ -377,7 +377,15 @@ fn light_struct(rng: &mut Rng, number: usize) -> Question {
         choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
         answer: Answer::Choice(kind),
         asked: None,
-        solution: format!("It is a {} light: {why}.", LIGHT_TYPES[kind]),
+        solution: format!(
+            "It is {} {} light: {why}.",
+            if LIGHT_TYPES[kind].starts_with(['a', 'e', 'i', 'o', 'u']) {
+                "an"
+            } else {
+                "a"
+            },
+            LIGHT_TYPES[kind]
+        ),
         probe: None,
     }
 }
