@@ -3,7 +3,7 @@
 #
 #   benches/app-drag.sh X Y DX DY [STEPS] [SPACING_S] [WINDOW_W WINDOW_H]
 #
-# Opens the default scene with LIGHTLAB_FRAME_LOG=1, sizes the window (default
+# Opens $SCENE (default: the default scene) with LIGHTLAB_FRAME_LOG=1, sizes the window (default
 # 2150x832: a 1283x720 viewport), presses the mouse at (X, Y) and sweeps it
 # back and forth over (X +- DX, Y +- DY): STEPS moves (default 360), SPACING_S
 # seconds apart (default 0.008), all sent by ONE xdotool process (a process
@@ -20,8 +20,9 @@ set -eu
 X=$1 Y=$2 DX=$3 DY=$4
 STEPS=${5:-360} SP=${6:-0.008} WW=${7:-2150} WH=${8:-832}
 BIN=${BIN:-./target/release/lightlab}
+SCENE=${SCENE:-assets/scenes/default.toml}
 LOG=$(mktemp)
-LIGHTLAB_FRAME_LOG=1 "$BIN" open assets/scenes/default.toml 2>"$LOG" &
+LIGHTLAB_FRAME_LOG=1 "$BIN" open "$SCENE" 2>"$LOG" &
 APP=$!
 WIN=$(xdotool search --sync --name "Light Lab" | head -n 1)
 xdotool windowmove "$WIN" 0 0 windowsize "$WIN" "$WW" "$WH"
@@ -46,12 +47,13 @@ echo "page faults during the drag: $(($(awk '{print $10}' /proc/$APP/stat) - FAU
 kill "$APP"
 tail -n +"$((START + 1))" "$LOG" | awk '
   /^ui / { t[nu++] = $2; cpu[nc++] = $6 }
-  /^frame / { f[nf++] = $2; ms[nm++] = $(NF - 1); size = $4 }
+  /^frame / { f[nf++] = $2; ms[nm++] = $(NF - 1); size = $4; sizes[$4]++ }
   function med(a, n,   i, j, v, b) { for (i = 0; i < n; i++) b[i] = a[i]
     for (i = 1; i < n; i++) { v = b[i]; for (j = i - 1; j >= 0 && b[j] > v; j--) b[j + 1] = b[j]; b[j + 1] = v }
     return n ? b[int(n / 2)] : 0 }
   END {
     if (nu > 1) printf "window: %d frames, %.1f a second; CPU per frame (median) %.1f ms\n", nu, (nu - 1) / (t[nu - 1] - t[0]), med(cpu, nc)
     if (nf > 1) printf "renderer: %d frames delivered, %.1f a second; render time (median) %.1f ms; last size %s\n", nf, (nf - 1) / (f[nf - 1] - f[0]), med(ms, nm), size
+    printf "resolutions:"; for (s in sizes) printf " %s x%d", s, sizes[s]; printf "\n"
   }'
 rm -f "$LOG"

@@ -331,7 +331,7 @@ pub fn layout_probe(
         } else {
             p1
         };
-        let dir = (p1 - p0).normalize_or(Vec2::new(0.7071, -0.7071));
+        let dir = (p1 - p0).normalize_or(Vec2::new(1.0, -1.0).normalize());
         let side = Vec2::new(-dir.y, dir.x);
         let free = |b: &Box2| {
             b.inside(&bounds)

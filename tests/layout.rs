@@ -417,3 +417,26 @@ fn no_two_overlay_labels_overlap_on_any_preset() {
         }
     }
 }
+
+// Presets framed for the classroom's screens.
+
+#[test]
+fn every_object_of_every_preset_is_in_view_at_4_3_and_16_9() {
+    for (name, path) in presets() {
+        let scene = crate::util::load(&path);
+        for (w, h) in [(160u32, 120u32), (192, 108)] {
+            let mut seen = vec![false; scene.objects.len()];
+            for y in 0..h {
+                for x in 0..w {
+                    let p = lightlab::probe::probe(&scene, w, h, x, y);
+                    if let Some(o) = p.object {
+                        seen[o] = true;
+                    }
+                }
+            }
+            for (i, s) in seen.iter().enumerate() {
+                assert!(*s, "{name} at {w}x{h}: object {i} is out of the picture");
+            }
+        }
+    }
+}

@@ -92,6 +92,107 @@ fn header(app: &mut LightLab, ui: &mut Ui) -> Option<Probe> {
     Some(p)
 }
 
+/// The vectors at S in 3-D: the tangent plane, N, L, V and R (or H),
+/// drawn from a viewpoint of their own that the student turns by dragging
+/// (independent of the scene's camera, so V is not a dot), with theta and
+/// phi written beside.
+pub fn vector_view(app: &mut LightLab, ui: &mut Ui, p: &Probe, k: usize) {
+    let (Some(n), Some(v)) = (p.normal, p.view) else {
+        return;
+    };
+    let Some(l) = p.lights.get(k) else {
+        return;
+    };
+    let n = Vec3::from(n);
+    let size = Vec2::new(ui.available_width().min(360.0), 200.0);
+    let (resp, painter) = ui.allocate_painter(size, egui::Sense::drag());
+    let rect = resp.rect;
+    if resp.dragged() {
+        let d = resp.drag_delta();
+        app.vector_view.0 += d.x * 0.01;
+        app.vector_view.1 = (app.vector_view.1 + d.y * 0.01).clamp(-1.4, 1.4);
+    }
+    let (yaw, pitch) = app.vector_view;
+    painter.rect_filled(rect, 4.0, Color32::from_gray(24));
+    // A frame at S: N up, t along L's tangential part, b = N x t.
+    let lv = Vec3::from(l.l);
+    let t = (lv - n * n.dot(lv))
+        .try_normalize()
+        .or_else(|| n.any_orthonormal_vector().try_normalize())
+        .unwrap_or(Vec3::X);
+    let b = n.cross(t);
+    // Local coordinates (t, n, b), turned by yaw about N and tilted by
+    // pitch, projected orthographically.
+    let local = |a: Vec3| Vec3::new(a.dot(t), a.dot(n), a.dot(b));
+    let turn = glam::Quat::from_rotation_x(pitch) * glam::Quat::from_rotation_y(yaw);
+    let o = Pos2::new(rect.center().x, rect.max.y - 60.0);
+    let len = (rect.height() - 80.0).min(rect.width() * 0.4);
+    let to2 = |a: Vec3| {
+        let r = turn * local(a);
+        o + Vec2::new(r.x, -r.y) * len
+    };
+    // The tangent plane: a square around S.
+    let corners = [t + b, t - b, -t - b, -t + b].map(|c| to2(c * 0.9));
+    painter.add(egui::Shape::convex_polygon(
+        corners.to_vec(),
+        Color32::from_rgba_unmultiplied(120, 120, 120, 60),
+        Stroke::new(1.0, Color32::from_gray(140)),
+    ));
+    let blinn = p.model == Model::Blinn;
+    let second = if blinn {
+        ("H", l.h.map_or(n, Vec3::from))
+    } else {
+        ("R", Vec3::from(l.r))
+    };
+    let items = [
+        ("N", n, Color32::from_rgb(86, 180, 233)),
+        ("L", lv, Color32::from_rgb(240, 228, 66)),
+        (second.0, second.1, Color32::from_rgb(0, 158, 115)),
+        ("V", Vec3::from(v), Color32::from_rgb(230, 159, 0)),
+    ];
+    let mut labels: Vec<Pos2> = Vec::new();
+    for (name, a, c) in items {
+        let end = to2(a);
+        painter.arrow(o, end - o, Stroke::new(2.5, c));
+        let d = (end - o).normalized();
+        let d = if d.is_finite() {
+            d
+        } else {
+            Vec2::new(0.0, -1.0)
+        };
+        let mut at = end + d * 12.0;
+        for k in 1u32..8 {
+            if labels.iter().all(|q| q.distance(at) > 16.0) {
+                break;
+            }
+            let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
+            at = end + d * 12.0 + Vec2::new(-d.y, d.x) * (sign * 9.0 * k.div_ceil(2) as f32);
+        }
+        labels.push(at);
+        painter.text(
+            at,
+            egui::Align2::CENTER_CENTER,
+            name,
+            egui::FontId::proportional(15.0),
+            c,
+        );
+    }
+    let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
+    let phi_dot = if blinn { l.n_dot_h } else { l.r_dot_v };
+    let phi = phi_dot.clamp(-1.0, 1.0).acos().to_degrees();
+    painter.text(
+        rect.min + Vec2::new(6.0, 4.0),
+        egui::Align2::LEFT_TOP,
+        format!(
+            "θ (N to L) = {theta:.1}°   φ ({} to {}) = {phi:.1}°   drag to turn",
+            if blinn { "N" } else { "R" },
+            if blinn { "H" } else { "V" }
+        ),
+        egui::FontId::proportional(11.0),
+        Color32::LIGHT_GRAY,
+    );
+}
+
 /// The plane-of-incidence figure, with the choice of light.
 fn incidence(app: &mut LightLab, ui: &mut Ui, p: &Probe) {
     ui.label("Plane of incidence");
@@ -104,6 +205,8 @@ fn incidence(app: &mut LightLab, ui: &mut Ui, p: &Probe) {
     }
     let k = app.diagram_light.min(p.lights.len() - 1);
     diagram(ui, p, k);
+    ui.label("The vectors at S in 3-D");
+    vector_view(app, ui, p, k);
 }
 
 /// One term of the printed sum: what it is, the lecture's product with the
@@ -245,8 +348,8 @@ pub fn sum(p: &Probe) -> Sum {
     }
     let mut total = [0.0f32; 3];
     for part in &parts {
-        for c in 0..3 {
-            total[c] += part.value[c];
+        for (t, v) in total.iter_mut().zip(part.value) {
+            *t += v;
         }
     }
     let display = if p.gouraud.is_some() {
@@ -479,13 +582,34 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
         ),
         ("V", vv, Color32::from_rgb(230, 159, 0)),
     ];
+    let mut labels: Vec<Pos2> = Vec::new();
     for (name, a, c) in arrows {
         let d = flat(a);
         let end = o + d * len;
         let style = if name == "R" || name == "H" { 2.0 } else { 3.0 };
-        painter.arrow(o, end - o, Stroke::new(style, c));
+        if name == "V" {
+            // V is projected into the plane: dashed, and shorter by its
+            // out-of-plane part (so it never lies on top of N).
+            let shapes = egui::Shape::dashed_line(&[o, end], Stroke::new(2.0, c), 6.0, 4.0);
+            painter.extend(shapes);
+            painter.arrow(end - d * 10.0, d * 10.0, Stroke::new(2.0, c));
+        } else {
+            painter.arrow(o, end - o, Stroke::new(style, c));
+        }
+        // Labels kept apart: one that would sit on an earlier one moves
+        // sideways until it is free.
+        let mut at = end + d * 12.0;
+        let side = Vec2::new(-d.y, d.x);
+        for k in 1u32..8 {
+            if labels.iter().all(|q| q.distance(at) > 16.0) {
+                break;
+            }
+            let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
+            at = end + d * 12.0 + side * (sign * 9.0 * k.div_ceil(2) as f32);
+        }
+        labels.push(at);
         painter.text(
-            end + d * 12.0,
+            at,
             egui::Align2::CENTER_CENTER,
             name,
             egui::FontId::proportional(16.0),

@@ -185,7 +185,8 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                 .and_then(|i| names.get(i).cloned())
                 .unwrap_or_else(|| "choose a lesson".into()),
         )
-        .width(240.0)
+        .width((ui.available_width() - 70.0).max(100.0))
+        .truncate()
         .show_ui(ui, |ui| {
             for (i, n) in names.iter().enumerate() {
                 if ui.selectable_label(current == Some(i), n).clicked() {

@@ -240,6 +240,8 @@ pub struct LightLab {
     pub panels: layout::PanelPrefs,
     /// The size "Export PNG" writes.
     pub export_size: ExportSize,
+    /// The 3-D vector view's viewpoint: (yaw, pitch) in radians.
+    pub vector_view: (f32, f32),
     saved_look: Option<(classroom::Theme, f32)>,
     /// The keyboard help overlay is open.
     pub help: bool,
@@ -366,6 +368,7 @@ impl LightLab {
             presenter: false,
             panels: layout::PanelPrefs::default(),
             export_size: ExportSize::Viewport,
+            vector_view: (0.6, 0.35),
             saved_look: None,
             help: false,
             compare: None,
@@ -502,7 +505,14 @@ impl LightLab {
                     sel.anchor.map(glam::Vec3::from),
                     [sel.u, sel.v],
                 );
-                crate::overlay::draw_probe(&mut rgba, w, h, &self.scene, &p, &self.overlay_options());
+                crate::overlay::draw_probe(
+                    &mut rgba,
+                    w,
+                    h,
+                    &self.scene,
+                    &p,
+                    &self.overlay_options(),
+                );
             }
             io::png_scene::write(path, w, h, &rgba, &toml)
         };
@@ -1030,9 +1040,7 @@ impl LightLab {
                 .frame
                 .as_ref()
                 .is_some_and(|f| (f.width, f.height) == self.viewport_px);
-            if settled
-                && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame)
-            {
+            if settled && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame) {
                 self.pending_probe = None;
                 let (w, h) = (f.width, f.height);
                 self.select(Some(Selection::at(
@@ -1145,10 +1153,10 @@ impl LightLab {
             ui.menu_button("View", |ui| classroom::look_controls(self, ui));
             ui.separator();
             let (left, right) = self.panels_open();
-            let left_name = if self.mode == Mode::Explore {
-                "Controls"
-            } else {
-                "Lesson"
+            let left_name = match self.mode {
+                Mode::Explore => "Controls",
+                Mode::Lesson => "Lesson",
+                Mode::Quiz => "Quiz",
             };
             if ui
                 .selectable_label(left, left_name)

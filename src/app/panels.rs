@@ -209,6 +209,8 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     if app.scene.materials.len() > 1 {
         let names: Vec<String> = app.scene.materials.iter().map(|m| m.name.clone()).collect();
         egui::ComboBox::from_label("Material to edit")
+            .width((ui.available_width() - 120.0).max(80.0))
+            .truncate()
             .selected_text(names[app.material].clone())
             .show_ui(ui, |ui| {
                 for (i, n) in names.iter().enumerate() {

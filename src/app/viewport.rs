@@ -34,7 +34,7 @@ pub enum Drag {
 }
 
 /// Viewport state between frames.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ViewState {
     /// The drag in progress.
     pub drag: Drag,
@@ -48,6 +48,19 @@ pub struct ViewState {
     /// (one of [`SCALES`]), kept from one frame of a drag to the next so
     /// that the re-shade cache of that size is used again.
     pub scale: f64,
+    /// The latest frame received.
+    pub last: Option<Measured>,
+    /// Frames received so far.
+    pub frames: u64,
+    /// The frame count when the scale was last decided.
+    pub reacted: u64,
+    /// A drag is being steered (its first frame has been sized).
+    pub steering: bool,
+    /// The (pixels, milliseconds) of this drag's frames that recast.
+    pub history: Vec<(f64, f64)>,
+    /// An edit of this scene casts rays again (reflection and refraction
+    /// are traced per frame), set by the app from the scene.
+    pub edits_recast: bool,
 }
 
 /// The frame time an interaction aims at (about 30 frames per second
@@ -78,6 +91,79 @@ impl ViewState {
         } else {
             now
         };
+        self.last = Some(Measured { ms, recast });
+        self.frames += 1;
+        if recast && self.steering {
+            if self.history.len() == 16 {
+                self.history.remove(0);
+            }
+            self.history.push((pixels, ms));
+        }
+    }
+
+    /// The next scale of a camera or light drag, from the frames of this
+    /// drag so far: their times fitted by `ms = a + b * pixels` (a fixed
+    /// cost per frame and a cost per pixel), once two sizes have been
+    /// measured; before that, over the budget scales down in proportion
+    /// and well under it tries one step up. Going up needs a predicted
+    /// time within 85 % of the budget, so that the size does not swing
+    /// between two neighbours.
+    fn steer(&self, full_px: f64) -> f64 {
+        let current = if self.scale > 0.0 { self.scale } else { 1.0 };
+        let Some(&(_, last_ms)) = self.history.last() else {
+            return current;
+        };
+        let n = self.history.len() as f64;
+        let mx = self.history.iter().map(|h| h.0).sum::<f64>() / n;
+        let my = self.history.iter().map(|h| h.1).sum::<f64>() / n;
+        let var = self.history.iter().map(|h| (h.0 - mx).powi(2)).sum::<f64>();
+        let cov = self
+            .history
+            .iter()
+            .map(|h| (h.0 - mx) * (h.1 - my))
+            .sum::<f64>();
+        let sizes_differ = var > 1e-9 * mx * mx;
+        if sizes_differ && cov > 0.0 {
+            let b = cov / var;
+            let a = (my - b * mx).max(0.0);
+            let time = |k: f64| a + b * full_px * k * k;
+            let best = SCALES
+                .iter()
+                .copied()
+                .find(|&k| {
+                    let limit = if k > current { 0.85 } else { 1.0 };
+                    time(k) <= FRAME_BUDGET_MS * limit
+                })
+                .unwrap_or(SCALES[SCALES.len() - 1]);
+            // Up by one step at a time.
+            return if best > current {
+                SCALES
+                    .iter()
+                    .copied()
+                    .filter(|&s| s > current)
+                    .fold(f64::INFINITY, f64::min)
+                    .min(best)
+            } else {
+                best
+            };
+        }
+        if last_ms > FRAME_BUDGET_MS {
+            let shrink = (FRAME_BUDGET_MS / last_ms).sqrt() * current;
+            SCALES
+                .iter()
+                .copied()
+                .find(|&s| s <= shrink)
+                .unwrap_or(SCALES[SCALES.len() - 1])
+        } else if last_ms < FRAME_BUDGET_MS * 0.5 {
+            SCALES
+                .iter()
+                .copied()
+                .filter(|&s| s > current)
+                .fold(f64::INFINITY, f64::min)
+                .min(1.0)
+        } else {
+            current
+        }
     }
 
     /// Forgets the measurements (another scene: another cost).
@@ -85,15 +171,23 @@ impl ViewState {
         self.recast_ms_per_pixel = 0.0;
         self.edit_ms_per_pixel = 0.0;
         self.scale = 1.0;
+        self.last = None;
     }
 
     /// The size to render at while something moves (`moving`: a camera or
     /// light drag recasts every frame; `editing`: a slider drag re-shades),
     /// given the full size. At rest: the full size.
     ///
-    /// The largest of [`SCALES`] whose predicted time (from the measured
-    /// cost per pixel of that kind of frame) fits [`FRAME_BUDGET_MS`];
-    /// never a full-resolution first frame that is predicted to be slow.
+    /// The first frame of a drag takes the largest of [`SCALES`] whose
+    /// predicted time (the measured cost per pixel of that kind of frame,
+    /// times its pixels) fits [`FRAME_BUDGET_MS`]: never a full-resolution
+    /// first frame that is predicted to be slow. A slider drag keeps that
+    /// size (its frames re-shade from the cache of that size). In a camera
+    /// or light drag, where every frame recasts, each frame that arrives
+    /// steers the next: over the budget, down to the scale predicted to
+    /// fit; under 60 % of it, one step up (a frame's cost is not
+    /// proportional to its pixels when a fixed cost per frame dominates, so
+    /// the prediction alone would stay too low).
     #[must_use]
     pub fn interactive_size(
         &mut self,
@@ -103,30 +197,46 @@ impl ViewState {
     ) -> (u32, u32) {
         if !moving && !editing {
             self.scale = 1.0;
+            self.steering = false;
             return full;
         }
-        let mpp = if moving || self.edit_ms_per_pixel <= 0.0 {
+        let mpp = if moving {
+            self.recast_ms_per_pixel
+        } else if self.edit_ms_per_pixel > 0.0 {
+            self.edit_ms_per_pixel
+        } else if self.edits_recast {
+            // No edit measured yet, and the scene's edits trace secondary
+            // rays again: as dear as a frame that recasts.
             self.recast_ms_per_pixel
         } else {
-            self.edit_ms_per_pixel
+            // No edit measured yet: an edit only re-shades the cached hits
+            // (try the full size; the measurement follows).
+            0.0
         };
         let px = f64::from(full.0) * f64::from(full.1);
         let fits = |k: f64| mpp * px * k * k <= FRAME_BUDGET_MS;
-        let k = SCALES
+        let predicted = SCALES
             .iter()
             .copied()
             .find(|&k| fits(k))
             .unwrap_or(SCALES[SCALES.len() - 1]);
-        // Up again only by one step at a time (no flicker between sizes).
-        let current = if self.scale > 0.0 { self.scale } else { 1.0 };
-        let k = if k > current {
-            SCALES
-                .iter()
-                .copied()
-                .filter(|&s| s > current)
-                .fold(k, f64::min)
+        let k = if !self.steering {
+            // The drag's first frame.
+            self.steering = true;
+            self.reacted = self.frames;
+            self.history.clear();
+            predicted
+        } else if editing && !moving {
+            // A slider drag keeps the size it started with: every frame of
+            // one size re-shades from the cache that size's first frame
+            // made, while a new size would cast every ray again.
+            self.scale
+        } else if self.frames != self.reacted {
+            // A frame of the drag has arrived since the last decision.
+            self.reacted = self.frames;
+            self.steer(px)
         } else {
-            k
+            self.scale
         };
         self.scale = k;
         (
@@ -134,6 +244,15 @@ impl ViewState {
             ((f64::from(full.1) * k).round() as u32).max(1),
         )
     }
+}
+
+/// The latest frame's cost, for steering the resolution of a drag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// Its render time.
+    pub ms: f64,
+    /// Whether it cast primary rays.
+    pub recast: bool,
 }
 
 /// Draws the viewport and handles its input.
@@ -213,6 +332,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // that keeps the frame within budget; at rest, the full size.
     let moving = matches!(app.view_state.drag, Drag::Orbit | Drag::Light(_));
     let editing = app.editing();
+    if (moving || editing) && !app.view_state.steering {
+        app.view_state.edits_recast = crate::render::Plan::for_scene(&app.scene).secondary;
+    }
     app.viewport_px = app
         .view_state
         .interactive_size(full_wanted, moving, editing);
@@ -263,9 +385,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             Pos2::new(parts[1].min.x, parts[2].min.y),
             Pos2::new(parts[1].max.x, parts[2].max.y),
         );
-        let mut lines = vec![
-            "B differs from A in:".to_string(),
-        ];
+        let mut lines = vec!["B differs from A in:".to_string()];
         let diff = c.differences(&app.scene, 12);
         if diff.is_empty() {
             lines.push("  nothing yet: choose \"B (right)\" and edit".into());

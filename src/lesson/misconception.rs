@@ -48,10 +48,9 @@ impl Misconception {
     #[must_use]
     pub fn formulas(self) -> (&'static str, &'static str) {
         match self {
-            Misconception::NoClampOfNDotL => (
-                "diffuse = kd·Is·Cd·(N·L)",
-                "diffuse = kd·Is·Cd·max(0, N·L)",
-            ),
+            Misconception::NoClampOfNDotL => {
+                ("diffuse = kd·Is·Cd·(N·L)", "diffuse = kd·Is·Cd·max(0, N·L)")
+            }
             Misconception::LPointsTheWrongWay => ("L = (S − P)/|S − P|", "L = (P − S)/|P − S|"),
             Misconception::RPlusL => ("R = 2(N·L)N + L", "R = 2(N·L)N − L"),
             Misconception::SpecularOnUnlitSide => (

@@ -289,7 +289,11 @@ pub fn describe(path: &str) -> String {
         return path.to_string();
     };
     let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
-    let light = |k: usize| segs.get(k).and_then(|s| s.1).map_or(String::new(), |i| i.to_string());
+    let light = |k: usize| {
+        segs.get(k)
+            .and_then(|s| s.1)
+            .map_or(String::new(), |i| i.to_string())
+    };
     let channel = |c: &str| match c {
         "r" | "x" => "red",
         "g" | "y" => "green",
