@@ -5,7 +5,7 @@
 use crate::util::presets;
 use egui::{Key, Modifiers, Vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use lightlab::app::{LightLab, Mode, layout};
 use lightlab::overlay::{self, OverlayOptions};
 
@@ -436,6 +436,219 @@ fn every_object_of_every_preset_is_in_view_at_4_3_and_16_9() {
             }
             for (i, s) in seen.iter().enumerate() {
                 assert!(*s, "{name} at {w}x{h}: object {i} is out of the picture");
+            }
+        }
+    }
+}
+
+// Interactive on every preset: the resolution of a drag.
+
+#[test]
+fn a_drag_predicted_slow_never_starts_at_full_resolution() {
+    use lightlab::app::viewport::{FRAME_BUDGET_MS, ViewState};
+    let mut v = ViewState::default();
+    let full = (1000u32, 750u32);
+    // A recast of the full frame took 200 ms.
+    v.measured(200.0, 750_000.0, true);
+    let first = v.interactive_size(full, true, false);
+    assert!(first.0 < full.0, "first orbit frame {first:?}");
+    let k = f64::from(first.0) / f64::from(full.0);
+    assert!(200.0 * k * k <= FRAME_BUDGET_MS * 1.01, "scale {k}");
+    // At rest: the full size again.
+    assert_eq!(v.interactive_size(full, false, false), full);
+}
+
+#[test]
+fn a_slider_drag_keeps_its_size_and_a_cheap_reshade_keeps_full_resolution() {
+    use lightlab::app::viewport::ViewState;
+    let full = (1000u32, 750u32);
+    // The scene's edits only re-shade: the first slider frame is full size.
+    let mut v = ViewState::default();
+    v.measured(200.0, 750_000.0, true);
+    assert_eq!(v.interactive_size(full, false, true), full);
+    // Its edits trace reflections again: as dear as a recast, so smaller,
+    // and the size stays while the slider moves.
+    let mut v = ViewState {
+        edits_recast: true,
+        ..ViewState::default()
+    };
+    v.measured(200.0, 750_000.0, true);
+    let first = v.interactive_size(full, false, true);
+    assert!(first.0 < full.0);
+    for _ in 0..5 {
+        v.measured(3.0, f64::from(first.0 * first.1), false);
+        assert_eq!(v.interactive_size(full, false, true), first);
+    }
+}
+
+#[test]
+fn an_orbit_dominated_by_a_fixed_cost_still_climbs_to_what_the_budget_allows() {
+    use lightlab::app::viewport::{FRAME_BUDGET_MS, SCALES, ViewState};
+    // ms = 10 + 2e-5 * pixels: the smallest size costs almost as much as a
+    // larger one, which a per-pixel prediction alone would never try.
+    let cost = |w: u32, h: u32| 10.0 + 2e-5 * f64::from(w) * f64::from(h);
+    let full = (1000u32, 750u32);
+    let mut v = ViewState::default();
+    v.measured(cost(1000, 750), 750_000.0, true);
+    let mut size = v.interactive_size(full, true, false);
+    for _ in 0..30 {
+        v.measured(cost(size.0, size.1), f64::from(size.0 * size.1), true);
+        size = v.interactive_size(full, true, false);
+    }
+    let t = cost(size.0, size.1);
+    assert!(t <= FRAME_BUDGET_MS, "settled at {size:?}: {t} ms");
+    // And the next step up would not fit.
+    let k = f64::from(size.0) / f64::from(full.0);
+    if let Some(up) = SCALES
+        .iter()
+        .copied()
+        .filter(|&s| s > k + 1e-3)
+        .reduce(f64::min)
+    {
+        let t_up = 10.0 + 2e-5 * 750_000.0 * up * up;
+        assert!(
+            t_up > FRAME_BUDGET_MS * 0.85,
+            "could have used scale {up} ({t_up} ms)"
+        );
+    }
+}
+
+// The smaller classroom items.
+
+#[test]
+fn a_new_point_light_is_in_view_and_its_bulb_can_be_grabbed() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let n = h.state().scene.lights.len();
+    h.get_by_label("+ point").click();
+    h.run();
+    let app = h.state();
+    assert_eq!(app.scene.lights.len(), n + 1);
+    let lightlab::scene::LightKind::Point { position, .. } = app.scene.lights[n].kind else {
+        panic!("a point light");
+    };
+    let (w, hh) = app.probe_size();
+    assert!(
+        lightlab::probe::pixel_of(&app.scene, w, hh, position).is_some(),
+        "the new bulb is in the picture"
+    );
+    let marks = overlay::light_marks(&app.scene, w, hh, 1.0);
+    assert!(marks.iter().any(|m| m.index == n && !m.off_screen));
+}
+
+#[test]
+fn the_material_panel_follows_the_clicked_object() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let r = h.state().viewport_rect;
+    // The floor, near the bottom of the picture.
+    crate::app::click_at(
+        &mut h,
+        r.center_bottom() + Vec2::new(0.0, -r.height() * 0.05),
+    );
+    let app = h.state();
+    let name = app
+        .probe
+        .as_ref()
+        .and_then(|p| p.material.clone())
+        .expect("a hit");
+    assert_eq!(app.scene.materials[app.material].name, name);
+    assert_eq!(name, "floor");
+    crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
+    let app = h.state();
+    assert_eq!(app.scene.materials[app.material].name, "red");
+}
+
+#[test]
+fn the_azimuth_slider_stays_where_it_is_put_at_minus_180() {
+    let mut h = harness_at(Vec2::new(1280.0, 1400.0));
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "Light 1 azimuth °")
+        .set_value_accesskit(-180.0);
+    h.run();
+    h.run();
+    let node = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Light 1 azimuth °");
+    let v = node.accesskit_node().numeric_value().expect("a value");
+    assert!((v + 180.0).abs() < 1e-3, "the slider shows {v}");
+}
+
+#[test]
+fn the_status_bar_says_when_a_frame_cast_no_rays() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
+        .set_value_accesskit(0.6);
+    h.run();
+    h.run();
+    h.get_by_label_contains("re-shaded from the cached hits: no rays cast");
+    // A notice fades instead of describing a state long gone: it is news.
+    h.state_mut().notice = "saved x.toml".into();
+    h.run();
+    h.get_by_label_contains("saved x.toml");
+}
+
+#[test]
+fn open_probe_selects_exactly_the_pixel_given() {
+    // As `lightlab open FILE --probe 280,230` asks it, before the first frame.
+    let mut app = LightLab::new_synchronous(LightLab::default_scene());
+    app.pending_probe = Some((280, 230));
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
+    h.run();
+    h.run();
+    let p = h.state().probe.clone().expect("selected");
+    assert_eq!(p.pixel, [280, 230]);
+    assert_eq!(
+        p.size[0],
+        h.state().viewport_px.0,
+        "a pixel of the settled frame"
+    );
+}
+
+#[test]
+fn png_export_at_a_chosen_size_scales_the_picture_and_keeps_s() {
+    let path = crate::util::temp_path("export-size", "png");
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    let r = h.state().viewport_rect;
+    crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
+    h.state_mut().export_size = lightlab::app::ExportSize::FullHd;
+    h.state_mut().export_png(&path);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    let img = image::open(&path).expect("a PNG").to_rgba8();
+    assert_eq!((img.width(), img.height()), (1920, 1080));
+    let text = lightlab::io::png_scene::read(&path)
+        .expect("read")
+        .expect("scene");
+    assert!(lightlab::io::parse_scene(&text, "embedded").is_ok());
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn compare_lists_what_b_changes() {
+    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    h.key_press(Key::C);
+    h.run();
+    let a = h.state().scene.clone();
+    let c = h.state_mut().compare.as_mut().expect("open");
+    c.scene.materials[0].ks = 0.8;
+    let lines = c.differences(&a, 12);
+    assert!(lines.iter().any(|l| l.contains("ks = 0.8")), "{lines:?}");
+}
+
+#[test]
+fn task_feedback_speaks_the_lectures_words() {
+    for lesson in lightlab::io::lesson::builtin_lessons().expect("lessons") {
+        for (i, step) in lesson.steps.iter().enumerate() {
+            if step.task.is_none() {
+                continue;
+            }
+            let v = step.check(&step.scene).expect("checkable");
+            for line in &v.report {
+                for internal in ["probe.", "lights[", "render.terms", "materials.", "_dot_"] {
+                    assert!(
+                        !line.contains(internal),
+                        "{} step {}: {line:?} shows the internal name {internal}",
+                        lesson.id,
+                        i + 1
+                    );
+                }
             }
         }
     }

@@ -1033,25 +1033,25 @@ impl LightLab {
                 self.worker.recycle(old);
             }
             self.frame_scene = Some(done.scene);
-            // `open --probe X,Y` names a pixel of the settled viewport
-            // image: wait for a frame of that size (the first frames may be
-            // of the window's size before it was laid out).
-            let settled = self
-                .frame
-                .as_ref()
-                .is_some_and(|f| (f.width, f.height) == self.viewport_px);
-            if settled && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame) {
-                self.pending_probe = None;
-                let (w, h) = (f.width, f.height);
-                self.select(Some(Selection::at(
-                    (x.min(w - 1) as f32 + 0.5) / w as f32,
-                    (y.min(h - 1) as f32 + 0.5) / h as f32,
-                )));
-            }
             if size_changed {
                 self.update_probe();
             }
             self.overlay_dirty = true;
+        }
+        // `open --probe X,Y` names a pixel of the settled viewport
+        // image: wait for a frame of that size (the first frames may be
+        // of the window's size before it was laid out).
+        let settled = self
+            .frame
+            .as_ref()
+            .is_some_and(|f| (f.width, f.height) == self.viewport_px);
+        if settled && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame) {
+            self.pending_probe = None;
+            let (w, h) = (f.width, f.height);
+            self.select(Some(Selection::at(
+                (x.min(w - 1) as f32 + 0.5) / w as f32,
+                (y.min(h - 1) as f32 + 0.5) / h as f32,
+            )));
         }
         if self.overlay_dirty
             && let Some(frame) = &self.frame
