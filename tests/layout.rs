@@ -653,3 +653,44 @@ fn task_feedback_speaks_the_lectures_words() {
         }
     }
 }
+
+#[test]
+fn the_probe_text_says_each_step_once_and_numbers_its_sections_once() {
+    let scene = crate::util::preset("default");
+    let p = lightlab::probe::probe(&scene, 640, 480, 320, 200);
+    let text = p.explain();
+    assert_eq!(text.matches("N = (S - C)/r").count(), 1, "{text}");
+    let headers: Vec<&str> = text
+        .lines()
+        .filter(|l| l.chars().next().is_some_and(|c| c.is_ascii_digit()))
+        .map(|l| l.split(' ').next().unwrap_or_default())
+        .collect();
+    let mut unique = headers.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), headers.len(), "sections {headers:?}");
+    // With the specular term off, no clamp is printed as if it were used.
+    let mut off = scene.clone();
+    off.render.terms.specular = false;
+    let text = lightlab::probe::probe(&off, 640, 480, 320, 200).explain();
+    assert!(!text.contains("clamped"), "{text}");
+    assert!(text.contains("the specular term is off: not used"), "{text}");
+    assert!(!text.contains("specular = ks"), "{text}");
+}
+
+#[test]
+fn accuracy_samples_are_all_computed_by_one_path() {
+    // 1 spp is the supersampling code with one sample, like 4, 16 and 64
+    // spp: the time column compares sample counts, not two renderers.
+    let scene = crate::util::preset("default");
+    let mut r = lightlab::render::Renderer::new(0);
+    let one = lightlab::accuracy::render_setting(
+        &scene,
+        64,
+        48,
+        &lightlab::accuracy::Setting::Samples(1),
+        &mut r,
+    );
+    let (direct, _) = lightlab::render::supersample::render_linear(&scene, 64, 48, 1);
+    assert_eq!(one, direct);
+}
