@@ -179,13 +179,14 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     });
     let names: Vec<String> = app.player.lessons.iter().map(|l| l.title.clone()).collect();
     let current = app.player.current;
-    egui::ComboBox::from_label("Lesson")
+    let label = ui.label("Lesson:");
+    egui::ComboBox::from_id_salt("lesson-choice")
         .selected_text(
             current
                 .and_then(|i| names.get(i).cloned())
                 .unwrap_or_else(|| "choose a lesson".into()),
         )
-        .width((ui.available_width() - 70.0).max(100.0))
+        .width((ui.available_width() - 30.0).max(100.0))
         .truncate()
         .show_ui(ui, |ui| {
             for (i, n) in names.iter().enumerate() {
@@ -193,7 +194,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                     app.open_lesson(i);
                 }
             }
-        });
+        })
+        .response
+        .labelled_by(label.id);
     let Some(lesson) = app.player.lesson().cloned() else {
         ui.label("Choose a lesson above, or open a lesson file (lightlab open lessons/02-ambient-light.toml).");
         return;
