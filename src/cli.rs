@@ -20,7 +20,7 @@ pub struct Cli {
     pub command: Option<Command>,
     /// Start the app in presenter mode (the picture large, the numbers at S
     /// beside it, high contrast): for a projector.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub presenter: bool,
 }
 
@@ -76,6 +76,10 @@ pub enum Command {
         /// Select this pixel of the viewport image (X,Y) as the probe point.
         #[arg(long, value_parser = parse_pixel)]
         probe: Option<(u32, u32)>,
+        /// Start in presenter mode (the picture large, the numbers at S
+        /// beside it, high contrast): for a projector.
+        #[arg(long)]
+        presenter: bool,
     },
     /// Render a scene to a PNG file.
     Render {
@@ -326,12 +330,13 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
             file,
             screenshot,
             probe,
+            presenter,
         }) => match open_app {
             Some(f) => f(OpenRequest {
                 file: Some(file),
                 screenshot,
                 probe,
-                presenter: cli.presenter,
+                presenter: presenter || cli.presenter,
             }),
             None => no_gui(),
         },

@@ -674,7 +674,10 @@ fn the_probe_text_says_each_step_once_and_numbers_its_sections_once() {
     off.render.terms.specular = false;
     let text = lightlab::probe::probe(&off, 640, 480, 320, 200).explain();
     assert!(!text.contains("clamped"), "{text}");
-    assert!(text.contains("the specular term is off: not used"), "{text}");
+    assert!(
+        text.contains("the specular term is off: not used"),
+        "{text}"
+    );
     assert!(!text.contains("specular = ks"), "{text}");
 }
 
@@ -693,4 +696,26 @@ fn accuracy_samples_are_all_computed_by_one_path() {
     );
     let (direct, _) = lightlab::render::supersample::render_linear(&scene, 64, 48, 1);
     assert_eq!(one, direct);
+}
+
+#[test]
+fn presenter_mode_can_be_asked_for_on_the_command_line() {
+    use clap::Parser;
+    use lightlab::cli::{Cli, Command};
+    let top = Cli::try_parse_from(["lightlab", "--presenter"]).expect("parses");
+    assert!(top.presenter && top.command.is_none());
+    let open =
+        Cli::try_parse_from(["lightlab", "open", "scene.toml", "--presenter"]).expect("parses");
+    assert!(matches!(
+        open.command,
+        Some(Command::Open {
+            presenter: true,
+            ..
+        })
+    ));
+    // Not an option of the commands that open no window.
+    assert!(
+        Cli::try_parse_from(["lightlab", "render", "s.toml", "-o", "o.png", "--presenter"])
+            .is_err()
+    );
 }

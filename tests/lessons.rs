@@ -224,29 +224,118 @@ fn grading_right_wrong_and_within_tolerance() {
     }
 }
 
+/// The lecture's computation at S in f64, from the numbers a numeric
+/// question states (its scene): independent of the renderer and the probe.
+fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
+    use glam::DVec3;
+    let d = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+    let m = &scene.materials[0];
+    let (ka, kd, ks, n) = (
+        f64::from(m.ka),
+        f64::from(m.kd),
+        f64::from(m.ks),
+        f64::from(m.n),
+    );
+    let ia = f64::from(scene.lights[0].intensity);
+    let is = f64::from(scene.lights[1].intensity);
+    let lightlab::scene::LightKind::Point { position, .. } = scene.lights[1].kind else {
+        panic!("a point light");
+    };
+    let s = d(scene.camera.target);
+    let q = d(scene.camera.eye);
+    let nrm = DVec3::Y;
+    let l = (d(position) - s).normalize();
+    let v = (q - s).normalize();
+    let n_dot_l = nrm.dot(l);
+    let r = 2.0 * n_dot_l * nrm - l;
+    let cos_phi = if n_dot_l > 0.0 {
+        r.dot(v).max(0.0)
+    } else {
+        0.0
+    };
+    let diffuse = kd * is * n_dot_l.max(0.0);
+    let specular = ks * is * cos_phi.powf(n);
+    match asked {
+        "probe.lights[1].n_dot_l" => n_dot_l,
+        "probe.lights[1].cos_phi" => cos_phi,
+        "probe.lights[1].diffuse" => diffuse,
+        "probe.lights[1].specular" => specular,
+        "probe.color" => ka * ia + diffuse + specular,
+        other => panic!("unexpected asked quantity {other}"),
+    }
+}
+
 #[test]
-fn every_numeric_answer_is_the_probes_value_and_matches_an_independent_computation() {
-    for q in quiz::generate(11, 40, &[Kind::Numeric]) {
-        let p = q.probe.clone().expect("numeric questions keep their probe");
-        let Answer::Number { value, .. } = q.answer else {
-            panic!("numeric");
-        };
-        let l = &p.lights[0];
-        let expected = match q.asked.as_deref() {
-            Some("n_dot_l") => l.n_dot_l,
-            Some("r_dot_v") => l.r_dot_v,
-            Some("diffuse") => l.diffuse[0],
-            Some("specular") => l.specular[0],
-            Some("intensity") => p.color[0],
-            other => panic!("{other:?}"),
-        };
-        assert_eq!(value, f64::from(expected));
-        // Recompute N.L independently in f64 from the stated numbers.
-        let s = glam::DVec3::from(p.point.expect("S").map(f64::from));
-        let pos = glam::DVec3::from(l.position.expect("point light").map(f64::from));
-        let lv = (pos - s).normalize();
-        assert!((lv.y - f64::from(l.n_dot_l)).abs() < 1e-5);
-        assert!(p.hit && p.kind == Some("plane"));
+fn every_numeric_key_is_the_probes_value_and_agrees_with_an_independent_computation() {
+    let mut kinds = std::collections::BTreeSet::new();
+    for seed in 1..=50 {
+        for q in quiz::generate(seed, 60, &[Kind::Numeric]) {
+            let p = q.probe.clone().expect("numeric questions keep their probe");
+            let scene = q.scene.clone().expect("and their scene");
+            let Answer::Number { value, tolerance } = q.answer else {
+                panic!("numeric");
+            };
+            let asked = q.asked.clone().expect("the asked quantity");
+            kinds.insert(asked.clone());
+            // The key is the probe's value of the quantity named.
+            let probe_value = lightlab::lesson::path::probe_value(&p, &asked)
+                .expect("a probe quantity")
+                .as_f64()
+                .expect("a number");
+            assert_eq!(value, probe_value, "seed {seed} question {}", q.number);
+            // An independent f64 computation from the stated numbers agrees.
+            let independent = lecture_in_f64(&scene, &asked);
+            assert!(
+                (independent - value).abs() <= tolerance,
+                "seed {seed} question {} ({asked}): key {value}, f64 {independent}, tolerance {tolerance}",
+                q.number
+            );
+            // A student who guesses 0 or 1 is not marked right.
+            for guess in [0.0, 1.0] {
+                assert!(
+                    !q.grade(&quiz::Response::Number(guess)).correct,
+                    "seed {seed} question {} ({asked} = {value}): {guess} passes",
+                    q.number
+                );
+            }
+            // A student who clamps R.V as the lecture does is marked right.
+            if asked.ends_with("cos_phi") {
+                assert!(value >= 0.0);
+            }
+        }
+    }
+    assert_eq!(
+        kinds.len(),
+        quiz::NUMERIC.len(),
+        "every kind appears: {kinds:?}"
+    );
+    // The JSON export carries each numeric item's scene, pixel and size.
+    let qs = quiz::generate(7, 10, &[Kind::Numeric]);
+    let json: serde_json::Value =
+        serde_json::from_str(&lightlab::io::quiz::json(&qs, 7).expect("json")).expect("parses");
+    for item in json["questions"].as_array().expect("items") {
+        let scenes = item["scenes"].as_array().expect("scenes");
+        assert_eq!(scenes.len(), 1, "{item}");
+        let text = scenes[0].as_str().expect("TOML");
+        let scene = lightlab::io::parse_scene(text, "export")
+            .expect("a valid scene")
+            .scene;
+        let size = &item["size"];
+        let pixel = &item["pixel"];
+        let p = lightlab::probe::probe(
+            &scene,
+            size[0].as_u64().expect("w") as u32,
+            size[1].as_u64().expect("h") as u32,
+            pixel[0].as_u64().expect("x") as u32,
+            pixel[1].as_u64().expect("y") as u32,
+        );
+        let asked = item["asked"].as_str().expect("asked");
+        let again = lightlab::lesson::path::probe_value(&p, asked)
+            .expect("quantity")
+            .as_f64()
+            .expect("number");
+        let key = item["answer"]["number"]["value"].as_f64().expect("key");
+        assert!((again - key).abs() < 1e-6, "{asked}: {again} vs {key}");
     }
 }
 

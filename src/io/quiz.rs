@@ -223,15 +223,22 @@ pub fn json(questions: &[Question], seed: u64) -> Result<String, String> {
         .map(|q| {
             let mut v = serde_json::to_value(q).unwrap_or(serde_json::Value::Null);
             if let Some(o) = v.as_object_mut() {
-                let scenes: Vec<String> = q
+                let mut scenes: Vec<String> = q
                     .pictures
                     .iter()
                     .map(|p| super::scene_to_toml(&p.scene))
                     .collect();
+                // A numeric item carries the scene its key is computed in,
+                // and the pixel and image size it is probed at.
+                if let Some(sc) = &q.scene {
+                    scenes.push(super::scene_to_toml(sc));
+                }
                 o.insert("scenes".into(), serde_json::json!(scenes));
                 if let Some(p) = &q.probe {
                     o.insert("point".into(), serde_json::json!(p.point));
                     o.insert("normal".into(), serde_json::json!(p.normal));
+                    o.insert("pixel".into(), serde_json::json!(p.pixel));
+                    o.insert("size".into(), serde_json::json!(p.size));
                 }
             }
             v

@@ -189,6 +189,11 @@ pub struct Question {
     /// For numeric questions: the probe the answer comes from.
     #[serde(skip)]
     pub probe: Option<Probe>,
+    /// For numeric questions: the scene the answer is computed in (its
+    /// 1 x 1 image's only pixel sees S), so that an export can be
+    /// recomputed by anyone.
+    #[serde(skip)]
+    pub scene: Option<Scene>,
 }
 
 /// The student's answer.
@@ -387,6 +392,7 @@ fn light_struct(rng: &mut Rng, number: usize) -> Question {
             LIGHT_TYPES[kind]
         ),
         probe: None,
+        scene: None,
     }
 }
 
@@ -448,6 +454,7 @@ fn light_image(rng: &mut Rng, number: usize) -> Question {
         asked: None,
         solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
         probe: None,
+        scene: None,
     }
 }
 
@@ -503,21 +510,51 @@ fn light_behaviour(rng: &mut Rng, number: usize) -> Question {
         asked: None,
         solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
         probe: None,
+        scene: None,
     }
 }
 
-/// The quantities a numeric question can ask for, with their tolerance.
-pub const NUMERIC: &[(&str, &str, f64)] = &[
-    ("n_dot_l", "cos θ = N·L", 0.01),
-    ("r_dot_v", "cos φ = R·V", 0.01),
-    ("diffuse", "the diffuse term kd·Is·cos θ", 0.01),
-    ("specular", "the specular term ks·Is·max(0, R·V)^n", 0.01),
+/// The quantities a numeric question can ask for: the probe quantity (its
+/// name as lessons write it, so the key is the probe's value of exactly
+/// that, [`crate::lesson::path::probe_value`]) and the request in the
+/// lecture's words, saying whether the value is clamped.
+pub const NUMERIC: &[(&str, &str)] = &[
     (
-        "intensity",
-        "the total intensity I = ka·Ia + kd·Is·cos θ + ks·Is·cos^n φ",
-        0.01,
+        "probe.lights[1].n_dot_l",
+        "N·L, the cosine of θ before clamping",
+    ),
+    (
+        "probe.lights[1].cos_phi",
+        "cos φ as the specular term uses it: max(0, R·V), clamped at 0",
+    ),
+    (
+        "probe.lights[1].diffuse",
+        "the diffuse term kd·Is·max(0, N·L)",
+    ),
+    (
+        "probe.lights[1].specular",
+        "the specular term ks·Is·max(0, R·V)^n",
+    ),
+    (
+        "probe.color",
+        "the total intensity I = ka·Ia + kd·Is·max(0, N·L) + ks·Is·max(0, R·V)^n, before clamping to 1",
     ),
 ];
+
+/// The accepted difference for a numeric answer `value`: 1 % of it, at
+/// least 0.0005 (the answer is asked to 4 decimals).
+#[must_use]
+pub fn numeric_tolerance(value: f64) -> f64 {
+    (value.abs() * 0.01).max(0.0005)
+}
+
+/// True when a guess that needs no computation (0 or 1) would be accepted
+/// for `value`.
+#[must_use]
+pub fn trivially_guessed(value: f64) -> bool {
+    let tol = numeric_tolerance(value);
+    [0.0, 1.0].iter().any(|g| (value - g).abs() <= tol)
+}
 
 fn round2(x: f32) -> f32 {
     (x * 100.0).round() / 100.0
@@ -525,8 +562,26 @@ fn round2(x: f32) -> f32 {
 
 /// A random configuration: S on the floor (N = (0, 1, 0)), a point light
 /// P, an eye Q, a white material; the camera looks from Q at S, so a 1x1
-/// image's only pixel sees S.
+/// image's only pixel sees S. Configurations whose answer a guess of 0 or
+/// 1 would pass are drawn again.
 fn numeric(rng: &mut Rng, number: usize) -> Question {
+    let (asked, what) = *rng.pick(NUMERIC);
+    let mut tries = 0;
+    loop {
+        tries += 1;
+        let (scene, pr) = numeric_configuration(rng);
+        let value = crate::lesson::path::probe_value(&pr, asked)
+            .ok()
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0);
+        if trivially_guessed(value) && tries < 200 {
+            continue;
+        }
+        return numeric_question(number, asked, what, scene, pr, value);
+    }
+}
+
+fn numeric_configuration(rng: &mut Rng) -> (Scene, Probe) {
     let s_point = Vec3::new(
         round2(rng.range(-1.0, 1.0)),
         0.0,
@@ -574,30 +629,33 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
         }],
     };
     let pr = probe::probe(&scene, 1, 1, 0, 0);
-    let (key, what, tol) = *rng.pick(NUMERIC);
-    let light = pr.lights.first();
-    let value = match key {
-        "n_dot_l" => light.map_or(0.0, |l| l.n_dot_l),
-        "r_dot_v" => light.map_or(0.0, |l| l.r_dot_v),
-        "diffuse" => light.map_or(0.0, |l| l.diffuse[0]),
-        "specular" => light.map_or(0.0, |l| l.specular[0]),
-        _ => pr.color[0],
+    (scene, pr)
+}
+
+fn numeric_question(
+    number: usize,
+    asked: &str,
+    what: &str,
+    scene: Scene,
+    pr: Probe,
+    value: f64,
+) -> Question {
+    let m = &scene.materials[0];
+    let (ka, kd, ks, n) = (m.ka, m.kd, m.ks, m.n);
+    let ia = scene.lights[0].intensity;
+    let is = scene.lights[1].intensity;
+    let (p, q) = match scene.lights[1].kind {
+        LightKind::Point { position, .. } => (position, scene.camera.eye),
+        _ => (Vec3::ZERO, scene.camera.eye),
     };
+    let s_point = pr.point.map_or(scene.camera.target, Vec3::from);
     let prompt = format!(
         "A surface point S = ({:.2}, {:.2}, {:.2}) lies on the floor y = 0 (N = (0, 1, 0)). \
-         A white point light of intensity Is = {is} is at P = ({:.2}, {:.2}, {:.2}); the eye is at \
+         A white point light (light 1) of intensity Is = {is} is at P = ({:.2}, {:.2}, {:.2}); the eye is at \
          Q = ({:.2}, {:.2}, {:.2}); the ambient light is Ia = {ia}. The material is white with \
-         ka = {ka}, kd = {kd}, ks = {ks}, n = {n}. Compute {what} (Phong, R = 2(N·L)N − L; \
-         4 decimals).",
-        pr.point.map_or(s_point.x, |p| p[0]),
-        pr.point.map_or(0.0, |p| p[1]),
-        pr.point.map_or(s_point.z, |p| p[2]),
-        p.x,
-        p.y,
-        p.z,
-        q.x,
-        q.y,
-        q.z
+         ka = {ka}, kd = {kd}, ks = {ks}, n = {n}. With L = (P − S)/|P − S|, V = (Q − S)/|Q − S| \
+         and R = 2(N·L)N − L, compute {what} (4 decimals).",
+        s_point.x, s_point.y, s_point.z, p.x, p.y, p.z, q.x, q.y, q.z
     );
     Question {
         number,
@@ -607,12 +665,13 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
         pictures: Vec::new(),
         choices: Vec::new(),
         answer: Answer::Number {
-            value: f64::from(value),
-            tolerance: tol,
+            value,
+            tolerance: numeric_tolerance(value),
         },
-        asked: Some(key.to_string()),
+        asked: Some(asked.to_string()),
         solution: pr.explain(),
         probe: Some(pr),
+        scene: Some(scene),
     }
 }
 
@@ -665,6 +724,7 @@ fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
         asked: None,
         solution: format!("The mistake: {}.", bug.describe()),
         probe: None,
+        scene: None,
     }
 }
 
@@ -760,6 +820,7 @@ fn predict(rng: &mut Rng, number: usize) -> Question {
         asked: None,
         solution: "The highlight is where R = 2(N·L)N − L points at the eye, i.e. where N is half-way between L and V, so N is parallel to L + V.".into(),
         probe: None,
+        scene: None,
     }
 }
 
