@@ -719,3 +719,25 @@ fn presenter_mode_can_be_asked_for_on_the_command_line() {
             .is_err()
     );
 }
+
+#[test]
+fn lesson_italics_are_shown_as_italics_not_as_stars() {
+    let mut h = harness_at(Vec2::new(1280.0, 1000.0));
+    let lessons = h.state().player.lessons.clone();
+    let (li, si) = lessons
+        .iter()
+        .enumerate()
+        .find_map(|(li, l)| {
+            l.steps
+                .iter()
+                .position(|s| s.text.contains("*local*"))
+                .map(|si| (li, si))
+        })
+        .expect("a step with *local*");
+    h.state_mut().mode = Mode::Lesson;
+    h.state_mut().open_lesson(li);
+    h.state_mut().go_to_step(si);
+    h.run();
+    assert!(h.query_by_label_contains("*local*").is_none(), "stars shown");
+    h.get_by_label_contains("local");
+}

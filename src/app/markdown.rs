@@ -1,5 +1,5 @@
 //! A small Markdown renderer for lesson texts: `#` headings, `-` lists,
-//! paragraphs, `**bold**` and `` `code` ``. That is all a lesson needs, and
+//! paragraphs, `**bold**`, `*italics*` and `` `code` ``. That is all a lesson needs, and
 //! it keeps the formulas (written in Unicode: θ, φ, ·, ², −) readable.
 
 use egui::text::LayoutJob;
@@ -12,8 +12,9 @@ fn inline(ui: &Ui, text: &str, size: f32, strong: bool) -> LayoutJob {
     let bright = ui.visuals().strong_text_color();
     let mut bold = strong;
     let mut code = false;
+    let mut italics = false;
     let mut buf = String::new();
-    let flush = |job: &mut LayoutJob, buf: &mut String, bold: bool, code: bool| {
+    let flush = |job: &mut LayoutJob, buf: &mut String, bold: bool, code: bool, italics: bool| {
         if buf.is_empty() {
             return;
         }
@@ -29,6 +30,7 @@ fn inline(ui: &Ui, text: &str, size: f32, strong: bool) -> LayoutJob {
             } else {
                 Color32::TRANSPARENT
             },
+            italics,
             ..Default::default()
         };
         job.append(buf, 0.0, fmt);
@@ -37,17 +39,28 @@ fn inline(ui: &Ui, text: &str, size: f32, strong: bool) -> LayoutJob {
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         if c == '`' {
-            flush(&mut job, &mut buf, bold, code);
+            flush(&mut job, &mut buf, bold, code, italics);
             code = !code;
         } else if c == '*' && chars.peek() == Some(&'*') && !code {
             chars.next();
-            flush(&mut job, &mut buf, bold, code);
+            flush(&mut job, &mut buf, bold, code, italics);
             bold = !bold;
+        } else if c == '*' && !code {
+            // A single star: *italics* (a lone star between spaces, as in
+            // "2 * 3", is kept as it is).
+            let opens = !italics && chars.peek().is_some_and(|n| !n.is_whitespace());
+            let closes = italics && !buf.ends_with(char::is_whitespace);
+            if opens || closes {
+                flush(&mut job, &mut buf, bold, code, italics);
+                italics = !italics;
+            } else {
+                buf.push(c);
+            }
         } else {
             buf.push(c);
         }
     }
-    flush(&mut job, &mut buf, bold, code);
+    flush(&mut job, &mut buf, bold, code, italics);
     job.wrap.max_width = ui.available_width();
     job
 }

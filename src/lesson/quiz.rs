@@ -8,11 +8,12 @@
 //!   position; directional has a direction; point has a position.)
 //! * **light image**: a picture lit by one light; which kind? (Ambient: a
 //!   flat disc; directional: an evenly lit floor; point: a bright spot under
-//!   the bulb that fades with distance.)
+//!   the bulb, darker further out where the rays arrive at a slant.)
 //! * **light behaviour**: a description of what happens; which light?
 //! * **numeric**: a random configuration (S, N, P, Q, material, light);
-//!   compute N·L, R·V, a term or I. The correct answer is the probe's value,
-//!   and the worked solution is the probe's step-by-step computation.
+//!   compute N·L, max(0, R·V), a term or I. Each item names the probe
+//!   quantity it asks for; its key is the probe's value of that name, and
+//!   the worked solution is the probe's step-by-step computation.
 //! * **spot the bug**: a picture rendered with a typical mistake
 //!   ([`super::misconception`]); which mistake?
 //!
@@ -382,15 +383,7 @@ fn light_struct(rng: &mut Rng, number: usize) -> Question {
         choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
         answer: Answer::Choice(kind),
         asked: None,
-        solution: format!(
-            "It is {} {} light: {why}.",
-            if LIGHT_TYPES[kind].starts_with(['a', 'e', 'i', 'o', 'u']) {
-                "an"
-            } else {
-                "a"
-            },
-            LIGHT_TYPES[kind]
-        ),
+        solution: format!("It is {} light: {why}.", with_article(LIGHT_TYPES[kind], false)),
         probe: None,
         scene: None,
     }
@@ -431,6 +424,17 @@ fn one_light_scene(rng: &mut Rng, kind: usize) -> Scene {
     s
 }
 
+/// "an ambient", "a point" (capitalised at the start of a sentence).
+fn with_article(word: &str, capital: bool) -> String {
+    let an = word.starts_with(['a', 'e', 'i', 'o', 'u']);
+    match (an, capital) {
+        (true, true) => format!("An {word}"),
+        (true, false) => format!("an {word}"),
+        (false, true) => format!("A {word}"),
+        (false, false) => format!("a {word}"),
+    }
+}
+
 fn light_image(rng: &mut Rng, number: usize) -> Question {
     let kind = rng.below(3);
     let scene = one_light_scene(rng, kind);
@@ -440,7 +444,7 @@ fn light_image(rng: &mut Rng, number: usize) -> Question {
             "the floor is lit evenly (N·L is the same everywhere on a plane) but the ball is shaded"
         }
         _ => {
-            "the floor has a bright spot near the bulb that fades with distance: L changes from point to point"
+            "the floor has a bright spot under the bulb and is darker further out, where the rays arrive at a slant: L changes from point to point"
         }
     };
     Question {
@@ -452,7 +456,7 @@ fn light_image(rng: &mut Rng, number: usize) -> Question {
         choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
         answer: Answer::Choice(kind),
         asked: None,
-        solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
+        solution: format!("{} light: {why}.", with_article(LIGHT_TYPES[kind], true)),
         probe: None,
         scene: None,
     }
@@ -462,7 +466,7 @@ fn light_behaviour(rng: &mut Rng, number: usize) -> Question {
     let cases: [(usize, &str); 8] = [
         (
             1,
-            "When the light was moved, the highlight on the ball moved, but the floor stayed evenly lit everywhere.",
+            "When the light was turned, the highlight on the ball moved, but the floor stayed evenly lit everywhere.",
         ),
         (
             1,
@@ -508,7 +512,7 @@ fn light_behaviour(rng: &mut Rng, number: usize) -> Question {
         choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
         answer: Answer::Choice(kind),
         asked: None,
-        solution: format!("A {} light: {why}.", LIGHT_TYPES[kind]),
+        solution: format!("{} light: {why}.", with_article(LIGHT_TYPES[kind], true)),
         probe: None,
         scene: None,
     }
