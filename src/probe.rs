@@ -790,10 +790,50 @@ impl Probe {
             self.material.as_deref().unwrap_or("?"),
             self.t.unwrap_or(0.0)
         );
+        // The lecture's order: the points P, Q, S; then the unit vectors
+        // L, V, N, R.
         let _ = writeln!(s, "\n1. Points");
+        for l in &self.lights {
+            match (l.position, l.direction) {
+                (Some(p), _) => {
+                    let _ = writeln!(s, "   P (light {}) = {}", l.index, v3(p));
+                }
+                (_, Some(d)) => {
+                    let _ = writeln!(
+                        s,
+                        "   light {} is directional: no P, its rays travel along {}",
+                        l.index,
+                        v3(d)
+                    );
+                }
+                _ => {}
+            }
+        }
         let _ = writeln!(s, "   Q (eye)   = {}", v3(self.eye));
         let _ = writeln!(s, "   S (point) = {}", v3(point));
         let _ = writeln!(s, "\n2. Unit vectors at S (all point away from S)");
+        for l in &self.lights {
+            match (l.position, l.direction) {
+                (Some(_), _) => {
+                    let _ = writeln!(
+                        s,
+                        "   L (light {}) = (P - S)/|P - S| = {}, |P - S| = {:.4}",
+                        l.index,
+                        v3(l.l),
+                        l.distance.unwrap_or(0.0)
+                    );
+                }
+                (_, Some(_)) => {
+                    let _ = writeln!(
+                        s,
+                        "   L (light {}) = -normalize(direction) = {}",
+                        l.index,
+                        v3(l.l)
+                    );
+                }
+                _ => {}
+            }
+        }
         let _ = writeln!(s, "   V = (Q - S)/|Q - S| = {}", v3(view));
         if let Some(d) = &self.normal_derivation {
             let _ = writeln!(s, "   How N is computed here:");
@@ -826,6 +866,24 @@ impl Probe {
                 v3(normal)
             );
         }
+        let nn = glam::Vec3::from(normal);
+        for l in &self.lights {
+            let lv = glam::Vec3::from(l.l);
+            let r_vec = 2.0 * nn.dot(lv) * nn - lv;
+            let len = r_vec.length();
+            let _ = writeln!(
+                s,
+                "   R (light {}): R_vec = 2(N.L)N - L = {}, |R_vec| = {len:.4}, R = R_vec/|R_vec| = {}",
+                l.index,
+                v3(r_vec.to_array()),
+                v3(l.r)
+            );
+            if let Some(h) = l.h
+                && self.model == Model::Blinn
+            {
+                let _ = writeln!(s, "   H (light {}) = normalize(L + V) = {}", l.index, v3(h));
+            }
+        }
         let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
         let _ = writeln!(s, "\n3. Material: ka = {ka}, kd = {kd}, ks = {ks}, n = {n}");
         let _ = writeln!(
@@ -851,37 +909,24 @@ impl Probe {
                     " (not evaluated by the renderer)"
                 }
             );
-            match (l.position, l.direction) {
-                (Some(p), _) => {
-                    let _ = writeln!(
-                        s,
-                        "   P = {}, |P - S| = {:.4}",
-                        v3(p),
-                        l.distance.unwrap_or(0.0)
-                    );
-                    let _ = writeln!(s, "   L = (P - S)/|P - S| = {}", v3(l.l));
-                }
-                (_, Some(d)) => {
-                    let _ = writeln!(s, "   direction = {}", v3(d));
-                    let _ = writeln!(s, "   L = -normalize(direction) = {}", v3(l.l));
-                }
-                _ => {}
-            }
             let _ = writeln!(s, "   Is = color * intensity = {}", v3(l.strength));
-            let _ = writeln!(s, "   R = 2(N.L)N - L = {}", v3(l.r));
-            if let Some(h) = l.h
-                && self.model == Model::Blinn
-            {
-                let _ = writeln!(s, "   H = normalize(L + V) = {}", v3(h));
-            }
+            let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
             let _ = writeln!(
                 s,
-                "   cos(theta) = N.L = {:.4}  ->  max(0, N.L) = {:.4}",
+                "   cos(theta) = N.L = {:.4} (theta = {theta:.1} degrees)  ->  max(0, N.L) = {:.4}",
                 l.n_dot_l, l.cos_theta
             );
             let base = match self.model {
-                Model::Phong => format!("cos(phi) = R.V = {:.4}", l.r_dot_v),
-                Model::Blinn => format!("N.H = {:.4}", l.n_dot_h),
+                Model::Phong => format!(
+                    "cos(phi) = R.V = {:.4} (phi = {:.1} degrees)",
+                    l.r_dot_v,
+                    l.r_dot_v.clamp(-1.0, 1.0).acos().to_degrees()
+                ),
+                Model::Blinn => format!(
+                    "N.H = {:.4} (the angle between N and H: {:.1} degrees)",
+                    l.n_dot_h,
+                    l.n_dot_h.clamp(-1.0, 1.0).acos().to_degrees()
+                ),
             };
             if !on("specular") {
                 let _ = writeln!(s, "   {base} (the specular term is off: not used)");

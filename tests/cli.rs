@@ -148,10 +148,26 @@ fn probe_text_explains_the_computation() {
     let o = lightlab(&["probe", DEFAULT, "--pixel", "320,240"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.contains("R = 2(N.L)N - L"), "{text}");
+    assert!(text.contains("R_vec = 2(N.L)N - L"), "{text}");
+    assert!(text.contains("R = R_vec/|R_vec|"), "{text}");
+    assert!(
+        text.contains("theta = ") && text.contains("phi = "),
+        "{text}"
+    );
+    // The lecture's order: P, Q, S, then L, V, N, R.
+    let at = |needle: &str| {
+        text.find(needle)
+            .unwrap_or_else(|| panic!("{needle}: {text}"))
+    };
+    assert!(at("P (light 2)") < at("Q (eye)") && at("Q (eye)") < at("S (point)"));
+    assert!(at("L (light 1)") < at("V = (Q - S)") && at("V = (Q - S)") < at("N = (S - C)/r"));
+    assert!(at("N = (S - C)/r") < at("R (light 1)"));
     assert!(text.contains("V = (Q - S)/|Q - S|"), "{text}");
-    assert!(text.contains("L = -normalize(direction)"), "{text}");
-    assert!(text.contains("L = (P - S)/|P - S|"), "{text}");
+    assert!(
+        text.contains("L (light 1) = -normalize(direction)"),
+        "{text}"
+    );
+    assert!(text.contains("L (light 2) = (P - S)/|P - S|"), "{text}");
     assert!(
         serde_json::from_str::<Value>(&text).is_err(),
         "text, not JSON"

@@ -738,6 +738,9 @@ fn lesson_italics_are_shown_as_italics_not_as_stars() {
     h.state_mut().open_lesson(li);
     h.state_mut().go_to_step(si);
     h.run();
-    assert!(h.query_by_label_contains("*local*").is_none(), "stars shown");
+    assert!(
+        h.query_by_label_contains("*local*").is_none(),
+        "stars shown"
+    );
     h.get_by_label_contains("local");
 }

@@ -383,7 +383,10 @@ fn light_struct(rng: &mut Rng, number: usize) -> Question {
         choices: LIGHT_TYPES.iter().map(|s| (*s).to_string()).collect(),
         answer: Answer::Choice(kind),
         asked: None,
-        solution: format!("It is {} light: {why}.", with_article(LIGHT_TYPES[kind], false)),
+        solution: format!(
+            "It is {} light: {why}.",
+            with_article(LIGHT_TYPES[kind], false)
+        ),
         probe: None,
         scene: None,
     }
