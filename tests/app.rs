@@ -82,7 +82,7 @@ fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
     assert_eq!(p.display, f.pixel(p.pixel[0], p.pixel[1]));
     let shown = format!("display = round(255 * clamp(I, 0, 1)) = {:?}", p.display);
     h.get_by_label_contains(&shown);
-    h.get_by_label_contains("R = 2(N.L)N - L");
+    h.get_by_label_contains("R_vec = 2(N.L)N - L");
     // Clicking the background clears the selection.
     let r = h.state().viewport_rect;
     click_at(&mut h, Pos2::new(r.min.x + 5.0, r.min.y + 5.0));

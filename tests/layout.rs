@@ -517,7 +517,8 @@ fn an_orbit_dominated_by_a_fixed_cost_still_climbs_to_what_the_budget_allows() {
 
 #[test]
 fn a_new_point_light_is_in_view_and_its_bulb_can_be_grabbed() {
-    let mut h = harness_at(Vec2::new(1280.0, 800.0));
+    // Tall enough that the Lights panel's buttons are in view.
+    let mut h = harness_at(Vec2::new(1280.0, 1600.0));
     let n = h.state().scene.lights.len();
     h.get_by_label("+ point").click();
     h.run();

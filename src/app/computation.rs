@@ -160,14 +160,7 @@ pub fn vector_view(app: &mut LightLab, ui: &mut Ui, p: &Probe, k: usize) {
         } else {
             Vec2::new(0.0, -1.0)
         };
-        let mut at = end + d * 12.0;
-        for k in 1u32..8 {
-            if labels.iter().all(|q| q.distance(at) > 16.0) {
-                break;
-            }
-            let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
-            at = end + d * 12.0 + Vec2::new(-d.y, d.x) * (sign * 9.0 * k.div_ceil(2) as f32);
-        }
+        let at = apart(&labels, end, d);
         labels.push(at);
         painter.text(
             at,
@@ -598,15 +591,7 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
         }
         // Labels kept apart: one that would sit on an earlier one moves
         // sideways until it is free.
-        let mut at = end + d * 12.0;
-        let side = Vec2::new(-d.y, d.x);
-        for k in 1u32..8 {
-            if labels.iter().all(|q| q.distance(at) > 16.0) {
-                break;
-            }
-            let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
-            at = end + d * 12.0 + side * (sign * 9.0 * k.div_ceil(2) as f32);
-        }
+        let at = apart(&labels, end, d);
         labels.push(at);
         painter.text(
             at,
@@ -652,6 +637,22 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
         egui::FontId::proportional(11.0),
         Color32::LIGHT_GRAY,
     );
+}
+
+/// Where a label goes beyond an arrow's `end` (direction `d`): just past
+/// the tip, or, when an earlier label sits there, moved sideways (either
+/// way, further each time) until it is free.
+fn apart(labels: &[Pos2], end: Pos2, d: Vec2) -> Pos2 {
+    let side = Vec2::new(-d.y, d.x);
+    let mut at = end + d * 12.0;
+    for k in 1u32..8 {
+        if labels.iter().all(|q| q.distance(at) > 16.0) {
+            break;
+        }
+        let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
+        at = end + d * 12.0 + side * (sign * 9.0 * k.div_ceil(2) as f32);
+    }
+    at
 }
 
 fn arc(painter: &egui::Painter, o: Pos2, a: Vec2, b: Vec2, r: f32, c: Color32) {

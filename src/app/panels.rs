@@ -239,6 +239,23 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         )
         .on_hover_text("specular exponent: larger n, smaller and sharper highlight");
     });
+    if g.show.is_empty() || g.shows("n") || g.shows("material") {
+        let n = app.scene.materials[app.material].n;
+        let model = app.scene.render.model;
+        let phi = app.probe.as_ref().and_then(|p| {
+            let l = p
+                .lights
+                .get(app.diagram_light.min(p.lights.len().saturating_sub(1)))?;
+            let dot = if model == Model::Blinn {
+                l.n_dot_h
+            } else {
+                l.r_dot_v
+            };
+            Some(dot.clamp(-1.0, 1.0).acos().to_degrees())
+        });
+        lobe_plot(ui, n, model, phi);
+    }
+    let m: &mut Material = &mut app.scene.materials[app.material];
     gated(ui, g, "material", "colors", |ui| {
         linear_color_edit(ui, "Cd", "diffuse colour Cd", &mut m.color, 1.0);
         linear_color_edit(ui, "Cs", "specular colour Cs", &mut m.specular, 1.0);
@@ -263,6 +280,111 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
             }
         }
     });
+}
+
+/// The specular lobe: cos^n(phi) against phi from 0 to 90 degrees for the
+/// material's n (the Phong curve), with Blinn-Phong's (N·H)^n drawn against
+/// the same phi (for a viewer in the plane of incidence the angle between N
+/// and H is phi/2, so its lobe is wider); the current model's curve is
+/// solid, the other dashed, and the current phi at S is marked. "The
+/// bigger the n, the faster the highlight falls off", seen.
+pub fn lobe_plot(ui: &mut Ui, n: f32, model: Model, phi_at_s: Option<f32>) {
+    use egui::{Color32, Pos2, Stroke};
+    let size = egui::vec2(ui.available_width().min(300.0), 110.0);
+    let (resp, painter) = ui.allocate_painter(size, egui::Sense::hover());
+    let r = resp.rect.shrink2(egui::vec2(28.0, 14.0));
+    painter.rect_filled(resp.rect, 4.0, Color32::from_gray(26));
+    let to = |phi: f32, y: f32| {
+        Pos2::new(
+            r.left() + phi / 90.0 * r.width(),
+            r.bottom() - y * r.height(),
+        )
+    };
+    painter.line_segment(
+        [to(0.0, 0.0), to(90.0, 0.0)],
+        Stroke::new(1.0, Color32::GRAY),
+    );
+    painter.line_segment(
+        [to(0.0, 0.0), to(0.0, 1.0)],
+        Stroke::new(1.0, Color32::GRAY),
+    );
+    let curve = |f: &dyn Fn(f32) -> f32| -> Vec<Pos2> {
+        (0..=90)
+            .map(|d| {
+                let phi = d as f32;
+                let y = f(phi.to_radians()).clamp(0.0, 1.0);
+                to(phi, if y.is_finite() { y } else { 0.0 })
+            })
+            .collect()
+    };
+    let phong = curve(&|p| p.cos().max(0.0).powf(n));
+    let blinn = curve(&|p| (p * 0.5).cos().max(0.0).powf(n));
+    let green = Color32::from_rgb(0, 158, 115);
+    let pink = Color32::from_rgb(204, 121, 167);
+    let (solid, dashed, sc, dc) = if model == Model::Blinn {
+        (blinn, phong, pink, green)
+    } else {
+        (phong, blinn, green, pink)
+    };
+    painter.extend(egui::Shape::dashed_line(
+        &dashed,
+        Stroke::new(1.5, dc),
+        5.0,
+        4.0,
+    ));
+    painter.add(egui::Shape::line(solid, Stroke::new(2.5, sc)));
+    let font = egui::FontId::proportional(11.0);
+    painter.text(
+        r.left_top() + egui::vec2(4.0, -12.0),
+        egui::Align2::LEFT_TOP,
+        if model == Model::Blinn {
+            format!("n = {n:.0}: Blinn (N·H)^n solid, Phong cos^n φ dashed")
+        } else {
+            format!("n = {n:.0}: Phong cos^n φ solid, Blinn (N·H)^n dashed")
+        },
+        font.clone(),
+        Color32::LIGHT_GRAY,
+    );
+    painter.text(
+        to(90.0, 0.0) + egui::vec2(0.0, 2.0),
+        egui::Align2::RIGHT_TOP,
+        "φ = 90°",
+        font.clone(),
+        Color32::GRAY,
+    );
+    painter.text(
+        to(0.0, 1.0) + egui::vec2(-4.0, 0.0),
+        egui::Align2::RIGHT_CENTER,
+        "1",
+        font.clone(),
+        Color32::GRAY,
+    );
+    if let Some(phi) = phi_at_s.filter(|p| p.is_finite()) {
+        let x = phi.clamp(0.0, 90.0);
+        // (With Blinn, `phi_at_s` is the angle between N and H, drawn at
+        // twice that on the phi axis.)
+        let y = x.to_radians().cos().max(0.0).powf(n);
+        let at = to(
+            if model == Model::Blinn {
+                (2.0 * x).min(90.0)
+            } else {
+                x
+            },
+            y.clamp(0.0, 1.0),
+        );
+        painter.circle_filled(at, 4.0, Color32::WHITE);
+        painter.text(
+            at + egui::vec2(6.0, -6.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!(
+                "S: φ = {:.0}°, {:.3}",
+                if model == Model::Blinn { 2.0 * x } else { x },
+                y
+            ),
+            font,
+            Color32::WHITE,
+        );
+    }
 }
 
 /// Where a new point light goes: in front of the camera, up and to the
