@@ -144,6 +144,13 @@ pub enum Command {
         /// Write the scores as CSV to this file at the end.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// The student's name, written into the CSV.
+        #[arg(long, default_value = "student")]
+        student: String,
+        /// Where the pictures of picture questions are written as PNG
+        /// (default: a folder in the system's temporary directory).
+        #[arg(long)]
+        pictures: Option<PathBuf>,
     },
     /// Measure speed (and, later, what accuracy costs in time).
     Bench {
@@ -362,6 +369,8 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
             count,
             kinds,
             csv,
+            student,
+            pictures,
         }) => match export {
             Some(QuizExport::Export {
                 format,
@@ -370,7 +379,14 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
                 kinds,
                 output,
             }) => quiz_export(&format, seed, count, &kinds, output.as_deref()),
-            None => quiz_terminal(seed, count, &kinds, csv.as_deref()),
+            None => quiz_terminal(&TerminalQuiz {
+                seed,
+                count,
+                kinds: &kinds,
+                csv: csv.as_deref(),
+                student: &student,
+                pictures: pictures.as_deref(),
+            }),
         },
         Some(Command::Bench { what, json }) => match what {
             Some(BenchWhat::Speed {
@@ -636,19 +652,35 @@ fn quiz_export(
     }
 }
 
-/// Asks the quiz on the terminal: one answer per line (a letter or a number).
-fn quiz_terminal(seed: u64, count: usize, kinds: &[String], csv: Option<&Path>) -> ExitCode {
+/// What `lightlab quiz` asks for.
+struct TerminalQuiz<'a> {
+    seed: u64,
+    count: usize,
+    kinds: &'a [String],
+    csv: Option<&'a Path>,
+    student: &'a str,
+    pictures: Option<&'a Path>,
+}
+
+/// Asks the quiz on the terminal: one answer per line (a letter or the
+/// words of a choice, or a number). An entry it cannot read is asked again
+/// (it costs no point); pictures are written as PNG files it names.
+fn quiz_terminal(t: &TerminalQuiz<'_>) -> ExitCode {
     use std::io::BufRead;
-    let kinds = match parse_kinds(kinds) {
+    let kinds = match parse_kinds(t.kinds) {
         Ok(k) => k,
         Err(c) => return c,
     };
-    let questions = quiz::generate(seed, count, &kinds);
+    let questions = quiz::generate(t.seed, t.count, &kinds);
+    let dir = t.pictures.map_or_else(
+        || std::env::temp_dir().join(format!("lightlab-quiz-{}", t.seed)),
+        Path::to_path_buf,
+    );
     let stdin = std::io::stdin();
     let mut lines = stdin.lock().lines();
     let mut responses = Vec::new();
     let mut right = 0;
-    for q in &questions {
+    'questions: for q in &questions {
         say(&format!(
             "\nQuestion {} of {} ({})",
             q.number,
@@ -660,45 +692,62 @@ fn quiz_terminal(seed: u64, count: usize, kinds: &[String], csv: Option<&Path>) 
             say(c);
         }
         if !q.pictures.is_empty() {
-            say("(this question has a picture: use the app's Quiz mode, or export it)");
+            match write_pictures(&dir, q) {
+                Ok(files) => {
+                    for (name, file) in files {
+                        say(&format!("  picture {name}: {}", file.display()));
+                    }
+                }
+                Err(e) => say(&format!(
+                    "(the pictures could not be written: {e}; this question is skipped)"
+                )),
+            }
         }
         for (i, c) in q.choices.iter().enumerate() {
             say(&format!("  {}) {c}", (b'a' + i as u8) as char));
         }
-        let Some(Ok(line)) = lines.next() else {
-            responses.push(None);
-            break;
-        };
-        let line = line.trim().to_string();
-        let r = if q.choices.is_empty() {
-            line.parse::<f64>().ok().map(quiz::Response::Number)
-        } else {
-            line.chars()
-                .next()
-                .map(|c| c.to_ascii_lowercase())
-                .filter(char::is_ascii_lowercase)
-                .map(|c| quiz::Response::Choice(usize::from(c as u8 - b'a')))
-        };
-        match &r {
-            Some(resp) => {
-                let g = q.grade(resp);
-                right += usize::from(g.correct);
-                say(&g.feedback);
+        let r = loop {
+            let Some(Ok(line)) = lines.next() else {
+                responses.push(None);
+                break 'questions;
+            };
+            match quiz::parse_response(q, &line) {
+                Ok(r) => break r,
+                Err(why) => say(&format!("{why}. Try again:")),
             }
-            None => say("no answer understood; the answer is shown below"),
-        }
+        };
+        let g = q.grade(&r);
+        right += usize::from(g.correct);
+        say(&g.feedback);
         say(&q.solution);
-        responses.push(r);
+        responses.push(Some(r));
     }
     say(&format!("\nScore: {right} of {}", questions.len()));
-    if let Some(p) = csv {
+    if let Some(p) = t.csv {
         responses.resize(questions.len(), None);
-        if let Err(e) = std::fs::write(p, quiz::scores_csv(&questions, &responses)) {
+        let csv = quiz::scores_csv(t.student, t.seed, &questions, &responses);
+        if let Err(e) = std::fs::write(p, csv) {
             eprintln!("lightlab: {}: cannot write: {e}", p.display());
             return ExitCode::from(1);
         }
     }
     ExitCode::SUCCESS
+}
+
+/// Writes a question's pictures as `question-N-A.png`, ... into `dir`;
+/// returns each picture's letter and file.
+fn write_pictures(dir: &Path, q: &quiz::Question) -> Result<Vec<(char, PathBuf)>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let (w, h) = io::quiz::PICTURE_SIZE;
+    let mut out = Vec::new();
+    for (i, p) in q.pictures.iter().enumerate() {
+        let letter = char::from(b'A' + i as u8);
+        let file = dir.join(format!("question-{}-{letter}.png", q.number));
+        let png = io::quiz::png_bytes(w, h, &io::quiz::picture_rgba(p))?;
+        std::fs::write(&file, png).map_err(|e| format!("{}: {e}", file.display()))?;
+        out.push((letter, file));
+    }
+    Ok(out)
 }
 
 struct AccuracyArgs {

@@ -383,6 +383,11 @@ fn exports_are_well_formed() {
     let gift = lightlab::io::quiz::gift(&qs).expect("gift");
     assert_eq!(gift.matches("::Light Lab ").count(), 10);
     assert!(gift.contains("#") && gift.contains("=") && gift.contains("data\\:image/png;base64,"));
+    // GIFT carries feedback: per answer and the worked solution.
+    assert!(gift.contains("#Right.") && gift.contains("####"), "{gift}");
+    assert_eq!(gift.matches("####").count(), 10);
+    // Pictures are named as the prompts name them.
+    assert!(!gift.contains("left picture") && gift.contains("Picture A"));
     let json: serde_json::Value =
         serde_json::from_str(&lightlab::io::quiz::json(&qs, 3).expect("json")).expect("parses");
     assert_eq!(json["seed"], 3);
@@ -521,4 +526,103 @@ fn predict_questions_grade_by_the_angle_between_normals() {
     let qs = quiz::generate(21, 4, &[Kind::Predict, Kind::LightStruct]);
     let xml = lightlab::io::quiz::moodle_xml(&qs).expect("moodle");
     assert_eq!(xml.matches("<question ").count(), 2);
+}
+
+#[test]
+fn typed_answers_are_read_as_a_student_means_them() {
+    let q = quiz::generate(5, 1, &[Kind::LightStruct]).remove(0);
+    let point = q.choices.iter().position(|c| c == "point").expect("point");
+    let directional = q
+        .choices
+        .iter()
+        .position(|c| c == "directional")
+        .expect("dir");
+    // A word is the choice it names, not the letter it starts with.
+    assert_eq!(
+        quiz::parse_response(&q, "point"),
+        Ok(quiz::Response::Choice(point))
+    );
+    assert_eq!(
+        quiz::parse_response(&q, " Point light "),
+        Ok(quiz::Response::Choice(point))
+    );
+    assert_eq!(
+        quiz::parse_response(&q, "direc"),
+        Ok(quiz::Response::Choice(directional))
+    );
+    assert_eq!(quiz::parse_response(&q, "B"), Ok(quiz::Response::Choice(1)));
+    // What cannot be read is refused with a hint, not graded.
+    for bad in ["", "x", "pa", "sun", "12"] {
+        let e = quiz::parse_response(&q, bad).expect_err(bad);
+        assert!(!e.is_empty());
+    }
+    let n = quiz::generate(5, 1, &[Kind::Numeric]).remove(0);
+    assert_eq!(
+        quiz::parse_response(&n, "0,25"),
+        Ok(quiz::Response::Number(0.25))
+    );
+    assert!(quiz::parse_response(&n, "a quarter").is_err());
+    assert!(quiz::parse_response(&n, "NaN").is_err());
+}
+
+#[test]
+fn the_terminal_quiz_asks_again_names_its_pictures_and_writes_who_and_which_seed() {
+    use std::io::Write;
+    let csv = crate::util::temp_path("quiz-scores", "csv");
+    let pics = crate::util::temp_path("quiz-pictures", "dir");
+    let qs = quiz::generate(3, 2, &[Kind::SpotTheBug]);
+    let Answer::Choice(right) = qs[0].answer else {
+        panic!("a choice");
+    };
+    let letter = char::from(b'a' + right as u8);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args([
+            "quiz",
+            "--seed",
+            "3",
+            "--count",
+            "2",
+            "--kinds",
+            "spot-the-bug",
+            "--student",
+            "Ada Lovelace",
+        ])
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--pictures")
+        .arg(&pics)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(format!("zzz\n{letter}\nq\n").as_bytes())
+        .expect("write");
+    let out = child.wait_with_output().expect("finishes");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(
+        text.contains("Try again"),
+        "an unreadable entry is asked again:\n{text}"
+    );
+    assert!(
+        text.contains("picture A:") && text.contains("picture B:"),
+        "{text}"
+    );
+    assert!(pics.join("question-1-A.png").is_file() && pics.join("question-1-B.png").is_file());
+    let scores = std::fs::read_to_string(&csv).expect("csv");
+    let first = scores.lines().nth(1).expect("a row");
+    assert!(
+        first.starts_with("\"Ada Lovelace\",3,1,spot-the-bug,"),
+        "{scores}"
+    );
+    assert!(
+        first.ends_with(",true"),
+        "the re-asked question counts the right answer: {scores}"
+    );
+    let _ = std::fs::remove_file(csv);
+    let _ = std::fs::remove_dir_all(pics);
 }

@@ -232,7 +232,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0))
                 .labelled_by(l.id);
             if ui.button("Export CSV").clicked() {
-                let csv = quiz::scores_csv(&q.questions, &q.responses);
+                let csv = quiz::scores_csv(&app.student, q.seed, &q.questions, &q.responses);
                 app.notice = match std::fs::write(q.csv_path.trim(), csv) {
                     Ok(()) => format!("wrote {}", q.csv_path.trim()),
                     Err(e) => format!("cannot write {}: {e}", q.csv_path.trim()),
@@ -278,8 +278,11 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         }
         let w = ((ui.available_width() - 8.0) / q.pictures.len() as f32).clamp(80.0, 320.0);
         ui.horizontal_wrapped(|ui| {
-            for (_, t) in &q.pictures {
-                ui.image((t.id(), egui::vec2(w, w * 0.75)));
+            for (i, t) in &q.pictures {
+                ui.vertical(|ui| {
+                    ui.image((t.id(), egui::vec2(w, w * 0.75)));
+                    ui.strong(format!("Picture {}", char::from(b'A' + *i as u8)));
+                });
             }
         });
     }

@@ -88,6 +88,9 @@ fn html_body(q: &Question, img: &dyn Fn(usize) -> String) -> String {
         h += &format!("<pre>{}</pre>", xml_escape(c));
     }
     for i in 0..q.pictures.len() {
+        // Named as the prompt names them, in whatever layout the
+        // platform gives the pictures.
+        h += &format!("<p><b>Picture {}</b></p>", char::from(b'A' + i as u8));
         h += &img(i);
     }
     h
@@ -186,7 +189,7 @@ pub fn gift(questions: &[Question]) -> Result<String, String> {
                 format!(
                     "<p><img src=\"data:image/png;base64,{}\" alt=\"picture {}\"/></p>",
                     base64(png),
-                    i + 1
+                    char::from(b'A' + i as u8)
                 )
             })
         });
@@ -196,18 +199,32 @@ pub fn gift(questions: &[Question]) -> Result<String, String> {
             q.number,
             gift_escape(&body)
         );
+        // Feedback: each answer's own line after `#`, and the worked
+        // solution as the general feedback (`####`).
         match &q.answer {
             Answer::Choice(right) => {
+                let right_text = q.choices.get(*right).cloned().unwrap_or_default();
                 for (i, c) in q.choices.iter().enumerate() {
-                    let mark = if i == *right { '=' } else { '~' };
-                    s += &format!("  {mark}{}\n", gift_escape(c));
+                    let (mark, fb) = if i == *right {
+                        ('=', "Right.".to_string())
+                    } else {
+                        ('~', format!("No: it is {right_text}."))
+                    };
+                    s += &format!("  {mark}{}#{}\n", gift_escape(c), gift_escape(&fb));
                 }
             }
             Answer::Number { value, tolerance } => {
-                s += &format!("  #{value:.4}:{tolerance}\n");
+                s += &format!(
+                    "  #{value:.4}:{tolerance:.4}#{}\n",
+                    gift_escape(&format!("Right: {value:.4}."))
+                );
             }
             Answer::Point { .. } => {}
         }
+        s += &format!(
+            "  ####{}\n",
+            gift_escape(&xml_escape(&q.solution).replace('\n', "<br>"))
+        );
         s += "}\n\n";
     }
     Ok(s)

@@ -249,7 +249,7 @@ impl Question {
                 Grade {
                     correct: ok,
                     feedback: format!(
-                        "{}: the answer is {value:.4} (accepted within ±{tolerance})",
+                        "{}: the answer is {value:.4} (accepted within ±{tolerance:.4})",
                         if ok { "right" } else { "wrong" }
                     ),
                 }
@@ -717,11 +717,18 @@ fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
     Question {
         number,
         kind: Kind::SpotTheBug,
-        prompt: "The left picture is correct. The right one was rendered by a shader with one mistake. Which?".into(),
+        prompt: "Picture A is correct. Picture B was rendered by a shader with one mistake. Which?"
+            .into(),
         code: None,
         pictures: vec![
-            Picture { scene: scene.clone(), bug: None },
-            Picture { scene, bug: Some(bug) },
+            Picture {
+                scene: scene.clone(),
+                bug: None,
+            },
+            Picture {
+                scene,
+                bug: Some(bug),
+            },
         ],
         choices: choice_bugs
             .iter()
@@ -852,10 +859,75 @@ pub fn generate(seed: u64, count: usize, kinds: &[Kind]) -> Vec<Question> {
         .collect()
 }
 
-/// Scores of a finished quiz as CSV: one row per question.
+/// Reads a typed answer to `q`: for a choice, its letter alone ("b") or
+/// its words ("point", "Point light", "direc": a word that starts one
+/// choice only); for a number, a decimal with a point or a comma.
+///
+/// # Errors
+/// What was not understood, and what to type instead (the terminal quiz
+/// asks again: an entry it cannot read costs no point).
+pub fn parse_response(q: &Question, line: &str) -> Result<Response, String> {
+    let t = line.trim();
+    if t.is_empty() {
+        return Err("type an answer".into());
+    }
+    if q.choices.is_empty() {
+        return t
+            .replace(',', ".")
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .map(Response::Number)
+            .ok_or_else(|| format!("'{t}' is not a number; type e.g. 0.4321"));
+    }
+    let letters: String = (0..q.choices.len())
+        .map(|i| char::from(b'a' + i as u8))
+        .collect();
+    let lower = t.to_lowercase();
+    let mut chars = lower.chars();
+    if let (Some(c), None) = (chars.next(), chars.next())
+        && let Some(i) = letters.find(c)
+    {
+        return Ok(Response::Choice(i));
+    }
+    // Words: the whole choice, or a start of it (at least 3 letters) that
+    // only one choice has.
+    let word = lower.trim_end_matches(" light").trim();
+    if let Some(i) = q.choices.iter().position(|c| c.to_lowercase() == word) {
+        return Ok(Response::Choice(i));
+    }
+    let starts: Vec<usize> = q
+        .choices
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| word.chars().count() >= 3 && c.to_lowercase().starts_with(word))
+        .map(|(i, _)| i)
+        .collect();
+    match starts.as_slice() {
+        [i] => Ok(Response::Choice(*i)),
+        _ => Err(format!(
+            "'{t}' is not one of the choices; type a letter ({}) or the choice's word",
+            letters
+                .chars()
+                .map(String::from)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+    }
+}
+
+/// Scores of a finished quiz as CSV: one row per question, with the
+/// student's name and the seed (so a lecturer can tell the files apart and
+/// regenerate the questions).
 #[must_use]
-pub fn scores_csv(questions: &[Question], responses: &[Option<Response>]) -> String {
-    let mut s = String::from("number,kind,your_answer,correct_answer,correct\n");
+pub fn scores_csv(
+    student: &str,
+    seed: u64,
+    questions: &[Question],
+    responses: &[Option<Response>],
+) -> String {
+    let esc = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let mut s = String::from("student,seed,number,kind,your_answer,correct_answer,correct\n");
     for (q, r) in questions.iter().zip(responses) {
         let yours = match r {
             Some(Response::Choice(i)) => q.choices.get(*i).cloned().unwrap_or_default(),
@@ -865,8 +937,8 @@ pub fn scores_csv(questions: &[Question], responses: &[Option<Response>]) -> Str
             }
             None => String::new(),
         };
+        s += &format!("{},{seed},", esc(student.trim()));
         let ok = r.as_ref().is_some_and(|r| q.grade(r).correct);
-        let esc = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
         s += &format!(
             "{},{},{},{},{}\n",
             q.number,
