@@ -360,6 +360,41 @@ fn struct_questions_are_unambiguous() {
 }
 
 #[test]
+fn struct_questions_follow_the_lecture_and_do_not_give_the_answer_away() {
+    let qs = quiz::generate(8, 300, &[Kind::LightStruct]);
+    let mut counts: std::collections::BTreeMap<usize, std::collections::BTreeSet<usize>> =
+        std::collections::BTreeMap::new();
+    let mut lecture = std::collections::BTreeSet::new();
+    for q in &qs {
+        let code = q.code.clone().expect("code");
+        let Answer::Choice(kind) = q.answer else {
+            panic!("a choice");
+        };
+        let fields = code.matches(';').count() - 1;
+        counts.entry(kind).or_default().insert(fields);
+        for (text, k) in quiz::LECTURE_STRUCTS {
+            if code == text {
+                assert_eq!(kind, k, "{code}");
+                lecture.insert(k);
+            }
+        }
+    }
+    assert_eq!(
+        lecture.len(),
+        3,
+        "the lecture's lightA, lightB and lightC all appear"
+    );
+    // Two fields can be any of the three kinds: the count tells nothing.
+    for kind in 0..3 {
+        assert!(
+            counts[&kind].contains(&2),
+            "kind {kind}: {:?}",
+            counts[&kind]
+        );
+    }
+}
+
+#[test]
 fn exports_are_well_formed() {
     let qs = quiz::generate(3, 10, &[]);
     let xml = lightlab::io::quiz::moodle_xml(&qs).expect("moodle");

@@ -350,29 +350,64 @@ fn base_scene() -> Scene {
     }
 }
 
+/// The lecture's own three structs (directional, ambient, point), with the
+/// lecture's field order.
+pub const LECTURE_STRUCTS: [(&str, usize); 3] = [
+    (
+        "struct lightA {\n    float intensity;\n    vec3  color;\n    vec3  dir;\n};",
+        1,
+    ),
+    ("struct lightB {\n    float intensity;\n};", 0),
+    ("struct lightC {\n    vec3  color;\n    vec3  loc;\n};", 2),
+];
+
+/// "Which kind of light does this struct describe?", in the lecture's
+/// taxonomy: an ambient light has an intensity (and perhaps a colour), a
+/// directional light a direction, a point light a location. A third of the
+/// questions show one of the lecture's own structs ([`LECTURE_STRUCTS`]);
+/// the others vary the fields so that neither their number nor their order
+/// gives the kind away (each kind comes with two or three fields, except an
+/// ambient light's one or two).
 fn light_struct(rng: &mut Rng, number: usize) -> Question {
-    let kind = rng.below(3);
-    let type_names = ["Light", "Lamp", "Source", "Emitter", "Illuminant"];
-    let colour = *rng.pick(&["color", "colour", "rgb", "tint"]);
-    let intensity = *rng.pick(&["intensity", "strength", "power", "brightness"]);
-    let dir = *rng.pick(&["dir", "direction", "towards", "heading"]);
-    let pos = *rng.pick(&["pos", "position", "loc", "location", "origin"]);
-    let mut fields = vec![
-        format!("    float {intensity};"),
-        format!("    vec3  {colour};"),
-    ];
-    match kind {
-        1 => fields.push(format!("    vec3  {dir};")),
-        2 => fields.push(format!("    vec3  {pos};")),
-        _ => {}
-    }
-    rng.shuffle(&mut fields);
-    let name = format!("{}{}", rng.pick(&type_names), rng.below(9) + 1);
-    let code = format!("struct {name} {{\n{}\n}};", fields.join("\n"));
+    let (code, kind) = if rng.below(3) == 0 {
+        let (code, kind) = LECTURE_STRUCTS[rng.below(3)];
+        (code.to_string(), kind)
+    } else {
+        let kind = rng.below(3);
+        let type_names = ["Light", "Lamp", "Source", "Emitter", "Illuminant"];
+        let colour = *rng.pick(&["color", "colour", "rgb", "tint"]);
+        let intensity = *rng.pick(&["intensity", "strength", "power", "brightness"]);
+        let dir = *rng.pick(&["dir", "direction", "towards", "heading"]);
+        let pos = *rng.pick(&["pos", "position", "loc", "location", "origin"]);
+        let i = format!("    float {intensity};");
+        let c = format!("    vec3  {colour};");
+        let mut fields = match (kind, rng.below(3)) {
+            // Ambient: the lecture's intensity alone, or with a colour.
+            (0, 0) => vec![i],
+            (0, _) => vec![i, c],
+            // Directional: a direction with an intensity, a colour or both.
+            (1, 0) => vec![c, format!("    vec3  {dir};")],
+            (1, 1) => vec![i, format!("    vec3  {dir};")],
+            (1, _) => vec![i, c, format!("    vec3  {dir};")],
+            // Point: a location with a colour (the lecture's), an
+            // intensity, or both.
+            (_, 0) => vec![c, format!("    vec3  {pos};")],
+            (_, 1) => vec![i, format!("    vec3  {pos};")],
+            _ => vec![i, c, format!("    vec3  {pos};")],
+        };
+        rng.shuffle(&mut fields);
+        let name = format!("{}{}", rng.pick(&type_names), rng.below(9) + 1);
+        (
+            format!("struct {name} {{\n{}\n}};", fields.join("\n")),
+            kind,
+        )
+    };
     let why = match kind {
-        0 => "only a colour and an intensity: light from everywhere, no direction, no position",
-        1 => "a direction but no position: parallel rays from infinitely far away",
-        _ => "a position: rays leave that point in all directions",
+        0 => {
+            "no direction and no location, only how strong it is (and perhaps its colour): light from everywhere"
+        }
+        1 => "a direction but no location: parallel rays from infinitely far away, like the sun",
+        _ => "a location: rays leave that point in all directions",
     };
     Question {
         number,
