@@ -395,6 +395,32 @@ fn struct_questions_follow_the_lecture_and_do_not_give_the_answer_away() {
 }
 
 #[test]
+fn every_spot_the_bug_picture_pair_differs_visibly() {
+    let (w, h) = lightlab::io::quiz::PICTURE_SIZE;
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 1..=4 {
+        for q in quiz::generate(seed, 8, &[Kind::SpotTheBug]) {
+            let a = lightlab::io::quiz::picture_rgba(&q.pictures[0]);
+            let b = lightlab::io::quiz::picture_rgba(&q.pictures[1]);
+            assert_eq!(a.len(), (w * h * 4) as usize);
+            let share = quiz::visible_share(&a, &b, 40);
+            let bug = q.pictures[1].bug.expect("B has the bug");
+            seen.insert(format!("{bug:?}"));
+            assert!(
+                share >= 0.02,
+                "seed {seed} question {} ({bug:?}): only {:.2} % of the pixels differ by 40 codes",
+                q.number,
+                share * 100.0
+            );
+        }
+    }
+    assert!(
+        seen.contains("NoClampOfNDotL") && seen.contains("AmbientPerLight"),
+        "{seen:?}"
+    );
+}
+
+#[test]
 fn exports_are_well_formed() {
     let qs = quiz::generate(3, 10, &[]);
     let xml = lightlab::io::quiz::moodle_xml(&qs).expect("moodle");

@@ -717,9 +717,27 @@ fn numeric_question(
     }
 }
 
-fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
-    let bug_index = rng.below(Misconception::ALL.len());
-    let bug = Misconception::ALL[bug_index];
+/// The share of the pixels of two RGBA8 images of one size where some
+/// channel differs by at least `codes`.
+#[must_use]
+pub fn visible_share(a: &[u8], b: &[u8], codes: u8) -> f32 {
+    let n = a.len().min(b.len()) / 4;
+    if n == 0 {
+        return 0.0;
+    }
+    let differ = a
+        .chunks(4)
+        .zip(b.chunks(4))
+        .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) >= codes))
+        .count();
+    differ as f32 / n as f32
+}
+
+/// A spot-the-bug scene for `bug`, made plainer by `strength` (0, 1, 2,
+/// ...): the mistakes that only shift a dark region by a few codes (no
+/// clamp of N·L, ambient counted per light) need a strong ambient term,
+/// and the second one several lights, to show.
+fn spot_the_bug_scene(rng: &mut Rng, bug: Misconception, strength: f32) -> Scene {
     let mut scene = base_scene();
     // A highlight on the unlit side only shows with light from behind.
     let position = if bug == Misconception::SpecularOnUnlitSide {
@@ -737,6 +755,55 @@ fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
         )
     };
     scene.lights = vec![Light::ambient(0.25), Light::point(position, 0.9)];
+    match bug {
+        Misconception::NoClampOfNDotL => {
+            // The unclamped (negative) diffuse eats the ambient glow of the
+            // ball's dark side: make that glow bright.
+            scene.lights[0].intensity = 0.5 + 0.15 * strength;
+            scene.materials[0].ka = 0.5 + 0.1 * strength;
+            scene.materials[0].kd = 0.8;
+            scene.materials[1].ka = 0.5;
+        }
+        Misconception::AmbientPerLight => {
+            scene.lights[0].intensity = 0.35 + 0.1 * strength;
+            scene.materials[0].ka = 0.35 + 0.1 * strength;
+            scene.materials[1].ka = 0.35;
+            for k in 0..(1 + strength as usize) {
+                scene.lights.push(Light::directional(
+                    Vec3::new(-1.0 + k as f32 * 0.3, -1.0, -0.5),
+                    0.15,
+                ));
+            }
+        }
+        Misconception::SpecularOnUnlitSide => {
+            // A broad, strong highlight where N·L <= 0.
+            scene.materials[0].n = (6.0 - 1.5 * strength).max(1.0);
+            scene.materials[0].ks = (0.5 + 0.1 * strength).min(1.0);
+            scene.lights[1].intensity = 0.9 + 0.3 * strength;
+        }
+        _ => {
+            scene.lights[1].intensity = 0.9 + 0.2 * strength;
+        }
+    }
+    scene
+}
+
+/// "Picture A is correct, picture B has one mistake: which?" The scene
+/// is made plainer until B differs from A by at least 40 codes on 3 % of
+/// its pixels (checked on a small image), so the mistake can be seen.
+fn spot_the_bug(rng: &mut Rng, number: usize) -> Question {
+    let bug_index = rng.below(Misconception::ALL.len());
+    let bug = Misconception::ALL[bug_index];
+    let mut scene = spot_the_bug_scene(rng, bug, 0.0);
+    for strength in 1..6 {
+        let (w, h) = (80, 60);
+        let right = crate::render::render(&scene, w, h).rgba;
+        let wrong = crate::lesson::misconception::render(&scene, w, h, bug);
+        if visible_share(&right, &wrong, 40) >= 0.03 {
+            break;
+        }
+        scene = spot_the_bug_scene(rng, bug, strength as f32);
+    }
     // Choices: the right bug and three others, shuffled.
     let mut others: Vec<usize> = (0..Misconception::ALL.len())
         .filter(|&i| i != bug_index)
