@@ -228,6 +228,7 @@ fn grading_right_wrong_and_within_tolerance() {
 /// question states (its scene): independent of the renderer and the probe.
 fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
     use glam::DVec3;
+    use lightlab::scene::{LightKind, Shape};
     let d = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
     let m = &scene.materials[0];
     let (ka, kd, ks, n) = (
@@ -236,31 +237,60 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
         f64::from(m.ks),
         f64::from(m.n),
     );
-    let ia = f64::from(scene.lights[0].intensity);
-    let is = f64::from(scene.lights[1].intensity);
-    let lightlab::scene::LightKind::Point { position, .. } = scene.lights[1].kind else {
-        panic!("a point light");
-    };
+    let cd = d(m.color);
+    let cs = d(m.specular);
     let s = d(scene.camera.target);
     let q = d(scene.camera.eye);
-    let nrm = DVec3::Y;
-    let l = (d(position) - s).normalize();
     let v = (q - s).normalize();
-    let n_dot_l = nrm.dot(l);
-    let r = 2.0 * n_dot_l * nrm - l;
-    let cos_phi = if n_dot_l > 0.0 {
-        r.dot(v).max(0.0)
-    } else {
-        0.0
+    let mut nrm = match scene.objects[0].shape {
+        Shape::Sphere { center, radius } => (s - d(center)) / f64::from(radius),
+        Shape::Plane { coefficients: c } => {
+            DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])).normalize()
+        }
+        _ => panic!("a sphere or a plane"),
     };
-    let diffuse = kd * is * n_dot_l.max(0.0);
-    let specular = ks * is * cos_phi.powf(n);
+    if nrm.dot(v) < 0.0 {
+        nrm = -nrm;
+    }
+    let mut ia = DVec3::ZERO;
+    let mut total = DVec3::ZERO;
+    let mut per_light = Vec::new();
+    for l in &scene.lights {
+        let is = d(l.color) * f64::from(l.intensity);
+        let lv = match l.kind {
+            LightKind::Ambient => {
+                ia += is;
+                per_light.push(None);
+                continue;
+            }
+            LightKind::Point { position, .. } => (d(position) - s).normalize(),
+            LightKind::Directional { direction } => -d(direction).normalize(),
+        };
+        let n_dot_l = nrm.dot(lv);
+        let r = 2.0 * n_dot_l * nrm - lv;
+        let cos_phi = if n_dot_l > 0.0 {
+            r.dot(v).max(0.0)
+        } else {
+            0.0
+        };
+        let diffuse = kd * is * cd * n_dot_l.max(0.0);
+        let specular = ks * is * cs * cos_phi.powf(n);
+        total += diffuse + specular;
+        per_light.push(Some((n_dot_l, cos_phi, diffuse, specular)));
+    }
+    let color = ka * ia * cd + total;
+    let light = |i: usize| per_light[i].expect("a directional or point light");
+    let max3 = |v: DVec3| v.x.max(v.y).max(v.z);
     match asked {
-        "probe.lights[1].n_dot_l" => n_dot_l,
-        "probe.lights[1].cos_phi" => cos_phi,
-        "probe.lights[1].diffuse" => diffuse,
-        "probe.lights[1].specular" => specular,
-        "probe.color" => ka * ia + diffuse + specular,
+        "probe.lights[1].n_dot_l" => light(1).0,
+        "probe.lights[1].cos_phi" => light(1).1,
+        "probe.lights[1].diffuse" => max3(light(1).2),
+        "probe.lights[1].specular" => max3(light(1).3),
+        "probe.lights[2].diffuse" => max3(light(2).2),
+        "probe.lights[1].diffuse.r" => light(1).2.x,
+        "probe.color" => max3(color),
+        "probe.color.g" => color.y,
+        "probe.display.b" => (255.0 * color.z.clamp(0.0, 1.0)).round(),
         other => panic!("unexpected asked quantity {other}"),
     }
 }
@@ -304,11 +334,11 @@ fn every_numeric_key_is_the_probes_value_and_agrees_with_an_independent_computat
             }
         }
     }
-    assert_eq!(
-        kinds.len(),
-        quiz::NUMERIC.len(),
-        "every kind appears: {kinds:?}"
-    );
+    let all: std::collections::BTreeSet<String> = quiz::numeric_quantities()
+        .iter()
+        .map(|q| (*q).to_string())
+        .collect();
+    assert_eq!(kinds, all, "every kind appears");
     // The JSON export carries each numeric item's scene, pixel and size.
     let qs = quiz::generate(7, 10, &[Kind::Numeric]);
     let json: serde_json::Value =

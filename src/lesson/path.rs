@@ -250,7 +250,25 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
         ["probe", "diffuse"] => Ok(Value::Num(sum_lights(&|l| l.diffuse))),
         ["probe", "specular"] => Ok(Value::Num(sum_lights(&|l| l.specular))),
         ["probe", "color"] => Ok(Value::Num(max3(p.color))),
+        ["probe", "color", ch] => Ok(Value::Num(f64::from(p.color[channel(ch, path)?]))),
+        ["probe", "display", ch] => Ok(Value::Num(f64::from(p.display[channel(ch, path)?]))),
         ["probe", "display"] => Ok(Value::Num(f64::from(*p.display.iter().max().unwrap_or(&0)))),
+        ["probe", "lights", field, ch] => {
+            let i = segs[1]
+                .1
+                .ok_or_else(|| format!("'{path}': write probe.lights[INDEX].{field}.{ch}"))?;
+            let l = p.lights.iter().find(|l| l.index == i).ok_or_else(|| {
+                format!("'{path}': light {i} is not a directional or point light of this scene")
+            })?;
+            let c = channel(ch, path)?;
+            match *field {
+                "diffuse" => Ok(Value::Num(f64::from(l.diffuse[c]))),
+                "specular" => Ok(Value::Num(f64::from(l.specular[c]))),
+                _ => Err(format!(
+                    "'{path}': a channel (.r, .g, .b) goes with diffuse or specular"
+                )),
+            }
+        }
         ["probe", "lights", field] => {
             let i = segs[1]
                 .1
@@ -276,6 +294,26 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
         _ => Err(format!(
             "'{path}' is not a probe quantity; use probe.hit, ambient, diffuse, specular, color, display or probe.lights[I].n_dot_l ..."
         )),
+    }
+}
+
+/// "red" for `r`, and so on.
+fn channel_name(c: &str) -> &'static str {
+    match c {
+        "r" => "red",
+        "g" => "green",
+        "b" => "blue",
+        _ => "?",
+    }
+}
+
+/// The channel index of `.r`, `.g`, `.b`.
+fn channel(ch: &str, path: &str) -> Result<usize, String> {
+    match ch {
+        "r" => Ok(0),
+        "g" => Ok(1),
+        "b" => Ok(2),
+        _ => Err(format!("'{path}': the channel is r, g or b")),
     }
 }
 
@@ -310,6 +348,8 @@ pub fn describe(path: &str) -> String {
         ["probe", "diffuse"] => "the diffuse term at S (summed over the lights)".into(),
         ["probe", "specular"] => "the specular term at S (summed over the lights)".into(),
         ["probe", "color"] => "I at S (its largest channel)".into(),
+        ["probe", "color", c] => format!("the {} channel of I at S", channel_name(c)),
+        ["probe", "display", c] => format!("the {} byte on screen at S", channel_name(c)),
         ["probe", "display"] => "the byte on screen at S (its largest channel)".into(),
         ["probe", "lights", field] => {
             let i = light(1);

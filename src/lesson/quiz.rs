@@ -602,43 +602,106 @@ fn round2(x: f32) -> f32 {
     (x * 100.0).round() / 100.0
 }
 
-/// A random configuration: S on the floor (N = (0, 1, 0)), a point light
-/// P, an eye Q, a white material; the camera looks from Q at S, so a 1x1
+/// The quantities asked in configurations with two lights (a point light
+/// 1 and a directional light 2): the sum over both, or one light's term.
+pub const NUMERIC_TWO_LIGHTS: &[(&str, &str)] = &[
+    (
+        "probe.color",
+        "the total intensity I = ka·Ia + Σ kd·Is·max(0, N·L) + Σ ks·Is·max(0, R·V)^n summed over both lights, before clamping to 1",
+    ),
+    (
+        "probe.lights[2].diffuse",
+        "the diffuse term kd·Is·max(0, N·L) of light 2 (the directional light)",
+    ),
+];
+
+/// The quantities asked with a coloured light and a coloured material:
+/// one channel of a term, of I, or the byte on screen.
+pub const NUMERIC_COLOURED: &[(&str, &str)] = &[
+    (
+        "probe.lights[1].diffuse.r",
+        "the red channel of the diffuse term kd·Is·Cd·max(0, N·L)",
+    ),
+    (
+        "probe.color.g",
+        "the green channel of I = ka·Ia·Cd + kd·Is·Cd·max(0, N·L) + ks·Is·Cs·max(0, R·V)^n, before clamping",
+    ),
+    (
+        "probe.display.b",
+        "the blue byte on screen, round(255·min(1, I)) (a whole number)",
+    ),
+];
+
+/// Every quantity a numeric question may ask for.
+#[must_use]
+pub fn numeric_quantities() -> Vec<&'static str> {
+    NUMERIC
+        .iter()
+        .chain(NUMERIC_TWO_LIGHTS)
+        .chain(NUMERIC_COLOURED)
+        .map(|(q, _)| *q)
+        .collect()
+}
+
+/// The surfaces and lights of the lecture a numeric question is set in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Setting {
+    /// S on the floor, one white point light.
+    FloorPoint,
+    /// S on the floor, one white directional light.
+    FloorSun,
+    /// S on a sphere (N = (S − C)/r), one white point light.
+    Ball,
+    /// S on the floor, a point light and a directional light.
+    TwoLights,
+    /// S on the floor, a coloured point light and a coloured material.
+    Coloured,
+}
+
+/// A random configuration in one of the lecture's settings (a surface, its
+/// lights, an eye Q, a material); the camera looks from Q at S, so a 1x1
 /// image's only pixel sees S. Configurations whose answer a guess of 0 or
 /// 1 would pass are drawn again.
 fn numeric(rng: &mut Rng, number: usize) -> Question {
-    let (asked, what) = *rng.pick(NUMERIC);
+    let setting = *rng.pick(&[
+        Setting::FloorPoint,
+        Setting::FloorSun,
+        Setting::Ball,
+        Setting::TwoLights,
+        Setting::Coloured,
+    ]);
+    let (asked, what) = match setting {
+        Setting::TwoLights => *rng.pick(NUMERIC_TWO_LIGHTS),
+        Setting::Coloured => *rng.pick(NUMERIC_COLOURED),
+        _ => *rng.pick(NUMERIC),
+    };
     let mut tries = 0;
     loop {
         tries += 1;
-        let (scene, pr) = numeric_configuration(rng);
+        let (scene, pr) = numeric_configuration(rng, setting);
         let value = crate::lesson::path::probe_value(&pr, asked)
             .ok()
             .and_then(|v| v.as_f64())
             .unwrap_or(0.0);
-        if trivially_guessed(value) && tries < 200 {
+        let lit = pr.lights.iter().all(|l| l.n_dot_l > 0.05);
+        if (trivially_guessed(value) || !pr.hit || !lit) && tries < 300 {
             continue;
         }
         return numeric_question(number, asked, what, scene, pr, value);
     }
 }
 
-fn numeric_configuration(rng: &mut Rng) -> (Scene, Probe) {
-    let s_point = Vec3::new(
-        round2(rng.range(-1.0, 1.0)),
-        0.0,
-        round2(rng.range(-1.0, 1.0)),
-    );
-    let p = Vec3::new(
-        round2(rng.range(-3.0, 3.0)),
-        round2(rng.range(1.0, 4.0)),
-        round2(rng.range(-3.0, 3.0)),
-    );
-    let q = Vec3::new(
-        round2(rng.range(-3.0, 3.0)),
-        round2(rng.range(1.0, 4.0)),
-        round2(rng.range(2.0, 5.0)),
-    );
+fn v3r(rng: &mut Rng, lo: [f32; 3], hi: [f32; 3]) -> Vec3 {
+    Vec3::new(
+        round2(rng.range(lo[0], hi[0])),
+        round2(rng.range(lo[1], hi[1])),
+        round2(rng.range(lo[2], hi[2])),
+    )
+}
+
+fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
+    let q = v3r(rng, [-3.0, 1.0, 2.0], [3.0, 4.0, 5.0]);
+    let p = v3r(rng, [-3.0, 1.0, -3.0], [3.0, 4.0, 3.0]);
     let ka = round2(rng.range(0.05, 0.3));
     let kd = round2(rng.range(0.3, 0.8));
     let ks = round2(rng.range(0.2, 0.8));
@@ -647,6 +710,60 @@ fn numeric_configuration(rng: &mut Rng) -> (Scene, Probe) {
     let is = round2(rng.range(0.5, 1.0));
     let mut m = Material::new("surface", ka, kd, ks, n);
     m.color = Vec3::ONE;
+    let (s_point, shape) = if setting == Setting::Ball {
+        let c = v3r(rng, [-0.5, 0.8, -0.5], [0.5, 1.2, 0.5]);
+        let r = round2(rng.range(0.6, 1.2));
+        // A point of the half facing the eye, given to 2 decimals and put
+        // back on the sphere (so that N = (S − C)/r holds exactly as stated).
+        let toward = (q - c).normalize_or(Vec3::Z);
+        let side = toward.any_orthonormal_vector();
+        let d = (toward + side * rng.range(-0.5, 0.5)).normalize_or(toward);
+        (
+            c + d * r,
+            Shape::Sphere {
+                center: c,
+                radius: r,
+            },
+        )
+    } else {
+        (
+            Vec3::new(
+                round2(rng.range(-1.0, 1.0)),
+                0.0,
+                round2(rng.range(-1.0, 1.0)),
+            ),
+            Shape::Plane {
+                coefficients: [0.0, 1.0, 0.0, 0.0],
+            },
+        )
+    };
+    let sun = || Light::directional(Vec3::new(0.0, -1.0, 0.0), is);
+    let mut lights = vec![Light::ambient(ia)];
+    match setting {
+        Setting::FloorSun => {
+            let mut l = sun();
+            l.kind = LightKind::Directional {
+                direction: v3r(rng, [-1.0, -1.0, -1.0], [1.0, -0.3, 1.0]),
+            };
+            lights.push(l);
+        }
+        Setting::TwoLights => {
+            lights.push(Light::point(p, is));
+            let mut l = sun();
+            l.intensity = round2(rng.range(0.3, 0.7));
+            l.kind = LightKind::Directional {
+                direction: v3r(rng, [-1.0, -1.0, -1.0], [1.0, -0.3, 1.0]),
+            };
+            lights.push(l);
+        }
+        Setting::Coloured => {
+            let mut l = Light::point(p, is);
+            l.color = v3r(rng, [0.3, 0.3, 0.3], [1.0, 1.0, 1.0]);
+            lights.push(l);
+            m.color = v3r(rng, [0.2, 0.2, 0.2], [1.0, 1.0, 1.0]);
+        }
+        Setting::FloorPoint | Setting::Ball => lights.push(Light::point(p, is)),
+    }
     let scene = Scene {
         camera: Camera {
             eye: q,
@@ -661,17 +778,19 @@ fn numeric_configuration(rng: &mut Rng) -> (Scene, Probe) {
         },
         effects: Effects::default(),
         materials: vec![m],
-        lights: vec![Light::ambient(ia), Light::point(p, is)],
+        lights,
         objects: vec![Object {
-            name: Some("floor".into()),
-            shape: Shape::Plane {
-                coefficients: [0.0, 1.0, 0.0, 0.0],
-            },
+            name: Some("surface".into()),
+            shape,
             material: 0,
         }],
     };
     let pr = probe::probe(&scene, 1, 1, 0, 0);
     (scene, pr)
+}
+
+fn p3(v: Vec3) -> String {
+    format!("({:.2}, {:.2}, {:.2})", v.x, v.y, v.z)
 }
 
 fn numeric_question(
@@ -683,21 +802,66 @@ fn numeric_question(
     value: f64,
 ) -> Question {
     let m = &scene.materials[0];
-    let (ka, kd, ks, n) = (m.ka, m.kd, m.ks, m.n);
-    let ia = scene.lights[0].intensity;
-    let is = scene.lights[1].intensity;
-    let (p, q) = match scene.lights[1].kind {
-        LightKind::Point { position, .. } => (position, scene.camera.eye),
-        _ => (Vec3::ZERO, scene.camera.eye),
-    };
     let s_point = pr.point.map_or(scene.camera.target, Vec3::from);
+    let surface = match scene.objects[0].shape {
+        Shape::Sphere { center, radius } => format!(
+            "lies on the sphere with centre C = {} and radius r = {radius} (N = (S − C)/r)",
+            p3(center)
+        ),
+        _ => "lies on the floor y = 0 (N = (0, 1, 0))".to_string(),
+    };
+    let colour = |c: Vec3| {
+        if c == Vec3::ONE {
+            "white".to_string()
+        } else {
+            format!("colour {}", p3(c))
+        }
+    };
+    let mut lights = Vec::new();
+    for (i, l) in scene.lights.iter().enumerate() {
+        match l.kind {
+            LightKind::Point { position, .. } => lights.push(format!(
+                "a {} point light (light {i}) of intensity Is = {} is at P = {}",
+                colour(l.color),
+                l.intensity,
+                p3(position)
+            )),
+            LightKind::Directional { direction } => lights.push(format!(
+                "a {} directional light (light {i}) of intensity Is = {} has rays travelling along d = {} (L = −d/|d|)",
+                colour(l.color),
+                l.intensity,
+                p3(direction)
+            )),
+            LightKind::Ambient => {}
+        }
+    }
+    let material = if m.color == Vec3::ONE {
+        "white".to_string()
+    } else {
+        format!("of colour Cd = {} (Cs white)", p3(m.color))
+    };
+    let mut lights = lights.join("; ");
+    if let Some(first) = lights.get(..1) {
+        lights = first.to_uppercase() + &lights[1..];
+    }
+    let decimals = if asked.contains("display") {
+        ""
+    } else {
+        " (4 decimals)"
+    };
     let prompt = format!(
-        "A surface point S = ({:.2}, {:.2}, {:.2}) lies on the floor y = 0 (N = (0, 1, 0)). \
-         A white point light (light 1) of intensity Is = {is} is at P = ({:.2}, {:.2}, {:.2}); the eye is at \
-         Q = ({:.2}, {:.2}, {:.2}); the ambient light is Ia = {ia}. The material is white with \
-         ka = {ka}, kd = {kd}, ks = {ks}, n = {n}. With L = (P − S)/|P − S|, V = (Q − S)/|Q − S| \
-         and R = 2(N·L)N − L, compute {what} (4 decimals).",
-        s_point.x, s_point.y, s_point.z, p.x, p.y, p.z, q.x, q.y, q.z
+        "A surface point S = ({:.4}, {:.4}, {:.4}) {surface}. {lights}; the eye is at Q = {}; the ambient light is Ia = {}. \
+         The material is {material} with ka = {}, kd = {}, ks = {}, n = {}. With L pointing from S \
+         towards the light, V = (Q − S)/|Q − S| and R = 2(N·L)N − L, compute {what}{decimals}.",
+        s_point.x,
+        s_point.y,
+        s_point.z,
+        p3(scene.camera.eye),
+        scene.lights[0].intensity,
+        m.ka,
+        m.kd,
+        m.ks,
+        m.n
     );
     Question {
         number,
