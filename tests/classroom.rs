@@ -254,6 +254,31 @@ fn the_screenshot_command_writes_a_png_of_the_window() {
     };
     let out = temp_path("window", "png");
     let scene = crate::util::root().join("assets/scenes/default.toml");
+    // The app runs with a data folder of its own: it neither reads what
+    // the user's Light Lab remembers (a saved window size would change the
+    // screenshot) nor writes over it.
+    let home = temp_path("home", "dir");
+    let data = home.join("data");
+    std::fs::create_dir_all(&data).expect("temp data folder");
+    let users = eframe::storage_dir("lightlab");
+    let snapshot = |dir: &Option<std::path::PathBuf>| -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        let Some(d) = dir else { return Vec::new() };
+        let Ok(entries) = std::fs::read_dir(d) else {
+            return Vec::new();
+        };
+        let mut files: Vec<_> = entries
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let bytes = std::fs::read(&p).unwrap_or_default();
+                (p, bytes)
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let before = snapshot(&users);
     let status = cmd
         .arg("open")
         .arg(&scene)
@@ -261,6 +286,8 @@ fn the_screenshot_command_writes_a_png_of_the_window() {
         .arg(&out)
         .args(["--probe", "200,200"])
         .env("LIBGL_ALWAYS_SOFTWARE", "1")
+        .env("HOME", &home)
+        .env("XDG_DATA_HOME", &data)
         .output()
         .expect("run lightlab open --screenshot");
     assert!(
@@ -268,6 +295,16 @@ fn the_screenshot_command_writes_a_png_of_the_window() {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
+    assert_eq!(
+        snapshot(&users),
+        before,
+        "the user's saved state is untouched"
+    );
+    assert!(
+        !snapshot(&Some(data.join("lightlab"))).is_empty(),
+        "the app saved its state in the test's own folder"
+    );
+    let _ = std::fs::remove_dir_all(&home);
     let img = image::open(&out).expect("a PNG");
     // The default window is 1400x860 points at scale 1.
     assert_eq!((img.width(), img.height()), (1400, 860));
