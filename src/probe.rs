@@ -1073,7 +1073,13 @@ impl Probe {
             return s;
         };
         let [ka, kd, ks, n] = self.coefficients.unwrap_or([0.0; 4]);
+        // The lecture's order: P, Q, S; L, V, N, R; then the terms.
         let _ = writeln!(s, "| quantity | value |\n|---|---|");
+        for l in &self.lights {
+            if let Some(p) = l.position {
+                let _ = writeln!(s, "| P (light {}) | {} |", l.index, v3(p));
+            }
+        }
         let _ = writeln!(s, "| Q (eye) | {} |", v3(self.eye));
         let _ = writeln!(
             s,
@@ -1081,8 +1087,19 @@ impl Probe {
             self.kind.unwrap_or("surface"),
             v3(point)
         );
+        for l in &self.lights {
+            let how = if l.position.is_some() {
+                "(P − S)/\\|P − S\\|"
+            } else {
+                "−normalize(direction)"
+            };
+            let _ = writeln!(s, "| L (light {}) = {how} | {} |", l.index, v3(l.l));
+        }
         let _ = writeln!(s, "| V = (Q − S)/\\|Q − S\\| | {} |", v3(view));
         let _ = writeln!(s, "| N | {} |", v3(normal));
+        for l in &self.lights {
+            let _ = writeln!(s, "| R (light {}) = 2(N·L)N − L | {} |", l.index, v3(l.r));
+        }
         let _ = writeln!(s, "| ka, kd, ks, n | {ka}, {kd}, {ks}, {n} |");
         let _ = writeln!(
             s,
@@ -1090,12 +1107,15 @@ impl Probe {
             v3(self.ambient.unwrap_or([0.0; 3]))
         );
         for l in &self.lights {
-            let _ = writeln!(s, "| light {} ({}): L | {} |", l.index, l.kind, v3(l.l));
-            let _ = writeln!(s, "| light {}: R = 2(N·L)N − L | {} |", l.index, v3(l.r));
             let _ = writeln!(
                 s,
-                "| light {}: N·L, R·V | {:.4}, {:.4} |",
-                l.index, l.n_dot_l, l.r_dot_v
+                "| light {}: N·L, max(0, N·L) | {:.4}, {:.4} |",
+                l.index, l.n_dot_l, l.cos_theta
+            );
+            let _ = writeln!(
+                s,
+                "| light {}: R·V, cos φ as used | {:.4}, {:.4} |",
+                l.index, l.r_dot_v, l.cos_phi
             );
             let _ = writeln!(
                 s,

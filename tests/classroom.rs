@@ -207,10 +207,12 @@ fn probe_copies_as_markdown_and_latex() {
     let scene = LightLab::default_scene();
     let p = lightlab::probe::probe(&scene, 640, 480, 250, 150);
     let md = p.explain_markdown();
-    assert!(
-        md.contains("| R = 2(N·L)N − L") || md.contains("R = 2(N·L)N − L"),
-        "{md}"
-    );
+    assert!(md.contains(") = 2(N·L)N − L"), "{md}");
+    // The lecture's order: P, Q, S, then L, V, N, R.
+    let at = |needle: &str| md.find(needle).unwrap_or_else(|| panic!("{needle}: {md}"));
+    assert!(at("| P (light 2)") < at("| Q (eye)") && at("| Q (eye)") < at("| S (point"));
+    assert!(at("| L (light 1)") < at("| V = ") && at("| V = ") < at("| N |"));
+    assert!(at("| N |") < at("| R (light 1)"));
     assert!(md.contains(&format!("{:?}", p.display)));
     let tex = p.explain_latex();
     assert!(tex.contains("\\begin{align*}") && tex.contains("\\end{align*}"));
