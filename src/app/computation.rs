@@ -428,7 +428,7 @@ fn substituted(ui: &mut Ui, p: &Probe) {
 /// back row, large.
 pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
     let big = |t: String| egui::RichText::new(t).size(20.0);
-    let mid = |t: String| egui::RichText::new(t).size(15.0).monospace();
+    let mid = |t: String| egui::RichText::new(t).size(14.0).monospace();
     if hidden_for_quiz(app) {
         ui.label(big("The numbers at S appear once the answer is in.".into()));
         return;
@@ -475,23 +475,19 @@ pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
                 ui.end_row();
             }
             ui.label(big("I".into()).strong());
-            ui.label(
-                big(format!(
-                    "{:.3} {:.3} {:.3}",
-                    s.total[0], s.total[1], s.total[2]
-                ))
-                .strong(),
-            );
+            // The sum and the byte in bold monospace, aligned with the
+            // terms above (a larger size would not fit the column).
+            let sum_font = |t: String| egui::RichText::new(t).size(14.0).monospace().strong();
+            ui.label(sum_font(format!(
+                "{:.3} {:.3} {:.3}",
+                s.total[0], s.total[1], s.total[2]
+            )));
             ui.end_row();
             ui.label(big("byte".into()).strong());
-            ui.label(
-                big(format!(
-                    "{:>5} {:>5} {:>5}",
-                    s.display[0], s.display[1], s.display[2]
-                ))
-                .monospace()
-                .strong(),
-            );
+            ui.label(sum_font(format!(
+                "{:>5} {:>5} {:>5}",
+                s.display[0], s.display[1], s.display[2]
+            )));
             ui.end_row();
         });
     for o in &s.omitted {

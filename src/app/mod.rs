@@ -864,7 +864,7 @@ impl LightLab {
                 .resizable(false)
                 .exact_size(w)
                 .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| self.left_panel(ui));
+                    egui::ScrollArea::both().show(ui, |ui| self.left_panel(ui));
                 });
         }
         let computation_shown = self.gate.shows("computation") || self.mode != Mode::Lesson;
@@ -881,7 +881,9 @@ impl LightLab {
                 let presenter = self.presenter;
                 let below = matches!(plan.numbers, layout::Numbers::Bottom(_));
                 let r = panel.frame(side).resizable(false).show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| {
+                    // Both ways: a line wider than the panel scrolls inside
+                    // it instead of widening it over the picture.
+                    egui::ScrollArea::both().show(ui, |ui| {
                         if presenter {
                             computation::presenter_ui(self, ui);
                         } else if below {
