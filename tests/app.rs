@@ -315,6 +315,19 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
         h.query_by_label_contains("cos θ").is_none() && h.query_by_label_contains("R·V").is_none(),
         "no cos phi readout before the answer"
     );
+    // Nor the arrows: the picture on screen is the frame's own pixels.
+    {
+        let app = h.state();
+        let f = app.frame().expect("a frame");
+        assert!(
+            app.probe.as_ref().is_some_and(|p| p.hit),
+            "a point on the ball"
+        );
+        assert!(
+            app.viewport_pixels().as_deref() == Some(&f.rgba[..]),
+            "no arrows over the picture before the answer"
+        );
+    }
     // Click the right point: the 3-D peak, wherever this viewport shows it.
     let r = h.state().viewport_rect;
     let (fw, fh) = h.state().probe_size();
@@ -330,6 +343,15 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     h.get_by_label("Submit").click();
     h.run();
     assert!(h.state().scene.render.terms.specular, "revealed");
+    h.run();
+    {
+        let app = h.state();
+        let f = app.frame().expect("a frame");
+        assert!(
+            app.viewport_pixels().as_deref() != Some(&f.rgba[..]),
+            "after the answer the vectors at the peak are drawn"
+        );
+    }
     assert_eq!(h.state().quiz.score(), 1);
     // Leaving the question gives the viewport its scene back.
     h.get_by_label("Next question").click();

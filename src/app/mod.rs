@@ -598,7 +598,10 @@ impl LightLab {
             let spacing = (frame.height / 16).max(12);
             crate::overlay::draw_normal_field(rgba, frame.width, frame.height, s, spacing);
         }
-        if let (Some(p), Some(s)) = (&self.probe, &self.frame_scene) {
+        // While a predict question waits for its answer, the arrows (R
+        // above all) would give it away: the viewport marks the click alone.
+        let hidden = self.mode == Mode::Quiz && self.quiz.awaits_point();
+        if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.frame_scene) {
             // The labels keep clear of the light glyphs the viewport draws
             // over the picture.
             let scale = if self.viewport_rect.width() > 0.0 {
@@ -640,6 +643,15 @@ impl LightLab {
                 ..d
             }
         }
+    }
+
+    /// The pixels of the picture as last handed to the screen (the frame
+    /// with the overlay drawn on), as RGBA bytes; for tests.
+    #[must_use]
+    pub fn viewport_pixels(&self) -> Option<Vec<u8>> {
+        self.upload
+            .as_ref()
+            .map(|img| bytemuck::cast_slice::<egui::Color32, u8>(&img.pixels).to_vec())
     }
 
     /// The stats of the latest frame.
