@@ -77,6 +77,32 @@ pub struct ProbeLight {
     pub specular: [f32; 3],
 }
 
+impl ProbeLight {
+    /// theta, the angle between N and L, in degrees (from N.L before
+    /// clamping: above 90 when the light is behind the surface).
+    #[must_use]
+    pub fn theta_degrees(&self) -> f32 {
+        self.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees()
+    }
+
+    /// The specular model's base before clamping: R.V for Phong, N.H for
+    /// Blinn-Phong.
+    #[must_use]
+    pub fn phi_base(&self, model: Model) -> f32 {
+        match model {
+            Model::Phong => self.r_dot_v,
+            Model::Blinn => self.n_dot_h,
+        }
+    }
+
+    /// phi in degrees: the angle between R and V (Phong), or between N and
+    /// H (Blinn-Phong).
+    #[must_use]
+    pub fn phi_degrees(&self, model: Model) -> f32 {
+        self.phi_base(model).clamp(-1.0, 1.0).acos().to_degrees()
+    }
+}
+
 /// Everything at one pixel (SPEC section 4's probe JSON, plus extra fields).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Probe {
@@ -910,7 +936,7 @@ impl Probe {
                 }
             );
             let _ = writeln!(s, "   Is = color * intensity = {}", v3(l.strength));
-            let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
+            let theta = l.theta_degrees();
             let _ = writeln!(
                 s,
                 "   cos(theta) = N.L = {:.4} (theta = {theta:.1} degrees)  ->  max(0, N.L) = {:.4}",
@@ -920,12 +946,12 @@ impl Probe {
                 Model::Phong => format!(
                     "cos(phi) = R.V = {:.4} (phi = {:.1} degrees)",
                     l.r_dot_v,
-                    l.r_dot_v.clamp(-1.0, 1.0).acos().to_degrees()
+                    l.phi_degrees(Model::Phong)
                 ),
                 Model::Blinn => format!(
                     "N.H = {:.4} (the angle between N and H: {:.1} degrees)",
                     l.n_dot_h,
-                    l.n_dot_h.clamp(-1.0, 1.0).acos().to_degrees()
+                    l.phi_degrees(Model::Blinn)
                 ),
             };
             if !on("specular") {

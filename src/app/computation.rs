@@ -116,10 +116,7 @@ pub fn vector_view(app: &mut LightLab, ui: &mut Ui, p: &Probe, k: usize) {
     painter.rect_filled(rect, 4.0, Color32::from_gray(24));
     // A frame at S: N up, t along L's tangential part, b = N x t.
     let lv = Vec3::from(l.l);
-    let t = (lv - n * n.dot(lv))
-        .try_normalize()
-        .or_else(|| n.any_orthonormal_vector().try_normalize())
-        .unwrap_or(Vec3::X);
+    let t = tangent_towards(n, lv);
     let b = n.cross(t);
     // Local coordinates (t, n, b), turned by yaw about N and tilted by
     // pitch, projected orthographically.
@@ -170,9 +167,8 @@ pub fn vector_view(app: &mut LightLab, ui: &mut Ui, p: &Probe, k: usize) {
             c,
         );
     }
-    let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
-    let phi_dot = if blinn { l.n_dot_h } else { l.r_dot_v };
-    let phi = phi_dot.clamp(-1.0, 1.0).acos().to_degrees();
+    let theta = l.theta_degrees();
+    let phi = l.phi_degrees(p.model);
     painter.text(
         rect.min + Vec2::new(6.0, 4.0),
         egui::Align2::LEFT_TOP,
@@ -252,11 +248,7 @@ pub fn sum(p: &Probe) -> Sum {
     let cd = p.material_color.unwrap_or([1.0; 3]);
     let cs = p.material_specular.unwrap_or([1.0; 3]);
     let blinn = p.model == Model::Blinn;
-    let (base, base_name) = if blinn {
-        ("N·H", "N·H")
-    } else {
-        ("R·V", "R·V")
-    };
+    let base = if blinn { "N·H" } else { "R·V" };
     let mut formula: Vec<String> = Vec::new();
     let mut parts = Vec::new();
     let mut omitted = Vec::new();
@@ -320,7 +312,7 @@ pub fn sum(p: &Probe) -> Sum {
                 parts.push(Part {
                     what: format!("specular, {name}"),
                     expr: format!(
-                        "ks·Is·Cs·max(0, {base_name})^n = {ks}·{}·{}·{:.4}^{n} (= {:.4}){att}",
+                        "ks·Is·Cs·max(0, {base})^n = {ks}·{}·{}·{:.4}^{n} (= {:.4}){att}",
                         v3(l.strength),
                         v3(cs),
                         l.cos_phi,
@@ -528,11 +520,8 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
     let lv = Vec3::from(l.l);
     let rv = Vec3::from(l.r);
     let vv = Vec3::from(v);
-    // In-plane axes: N up, t along L's tangential part (any if L is along N).
-    let t = (lv - n * n.dot(lv))
-        .try_normalize()
-        .or_else(|| n.any_orthonormal_vector().try_normalize())
-        .unwrap_or(Vec3::X);
+    // In-plane axes: N up, t along L's tangential part.
+    let t = tangent_towards(n, lv);
     // Screen y grows downwards, so N maps to (0, -1): up.
     let flat = |a: Vec3| Vec2::new(a.dot(t), -a.dot(n));
     let size = Vec2::new(ui.available_width().min(360.0), 190.0);
@@ -549,13 +538,9 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
         ],
         Stroke::new(3.0, Color32::from_gray(150)),
     );
-    let theta = l.n_dot_l.clamp(-1.0, 1.0).acos().to_degrees();
-    let phi_dot = if p.model == Model::Blinn {
-        l.n_dot_h
-    } else {
-        l.r_dot_v
-    };
-    let phi = phi_dot.clamp(-1.0, 1.0).acos().to_degrees();
+    let theta = l.theta_degrees();
+    let phi_dot = l.phi_base(p.model);
+    let phi = l.phi_degrees(p.model);
     let out_of_plane = vv.dot(t.cross(n)).clamp(-1.0, 1.0).asin().to_degrees();
     let arrows: [(&str, Vec3, Color32); 4] = [
         ("N", n, Color32::from_rgb(86, 180, 233)),
@@ -633,6 +618,15 @@ fn diagram(ui: &mut Ui, p: &Probe, k: usize) {
         egui::FontId::proportional(11.0),
         Color32::LIGHT_GRAY,
     );
+}
+
+/// The unit tangent at S towards L: L's part along the surface (any
+/// tangent when L is along N). With N it spans the plane of incidence.
+fn tangent_towards(n: Vec3, l: Vec3) -> Vec3 {
+    (l - n * n.dot(l))
+        .try_normalize()
+        .or_else(|| n.any_orthonormal_vector().try_normalize())
+        .unwrap_or(Vec3::X)
 }
 
 /// Where a label goes beyond an arrow's `end` (direction `d`): just past

@@ -46,6 +46,25 @@ impl Default for PanelPrefs {
     }
 }
 
+impl PanelPrefs {
+    /// The two switches that apply in a mode: the left panel's and the
+    /// numbers' (`explore`: Explore mode; a lesson or a quiz otherwise).
+    pub fn switches(&mut self, presenter: bool, explore: bool) -> (&mut bool, &mut bool) {
+        match (presenter, explore) {
+            (true, true) => (&mut self.presenter_controls, &mut self.presenter_numbers),
+            (true, false) => (&mut self.presenter_lesson, &mut self.presenter_numbers),
+            (false, _) => (&mut self.controls, &mut self.computation),
+        }
+    }
+
+    /// Whether the left panel and the numbers are open in that mode.
+    #[must_use]
+    pub fn open(mut self, presenter: bool, explore: bool) -> (bool, bool) {
+        let (l, r) = self.switches(presenter, explore);
+        (*l, *r)
+    }
+}
+
 /// Where the numbers at S are drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Numbers {
@@ -111,11 +130,7 @@ pub fn image_area(space: Vec2) -> f32 {
 /// collapsed), the large numbers in a column of 240 to 340 points.
 #[must_use]
 pub fn plan(window: Vec2, prefs: PanelPrefs, presenter: bool, explore: bool) -> Plan {
-    let (show_controls, show_numbers) = match (presenter, explore) {
-        (true, true) => (prefs.presenter_controls, prefs.presenter_numbers),
-        (true, false) => (prefs.presenter_lesson, prefs.presenter_numbers),
-        (false, _) => (prefs.controls, prefs.computation),
-    };
+    let (show_controls, show_numbers) = prefs.open(presenter, explore);
     let controls = show_controls.then(|| (window.x * 0.19).clamp(230.0, 310.0));
     let left = controls.unwrap_or(0.0);
     let chrome = if presenter {

@@ -1333,33 +1333,24 @@ impl LightLab {
 
     /// Collapses or restores the left panel (in the current mode's layout).
     pub fn toggle_controls(&mut self) {
-        let p = &mut self.panels;
-        match (self.presenter, self.mode == Mode::Explore) {
-            (true, true) => p.presenter_controls = !p.presenter_controls,
-            (true, false) => p.presenter_lesson = !p.presenter_lesson,
-            (false, _) => p.controls = !p.controls,
-        }
+        let (left, _) = self
+            .panels
+            .switches(self.presenter, self.mode == Mode::Explore);
+        *left = !*left;
     }
 
     /// Collapses or restores the computation (or presenter numbers) panel.
     pub fn toggle_computation(&mut self) {
-        let p = &mut self.panels;
-        if self.presenter {
-            p.presenter_numbers = !p.presenter_numbers;
-        } else {
-            p.computation = !p.computation;
-        }
+        let (_, right) = self
+            .panels
+            .switches(self.presenter, self.mode == Mode::Explore);
+        *right = !*right;
     }
 
     /// Whether the left and the computation panel are open now.
     #[must_use]
     pub fn panels_open(&self) -> (bool, bool) {
-        let p = self.panels;
-        match (self.presenter, self.mode == Mode::Explore) {
-            (true, true) => (p.presenter_controls, p.presenter_numbers),
-            (true, false) => (p.presenter_lesson, p.presenter_numbers),
-            (false, _) => (p.controls, p.computation),
-        }
+        self.panels.open(self.presenter, self.mode == Mode::Explore)
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {

@@ -246,12 +246,7 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
             let l = p
                 .lights
                 .get(app.diagram_light.min(p.lights.len().saturating_sub(1)))?;
-            let dot = if model == Model::Blinn {
-                l.n_dot_h
-            } else {
-                l.r_dot_v
-            };
-            Some(dot.clamp(-1.0, 1.0).acos().to_degrees())
+            Some(l.phi_degrees(model))
         });
         lobe_plot(ui, n, model, phi);
     }

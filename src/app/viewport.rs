@@ -127,40 +127,22 @@ impl ViewState {
             let b = cov / var;
             let a = (my - b * mx).max(0.0);
             let time = |k: f64| a + b * full_px * k * k;
-            let best = SCALES
-                .iter()
-                .copied()
-                .find(|&k| {
-                    let limit = if k > current { 0.85 } else { 1.0 };
-                    time(k) <= FRAME_BUDGET_MS * limit
-                })
-                .unwrap_or(SCALES[SCALES.len() - 1]);
+            let best = largest_scale(|k| {
+                let limit = if k > current { 0.85 } else { 1.0 };
+                time(k) <= FRAME_BUDGET_MS * limit
+            });
             // Up by one step at a time.
             return if best > current {
-                SCALES
-                    .iter()
-                    .copied()
-                    .filter(|&s| s > current)
-                    .fold(f64::INFINITY, f64::min)
-                    .min(best)
+                step_up(current).min(best)
             } else {
                 best
             };
         }
         if last_ms > FRAME_BUDGET_MS {
             let shrink = (FRAME_BUDGET_MS / last_ms).sqrt() * current;
-            SCALES
-                .iter()
-                .copied()
-                .find(|&s| s <= shrink)
-                .unwrap_or(SCALES[SCALES.len() - 1])
+            largest_scale(|s| s <= shrink)
         } else if last_ms < FRAME_BUDGET_MS * 0.5 {
-            SCALES
-                .iter()
-                .copied()
-                .filter(|&s| s > current)
-                .fold(f64::INFINITY, f64::min)
-                .min(1.0)
+            step_up(current)
         } else {
             current
         }
@@ -214,12 +196,7 @@ impl ViewState {
             0.0
         };
         let px = f64::from(full.0) * f64::from(full.1);
-        let fits = |k: f64| mpp * px * k * k <= FRAME_BUDGET_MS;
-        let predicted = SCALES
-            .iter()
-            .copied()
-            .find(|&k| fits(k))
-            .unwrap_or(SCALES[SCALES.len() - 1]);
+        let predicted = largest_scale(|k| mpp * px * k * k <= FRAME_BUDGET_MS);
         let k = if !self.steering {
             // The drag's first frame.
             self.steering = true;
@@ -244,6 +221,25 @@ impl ViewState {
             ((f64::from(full.1) * k).round() as u32).max(1),
         )
     }
+}
+
+/// The largest of [`SCALES`] that `fits`, or the smallest when none does.
+fn largest_scale(fits: impl Fn(f64) -> bool) -> f64 {
+    SCALES
+        .iter()
+        .copied()
+        .find(|&k| fits(k))
+        .unwrap_or(SCALES[SCALES.len() - 1])
+}
+
+/// The next of [`SCALES`] above `current` (the full size stays full).
+fn step_up(current: f64) -> f64 {
+    SCALES
+        .iter()
+        .copied()
+        .filter(|&s| s > current)
+        .fold(f64::INFINITY, f64::min)
+        .min(1.0)
 }
 
 /// The latest frame's cost, for steering the resolution of a drag.
