@@ -497,6 +497,14 @@ fn render(
         eprintln!("lightlab: {e}");
         return ExitCode::from(1);
     }
+    if frame.stats.rays.budget_cut > 0 {
+        eprintln!(
+            "lightlab: note: {} pixels reached the ray budget ({} rays behind one pixel); \
+             their mirror and glass reflections were cut short (lower kr, kt or max_depth)",
+            frame.stats.rays.budget_cut,
+            crate::render::trace::PIXEL_RAY_BUDGET
+        );
+    }
     if stats {
         match serde_json::to_string_pretty(&frame.stats) {
             Ok(s) => say(&s),

@@ -363,7 +363,17 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
     }
     if plan.secondary && (m.kr > 0.0 || m.kt > 0.0) {
         let mut counts = crate::render::RayCounts::default();
-        let s = crate::render::trace::secondary(scene, &plan, &sp, ray.dir, 0, 1.0, &mut counts);
+        let mut budget = crate::render::trace::RayBudget::for_primary(&plan);
+        let s = crate::render::trace::secondary(
+            scene,
+            &plan,
+            &sp,
+            ray.dir,
+            0,
+            1.0,
+            &mut budget,
+            &mut counts,
+        );
         sum = shading::add_sat(sum, Vec3::from(s.color));
         p.secondary = Some(s);
     }
@@ -1011,6 +1021,13 @@ impl Probe {
                     v3(b.dir),
                     v3(b.color),
                     b.weight
+                );
+            }
+            if sec.cut_by_budget {
+                let _ = writeln!(
+                    s,
+                    "   the ray budget ({} rays behind one pixel) ended the tree of rays here",
+                    crate::render::trace::PIXEL_RAY_BUDGET
                 );
             }
             let _ = writeln!(s, "   added: {}", v3(sec.color));

@@ -176,6 +176,13 @@ pub fn frame_panel(app: &LightLab, ui: &mut Ui) {
         "rays: {} primary, {} shadow, {} reflection, {} refraction",
         stats.rays.primary, stats.rays.shadow, stats.rays.reflection, stats.rays.refraction
     ));
+    if stats.rays.budget_cut > 0 {
+        ui.label(format!(
+            "{} pixels reached the ray budget ({} rays behind one pixel): their mirror and glass trees were cut short",
+            stats.rays.budget_cut,
+            crate::render::trace::PIXEL_RAY_BUDGET
+        ));
+    }
     ui.label(format!(
         "terms evaluated: {} ambient, {} diffuse, {} specular",
         stats.terms.ambient, stats.terms.diffuse, stats.terms.specular

@@ -14,6 +14,7 @@
 //! at any scene scale: a fixed epsilon would be too big for a scene scaled
 //! by 1e-6 and too small for one scaled by 1e6.
 
+pub mod accel;
 pub mod formula;
 pub mod implicit;
 pub mod mesh;
@@ -118,12 +119,18 @@ pub fn intersect(objects: &[Object], ray: &Ray) -> Option<Hit> {
 /// (a shadow ray). Returns its index; no hit record is built.
 #[must_use]
 pub fn occluded(objects: &[Object], ray: &Ray, t_max: f32) -> Option<usize> {
-    objects.iter().position(|o| match &o.shape {
+    objects.iter().position(|o| blocks(&o.shape, ray, t_max))
+}
+
+/// Whether `shape` blocks the segment `origin + t dir`, `0 < t < t_max`.
+#[must_use]
+pub fn blocks(shape: &Shape, ray: &Ray, t_max: f32) -> bool {
+    match shape {
         // Any triangle in the way will do: no search for the closest.
         Shape::Mesh(m) => m.intersect(ray, t_max, true).is_some(),
         Shape::Parametric(p) => p.mesh.intersect(ray, t_max, true).is_some(),
         s => intersect_shape(s, ray, t_max).is_some(),
-    })
+    }
 }
 
 /// The unit vector along `v`, where `wide` is the same vector computed in

@@ -814,7 +814,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         effects,
         materials,
         lights,
-        objects,
+        objects: objects.into(),
     };
     warn_lights_inside(&scene, raw, ck);
     scene

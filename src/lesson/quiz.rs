@@ -346,7 +346,8 @@ fn base_scene() -> Scene {
                 },
                 material: 1,
             },
-        ],
+        ]
+        .into(),
     }
 }
 
@@ -783,7 +784,8 @@ fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
             name: Some("surface".into()),
             shape,
             material: 0,
-        }],
+        }]
+        .into(),
     };
     let pr = probe::probe(&scene, 1, 1, 0, 0);
     (scene, pr)

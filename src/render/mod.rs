@@ -55,6 +55,27 @@ use std::time::Instant;
 /// Marks a G-buffer pixel whose ray hit nothing.
 pub const MISS: u32 = u32::MAX;
 
+/// The most memory the per-light cache of a frame may take: the lighting
+/// pass keeps each light's factors per pixel (12 bytes on the scalar path,
+/// about 8 on the fast path) so that a material edit re-shades without
+/// lighting again. Past this size the lights are evaluated inside the shade
+/// pass instead, one pixel at a time, and nothing per light is kept: memory
+/// then no longer grows with the number of lights, and every frame lights
+/// again. (At 640x480 the cache holds far more than the 64 lights a scene
+/// may have; at 1920x1080 the fast path's holds 32.)
+pub const LIGHT_CACHE_BYTES: usize = 512 << 20;
+
+/// Bytes per pixel and light of the scalar path's cache ([`FactorBuffer`]).
+const SCALAR_FACTOR_BYTES: usize = 12;
+/// Bytes per pixel and light of the fast path's cache.
+const FAST_FACTOR_BYTES: usize = 8;
+
+/// Whether `lights` lights' factors for `pixels` pixels fit in `limit`
+/// bytes at `per_light` bytes each.
+fn cache_fits(lights: usize, pixels: usize, per_light: usize, limit: usize) -> bool {
+    lights.saturating_mul(pixels).saturating_mul(per_light) <= limit
+}
+
 /// The primary pass's output, one entry per pixel, as structure of arrays.
 #[derive(Clone, Debug, Default)]
 pub struct GBuffer {
@@ -235,6 +256,8 @@ pub struct Renderer {
     /// The last-level cache's size in bytes (see
     /// [`Renderer::set_llc_bytes`]).
     llc_bytes: usize,
+    /// See [`Renderer::set_light_cache_bytes`].
+    light_cache_bytes: usize,
     frame: Frame,
 }
 
@@ -295,6 +318,7 @@ impl Renderer {
             cached_path: None,
             keep_cache: true,
             llc_bytes: fast::last_level_cache_bytes().unwrap_or(0),
+            light_cache_bytes: LIGHT_CACHE_BYTES,
             frame: Frame::default(),
         }
     }
@@ -350,6 +374,13 @@ impl Renderer {
     /// The image is the same either way, byte for byte.
     pub fn set_keep_cache(&mut self, keep: bool) {
         self.keep_cache = keep;
+    }
+
+    /// Sets the most memory the per-light cache may take (default
+    /// [`LIGHT_CACHE_BYTES`]); past it, lights are evaluated in the shade
+    /// pass. The image is the same either way, byte for byte.
+    pub fn set_light_cache_bytes(&mut self, bytes: usize) {
+        self.light_cache_bytes = bytes;
     }
 
     /// Sets the size of the processor's last-level cache, in bytes, which
@@ -459,7 +490,7 @@ impl Renderer {
 
         let gkey = GeometryKey {
             camera: scene.camera,
-            objects: scene.objects.clone(),
+            objects: scene.objects.to_vec(),
             size: (width, height),
         };
         let lkey = LightingKey {
@@ -467,7 +498,18 @@ impl Renderer {
             model: plan.model,
             specular: plan.terms.specular,
         };
-        let fast = self.path == RenderPath::Fast && self.fast_scene.prepare(scene, &plan, &view);
+        // The fast path keeps its per-light cache whenever more than the
+        // four lights its fused kernel holds in registers are planned.
+        let fast_fits = plan.lights.len() <= 4
+            || cache_fits(
+                plan.lights.len(),
+                n,
+                FAST_FACTOR_BYTES,
+                self.light_cache_bytes,
+            );
+        let fast = self.path == RenderPath::Fast
+            && fast_fits
+            && self.fast_scene.prepare(scene, &plan, &view);
         let used = if fast {
             RenderPath::Fast
         } else {
@@ -475,6 +517,30 @@ impl Renderer {
         };
         stats.path = if fast {
             format!("fast ({})", self.simd.name())
+        } else if !cache_fits(
+            plan.lights.len(),
+            n,
+            SCALAR_FACTOR_BYTES,
+            self.light_cache_bytes,
+        ) {
+            format!(
+                "scalar (lights evaluated in the shade pass: {} lights x {n} pixels would \
+                 need more than the {} KiB light cache)",
+                plan.lights.len(),
+                self.light_cache_bytes >> 10
+            )
+        } else if self.path == RenderPath::Fast && scene.objects.len() > fast::MAX_OBJECTS {
+            format!(
+                "scalar ({} objects: past {}, the scalar path's BVH asks fewer of them per ray)",
+                scene.objects.len(),
+                fast::MAX_OBJECTS
+            )
+        } else if self.path == RenderPath::Fast && !fast_fits {
+            format!(
+                "scalar ({} lights x {n} pixels do not fit the fast path's {} KiB light cache)",
+                plan.lights.len(),
+                self.light_cache_bytes >> 10
+            )
         } else {
             "scalar".to_string()
         };
@@ -550,7 +616,21 @@ impl Renderer {
             stats.skip("primary", "cached: camera, objects and size unchanged");
         }
 
-        if relight {
+        // Too many lights for the cache: they are evaluated in the shade
+        // pass (below), and nothing per light is kept.
+        let streamed = !cache_fits(
+            plan.lights.len(),
+            n,
+            SCALAR_FACTOR_BYTES,
+            self.light_cache_bytes,
+        );
+        if streamed {
+            self.factors = Vec::new();
+            stats.skip(
+                "lighting",
+                "fused into the shade pass: too many lights x pixels for the light cache",
+            );
+        } else if relight {
             let t0 = Instant::now();
             self.factors
                 .resize_with(plan.lights.len(), FactorBuffer::default);
@@ -591,10 +671,17 @@ impl Renderer {
         {
             let frame = &mut self.frame;
             let gb = &self.gbuffer;
-            let factors = &self.factors;
+            let factors = if streamed {
+                Factors::Live
+            } else {
+                Factors::Cached(&self.factors)
+            };
             let secondary = &self.secondary;
             let c = &mut counts;
             run(&mut || *c = shade_pass(frame, gb, factors, secondary, scene, plan, view));
+        }
+        if streamed {
+            stats.light_evaluations = counts.light_evaluations;
         }
         stats.non_finite = counts.non_finite;
         stats.rays.shadow += counts.shadow_rays;
@@ -626,6 +713,7 @@ impl Renderer {
             }
             stats.rays.reflection = rays.reflection;
             stats.rays.refraction = rays.refraction;
+            stats.rays.budget_cut = rays.budget_cut;
             stats.rays.shadow += rays.shadow;
             stats.pass(
                 "secondary",
@@ -928,6 +1016,7 @@ impl Renderer {
             specular: counts.specular,
             non_finite: counts.non_finite,
             shadow_rays: 0,
+            light_evaluations: 0,
         };
         stats.non_finite = counts.non_finite;
     }
@@ -1016,36 +1105,54 @@ fn lighting_pass(
                 if gb.object[i] == MISS {
                     continue;
                 }
-                let point = Vec3::new(gb.px[i], gb.py[i], gb.pz[i]);
-                let normal = Vec3::new(gb.nx[i], gb.ny[i], gb.nz[i]);
-                let v = surface::view_vector(view.eye, point, || view.ray(x as u32, y as u32).dir);
-                let f = match surface::evaluate_light(
-                    scene,
-                    planned,
-                    plan.model,
-                    point,
-                    normal,
-                    v,
-                    gb.offset[i],
-                ) {
-                    Some(e) => {
-                        shadow_rays += u64::from(e.shadow_ray);
-                        evals += 1;
-                        e.geometry.factors
-                    }
-                    None => LightFactors::default(),
-                };
+                let (f, shadow, eval) = factors_at(gb, i, (x, y), scene, planned, plan, view);
+                shadow_rays += u64::from(shadow);
+                evals += u64::from(eval);
                 dif[x] = f.diffuse;
-                spec[x] = if plan.terms.specular {
-                    f.spec_base
-                } else {
-                    0.0
-                };
+                spec[x] = f.spec_base;
                 wt[x] = f.weight;
             }
             (shadow_rays, evals)
         })
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
+/// One light's factors at G-buffer pixel `i` (at `(x, y)`), as the
+/// lighting pass caches them (the specular base is 0 when the specular term
+/// is not planned), with whether a shadow ray was cast and whether the
+/// light was evaluated.
+fn factors_at(
+    gb: &GBuffer,
+    i: usize,
+    (x, y): (usize, usize),
+    scene: &Scene,
+    planned: &PlannedLight,
+    plan: &Plan,
+    view: &View,
+) -> (LightFactors, bool, bool) {
+    let point = Vec3::new(gb.px[i], gb.py[i], gb.pz[i]);
+    let normal = Vec3::new(gb.nx[i], gb.ny[i], gb.nz[i]);
+    let v = surface::view_vector(view.eye, point, || view.ray(x as u32, y as u32).dir);
+    match surface::evaluate_light(scene, planned, plan.model, point, normal, v, gb.offset[i]) {
+        Some(e) => {
+            let mut f = e.geometry.factors;
+            if !plan.terms.specular {
+                f.spec_base = 0.0;
+            }
+            (f, e.shadow_ray, true)
+        }
+        None => (LightFactors::default(), false, false),
+    }
+}
+
+/// Where the shade pass finds each light's factors.
+#[derive(Clone, Copy)]
+enum Factors<'a> {
+    /// In the lighting pass's cache, one buffer per planned light.
+    Cached(&'a [FactorBuffer]),
+    /// Nowhere: each pixel evaluates every light itself (too many lights
+    /// for [`LIGHT_CACHE_BYTES`]).
+    Live,
 }
 
 /// Traces mirror and refraction rays from the pixels whose material needs
@@ -1080,7 +1187,18 @@ fn secondary_pass(
                 // few pixels that need the full hit record.
                 let ray = view.ray(x as u32, y as u32);
                 if let Some(sp) = surface::surface_at(scene, view.eye, &ray) {
-                    let s = trace::secondary(scene, plan, &sp, ray.dir, 0, 1.0, &mut counts);
+                    let mut budget = trace::RayBudget::for_primary(plan);
+                    let s = trace::secondary(
+                        scene,
+                        plan,
+                        &sp,
+                        ray.dir,
+                        0,
+                        1.0,
+                        &mut budget,
+                        &mut counts,
+                    );
+                    counts.budget_cut += u64::from(s.cut_by_budget);
                     *out = Vec3::from(s.color);
                 }
             }
@@ -1093,7 +1211,7 @@ fn secondary_pass(
 fn shade_pass(
     frame: &mut Frame,
     gb: &GBuffer,
-    factors: &[FactorBuffer],
+    factors: Factors<'_>,
     secondary: &[Vec3],
     scene: &Scene,
     plan: &Plan,
@@ -1150,17 +1268,34 @@ fn shade_pass(
                         .unwrap_or_else(|| scene.material_of(0));
                     let mut value = shading::ambient(m, ia, terms);
                     c.ambient += u64::from(terms.ambient);
-                    for (fb, &s) in factors.iter().zip(&strengths) {
-                        let f = LightFactors {
-                            diffuse: fb.diffuse[i],
-                            spec_base: fb.spec_base[i],
-                            weight: fb.weight[i],
-                        };
-                        c.count(m, f, terms);
-                        value = shading::accumulate(
-                            value,
-                            shading::contribution_with(m, s, f, terms, fast_power),
-                        );
+                    match factors {
+                        Factors::Cached(bufs) => {
+                            for (fb, &s) in bufs.iter().zip(&strengths) {
+                                let f = LightFactors {
+                                    diffuse: fb.diffuse[i],
+                                    spec_base: fb.spec_base[i],
+                                    weight: fb.weight[i],
+                                };
+                                c.count(m, f, terms);
+                                value = shading::accumulate(
+                                    value,
+                                    shading::contribution_with(m, s, f, terms, fast_power),
+                                );
+                            }
+                        }
+                        Factors::Live => {
+                            for (planned, &s) in plan.lights.iter().zip(&strengths) {
+                                let (f, shadow, eval) =
+                                    factors_at(gb, i, (x, y), scene, planned, plan, view);
+                                c.shadow_rays += u64::from(shadow);
+                                c.light_evaluations += u64::from(eval);
+                                c.count(m, f, terms);
+                                value = shading::accumulate(
+                                    value,
+                                    shading::contribution_with(m, s, f, terms, fast_power),
+                                );
+                            }
+                        }
                     }
                     value
                 };

@@ -32,6 +32,9 @@ pub struct RayCounts {
     pub reflection: u64,
     /// Refraction rays.
     pub refraction: u64,
+    /// Primary rays whose tree of secondary rays the per-pixel ray budget
+    /// cut short (`trace::PIXEL_RAY_BUDGET`).
+    pub budget_cut: u64,
 }
 
 impl RayCounts {
@@ -43,6 +46,7 @@ impl RayCounts {
             shadow: self.shadow + o.shadow,
             reflection: self.reflection + o.reflection,
             refraction: self.refraction + o.refraction,
+            budget_cut: self.budget_cut + o.budget_cut,
         }
     }
 }
@@ -64,6 +68,11 @@ pub struct TermCounts {
     /// Gouraud-shaded triangles); added to the frame's shadow rays.
     #[serde(skip)]
     pub shadow_rays: u64,
+    /// Lights evaluated in the shade pass itself, when there were too many
+    /// for the light cache (`render::LIGHT_CACHE_BYTES`); not serialized
+    /// (the frame's `light_evaluations` holds the total).
+    #[serde(skip)]
+    pub light_evaluations: u64,
 }
 
 impl TermCounts {
@@ -84,6 +93,7 @@ impl TermCounts {
             specular: self.specular + o.specular,
             non_finite: self.non_finite + o.non_finite,
             shadow_rays: self.shadow_rays + o.shadow_rays,
+            light_evaluations: self.light_evaluations + o.light_evaluations,
         }
     }
 }

@@ -48,7 +48,7 @@ pub fn view_vector(eye: Vec3, s: Vec3, ray_dir: impl FnOnce() -> Vec3) -> Vec3 {
 /// primary ray, the ray's origin for a reflected one).
 #[must_use]
 pub fn surface_at(scene: &Scene, eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
-    let hit = geometry::intersect(&scene.objects, ray)?;
+    let hit = scene.objects.intersect(ray)?;
     let s = hit.surface;
     let view = view_vector(eye, s.point, || ray.dir);
     let shape = &scene.objects.get(hit.object)?.shape;
@@ -179,7 +179,7 @@ pub fn evaluate_light(
             _ => f32::INFINITY,
         };
         let ray = Ray { origin, dir: inc.l };
-        (geometry::occluded(&scene.objects, &ray, t_max), true)
+        (scene.objects.occluded(&ray, t_max), true)
     } else {
         (None, false)
     };

@@ -26,6 +26,20 @@
 //! the weights along its path (its *throughput*) is at least 1/256, a
 //! little less than one display code. Shadow rays treat every object as
 //! opaque (hard shadows; glass casts a full shadow).
+//!
+//! **The ray budget.** Every hit of a material with both `kr` and `kt`
+//! casts two rays, so the rays behind one pixel form a binary tree: with
+//! `kr = kt = 1` the throughput never falls and `max_depth = 20` would mean
+//! about a million rays per pixel. A tree is therefore also cut by a
+//! budget: the rays behind one primary ray (secondary rays, and the shadow
+//! rays cast from their hit points) number at most [`PIXEL_RAY_BUDGET`].
+//! The tree is walked depth first, reflection before refraction, and a ray
+//! is cast only while the budget still holds it and all the shadow rays its
+//! hit may need, so every point seen in a mirror is lit completely or not
+//! at all. The cut is the same for every thread and in the probe, which
+//! says where it happened. The lecture's scenes never reach it (the
+//! glass preset's largest tree is far smaller than a full tree of depth 5,
+//! 62 rays).
 
 use super::plan::Plan;
 use super::stats::RayCounts;
@@ -37,6 +51,54 @@ use glam::Vec3;
 
 /// Rays whose throughput falls below this are not cast.
 pub const MIN_THROUGHPUT: f32 = 1.0 / 256.0;
+
+/// The most rays cast behind one primary ray: reflection and refraction
+/// rays, and the shadow rays from the points they hit (see the module
+/// documentation).
+pub const PIXEL_RAY_BUDGET: u32 = 64;
+
+/// What is left of one primary ray's [`PIXEL_RAY_BUDGET`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RayBudget {
+    left: u32,
+    per_ray: u32,
+    cut: bool,
+}
+
+impl RayBudget {
+    /// A full budget for one primary ray of a frame with this plan. Each
+    /// secondary ray costs itself plus the shadow rays its hit may cast
+    /// (one per light with shadows; three per light at a Gouraud mesh's
+    /// corners).
+    #[must_use]
+    pub fn for_primary(plan: &Plan) -> Self {
+        let shadowed = plan.lights.iter().filter(|l| l.shadows).count() as u32;
+        let per_hit = if plan.gouraud { 3 } else { 1 };
+        Self {
+            left: PIXEL_RAY_BUDGET,
+            per_ray: 1 + shadowed.saturating_mul(per_hit),
+            cut: false,
+        }
+    }
+
+    /// Takes one secondary ray (with its shadow rays) from the budget;
+    /// `false`, and the budget is marked as cut, when it no longer holds it.
+    fn take(&mut self) -> bool {
+        if self.left >= self.per_ray {
+            self.left -= self.per_ray;
+            true
+        } else {
+            self.cut = true;
+            false
+        }
+    }
+
+    /// True when some ray was not cast because the budget was spent.
+    #[must_use]
+    pub fn was_cut(&self) -> bool {
+        self.cut
+    }
+}
 
 /// One secondary ray from S and what it brought back.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -64,6 +126,9 @@ pub struct Secondary {
     pub total_internal_reflection: bool,
     /// True when the ray at S travels inside the material (leaving it).
     pub leaving: bool,
+    /// True (at S, the primary hit) when [`PIXEL_RAY_BUDGET`] ended the
+    /// tree of rays behind it before `max_depth` and the throughput did.
+    pub cut_by_budget: bool,
 }
 
 /// `D - 2(D.N)N`: the mirror direction of an incoming `d`.
@@ -138,19 +203,21 @@ pub fn local_color(scene: &Scene, plan: &Plan, sp: &SurfacePoint, counts: &mut R
 /// The colour seen along a secondary `ray` that has already bounced `depth`
 /// times with the given throughput.
 #[must_use]
+#[allow(clippy::too_many_arguments)]
 pub fn trace(
     scene: &Scene,
     plan: &Plan,
     ray: &Ray,
     depth: u32,
     throughput: f32,
+    budget: &mut RayBudget,
     counts: &mut RayCounts,
 ) -> Vec3 {
     let Some(sp) = surface::surface_at(scene, ray.origin, ray) else {
         return scene.render.background;
     };
     let local = local_color(scene, plan, &sp, counts);
-    let sec = secondary(scene, plan, &sp, ray.dir, depth, throughput, counts);
+    let sec = secondary(scene, plan, &sp, ray.dir, depth, throughput, budget, counts);
     shading::add_sat(local, Vec3::from(sec.color))
 }
 
@@ -165,13 +232,22 @@ fn bounce(
     weight: f32,
     depth: u32,
     throughput: f32,
+    budget: &mut RayBudget,
     counts: &mut RayCounts,
 ) -> Bounce {
     let ray = Ray {
         origin: geometry::leave(sp.point, sp.normal, sp.offset, dir),
         dir,
     };
-    let c = trace(scene, plan, &ray, depth + 1, throughput * weight, counts);
+    let c = trace(
+        scene,
+        plan,
+        &ray,
+        depth + 1,
+        throughput * weight,
+        budget,
+        counts,
+    );
     Bounce {
         weight,
         dir: dir.to_array(),
@@ -181,8 +257,10 @@ fn bounce(
 
 /// The reflection and refraction at `sp`, reached by a ray with direction
 /// `incoming` after `depth` bounces. Zero for materials without `kr` or
-/// `kt`, beyond `max_depth`, or below [`MIN_THROUGHPUT`].
+/// `kt`, beyond `max_depth`, below [`MIN_THROUGHPUT`], or once `budget` is
+/// spent. A primary hit starts with [`RayBudget::for_primary`].
 #[must_use]
+#[allow(clippy::too_many_arguments)]
 pub fn secondary(
     scene: &Scene,
     plan: &Plan,
@@ -190,6 +268,7 @@ pub fn secondary(
     incoming: Vec3,
     depth: u32,
     throughput: f32,
+    budget: &mut RayBudget,
     counts: &mut RayCounts,
 ) -> Secondary {
     let mut out = Secondary::default();
@@ -228,21 +307,25 @@ pub fn secondary(
         kt = 0.0;
     }
     let mut color = Vec3::ZERO;
-    if kr > 0.0 && throughput * kr >= MIN_THROUGHPUT {
+    if kr > 0.0 && throughput * kr >= MIN_THROUGHPUT && budget.take() {
         let r = reflect(d, n).try_normalize().unwrap_or(n);
         counts.reflection += 1;
-        let b = bounce(scene, plan, sp, r, kr, depth, throughput, counts);
+        let b = bounce(scene, plan, sp, r, kr, depth, throughput, budget, counts);
         color = shading::add_sat(color, Vec3::from(b.color) * kr);
         out.reflection = Some(b);
     }
     if let Some(t) = t_dir
         && throughput * kt >= MIN_THROUGHPUT
+        && budget.take()
     {
         counts.refraction += 1;
-        let b = bounce(scene, plan, sp, t, kt, depth, throughput, counts);
+        let b = bounce(scene, plan, sp, t, kt, depth, throughput, budget, counts);
         color = shading::add_sat(color, Vec3::from(b.color) * kt);
         out.refraction = Some(b);
     }
     out.color = color.to_array();
+    if depth == 0 {
+        out.cut_by_budget = budget.was_cut();
+    }
     out
 }

@@ -481,7 +481,133 @@ pub struct Scene {
     /// Lights in file order (ambient ones included).
     pub lights: Vec<Light>,
     /// Objects in file order.
-    pub objects: Vec<Object>,
+    pub objects: ObjectList,
+}
+
+/// A scene's objects in file order, with the search structure that finds a
+/// ray's hit among them.
+///
+/// It reads and writes as the `Vec<Object>` it holds (through `Deref` and
+/// `DerefMut`). With more than [`geometry::accel::MIN_OBJECTS`] bounded
+/// objects, the first ray asked about builds a BVH
+/// ([`geometry::accel::Bvh`]); any change to the list (every change goes
+/// through `DerefMut`) drops it, so it can never describe objects that are
+/// no longer there.
+///
+/// [`geometry::accel::MIN_OBJECTS`]: crate::geometry::accel::MIN_OBJECTS
+/// [`geometry::accel::Bvh`]: crate::geometry::accel::Bvh
+#[derive(Default)]
+pub struct ObjectList {
+    items: Vec<Object>,
+    accel: std::sync::OnceLock<Option<Arc<crate::geometry::accel::Bvh>>>,
+}
+
+impl ObjectList {
+    /// The list with no search structure yet.
+    #[must_use]
+    pub fn new(items: Vec<Object>) -> Self {
+        Self {
+            items,
+            accel: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The BVH, when the list has enough bounded objects to want one.
+    fn accel(&self) -> Option<&crate::geometry::accel::Bvh> {
+        self.accel
+            .get_or_init(|| {
+                let bounded = self
+                    .items
+                    .iter()
+                    .filter(|o| !matches!(o.shape, Shape::Plane { .. }))
+                    .count();
+                (bounded > crate::geometry::accel::MIN_OBJECTS)
+                    .then(|| Arc::new(crate::geometry::accel::Bvh::build(&self.items)))
+            })
+            .as_deref()
+    }
+
+    /// The closest hit with `t > 0` (SPEC section 3): the same answer as
+    /// [`crate::geometry::intersect`], found through the BVH when there is
+    /// one.
+    #[must_use]
+    pub fn intersect(&self, ray: &crate::geometry::Ray) -> Option<crate::geometry::Hit> {
+        match self.accel() {
+            Some(b) => b.intersect(&self.items, ray),
+            None => crate::geometry::intersect(&self.items, ray),
+        }
+    }
+
+    /// An object blocking `origin + t dir`, `0 < t < t_max` (a shadow ray),
+    /// as [`crate::geometry::occluded`].
+    #[must_use]
+    pub fn occluded(&self, ray: &crate::geometry::Ray, t_max: f32) -> Option<usize> {
+        match self.accel() {
+            Some(b) => b.occluded(&self.items, ray, t_max),
+            None => crate::geometry::occluded(&self.items, ray, t_max),
+        }
+    }
+}
+
+impl From<Vec<Object>> for ObjectList {
+    fn from(items: Vec<Object>) -> Self {
+        Self::new(items)
+    }
+}
+
+impl std::ops::Deref for ObjectList {
+    type Target = Vec<Object>;
+    fn deref(&self) -> &Vec<Object> {
+        &self.items
+    }
+}
+
+impl std::ops::DerefMut for ObjectList {
+    fn deref_mut(&mut self) -> &mut Vec<Object> {
+        // The caller may change anything: the BVH is rebuilt when next asked.
+        self.accel = std::sync::OnceLock::new();
+        &mut self.items
+    }
+}
+
+impl<'a> IntoIterator for &'a ObjectList {
+    type Item = &'a Object;
+    type IntoIter = std::slice::Iter<'a, Object>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.items.iter()
+    }
+}
+
+impl<'a> IntoIterator for &'a mut ObjectList {
+    type Item = &'a mut Object;
+    type IntoIter = std::slice::IterMut<'a, Object>;
+    fn into_iter(self) -> Self::IntoIter {
+        // Through `DerefMut`, which drops the BVH.
+        let items: &'a mut Vec<Object> = self;
+        items.iter_mut()
+    }
+}
+
+impl Clone for ObjectList {
+    fn clone(&self) -> Self {
+        Self {
+            items: self.items.clone(),
+            // The same objects: the same hierarchy (shared, not rebuilt).
+            accel: self.accel.clone(),
+        }
+    }
+}
+
+impl PartialEq for ObjectList {
+    fn eq(&self, other: &Self) -> bool {
+        self.items == other.items
+    }
+}
+
+impl std::fmt::Debug for ObjectList {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.items.fmt(f)
+    }
 }
 
 impl Scene {

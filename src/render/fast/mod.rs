@@ -65,6 +65,12 @@ pub mod simd;
 pub use dispatch::last_level_cache_bytes;
 pub use kernel::MISS16;
 
+/// The most objects a scene may have for the fast path, which asks every
+/// object for every packet; a scene with more goes to the scalar path,
+/// which finds hits through a BVH ([`crate::geometry::accel`]). (Far below
+/// the `u16` object ids' limit.)
+pub const MAX_OBJECTS: usize = crate::geometry::accel::MIN_OBJECTS;
+
 use super::plan::Plan;
 use crate::camera::View;
 use crate::color;
@@ -418,7 +424,7 @@ impl Ctx<'_> {
     /// finds it: (object id or [`MISS16`], t).
     pub(crate) fn scalar_hit(&self, x: usize, y: usize) -> (u32, f32) {
         let ray = self.view.ray(x as u32, y as u32);
-        match crate::geometry::intersect(&self.scene.objects, &ray) {
+        match self.scene.objects.intersect(&ray) {
             Some(h) => (h.object as u32, h.surface.t),
             None => (u32::from(MISS16), 0.0),
         }
@@ -655,7 +661,9 @@ impl FastScene {
         self.light_side.clear();
         self.dirty = 0;
         self.keep_background = false;
-        if scene.objects.len() >= usize::from(MISS16) {
+        // Every packet asks every object (and every shadow ray too): past
+        // a few dozen objects the scalar path's BVH asks far fewer.
+        if scene.objects.len() > MAX_OBJECTS {
             return false;
         }
         let eye = view.eye.as_dvec3();
