@@ -430,9 +430,16 @@ impl LightLab {
             }
             return;
         }
-        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let text =
+            match io::read::read_text(path, io::read::MAX_SCENE_BYTES, "scene or lesson file") {
+                Ok(t) => t,
+                Err(e) => {
+                    self.error = Some(io::LoadError::from(e).to_string());
+                    return;
+                }
+            };
         if io::lesson::is_lesson(&text) {
-            match io::lesson::load_lesson(path) {
+            match io::lesson::parse_lesson_file(&text, path) {
                 Ok(l) => {
                     self.notice = format!("opened lesson {}", path.display());
                     self.add_lesson(l);
@@ -441,7 +448,7 @@ impl LightLab {
             }
             return;
         }
-        match io::load_scene(path) {
+        match io::parse_scene(&text, &path.display().to_string()) {
             Ok(l) => {
                 let w = l.warnings.iter().map(ToString::to_string).collect();
                 self.set_scene(l.scene, Some(path.to_path_buf()), w);
@@ -1460,24 +1467,35 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
         _ => None,
     };
     // A bad file on the command line is reported before any window opens.
-    let lesson_text = path
-        .as_ref()
-        .and_then(|p| std::fs::read_to_string(p).ok())
-        .unwrap_or_default();
-    let lesson = match &path {
-        Some(p) if io::lesson::is_lesson(&lesson_text) => match io::lesson::load_lesson(p) {
-            Ok(l) => Some(l),
-            Err(e) => {
-                eprintln!("{e}");
-                return ExitCode::from(1);
+    // It is read once, safely (a directory, a device or a pipe is refused).
+    let lesson_text = match &path {
+        Some(p) if png_scene.is_none() => {
+            match io::read::read_text(p, io::read::MAX_SCENE_BYTES, "scene or lesson file") {
+                Ok(t) => t,
+                Err(e) => {
+                    eprintln!("{}", io::LoadError::from(e));
+                    return ExitCode::from(1);
+                }
             }
-        },
+        }
+        _ => String::new(),
+    };
+    let lesson = match &path {
+        Some(p) if io::lesson::is_lesson(&lesson_text) => {
+            match io::lesson::parse_lesson_file(&lesson_text, p) {
+                Ok(l) => Some(l),
+                Err(e) => {
+                    eprintln!("{e}");
+                    return ExitCode::from(1);
+                }
+            }
+        }
         _ => None,
     };
     let initial = match &path {
         Some(_) if png_scene.is_some() => png_scene,
         Some(_) if lesson.is_some() => None,
-        Some(p) => match io::load_scene(p) {
+        Some(p) => match io::parse_scene(&lesson_text, &p.display().to_string()) {
             Ok(l) => {
                 for w in &l.warnings {
                     eprintln!("{w}");

@@ -456,24 +456,30 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
 }
 
 /// Reads and checks a lesson file (scenes: built-in names or files next to it).
+/// The file is read safely (see [`super::read::read_text`]): at most
+/// [`super::read::MAX_SCENE_BYTES`], regular files only.
 ///
 /// # Errors
 /// An unreadable file, or every problem in it.
 pub fn load_lesson(path: &Path) -> Result<Lesson, LoadError> {
+    let text = super::read::read_text(path, super::read::MAX_SCENE_BYTES, "lesson file")?;
+    parse_lesson_file(&text, path)
+}
+
+/// Checks the text of the lesson file at `path`, already read (by a caller
+/// that looked at it first, see [`is_lesson`]). Its id defaults to the
+/// file's stem, its scene files are looked for in its folder.
+///
+/// # Errors
+/// Every problem in it.
+pub fn parse_lesson_file(text: &str, path: &Path) -> Result<Lesson, LoadError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        LoadError::whole_file(
-            &name,
-            format!("cannot read the file: {e}"),
-            "check the path",
-        )
-    })?;
     let id = path.file_stem().map_or_else(
         || "lesson".to_string(),
         |s| s.to_string_lossy().into_owned(),
     );
     let dir = path.parent().unwrap_or(Path::new("."));
-    parse_lesson(&text, &name, &id, &Folder(dir))
+    parse_lesson(text, &name, &id, &Folder(dir))
 }
 
 /// Every built-in lesson, in order.

@@ -11,6 +11,7 @@ pub mod obj;
 pub mod png_scene;
 pub mod presets;
 pub mod quiz;
+pub mod read;
 pub mod scene;
 
 pub use diagnostic::{Diagnostic, LoadError, Severity};
@@ -18,20 +19,14 @@ pub use scene::{Loaded, parse_scene, parse_scene_with, read_next_to, scene_to_to
 
 use std::path::Path;
 
-/// Reads and validates a scene file.
+/// Reads and validates a scene file (read safely, see [`read::read_text`]:
+/// at most [`read::MAX_SCENE_BYTES`], regular files only).
 ///
 /// # Errors
 /// An unreadable file, or every problem in it (see [`parse_scene`]).
 pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        LoadError::whole_file(
-            &name,
-            format!("cannot read the file: {e}"),
-            "check the path and that the file is a text file",
-        )
-    })?;
-    parse_scene(&text, &name)
+    let text = read::read_text(path, read::MAX_SCENE_BYTES, "scene file")?;
+    parse_scene(&text, &path.display().to_string())
 }
 
 /// Writes an RGBA8 image as PNG.

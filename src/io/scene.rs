@@ -417,7 +417,9 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
 
 /// Reads the file `name` names from a scene called `scene`: relative to the
 /// folder of `scene` (when `scene` is a path), or as given when absolute.
-/// Returns the text and the full path.
+/// Returns the text and the full path. The file is read safely (see
+/// [`super::read::read_text`]): at most [`super::read::MAX_OBJ_BYTES`],
+/// regular files only, so `obj = "/dev/zero"` is refused, not read forever.
 ///
 /// # Errors
 /// Why the file cannot be read.
@@ -427,10 +429,10 @@ pub fn read_next_to(scene: &str, name: &str) -> Result<(String, String), String>
         .map(std::path::Path::to_path_buf)
         .unwrap_or_default();
     let p = dir.join(name);
+    let text = super::read::read_text(&p, super::read::MAX_OBJ_BYTES, "OBJ file")
+        .map_err(|e| format!("cannot read \"{}\": {}", p.display(), e.reason()))?;
     let full = std::fs::canonicalize(&p).unwrap_or_else(|_| p.clone());
-    std::fs::read_to_string(&p)
-        .map(|t| (t, full.display().to_string()))
-        .map_err(|e| format!("cannot read \"{}\": {e}", p.display()))
+    Ok((text, full.display().to_string()))
 }
 
 /// [`parse_scene`] for a scene that may name other files (a mesh's `obj`):
