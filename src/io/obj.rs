@@ -1,19 +1,56 @@
 //! Wavefront OBJ files, read with the `tobj` crate: only the geometry
 //! (`v` and `f` lines; polygons are split into triangles as a fan).
 //! Materials (`mtllib`) are ignored: the scene file gives the material.
+//!
+//! Two things are done before `tobj` sees the text:
+//!
+//! * A UTF-8 byte order mark is dropped. `tobj` splits lines at white
+//!   space, and U+FEFF is not white space, so the first line would start
+//!   with the word `\u{feff}v` and the first vertex would be lost.
+//! * Polyline (`l`) lines are dropped. `tobj` reads `l` lines as faces, so
+//!   `l 1 2 3` would become a triangle, and with `triangulate` it "blows up"
+//!   points and two-vertex lines into zero-area triangles. Light Lab shades
+//!   surfaces only: a file of points and lines has nothing to shade and is
+//!   refused ("the file has no faces").
 
 use glam::Vec3;
+
+/// `text` without a byte order mark and with every `l` line blanked (kept
+/// as an empty line, so the line count stays the same).
+fn faces_only(text: &str) -> String {
+    let text = text.strip_prefix(super::read::BOM).unwrap_or(text);
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        if line.split_whitespace().next() == Some("l") {
+            if line.ends_with('\n') {
+                out.push('\n');
+            }
+        } else {
+            out.push_str(line);
+        }
+    }
+    out
+}
 
 /// The vertices and triangles of every model in an OBJ text, merged.
 ///
 /// # Errors
-/// A line `tobj` cannot read, or a file without any face.
+/// A line `tobj` cannot read, or a file without any face (`f` line with at
+/// least three vertices).
 pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
+    // Every field is given today; `..Default::default()` keeps this
+    // compiling when a `tobj` feature adds one.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
+        // Points and two-vertex faces are not surfaces: skip them rather
+        // than turning them into zero-area triangles.
+        ignore_points: true,
+        ignore_lines: true,
         ..Default::default()
     };
+    let text = faces_only(text);
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
