@@ -4,7 +4,15 @@
 //! `iTXt` chunk with the keyword `lightlab-scene`. Opening such a PNG in Light
 //! Lab (drag-and-drop, or `lightlab open picture.png`) restores the scene, so
 //! a handout's picture is also its source.
+//!
+//! Reading does not decode the picture: [`scene_in`] walks the file's
+//! chunks, checks the scene chunk's checksum and unpacks it with a bound,
+//! so a damaged or hostile PNG is refused with a message that says why.
 
+use super::read::{
+    BOM, MAX_EMBEDDED_SCENE_BYTES, MAX_PNG_BYTES, MIB, PNG_SIGNATURE, human_size, read_bytes,
+};
+use std::io::Read;
 use std::path::Path;
 
 /// The keyword of the text chunk that holds the scene.
@@ -35,24 +43,176 @@ pub fn write(
 
 /// The scene text embedded in a PNG file, if there is one.
 ///
+/// The file is read whole, safely (see [`super::read::read_bytes`]: at most
+/// [`MAX_PNG_BYTES`], regular files only), and then walked chunk by chunk
+/// (see [`scene_in`]); the picture itself is never decoded.
+///
 /// # Errors
-/// When the file cannot be read or is not a PNG.
+/// When the file cannot be read, is not a PNG, is damaged before its scene,
+/// or its scene is damaged or too large; each message starts with the path.
 pub fn read(path: &Path) -> Result<Option<String>, String> {
-    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let dec = png::Decoder::new(std::io::BufReader::new(file));
-    let reader = dec
-        .read_info()
-        .map_err(|e| format!("{}: not a readable PNG: {e}", path.display()))?;
-    let info = reader.info();
-    for t in &info.utf8_text {
-        if t.keyword == KEYWORD {
-            return t
-                .get_text()
-                .map(Some)
-                .map_err(|e| format!("{}: the embedded scene is damaged: {e}", path.display()));
+    let bytes = read_bytes(path, MAX_PNG_BYTES, "PNG file").map_err(|e| {
+        let hint = e.hint();
+        format!("{e}\n  hint: {hint}")
+    })?;
+    scene_in(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The scene text embedded in the bytes of a PNG file, if there is one.
+///
+/// A PNG file is an 8-byte signature followed by *chunks*, each
+///
+/// ```text
+/// length (4 bytes, big-endian) | type (4 ASCII letters) | data (length bytes) | CRC-32 (4 bytes)
+/// ```
+///
+/// up to the `IEND` chunk. The walk reads each chunk's length and type,
+/// skips what it does not need (`IHDR`, `IDAT`, ...) and looks into every
+/// `iTXt` chunk, so the scene is found wherever it is: Light Lab writes it
+/// before the picture data, other programs may move it after. The first
+/// `iTXt` chunk whose keyword is [`KEYWORD`] is the scene: its CRC must
+/// match (the CRC-32 of its type and data), and its text is inflated when
+/// it is compressed, at most [`MAX_EMBEDDED_SCENE_BYTES`] of it. The walk
+/// ends there (the rest of the file is not needed: a scene whose checksum
+/// matches is whole), or at `IEND` with no scene. Only the scene chunk's
+/// CRC is checked: the other chunks are the picture's, which is not read.
+///
+/// # Errors
+/// Not a PNG; a chunk running past the end of the bytes, or no `IEND`
+/// (a truncated file) before the scene; a damaged scene chunk; a scene over
+/// the bound.
+pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, String> {
+    let Some(mut rest) = bytes.strip_prefix(&PNG_SIGNATURE) else {
+        return Err(
+            "not a PNG file (it does not start with the PNG signature)\n  \
+             hint: only PNG pictures exported by Light Lab carry a scene"
+                .into(),
+        );
+    };
+    loop {
+        let Some((header, after)) = rest.split_first_chunk::<8>() else {
+            return Err(
+                "damaged PNG: the file ends before its last chunk (IEND); it was probably cut short"
+                    .into(),
+            );
+        };
+        let [l0, l1, l2, l3, t0, t1, t2, t3] = *header;
+        let kind = [t0, t1, t2, t3];
+        let name = chunk_name(kind);
+        // A chunk is at most 2^31 - 1 bytes (PNG specification, 5.3).
+        let len = u32::from_be_bytes([l0, l1, l2, l3]);
+        let Some((data, after)) = usize::try_from(len)
+            .ok()
+            .filter(|&n| len <= 0x7fff_ffff && n.saturating_add(4) <= after.len())
+            .map(|n| after.split_at(n))
+        else {
+            return Err(format!(
+                "damaged PNG: chunk {name} runs past the end of the file; it was probably cut short"
+            ));
+        };
+        let Some((crc, after)) = after.split_first_chunk::<4>() else {
+            return Err(format!(
+                "damaged PNG: chunk {name} runs past the end of the file; it was probably cut short"
+            ));
+        };
+        rest = after;
+        match &kind {
+            b"IEND" => return Ok(None),
+            b"iTXt" => {
+                // The keyword and its terminating zero byte.
+                let Some(after_keyword) = data
+                    .strip_prefix(KEYWORD.as_bytes())
+                    .and_then(|d| d.strip_prefix(&[0]))
+                else {
+                    continue;
+                };
+                let mut h = crc32fast::Hasher::new();
+                h.update(&kind);
+                h.update(data);
+                if h.finalize() != u32::from_be_bytes(*crc) {
+                    return Err(DAMAGED_CRC.into());
+                }
+                return itxt_text(after_keyword).map(Some);
+            }
+            _ => {}
         }
     }
-    Ok(None)
+}
+
+/// The message for a scene chunk whose CRC does not match.
+const DAMAGED_CRC: &str = "the embedded scene is damaged (its checksum does not match); \
+     the file was changed after Light Lab wrote it; export the picture again";
+
+/// A chunk type for a message: its four letters, or hex when they are not
+/// ASCII letters (a damaged file).
+fn chunk_name(kind: [u8; 4]) -> String {
+    if kind.iter().all(u8::is_ascii_alphabetic) {
+        kind.iter().map(|&b| char::from(b)).collect()
+    } else {
+        format!("0x{:08x}", u32::from_be_bytes(kind))
+    }
+}
+
+/// The text of an `iTXt` chunk's data after `keyword\0`:
+///
+/// ```text
+/// compression flag (0 or 1) | method (0: zlib) | language\0 | translated keyword\0 | text
+/// ```
+fn itxt_text(data: &[u8]) -> Result<String, String> {
+    let damaged = |why: &str| format!("the embedded scene is damaged ({why})");
+    let [flag, method, rest @ ..] = data else {
+        return Err(damaged("its text chunk is too short"));
+    };
+    let mut fields = rest.splitn(3, |&b| b == 0);
+    let (Some(_language), Some(_translated), Some(text)) =
+        (fields.next(), fields.next(), fields.next())
+    else {
+        return Err(damaged("its text chunk is too short"));
+    };
+    let limit = MAX_EMBEDDED_SCENE_BYTES;
+    let too_large = |size: &str| {
+        format!(
+            "the embedded scene is {size}; Light Lab reads embedded scenes up to {} MiB \
+             (docs/limits.md)",
+            limit / MIB
+        )
+    };
+    let bytes = match (flag, method) {
+        (0, _) => {
+            if text.len() as u64 > limit {
+                return Err(too_large(&human_size(text.len() as u64)));
+            }
+            text.to_vec()
+        }
+        (1, 0) => {
+            // Inflate at most one byte more than the bound: a "zip bomb"
+            // stops there instead of filling the memory.
+            let mut out = Vec::new();
+            flate2::read::ZlibDecoder::new(text)
+                .take(limit + 1)
+                .read_to_end(&mut out)
+                .map_err(|e| damaged(&format!("its compressed text cannot be unpacked: {e}")))?;
+            if out.len() as u64 > limit {
+                return Err(too_large(&format!(
+                    "more than {} MiB when unpacked",
+                    limit / MIB
+                )));
+            }
+            out
+        }
+        (1, m) => return Err(damaged(&format!("unknown compression method {m}"))),
+        (f, _) => return Err(damaged(&format!("unknown compression flag {f}"))),
+    };
+    let mut text = String::from_utf8(bytes).map_err(|e| {
+        damaged(&format!(
+            "it is not UTF-8 text: byte {} is not valid UTF-8",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    if text.starts_with(BOM) {
+        text.drain(..BOM.len());
+    }
+    Ok(text)
 }
 
 /// True when `path` looks like a PNG file (by its extension).
