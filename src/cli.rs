@@ -119,9 +119,10 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Validate scene files (and directories of them); exit 1 on any error.
+    /// Validate scene files (and directories of them); exit 1 on any error,
+    /// 2 when no file is found.
     Check {
-        /// Files or directories.
+        /// Files or directories; a PNG exported by Light Lab: its scene.
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -462,6 +463,11 @@ fn render(
     threads: usize,
     normal_field: bool,
 ) -> ExitCode {
+    // A bad output path is reported before any time is spent rendering.
+    if let Err(e) = io::check_output(output) {
+        eprintln!("lightlab: {e}");
+        return ExitCode::from(2);
+    }
     let scene = match load(scene) {
         Ok(s) => s,
         Err(c) => return c,
@@ -532,61 +538,127 @@ fn probe_cmd(scene: &Path, pixel: (u32, u32), size: Size, json: bool) -> ExitCod
     ExitCode::SUCCESS
 }
 
-/// Every `.toml` file named, or inside a directory named (sorted).
-fn collect(files: &[PathBuf]) -> Vec<PathBuf> {
-    let mut out = Vec::new();
+/// Every file named, and every `.toml` file inside a directory named
+/// (sorted, sub-directories included), plus a message for each directory
+/// that cannot be listed.
+///
+/// Directories are walked once each, by their canonical path: a symbolic
+/// link back to a folder already walked (`ln -s . loop`) is skipped, so a
+/// cycle cannot make the walk go on forever.
+fn collect(
+    files: &[PathBuf],
+    seen: &mut std::collections::HashSet<PathBuf>,
+    out: &mut Vec<PathBuf>,
+    problems: &mut Vec<String>,
+) {
     for f in files {
-        if f.is_dir() {
-            let mut inner: Vec<PathBuf> = std::fs::read_dir(f)
-                .into_iter()
-                .flatten()
-                .flatten()
-                .map(|e| e.path())
-                .filter(|p| p.is_dir() || p.extension().is_some_and(|e| e == "toml"))
-                .collect();
-            inner.sort();
-            out.extend(collect(&inner));
-        } else {
+        if !f.is_dir() {
             out.push(f.clone());
+            continue;
+        }
+        let canonical = std::fs::canonicalize(f).unwrap_or_else(|_| f.clone());
+        if !seen.insert(canonical) {
+            continue;
+        }
+        let entries = match std::fs::read_dir(f) {
+            Ok(rd) => rd,
+            Err(e) => {
+                problems.push(format!("{}: cannot read the folder: {e}", f.display()));
+                continue;
+            }
+        };
+        let mut inner: Vec<PathBuf> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.is_dir() || p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        inner.sort();
+        collect(&inner, seen, out, problems);
+    }
+}
+
+/// Checks one file: a scene, a lesson (it has `[[steps]]`), or a PNG
+/// exported by Light Lab (its embedded scene is checked). Prints `ok` or
+/// the diagnostics; true when it has no error.
+fn check_one(f: &Path) -> bool {
+    let name = f.display().to_string();
+    let text = if io::png_scene::is_png(f) {
+        match io::png_scene::read(f) {
+            Ok(Some(t)) => t,
+            Ok(None) => {
+                eprintln!(
+                    "{name}: this PNG carries no scene (only images exported by Light Lab do)"
+                );
+                return false;
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                return false;
+            }
+        }
+    } else {
+        let what = "scene or lesson file";
+        match io::read::read_text(f, io::read::MAX_SCENE_BYTES, what) {
+            Ok(t) => t,
+            Err(e) => {
+                report(&LoadError::from(e));
+                return false;
+            }
+        }
+    };
+    if io::lesson::is_lesson(&text) {
+        return match io::lesson::parse_lesson_file(&text, f) {
+            Ok(l) => {
+                say(&format!("{name}: ok (lesson, {} steps)", l.steps.len()));
+                true
+            }
+            Err(e) => {
+                report(&e);
+                false
+            }
+        };
+    }
+    match io::parse_scene(&text, &name) {
+        Ok(l) => {
+            for w in &l.warnings {
+                say(&w.to_string());
+            }
+            say(&format!("{name}: ok"));
+            true
+        }
+        Err(e) => {
+            report(&e);
+            false
         }
     }
-    out
 }
 
 fn check(files: &[PathBuf]) -> ExitCode {
-    let mut bad = 0usize;
-    let files = collect(files);
-    for f in &files {
-        let text = std::fs::read_to_string(f).unwrap_or_default();
-        if io::lesson::is_lesson(&text) {
-            match io::lesson::load_lesson(f) {
-                Ok(l) => say(&format!(
-                    "{}: ok (lesson, {} steps)",
-                    f.display(),
-                    l.steps.len()
-                )),
-                Err(e) => {
-                    bad += 1;
-                    report(&e);
-                }
-            }
-            continue;
-        }
-        match io::load_scene(f) {
-            Ok(l) => {
-                for w in &l.warnings {
-                    say(&w.to_string());
-                }
-                say(&format!("{}: ok", f.display()));
-            }
-            Err(e) => {
-                bad += 1;
-                report(&e);
-            }
-        }
+    let (mut found, mut problems) = (Vec::new(), Vec::new());
+    collect(
+        files,
+        &mut std::collections::HashSet::new(),
+        &mut found,
+        &mut problems,
+    );
+    for p in &problems {
+        eprintln!("lightlab: {p}");
     }
+    if found.is_empty() {
+        let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+        eprintln!(
+            "lightlab: no scene or lesson files (.toml) in {}\n  \
+             hint: give scene files, lesson files or folders that hold them",
+            names.join(", ")
+        );
+        return ExitCode::from(2);
+    }
+    let bad = found.iter().filter(|f| !check_one(f)).count() + problems.len();
     if bad > 0 {
-        eprintln!("{bad} of {} files have errors", files.len());
+        eprintln!(
+            "{bad} of {} files have errors",
+            found.len() + problems.len()
+        );
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

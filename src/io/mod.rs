@@ -29,11 +29,50 @@ pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
     parse_scene(&text, &path.display().to_string())
 }
 
-/// Writes an RGBA8 image as PNG.
+/// Checks that a picture can be written at `path` before any work is done
+/// for it: a directory (or a device other than a file) cannot be written
+/// as a PNG picture.
 ///
 /// # Errors
-/// When the file cannot be written.
+/// What is wrong with the path, and what to give instead.
+pub fn check_output(path: &Path) -> Result<(), String> {
+    if path.is_dir() {
+        return Err(format!(
+            "{}: is a directory: give a file name ending in .png (e.g. {})",
+            path.display(),
+            path.join("picture.png").display()
+        ));
+    }
+    Ok(())
+}
+
+/// Writes an RGBA8 image as PNG (whatever the file name's extension).
+///
+/// The file is written through a buffer that is flushed explicitly, so a
+/// full disk (or `/dev/full`) is reported rather than lost when the buffer
+/// is dropped.
+///
+/// # Errors
+/// When the file cannot be written: a directory, a missing folder, no
+/// permission, no space left.
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), String> {
-    image::save_buffer(path, rgba, width, height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("{}: cannot write PNG: {e}", path.display()))
+    use image::ImageEncoder;
+    use std::io::Write;
+    check_output(path)?;
+    let fail = |e: &dyn std::fmt::Display| format!("{}: cannot write PNG: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(|e| match path.parent() {
+        Some(dir) if e.kind() == std::io::ErrorKind::NotFound && !dir.as_os_str().is_empty() => {
+            format!(
+                "{}\n  hint: the folder {} does not exist; create it first",
+                fail(&e),
+                dir.display()
+            )
+        }
+        _ => fail(&e),
+    })?;
+    let mut out = std::io::BufWriter::new(file);
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+        .map_err(|e| fail(&e))?;
+    out.flush().map_err(|e| fail(&e))
 }
