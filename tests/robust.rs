@@ -30,12 +30,17 @@
 //!   number of every preset replaced by a hostile value gives a located
 //!   error or a finite image.
 //! * [`warnings`]: scenes that render but that a teacher should look at.
+//! * [`files`]: every file a student can be sent is read safely (issue 28):
+//!   devices, pipes, directories, oversized files, damaged and hostile PNGs,
+//!   OBJ oddities, symbolic link cycles, outputs that cannot be written.
 //!
 //! Property tests write their failing cases next to their source file
 //! (`tests/robust/<module>.proptest-regressions`), where they are replayed
 //! first on every run; those files are committed.
 
 mod bad_input;
+#[cfg(unix)]
+mod files;
 mod lights;
 mod output;
 mod plane;
