@@ -30,6 +30,10 @@
 //!   number of every preset replaced by a hostile value gives a located
 //!   error or a finite image.
 //! * [`warnings`]: scenes that render but that a teacher should look at.
+//! * [`loader`]: the loader's values (issue 28): lists of exactly their
+//!   length, numbers too small for `f32`, formulas with escapes, constant
+//!   or too long, lesson conditions of the wrong kind, and the work limits
+//!   of `src/scene/limits.rs` (triangles, objects, lights).
 //!
 //! Property tests write their failing cases next to their source file
 //! (`tests/robust/<module>.proptest-regressions`), where they are replayed
@@ -37,6 +41,7 @@
 
 mod bad_input;
 mod lights;
+mod loader;
 mod output;
 mod plane;
 mod reference;

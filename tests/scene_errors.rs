@@ -76,11 +76,19 @@ bad_fixtures! {
     // Types and shapes.
     wrong_type: 21:6, "invalid type: string \"0.1\", expected f64";
     wrong_length: 4:10, "invalid length 2, expected an array of length 3";
+    // Too many values: refused like too few, at the first extra value.
+    too_long_eye: 4:26, "invalid length 4, expected an array of length 3 (a position); the extra values start here";
+    too_long_mixed: 5:26, "invalid length 6, expected an array of length 3 (a position)";
+    rgba_colour: 19:28, "invalid length 4, expected an array of length 3 (a colour)";
+    plane_five_coefficients: 39:47, "invalid length 5, expected an array of length 4 (plane coefficients)";
     missing_key: 18:1, "missing field `kd`";
     // Non-finite numbers (1e39 is finite in f64 but overflows f32).
     nan_number: 22:6, "kd = nan is not a finite number";
     inf_number: 30:54, "intensity = inf is not a finite number";
     overflow_f32: 36:47, "radius = 1e39 is not a finite number";
+    // Positive in f64 but 0 in f32 (whose smallest normal number is 1.18e-38).
+    radius_underflow_f32: 36:47, "radius = 1e-46 is too small for single-precision floats";
+    fov_underflow_f32: 7:10, "fov_y = 1e-46 is too small for single-precision floats";
     // Signs and ranges.
     negative_colour: 19:18, "color[1] = -0.2 is negative; color[1] must be >= 0";
     negative_intensity: 33:48, "intensity = -0.8 is negative; intensity must be >= 0";
@@ -99,6 +107,7 @@ bad_fixtures! {
     zero_plane_normal: 39:26, "plane normal (A, B, C) = [0, 0, 0] has length zero";
     eye_is_target: 5:10, "camera eye and target are the same point";
     up_parallel: 6:10, "camera up is parallel to the view direction";
+    up_zero: 6:10, "camera up = [0, 0, 0] is the zero vector, so 'up' on screen is undefined";
     // References and light entries.
     undefined_material: 36:63, "material \"blue\" is not defined";
     light_no_kind: 26:1, "exactly one of ambient, directional, point (found 0)";

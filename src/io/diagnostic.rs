@@ -156,7 +156,9 @@ impl std::error::Error for LoadError {}
 /// A hint for a message from the TOML parser or serde.
 #[must_use]
 pub fn hint_for_parse_error(message: &str) -> String {
-    if message.contains("unknown field") {
+    if let Some(hint) = super::fixed::hint_for_length(message) {
+        hint.into()
+    } else if message.contains("unknown field") {
         "check the spelling of the key; the keys allowed here are listed above".into()
     } else if message.contains("missing field") {
         "add the missing key to this table (see assets/scenes/example.toml for every key)".into()

@@ -28,6 +28,7 @@
 //! really solves it. Errors carry file:line:col like scene errors.
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
+use super::fixed::{Fixed, Probe as ProbeList};
 use super::presets;
 use crate::lesson::path::{self, Value};
 use crate::lesson::{CONTROLS, Check, Condition, Lesson, Step, Task};
@@ -59,7 +60,7 @@ struct RawStep {
     #[serde(default)]
     set: IndexMap<String, Spanned<toml::Value>>,
     #[serde(default)]
-    probe: Option<Spanned<[f64; 2]>>,
+    probe: Option<Spanned<Fixed<f64, 2, ProbeList>>>,
     #[serde(default)]
     show: Vec<Spanned<String>>,
     #[serde(default)]
@@ -278,7 +279,7 @@ fn convert_step(
         }
     }
     let probe = r.probe.as_ref().and_then(|p| {
-        let [u, v] = *p.get_ref();
+        let [u, v] = **p.get_ref();
         if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
             Some([u as f32, v as f32])
         } else {

@@ -6,6 +6,7 @@
 //! works on data that is known to be valid.
 
 pub mod diagnostic;
+pub mod fixed;
 pub mod lesson;
 pub mod obj;
 pub mod png_scene;

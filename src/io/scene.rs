@@ -10,6 +10,10 @@
 //! never half-loaded.
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
+use super::fixed::{
+    Attenuation, Bounds, Colour, Direction, Fixed, PlaneCoefficients, Position, Range as UvRange,
+    Resolution, Triangle,
+};
 use crate::geometry::formula::Formula;
 use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
 use crate::scene::rules::{self, Problem};
@@ -26,7 +30,8 @@ use std::sync::Arc;
 use toml::Spanned;
 
 type Num = Spanned<f64>;
-type V3 = Spanned<[Num; 3]>;
+/// Three numbers of kind `K` (a position, a direction, a colour, ...).
+type V3<K> = Spanned<Fixed<Num, 3, K>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,10 +56,10 @@ struct RawScene {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCamera {
-    eye: V3,
-    target: V3,
+    eye: V3<Position>,
+    target: V3<Position>,
     #[serde(default)]
-    up: Option<V3>,
+    up: Option<V3<Direction>>,
     #[serde(default)]
     fov_y: Option<Num>,
 }
@@ -63,7 +68,7 @@ struct RawCamera {
 #[serde(deny_unknown_fields)]
 struct RawRender {
     #[serde(default)]
-    background: Option<V3>,
+    background: Option<V3<Colour>>,
     #[serde(default)]
     model: Option<Spanned<String>>,
     #[serde(default)]
@@ -114,9 +119,9 @@ struct RawQuality {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawMaterial {
-    color: V3,
+    color: V3<Colour>,
     #[serde(default)]
-    specular: Option<V3>,
+    specular: Option<V3<Colour>>,
     ka: Num,
     kd: Num,
     ks: Num,
@@ -150,14 +155,14 @@ struct RawLight {
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
-    color: Option<V3>,
+    color: Option<V3<Colour>>,
     intensity: Num,
     #[serde(default)]
-    direction: Option<V3>,
+    direction: Option<V3<Direction>>,
     #[serde(default)]
-    position: Option<V3>,
+    position: Option<V3<Position>>,
     #[serde(default)]
-    attenuation: Option<V3>,
+    attenuation: Option<V3<Attenuation>>,
     #[serde(default)]
     enabled: Option<bool>,
     #[serde(default)]
@@ -185,7 +190,7 @@ struct RawObjectEntry {
     parametric: Option<Spanned<RawParametric>>,
 }
 
-type Index3 = Spanned<[Spanned<i64>; 3]>;
+type Index3 = Spanned<Fixed<Spanned<i64>, 3, Triangle>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -193,7 +198,7 @@ struct RawMesh {
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
-    vertices: Option<Spanned<Vec<V3>>>,
+    vertices: Option<Spanned<Vec<V3<Position>>>>,
     #[serde(default)]
     triangles: Option<Spanned<Vec<Index3>>>,
     #[serde(default)]
@@ -208,7 +213,7 @@ struct RawMesh {
 struct RawTessellatedSphere {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     radius: Num,
     slices: Spanned<i64>,
     stacks: Spanned<i64>,
@@ -220,7 +225,7 @@ struct RawTessellatedSphere {
 struct RawCube {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     size: Num,
     material: Spanned<String>,
 }
@@ -231,7 +236,7 @@ struct RawImplicit {
     #[serde(default)]
     name: Option<String>,
     f: Spanned<String>,
-    bounds: Spanned<[V3; 2]>,
+    bounds: Spanned<Fixed<V3<Position>, 2, Bounds>>,
     material: Spanned<String>,
 }
 
@@ -243,10 +248,10 @@ struct RawParametric {
     x: Spanned<String>,
     y: Spanned<String>,
     z: Spanned<String>,
-    u: Spanned<[Num; 2]>,
-    v: Spanned<[Num; 2]>,
+    u: Spanned<Fixed<Num, 2, UvRange>>,
+    v: Spanned<Fixed<Num, 2, UvRange>>,
     #[serde(default)]
-    resolution: Option<Spanned<[Spanned<i64>; 2]>>,
+    resolution: Option<Spanned<Fixed<Spanned<i64>, 2, Resolution>>>,
     material: Spanned<String>,
 }
 
@@ -255,7 +260,7 @@ struct RawParametric {
 struct RawSphere {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     radius: Num,
     material: Spanned<String>,
 }
@@ -265,7 +270,7 @@ struct RawSphere {
 struct RawPlane {
     #[serde(default)]
     name: Option<String>,
-    coefficients: Spanned<[Num; 4]>,
+    coefficients: Spanned<Fixed<Num, 4, PlaneCoefficients>>,
     material: Spanned<String>,
 }
 
@@ -326,7 +331,7 @@ impl Checker<'_> {
             0.0
         }
     }
-    fn vec3(&mut self, name: &str, v: &V3) -> Vec3 {
+    fn vec3<K>(&mut self, name: &str, v: &V3<K>) -> Vec3 {
         let a = v.get_ref();
         Vec3::new(
             self.num(&format!("{name}[0]"), &a[0]),
@@ -334,11 +339,11 @@ impl Checker<'_> {
             self.num(&format!("{name}[2]"), &a[2]),
         )
     }
-    fn raw3(v: &V3) -> [f64; 3] {
+    fn raw3<K>(v: &V3<K>) -> [f64; 3] {
         let a = v.get_ref();
         [*a[0].get_ref(), *a[1].get_ref(), *a[2].get_ref()]
     }
-    fn colour(&mut self, name: &str, v: &V3) -> Vec3 {
+    fn colour(&mut self, name: &str, v: &V3<Colour>) -> Vec3 {
         let a = v.get_ref();
         let mut out = [0.0f32; 3];
         for (i, c) in a.iter().enumerate() {
@@ -395,10 +400,10 @@ impl Checker<'_> {
             *range.start() as u32
         }
     }
-    fn direction(&mut self, name: &str, v: &V3) -> Vec3 {
+    fn direction(&mut self, name: &str, v: &V3<Direction>) -> Vec3 {
         let d = self.vec3(name, v);
         let raw = Self::raw3(v);
-        if raw.iter().all(|x| x.is_finite()) {
+        if raw.iter().all(|&x| rules::finite(name, x).is_ok()) {
             self.check(v.span(), rules::non_zero(name, raw));
         }
         d
@@ -490,11 +495,14 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         .map_or(40.0, |f| ck.num_rule(f, rules::fov));
     let (eye_raw, target_raw) = (Checker::raw3(&cam.eye), Checker::raw3(&cam.target));
     let up_raw = cam.up.as_ref().map_or([0.0, 1.0, 0.0], Checker::raw3);
+    // Only when every number is finite (in f32 too; the others have their
+    // own error already), so that eye = [1e39, ...] is not also called
+    // "the same point as target".
     if eye_raw
         .iter()
         .chain(&target_raw)
         .chain(&up_raw)
-        .all(|x| x.is_finite())
+        .all(|&x| rules::finite("", x).is_ok())
     {
         let span = if eye_raw == target_raw {
             cam.target.span()
@@ -600,7 +608,10 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                 ck.error(
                     st.span(),
                     Problem::new(
-                        format!("step = {x} is out of range; step must be in (0, 1]"),
+                        format!(
+                            "step = {} is out of range; step must be in (0, 1]",
+                            rules::show(x)
+                        ),
                         "the step is relative to the surface's size: 1e-5 is accurate, 0.2 too large, 1e-14 too small",
                     ),
                 );
@@ -871,7 +882,7 @@ fn convert_shape<'r>(
             c[i] = ck.num(["A", "B", "C", "D"][i], v);
         }
         let abc = [*k[0].get_ref(), *k[1].get_ref(), *k[2].get_ref()];
-        if abc.iter().all(|x| x.is_finite()) {
+        if abc.iter().all(|&x| rules::finite("", x).is_ok()) {
             ck.check(
                 r.coefficients.span(),
                 rules::non_zero("plane normal (A, B, C)", abc),
@@ -917,7 +928,7 @@ fn convert_shape<'r>(
     if let Some(i) = &e.implicit {
         let r = i.get_ref();
         let f = ck.formula("f", &r.f, &["x", "y", "z"]);
-        let [a, b] = r.bounds.get_ref();
+        let [a, b] = &**r.bounds.get_ref();
         let (lo, hi) = (ck.vec3("bounds[0]", a), ck.vec3("bounds[1]", b));
         if !(lo.cmplt(hi).all()) {
             ck.error(
@@ -957,7 +968,7 @@ fn convert_shape<'r>(
         let v = param_range(ck, "v", &r.v);
         let res = match &r.resolution {
             Some(res) => {
-                let [a, b] = res.get_ref();
+                let [a, b] = &**res.get_ref();
                 let hint = "quads along u and v: 8 looks faceted, 64 looks smooth";
                 [
                     ck.count("resolution[0]", a, 1..=1024, hint),
@@ -1007,7 +1018,11 @@ fn convert_shape<'r>(
 }
 
 /// `u = [lo, hi]` with `lo < hi`, both finite.
-fn param_range(ck: &mut Checker<'_>, name: &str, v: &Spanned<[Num; 2]>) -> Option<[f64; 2]> {
+fn param_range(
+    ck: &mut Checker<'_>,
+    name: &str,
+    v: &Spanned<Fixed<Num, 2, UvRange>>,
+) -> Option<[f64; 2]> {
     let a = v.get_ref();
     let (lo, hi) = (*a[0].get_ref(), *a[1].get_ref());
     let ok_lo = ck.check(a[0].span(), rules::finite(&format!("{name}[0]"), lo));
@@ -1172,10 +1187,10 @@ fn convert_light(
         .as_ref()
         .map_or(Vec3::ONE, |c| ck.colour("color", c));
     let intensity = ck.num_rule(&r.intensity, |x| rules::non_negative("intensity", x));
-    let misplaced = |ck: &mut Checker<'_>, key: &str, v: &Option<V3>, allowed: &str| {
-        if let Some(v) = v {
+    let misplaced = |ck: &mut Checker<'_>, key: &str, span: Option<Range<usize>>, allowed: &str| {
+        if let Some(span) = span {
             ck.error(
-                v.span(),
+                span,
                 Problem::new(
                     format!("a {kind} light has no {key}"),
                     format!(
@@ -1188,15 +1203,40 @@ fn convert_light(
     let lk = match kind {
         "ambient" => {
             let allowed = "color and intensity";
-            misplaced(ck, "direction", &r.direction, allowed);
-            misplaced(ck, "position", &r.position, allowed);
-            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            misplaced(
+                ck,
+                "direction",
+                r.direction.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "position",
+                r.position.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "attenuation",
+                r.attenuation.as_ref().map(Spanned::span),
+                allowed,
+            );
             LightKind::Ambient
         }
         "directional" => {
             let allowed = "color, intensity and direction";
-            misplaced(ck, "position", &r.position, allowed);
-            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            misplaced(
+                ck,
+                "position",
+                r.position.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "attenuation",
+                r.attenuation.as_ref().map(Spanned::span),
+                allowed,
+            );
             let Some(d) = &r.direction else {
                 ck.error(
                     l.span(),
@@ -1215,7 +1255,7 @@ fn convert_light(
             misplaced(
                 ck,
                 "direction",
-                &r.direction,
+                r.direction.as_ref().map(Spanned::span),
                 "color, intensity, position and attenuation",
             );
             let Some(p) = &r.position else {
@@ -1282,14 +1322,21 @@ fn warn_tiny_sphere(ck: &mut Checker<'_>, raw: &Num, center: Vec3, radius: f32, 
         } else {
             format!("{far:.3e}")
         };
+        // A percentage of many digits says nothing more than "larger than
+        // the sphere": above 1000% the message says so instead.
+        let by = if 100.0 * rounding <= 1000.0 {
+            format!("by up to {:.2}% of the radius", 100.0 * rounding)
+        } else {
+            "by more than 1000% of the radius (the sphere is smaller than the rounding step)"
+                .to_string()
+        };
         ck.warn(
             raw.span(),
             format!(
                 "radius = {} is much smaller than the sphere's distance {far} from {what}: \
-                 f32 coordinates there are rounded by up to {:.2}% of the radius, \
+                 f32 coordinates there are rounded {by}, \
                  which may show as jagged edges, speckled shadows or a missing sphere",
                 rules::show(*raw.get_ref()),
-                100.0 * rounding
             ),
             "keep features at least 1e-4 times their coordinates: scale the scene up, \
              or move it (with the camera) near the origin",

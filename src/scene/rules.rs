@@ -57,6 +57,36 @@ pub fn finite(name: &str, v: f64) -> Result<(), Problem> {
     }
 }
 
+/// The smallest positive normal `f32`, about `1.18e-38`. A positive
+/// number below it is *subnormal* in `f32` (it has lost precision) or, below
+/// about `1.4e-45`, rounds to 0; a radius, size or field of view that small
+/// would make the renderer divide by zero or square it to 0.
+pub const F32_SMALLEST_NORMAL: f64 = f32::MIN_POSITIVE as f64;
+
+/// A value that must be `> 0` must also stay positive and normal as the
+/// `f32` the renderer computes in: `radius = 1e-46` is positive in `f64`
+/// (where the file is read) but 0 in `f32`. `hint` says what to write.
+pub fn normal_in_f32(name: &str, v: f64, hint: &str) -> Result<(), Problem> {
+    let f = v as f32;
+    if v > 0.0 && !f.is_normal() {
+        let becomes = if f == 0.0 {
+            "would round it to 0"
+        } else {
+            "would keep it only as a subnormal number, without its precision"
+        };
+        Err(Problem::new(
+            format!(
+                "{name} = {} is too small for single-precision floats: the renderer computes in f32, \
+                 whose smallest normal number is about 1.18e-38, and {becomes}",
+                show(v)
+            ),
+            hint,
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// `ka`, `kd`, `ks`, `kr`, `kt` are fractions of the incoming light: `[0, 1]`.
 pub fn unit_interval(name: &str, v: f64) -> Result<(), Problem> {
     finite(name, v)?;
@@ -102,11 +132,19 @@ pub fn exponent(v: f64) -> Result<(), Problem> {
     }
 }
 
-/// Sizes such as a radius are `> 0`.
+/// Sizes such as a radius are `> 0` (and normal in `f32`, see
+/// [`normal_in_f32`]).
 pub fn positive(name: &str, v: f64) -> Result<(), Problem> {
     finite(name, v)?;
     if v > 0.0 {
-        Ok(())
+        normal_in_f32(
+            name,
+            v,
+            &format!(
+                "give {name} a value of at least 1e-30, better near 1: to show something tiny, \
+                 scale the whole scene up instead"
+            ),
+        )
     } else {
         Err(Problem::new(
             format!("{name} = {} must be > 0", show(v)),
@@ -115,11 +153,11 @@ pub fn positive(name: &str, v: f64) -> Result<(), Problem> {
     }
 }
 
-/// The index of refraction `ior > 0`.
+/// The index of refraction `ior > 0` (and normal in `f32`).
 pub fn ior(v: f64) -> Result<(), Problem> {
     finite("ior", v)?;
     if v > 0.0 {
-        Ok(())
+        normal_in_f32("ior", v, "glass is about 1.5, water 1.33, air 1.0")
     } else {
         Err(Problem::new(
             format!("ior = {} must be > 0", show(v)),
@@ -128,11 +166,11 @@ pub fn ior(v: f64) -> Result<(), Problem> {
     }
 }
 
-/// `0 < fov_y < 180` degrees.
+/// `0 < fov_y < 180` degrees (and normal in `f32`).
 pub fn fov(v: f64) -> Result<(), Problem> {
     finite("fov_y", v)?;
     if v > 0.0 && v < 180.0 {
-        Ok(())
+        normal_in_f32("fov_y", v, "a typical field of view is 40 to 60 degrees")
     } else {
         Err(Problem::new(
             format!(
@@ -166,7 +204,8 @@ pub fn non_zero(name: &str, v: [f64; 3]) -> Result<(), Problem> {
     }
 }
 
-/// `eye != target`, and `up` not parallel to the view direction.
+/// `eye != target`, `up` not the zero vector, and `up` not parallel to the
+/// view direction.
 pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Problem> {
     // Checked on the f32 values the camera will hold, in f64 arithmetic so
     // that very long or very short vectors neither overflow nor underflow.
@@ -178,7 +217,23 @@ pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Probl
             "move target to the point the camera should look at",
         ));
     };
-    let sin = u.try_normalize().map_or(0.0, |u| forward.cross(u).length());
+    let Some(u) = u.try_normalize() else {
+        let in_f32 = if up.iter().any(|&x| x != 0.0) {
+            " in the f32 the camera holds"
+        } else {
+            ""
+        };
+        return Err(Problem::new(
+            format!(
+                "camera up = [{}, {}, {}] is the zero vector{in_f32}, so 'up' on screen is undefined",
+                show(up[0]),
+                show(up[1]),
+                show(up[2])
+            ),
+            "up says which way is up on screen: use up = [0.0, 1.0, 0.0], or leave it out (that is the default)",
+        ));
+    };
+    let sin = forward.cross(u).length();
     if !(sin >= 1e-6) {
         return Err(Problem::new(
             "camera up is parallel to the view direction (target - eye), so 'up' on screen is undefined",
@@ -320,16 +375,29 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
 }
 
 /// `[kc, kl, kq]`: each `>= 0` and not all zero (the factor is
-/// `1/(kc + kl d + kq d^2)`, which must never divide by zero).
+/// `1/(kc + kl d + kq d^2)`, which must never divide by zero). Not all zero
+/// *in `f32`*: `[1e-46, 0, 0]` is `[0, 0, 0]` there, and a sum of
+/// subnormal coefficients overflows `1/(...)`, so at least one coefficient
+/// must be a normal `f32` (see [`normal_in_f32`]).
 pub fn attenuation_rule(a: [f64; 3]) -> Result<(), Problem> {
     for (name, v) in ["kc", "kl", "kq"].into_iter().zip(a) {
         non_negative(name, v)?;
     }
+    let hint = "use [1.0, 0.0, 0.0] for no fall-off, or e.g. [1.0, 0.09, 0.032]";
     if a.iter().all(|&v| v == 0.0) {
         return Err(Problem::new(
             "attenuation = [0, 0, 0] would divide by zero",
-            "use [1.0, 0.0, 0.0] for no fall-off, or e.g. [1.0, 0.09, 0.032]",
+            hint,
         ));
+    }
+    if !a.iter().any(|&v| (v as f32).is_normal()) {
+        let largest = a.into_iter().fold(0.0, f64::max);
+        let name = ["kc", "kl", "kq"][a.iter().position(|&v| v == largest).unwrap_or(0)];
+        return normal_in_f32(
+            name,
+            largest,
+            "make at least one coefficient 1e-30 or more, e.g. [1.0, 0.09, 0.032] (or [1.0, 0.0, 0.0] for no fall-off)",
+        );
     }
     Ok(())
 }

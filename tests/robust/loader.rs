@@ -1,0 +1,567 @@
+//! The loader's values (issue 28): every value a scene or lesson file can
+//! hold is loaded within limits or refused with file:line:col, what is
+//! wrong and a hint.
+//!
+//! * Fixed-length lists: too many values are refused like too few, at the
+//!   first extra value, with a hint that says what the list holds; every
+//!   list of numbers of every preset and lesson is tried with one value
+//!   more and one less.
+//! * Numbers positive in `f64` but 0 or subnormal in `f32` (`radius =
+//!   1e-46`) are refused; numbers that overflow `f32` too.
+//! * The camera's `up = [0, 0, 0]` is called the zero vector; the tiny
+//!   sphere warning prints no 34-digit percentage.
+
+use super::bad_input::numbers;
+use crate::util::root;
+use lightlab::io::lesson::{BuiltIn, parse_lesson};
+use lightlab::io::{Diagnostic, LoadError, Severity, parse_scene};
+
+/// `tests/fixtures/good.toml`: valid, without warnings.
+fn good() -> String {
+    std::fs::read_to_string(root().join("tests/fixtures/good.toml")).expect("good.toml")
+}
+
+/// 1-based line and column (in characters) of byte `at` of `text`.
+fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let before = &text[..at];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (
+        before.matches('\n').count() + 1,
+        before[line_start..].chars().count() + 1,
+    )
+}
+
+/// `text` with `from` (which must occur once) replaced by `to`, where `to`
+/// marks with `|` the place an error must point at; the new text and the
+/// line and column of the mark.
+fn edit(text: &str, from: &str, to: &str) -> (String, (usize, usize)) {
+    assert_eq!(text.matches(from).count(), 1, "{from:?} must occur once");
+    let mark = to.find('|').expect("`to` marks the error's place with |");
+    let start = text.find(from).expect("occurs");
+    let out = text.replacen(from, &to.replacen('|', "", 1), 1);
+    let at = line_col(&out, start + mark);
+    (out, at)
+}
+
+/// The errors of a scene that must not load.
+fn scene_errors(text: &str, what: &str) -> Vec<Diagnostic> {
+    match parse_scene(text, "case.toml") {
+        Ok(_) => panic!("{what}: must be refused, but it loaded"),
+        Err(e) => e.errors().cloned().collect(),
+    }
+}
+
+/// The scene fails with exactly one error, at `at`, whose message contains
+/// `message` and whose hint contains `hint`.
+fn refused_at(text: &str, at: (usize, usize), message: &str, hint: &str, what: &str) {
+    let errors = scene_errors(text, what);
+    assert_eq!(
+        errors.len(),
+        1,
+        "{what}: one error expected, got {errors:#?}"
+    );
+    let e = &errors[0];
+    assert_eq!((e.line, e.col), at, "{what}: the error's place:\n{e}");
+    assert!(e.message.contains(message), "{what}: message:\n{e}");
+    assert!(e.hint.contains(hint), "{what}: hint:\n{e}");
+    assert_eq!(e.severity, Severity::Error);
+}
+
+/// Objects to add to `good.toml` so that every kind of list occurs.
+const MORE_OBJECTS: &str = r#"
+[[objects]]
+mesh = { vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], triangles = [[0, 1, 2]], material = "red" }
+
+[[objects]]
+tessellated_sphere = { center = [2.0, 1.0, 0.0], radius = 0.5, slices = 16, stacks = 8, material = "red" }
+
+[[objects]]
+cube = { center = [-2.0, 1.0, 0.0], size = 0.5, material = "red" }
+
+[[objects]]
+implicit = { f = "x^2 + y^2 + z^2 - 1", bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]], material = "red" }
+
+[[objects]]
+parametric = { x = "u", y = "v", z = "0", u = [0.0, 1.0], v = [0.0, 1.0], resolution = [4, 4], material = "red" }
+"#;
+
+fn good_with_everything() -> String {
+    let mut s = good();
+    s.push_str(MORE_OBJECTS);
+    s.replace("[render]\n", "[render]\nbackground = [0.0, 0.0, 0.0]\n")
+        .replace(
+            "position = [3.0, 4.0, 2.0] }",
+            "position = [3.0, 4.0, 2.0], attenuation = [1.0, 0.0, 0.0] }",
+        )
+}
+
+#[test]
+fn the_base_with_every_kind_of_list_is_valid() {
+    let text = good_with_everything();
+    if let Err(e) = parse_scene(&text, "everything.toml") {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn every_kind_of_list_refuses_extra_values_at_the_first_one() {
+    // (edit, the kind named in the message, what the hint says).
+    let position = ("(a position)", "a position has 3 numbers: x, y, z");
+    let direction = ("(a direction)", "a direction has 3 numbers: x, y, z");
+    let colour = ("(a colour)", "a colour has 3 numbers: r, g, b");
+    let cases: &[(&str, &str, (&str, &str))] = &[
+        (
+            "eye    = [0.0, 1.5, 5.0]",
+            "eye    = [0.0, 1.5, 5.0, |nan]",
+            position,
+        ),
+        (
+            "target = [0.0, 0.8, 0.0]",
+            "target = [0.0, 0.8, 0.0, |\"junk\", true, [1, 2]]",
+            position,
+        ),
+        (
+            "up     = [0.0, 1.0, 0.0]",
+            "up     = [0.0, 1.0, 0.0, |0.0]",
+            direction,
+        ),
+        (
+            "background = [0.0, 0.0, 0.0]",
+            "background = [0.0, 0.0, 0.0, |1.0]",
+            colour,
+        ),
+        (
+            "color    = [0.9, 0.2, 0.2]",
+            "color    = [0.9, 0.2, 0.2, |1.0]",
+            colour,
+        ),
+        (
+            "specular = [1.0, 1.0, 1.0]",
+            "specular = [1.0, 1.0, 1.0, |{ a = 1 }]",
+            colour,
+        ),
+        (
+            "ambient = { color = [1.0, 1.0, 1.0]",
+            "ambient = { color = [1.0, 1.0, 1.0, |0.5]",
+            colour,
+        ),
+        (
+            "direction = [-1.0, -1.0, -1.0]",
+            "direction = [-1.0, -1.0, -1.0, |1979-05-27]",
+            direction,
+        ),
+        (
+            "position = [3.0, 4.0, 2.0]",
+            "position = [3.0, 4.0, 2.0, |1.0]",
+            position,
+        ),
+        (
+            "attenuation = [1.0, 0.0, 0.0]",
+            "attenuation = [1.0, 0.0, 0.0, |0.0]",
+            ("(attenuation)", "attenuation has 3 numbers: kc, kl, kq"),
+        ),
+        (
+            "sphere = { center = [0.0, 1.0, 0.0]",
+            "sphere = { center = [0.0, 1.0, 0.0, |0.0]",
+            position,
+        ),
+        (
+            "coefficients = [0.0, 1.0, 0.0, 0.0]",
+            "coefficients = [0.0, 1.0, 0.0, 0.0, |-1.0]",
+            (
+                "(plane coefficients)",
+                "plane coefficients are 4 numbers: A, B, C, D",
+            ),
+        ),
+        (
+            "[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]",
+            "[1.0, 0.0, 0.0, |7.0], [0.0, 1.0, 0.0]]",
+            position,
+        ),
+        (
+            "triangles = [[0, 1, 2]]",
+            "triangles = [[0, 1, 2, |3]]",
+            (
+                "(a triangle)",
+                "split a quad [0, 1, 2, 3] into two triangles [0, 1, 2] and [0, 2, 3]",
+            ),
+        ),
+        (
+            "center = [2.0, 1.0, 0.0]",
+            "center = [2.0, 1.0, 0.0, |2.0]",
+            position,
+        ),
+        (
+            "center = [-2.0, 1.0, 0.0]",
+            "center = [-2.0, 1.0, 0.0, |2.0]",
+            position,
+        ),
+        (
+            "bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]",
+            "bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5], |[3.0, 3.0, 3.0]]",
+            ("(bounds)", "bounds are 2 corners of 3 numbers each"),
+        ),
+        (
+            "bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]",
+            "bounds = [[-1.5, -1.5, -1.5, |0.0], [1.5, 1.5, 1.5]]",
+            position,
+        ),
+        (
+            "u = [0.0, 1.0]",
+            "u = [0.0, 1.0, |2.0]",
+            (
+                "(a parameter range)",
+                "a parameter range has 2 numbers: [min, max]",
+            ),
+        ),
+        (
+            "v = [0.0, 1.0]",
+            "v = [0.0, 1.0, |2.0]",
+            (
+                "(a parameter range)",
+                "a parameter range has 2 numbers: [min, max]",
+            ),
+        ),
+        (
+            "resolution = [4, 4]",
+            "resolution = [4, 4, |4]",
+            ("(a resolution)", "resolution has 2 whole numbers"),
+        ),
+    ];
+    let base = good_with_everything();
+    for (from, to, (kind, hint)) in cases {
+        let (text, at) = edit(&base, from, to);
+        refused_at(&text, at, kind, hint, to);
+        refused_at(&text, at, "the extra values start here", hint, to);
+    }
+}
+
+#[test]
+fn too_few_values_get_the_same_message_and_hint_at_the_list() {
+    let base = good_with_everything();
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "color    = [0.9, 0.2, 0.2]",
+            "color    = |[0.9, 0.2]",
+            "invalid length 2, expected an array of length 3 (a colour)",
+            "r, g, b",
+        ),
+        (
+            "triangles = [[0, 1, 2]]",
+            "triangles = [|[0, 1]]",
+            "invalid length 2, expected an array of length 3 (a triangle)",
+            "split a quad",
+        ),
+        (
+            "bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]",
+            "bounds = |[[-1.5, -1.5, -1.5]]",
+            "invalid length 1, expected an array of length 2 (bounds)",
+            "[[x_min, y_min, z_min], [x_max, y_max, z_max]]",
+        ),
+        (
+            "coefficients = [0.0, 1.0, 0.0, 0.0]",
+            "coefficients = |[0.0, 1.0, 0.0]",
+            "(plane coefficients)",
+            "A, B, C, D",
+        ),
+        (
+            "resolution = [4, 4]",
+            "resolution = |[]",
+            "invalid length 0, expected an array of length 2 (a resolution)",
+            "[48, 24]",
+        ),
+    ];
+    for (from, to, message, hint) in cases {
+        let (text, at) = edit(&base, from, to);
+        refused_at(&text, at, message, hint, to);
+    }
+}
+
+#[test]
+fn the_issues_examples_of_extra_values() {
+    let base = good();
+    let (text, at) = edit(
+        &base,
+        "eye    = [0.0, 1.5, 5.0]",
+        "eye    = [0, 1.5, 5, |nan]",
+    );
+    refused_at(
+        &text,
+        at,
+        "invalid length 4, expected an array of length 3 (a position); the extra values start here",
+        "a position has 3 numbers: x, y, z",
+        "eye",
+    );
+    let (text, at) = edit(
+        &base,
+        "target = [0.0, 0.8, 0.0]",
+        "target = [0, 1, 0, |\"junk\", true, [1, 2]]",
+    );
+    refused_at(&text, at, "invalid length 6", "x, y, z", "center");
+    // A quad is not a triangle.
+    let mut text = good();
+    text.push_str(
+        "\n[[objects]]\nmesh = { vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]], triangles = [[0, 1, 2, 3]], material = \"red\" }\n",
+    );
+    let at = line_col(&text, text.find("3]]").expect("the quad"));
+    refused_at(&text, at, "(a triangle)", "split a quad", "quad");
+}
+
+/// The innermost lists of numbers of a TOML text (outside comments and
+/// strings): the byte range of each list's content, between its brackets.
+fn number_lists(text: &str) -> Vec<std::ops::Range<usize>> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut open: Option<usize> = None;
+    let mut i = 0;
+    while i < b.len() {
+        let rest = &text[i..];
+        if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
+            let quote = &rest[..3];
+            let end = text[i + 3..].find(quote).map_or(b.len(), |e| i + 3 + e + 3);
+            i = end;
+            open = None;
+            continue;
+        }
+        match b[i] {
+            b'#' => {
+                i = text[i..].find('\n').map_or(b.len(), |e| i + e);
+                continue;
+            }
+            b'"' | b'\'' => {
+                let q = b[i];
+                i += 1;
+                while i < b.len() && b[i] != q && b[i] != b'\n' {
+                    i += if b[i] == b'\\' && q == b'"' { 2 } else { 1 };
+                }
+                open = None;
+            }
+            b'[' => open = Some(i + 1),
+            b']' => {
+                if let Some(start) = open.take() {
+                    let inner = &text[start..i];
+                    let numeric = !inner.trim().is_empty()
+                        && inner
+                            .split(',')
+                            .all(|x| x.trim().replace('_', "").parse::<f64>().is_ok());
+                    if numeric {
+                        out.push(start..i);
+                    }
+                }
+            }
+            b'{' | b'}' | b'=' => open = None,
+            _ => {}
+        }
+        i += 1;
+    }
+    out
+}
+
+/// Whether `hint` is the hint of a kind of list (what the list holds).
+fn kind_hint(hint: &str) -> bool {
+    lightlab::io::fixed::KINDS.iter().any(|k| k.hint == hint)
+}
+
+/// One value more and one value less in every list of numbers of `text`:
+/// each is refused by `load` with one error, "invalid length", at the
+/// extra value (or at the list).
+fn every_list_one_longer_and_one_shorter(
+    name: &str,
+    text: &str,
+    load: &dyn Fn(&str) -> Result<(), LoadError>,
+) -> usize {
+    let lists = number_lists(text);
+    for list in &lists {
+        let inner = &text[list.clone()];
+        let what = format!("{name}: [{inner}] at {:?}", line_col(text, list.start));
+        // One more: ", 7" after the last value.
+        let end = list.start + inner.trim_end().trim_end_matches(',').len();
+        let longer = format!("{}, 7{}", &text[..end], &text[end..]);
+        let at = line_col(&longer, end + 2);
+        let err = load(&longer).expect_err(&format!("{what} with a value more must be refused"));
+        let e: Vec<&Diagnostic> = err.errors().collect();
+        assert_eq!(e.len(), 1, "{what}: {err}");
+        assert_eq!((e[0].line, e[0].col), at, "{what}: {}", e[0]);
+        assert!(
+            e[0].message.starts_with("invalid length"),
+            "{what}: {}",
+            e[0]
+        );
+        assert!(kind_hint(&e[0].hint), "{what}: {}", e[0]);
+        // One less: the last value removed.
+        let last_comma = inner.trim_end().trim_end_matches(',').rfind(',');
+        let shorter = match last_comma {
+            Some(c) => format!("{}{}", &text[..list.start + c], &text[list.end..]),
+            None => format!("{}{}", &text[..list.start], &text[list.end..]),
+        };
+        let err = load(&shorter).expect_err(&format!("{what} with a value less must be refused"));
+        let e: Vec<&Diagnostic> = err.errors().collect();
+        assert_eq!(e.len(), 1, "{what}: {err}");
+        assert!(
+            e[0].message.starts_with("invalid length"),
+            "{what}: {}",
+            e[0]
+        );
+        assert!(kind_hint(&e[0].hint), "{what}: {}", e[0]);
+    }
+    lists.len()
+}
+
+#[test]
+fn every_list_of_every_preset_and_lesson_has_its_exact_length() {
+    let mut lists = 0;
+    for (name, path) in crate::util::presets() {
+        let text = std::fs::read_to_string(&path).expect("preset");
+        let file = path.display().to_string();
+        lists += every_list_one_longer_and_one_shorter(&name, &text, &|t| {
+            parse_scene(t, &file).map(|_| ())
+        });
+    }
+    let dir = root().join("lessons");
+    let mut probes = 0;
+    for entry in std::fs::read_dir(&dir).expect("lessons") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("lesson");
+        let name = path.display().to_string();
+        probes += every_list_one_longer_and_one_shorter(&name, &text, &|t| {
+            parse_lesson(t, &name, "l", &BuiltIn).map(|_| ())
+        });
+    }
+    // The presets hold lists of every kind; the lessons their probe points.
+    assert!(lists > 100, "only {lists} lists found in the presets");
+    assert!(probes > 10, "only {probes} lists found in the lessons");
+}
+
+#[test]
+fn a_lesson_probe_has_two_numbers() {
+    let lesson =
+        "title = \"t\"\n\n[[steps]]\ntitle = \"s\"\ntext = \"x\"\nprobe = [0.5, 0.5, 0.5]\n";
+    let err = parse_lesson(lesson, "l.toml", "l", &BuiltIn).expect_err("three numbers");
+    let e = err.errors().next().expect("an error");
+    assert_eq!((e.line, e.col), (6, 20), "{e}");
+    assert!(e.message.contains("(a probe point)"), "{e}");
+    assert!(e.hint.contains("probe has 2 numbers: [u, v]"), "{e}");
+}
+
+#[test]
+fn positive_values_that_are_zero_or_subnormal_in_f32_are_refused() {
+    let base = good_with_everything();
+    let sites: &[(&str, &str)] = &[
+        ("radius = 1.0", "radius = |{}"),
+        ("radius = 0.5", "radius = |{}"),
+        ("size = 0.5", "size = |{}"),
+        ("fov_y  = 40.0", "fov_y  = |{}"),
+        ("n  = 32.0\n", "n  = 32.0\nior = |{}\n"),
+    ];
+    for value in ["1e-46", "1e-320", "1e-40", "1.1e-38"] {
+        for (from, to) in sites {
+            let to = to.replace("{}", value);
+            let (text, at) = edit(&base, from, &to);
+            refused_at(
+                &text,
+                at,
+                "is too small for single-precision floats",
+                "",
+                &to,
+            );
+            let e = &scene_errors(&text, &to)[0];
+            assert!(e.message.contains("1.18e-38"), "{e}");
+            assert!(e.message.contains(value), "{e}");
+        }
+    }
+    // Attenuation: all zero in f32 divides by zero.
+    for (to, name) in [
+        ("attenuation = [|1e-46, 0.0, 0.0]", "kc = 1e-46"),
+        ("attenuation = [|0.0, 1e-40, 1e-320]", "kl = 1e-40"),
+    ] {
+        let (text, at) = edit(&base, "attenuation = [1.0, 0.0, 0.0]", to);
+        let at = (at.0, at.1 - 1); // at the list
+        refused_at(&text, at, name, "1e-30", to);
+    }
+    // The smallest normal f32 and a little more are fine.
+    for value in ["1.2e-38", "1e-30"] {
+        let text = base.replace("radius = 1.0", &format!("radius = {value}"));
+        assert!(parse_scene(&text, "ok.toml").is_ok(), "radius = {value}");
+    }
+    let text = base.replace(
+        "attenuation = [1.0, 0.0, 0.0]",
+        "attenuation = [1e-46, 1.0, 0.0]",
+    );
+    assert!(parse_scene(&text, "ok.toml").is_ok(), "kl = 1 is enough");
+}
+
+#[test]
+fn values_that_overflow_f32_are_refused_at_every_number() {
+    let text = good();
+    let all = numbers(&text);
+    assert!(all.len() > 40, "{} numbers", all.len());
+    for n in &all {
+        for value in ["1e39", "-1e39", "3.5e38"] {
+            let changed = format!("{}{value}{}", &text[..n.span.start], &text[n.span.end..]);
+            let what = format!("{} = {value} at {}:{}", n.key, n.line, n.col);
+            let errors = scene_errors(&changed, &what);
+            assert!(
+                errors.iter().all(|e| e.line == n.line),
+                "{what}: every error on its line: {errors:#?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn up_zero_is_the_zero_vector() {
+    let (text, at) = edit(&good(), "up     = [0.0, 1.0, 0.0]", "up     = |[0, 0, 0]");
+    refused_at(
+        &text,
+        at,
+        "camera up = [0, 0, 0] is the zero vector",
+        "up = [0.0, 1.0, 0.0]",
+        "up",
+    );
+    // Zero only in f32.
+    let (text, at) = edit(
+        &good(),
+        "up     = [0.0, 1.0, 0.0]",
+        "up     = |[1e-46, 0, 0]",
+    );
+    refused_at(&text, at, "is the zero vector in the f32", "", "tiny up");
+    // Parallel is still parallel.
+    let (text, at) = edit(
+        &good(),
+        "up     = [0.0, 1.0, 0.0]",
+        "up     = |[0.0, -0.7, -5.0]",
+    );
+    refused_at(
+        &text,
+        at,
+        "parallel to the view direction",
+        "",
+        "parallel up",
+    );
+}
+
+#[test]
+fn the_tiny_sphere_warning_prints_a_readable_percentage() {
+    for (radius, expect) in [
+        ("1e-30", "by more than 1000% of the radius"),
+        ("1e-37", "by more than 1000% of the radius"),
+        ("1e-6", "by up to 51.88% of the radius"),
+    ] {
+        let text = good().replace("radius = 1.0", &format!("radius = {radius}"));
+        let loaded = parse_scene(&text, "tiny.toml").unwrap_or_else(|e| panic!("{e}"));
+        let w = &loaded.warnings;
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].message.contains(expect), "{}", w[0]);
+        // No number of more than 8 digits.
+        let longest = w[0]
+            .message
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest <= 8, "{}", w[0]);
+    }
+}
