@@ -851,13 +851,21 @@ fn the_reviewed_hard_cases_of_implicit_surfaces() {
 
 #[test]
 fn pathological_formulas_get_messages_not_crashes() {
-    for text in [
-        "(".repeat(100_000) + "x" + &")".repeat(100_000),
-        "-".repeat(100_000) + "x",
-        "x^".repeat(100_000) + "x",
-    ] {
-        let e = Formula::parse(&text, &["x", "y", "z"]).expect_err("too deep");
-        assert!(e.message.contains("nested"), "{}", e.message);
+    for n in [1000, 100_000] {
+        for text in [
+            "(".repeat(n) + "x" + &")".repeat(n),
+            "-".repeat(n) + "x",
+            "x^".repeat(n) + "x",
+        ] {
+            let e = Formula::parse(&text, &["x", "y", "z"]).expect_err("too deep");
+            // Too deep, or (before that is even looked at) too long.
+            let expect = if n == 1000 {
+                "nested"
+            } else {
+                "docs/limits.md"
+            };
+            assert!(e.message.contains(expect), "{}", e.message);
+        }
     }
     let e = Formula::parse("1e400 * x", &["x"]).expect_err("not finite");
     assert_eq!(e.position, 0);

@@ -31,7 +31,14 @@
 //! Names are the caller's variables (x, y, z or u, v) and the constants
 //! `pi`, `tau` and `e`; functions are `sqrt sin cos tan exp ln log abs min
 //! max` (`log` is the natural logarithm, like `ln`).
+//!
+//! A formula is bounded in work before it is evaluated even once: at most
+//! [`MAX_FORMULA_CHARS`] characters and [`MAX_FORMULA_OPS`] operations
+//! (see `docs/limits.md`), [`MAX_NESTING`] levels of nesting and a stack of
+//! [`MAX_DEPTH`]. Messages quote at most [`EXCERPT_CHARS`] characters of
+//! it ([`excerpt`]), so a 20 KB formula does not fill the screen.
 
+pub use crate::scene::limits::{MAX_FORMULA_CHARS, MAX_FORMULA_OPS};
 use std::fmt;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -109,6 +116,43 @@ pub const MAX_DEPTH: usize = 32;
 /// exponents); deeper is rejected with a message, so the parser's own
 /// recursion stays bounded.
 pub const MAX_NESTING: usize = 64;
+
+/// The most characters of a formula a message quotes.
+pub const EXCERPT_CHARS: usize = 60;
+
+/// At most [`EXCERPT_CHARS`] characters of `text` around character `at`
+/// (0-based), with `...` where text was left out: what a message quotes of
+/// a formula, so that the place of a problem is in the quote.
+#[must_use]
+pub fn excerpt(text: &str, at: usize) -> String {
+    let n = text.chars().count();
+    if n <= EXCERPT_CHARS {
+        return text.to_string();
+    }
+    // A third before the place, the rest after it.
+    let start = at.saturating_sub(EXCERPT_CHARS / 3).min(n - EXCERPT_CHARS);
+    let end = start + EXCERPT_CHARS;
+    let mut out = String::new();
+    if start > 0 {
+        out.push_str("...");
+    }
+    out.extend(text.chars().skip(start).take(EXCERPT_CHARS));
+    if end < n {
+        out.push_str("...");
+    }
+    out
+}
+
+/// A word or number of a formula, for a message: long ones are cut.
+fn clip(s: &str) -> String {
+    const MAX: usize = 24;
+    if s.chars().count() <= MAX {
+        s.to_string()
+    } else {
+        let head: String = s.chars().take(MAX).collect();
+        format!("{head}...")
+    }
+}
 
 /// A parsed formula.
 #[derive(Clone, Debug, PartialEq)]
@@ -192,6 +236,20 @@ impl Formula {
     /// # Errors
     /// The first problem, with its character position and a hint.
     pub fn parse(text: &str, vars: &[&str]) -> Result<Self, FormulaError> {
+        // Refused before any work proportional to the text is done.
+        let length = text.chars().count();
+        if length > MAX_FORMULA_CHARS {
+            return Err(FormulaError {
+                position: MAX_FORMULA_CHARS,
+                message: format!(
+                    "the formula has {length} characters, more than the limit of {MAX_FORMULA_CHARS} \
+                     (MAX_FORMULA_CHARS, see docs/limits.md)"
+                ),
+                hint: "a formula is evaluated millions of times per picture: shorten it \
+                       (a lecture surface is one line, e.g. \"x^2 + y^2 + z^2 - 1\")"
+                    .into(),
+            });
+        }
         let tokens = lex(text)?;
         let mut p = Parser {
             tokens: &tokens,
@@ -215,6 +273,9 @@ impl Formula {
                 message: format!("unexpected {}", t.kind.describe()),
                 hint: "an operator (+ - * / ^) may be missing; write 2*x, not 2x".into(),
             });
+        }
+        if p.ops.len() > MAX_FORMULA_OPS {
+            return Err(too_many_ops(0));
         }
         let depth = stack_depth(&p.ops);
         if depth > MAX_DEPTH {
@@ -296,6 +357,21 @@ impl Formula {
     }
 }
 
+/// The error for a formula of more than [`MAX_FORMULA_OPS`] operations,
+/// found at character `position`.
+fn too_many_ops(position: usize) -> FormulaError {
+    FormulaError {
+        position,
+        message: format!(
+            "the formula has more than {MAX_FORMULA_OPS} operations, the limit \
+             (MAX_FORMULA_OPS, see docs/limits.md)"
+        ),
+        hint: "every operation is done millions of times per picture: simplify the formula \
+               (x^2 + y^2 + z^2 - 1 has 10 operations)"
+            .into(),
+    }
+}
+
 fn stack_depth(ops: &[Op]) -> usize {
     let (mut d, mut max) = (0usize, 0usize);
     for op in ops {
@@ -319,8 +395,8 @@ enum Tok {
 impl Tok {
     fn describe(&self) -> String {
         match self {
-            Tok::Num(v) => format!("number {v}"),
-            Tok::Name(n) => format!("name \"{n}\""),
+            Tok::Num(v) => format!("number {}", clip(&v.to_string())),
+            Tok::Name(n) => format!("name \"{}\"", clip(n)),
             Tok::Sym(c) => format!("'{c}'"),
         }
     }
@@ -364,7 +440,7 @@ fn lex(text: &str) -> Result<Vec<Token>, FormulaError> {
                 .filter(|v: &f64| v.is_finite())
                 .ok_or_else(|| FormulaError {
                     position: start,
-                    message: format!("\"{s}\" is not a finite number"),
+                    message: format!("\"{}\" is not a finite number", clip(&s)),
                     hint: "write numbers like 2, 0.5 or 1e-3 (at most about 1.8e308)".into(),
                 })?;
             out.push(Token {
@@ -526,6 +602,11 @@ impl Parser<'_> {
     }
     fn atom(&mut self) -> Result<(), FormulaError> {
         let pos = self.pos();
+        // Every operation belongs to an atom, or follows one: counting
+        // here stops a long formula where it passes the limit.
+        if self.ops.len() >= MAX_FORMULA_OPS {
+            return Err(too_many_ops(pos));
+        }
         let Some(tok) = self.tokens.get(self.at) else {
             return Err(FormulaError {
                 position: pos,
@@ -575,7 +656,7 @@ impl Parser<'_> {
         if func.is_none() && two.is_none() {
             return Err(FormulaError {
                 position: pos,
-                message: format!("unknown name \"{name}\""),
+                message: format!("unknown name \"{}\"", clip(name)),
                 hint: format!(
                     "variables here: {}; constants: pi, tau, e; functions: sqrt, sin, cos, tan, exp, ln, abs, min, max",
                     self.vars.join(", ")

@@ -90,6 +90,49 @@ impl Implicit {
         false
     }
 
+    /// Whether `f` is 0 at every point of the box where it is defined: a
+    /// formula such as `0`, `x - x` or `0 * y` (or `max(x, 0)` in a box where
+    /// x < 0) puts *every* point of the box on the surface, and would draw
+    /// the box itself. The loader refuses such a formula.
+    ///
+    /// The test is numerical, not symbolic: `f` is evaluated at the 17 x 17
+    /// x 17 grid of [`Implicit::changes_sign`] and at 64 points between the
+    /// grid points (a Halton sequence, so that a formula cannot vanish on
+    /// the grid by accident); it is "0 everywhere" when every value is 0 or
+    /// undefined (NaN) and at least one is 0. Algebra would miss `2*x - x -
+    /// x` unless it simplified polynomials, and would still not know about
+    /// the box; the values cannot be fooled that way. It stops at the first
+    /// non-zero value, so for an ordinary formula it costs one evaluation.
+    #[must_use]
+    pub fn zero_everywhere(&self) -> bool {
+        let (lo, hi) = (self.bounds.0.as_dvec3(), self.bounds.1.as_dvec3());
+        let grid = (0..17u32).flat_map(|i| {
+            (0..17u32).flat_map(move |j| {
+                (0..17u32).map(move |k| DVec3::new(f64::from(i), f64::from(j), f64::from(k)) / 16.0)
+            })
+        });
+        let halton = |mut i: u32, base: u32| {
+            let (mut f, mut r) = (1.0, 0.0);
+            while i > 0 {
+                f /= f64::from(base);
+                r += f * f64::from(i % base);
+                i /= base;
+            }
+            r
+        };
+        let between = (1..=64u32).map(|i| DVec3::new(halton(i, 2), halton(i, 3), halton(i, 5)));
+        let mut zero = false;
+        for t in grid.chain(between) {
+            let v = self.value(lo + (hi - lo) * t);
+            if v == 0.0 {
+                zero = true;
+            } else if !v.is_nan() {
+                return false;
+            }
+        }
+        zero
+    }
+
     /// `f` at `p`.
     #[must_use]
     pub fn value(&self, p: DVec3) -> f64 {

@@ -87,6 +87,30 @@ impl<'a> Source<'a> {
         (line, col)
     }
 
+    /// The byte offset in the file of character `index` (0-based) of the
+    /// string value `value` written at `span` (its quotes included), or of
+    /// the closing quote when `index` is past its end.
+    ///
+    /// Escapes are undone character by character, so that a formula
+    /// written `"\"x\" \t+ y"` points at the `+` in the *file*, not four
+    /// columns early: character `i` of the value is mapped to where its
+    /// character, or the escape that wrote it (`\t`, `\u00e9`, a line-ending
+    /// backslash), begins. Literal strings (`'...'`), multi-line strings
+    /// and their first newline are handled; when the text at `span` does
+    /// not decode to `value` (which a TOML reader never gives), the start of
+    /// the string is returned.
+    #[must_use]
+    pub fn string_char_offset(&self, span: Range<usize>, value: &str, index: usize) -> usize {
+        let raw = self.text.get(span.clone()).unwrap_or("");
+        match decode_string(raw) {
+            Some((decoded, offsets)) if decoded == value => offsets
+                .get(index)
+                .or(offsets.last())
+                .map_or(span.start, |o| span.start + o),
+            _ => span.start,
+        }
+    }
+
     /// A diagnostic at the start of `span`.
     #[must_use]
     pub fn at(
@@ -106,6 +130,93 @@ impl<'a> Source<'a> {
             hint,
         }
     }
+}
+
+/// A TOML string literal (with its quotes) decoded: its value, and for each
+/// character of the value the byte offset in `raw` where it was written,
+/// followed by the offset of the closing quote. `None` when `raw` is not a
+/// well-formed string literal.
+fn decode_string(raw: &str) -> Option<(String, Vec<usize>)> {
+    let (delim, basic) = if raw.starts_with("\"\"\"") {
+        ("\"\"\"", true)
+    } else if raw.starts_with("'''") {
+        ("'''", false)
+    } else if raw.starts_with('"') {
+        ("\"", true)
+    } else if raw.starts_with('\'') {
+        ("'", false)
+    } else {
+        return None;
+    };
+    let multi = delim.len() == 3;
+    if raw.len() < 2 * delim.len() || !raw.ends_with(delim) {
+        return None;
+    }
+    let end = raw.len() - delim.len();
+    let mut i = delim.len();
+    // A newline right after the opening delimiter is not part of the value.
+    if multi {
+        if raw[i..].starts_with('\n') {
+            i += 1;
+        } else if raw[i..].starts_with("\r\n") {
+            i += 2;
+        }
+    }
+    let (mut value, mut offsets) = (String::new(), Vec::new());
+    while i < end {
+        let c = raw[i..].chars().next()?;
+        if !(basic && c == '\\') {
+            value.push(c);
+            offsets.push(i);
+            i += c.len_utf8();
+            continue;
+        }
+        let e = raw[i + 1..].chars().next()?;
+        let simple = match e {
+            'b' => Some('\u{8}'),
+            't' => Some('\t'),
+            'n' => Some('\n'),
+            'f' => Some('\u{c}'),
+            'r' => Some('\r'),
+            'e' => Some('\u{1b}'),
+            '"' => Some('"'),
+            '\\' => Some('\\'),
+            _ => None,
+        };
+        if let Some(ch) = simple {
+            value.push(ch);
+            offsets.push(i);
+            i += 2;
+            continue;
+        }
+        let digits = match e {
+            'x' => 2,
+            'u' => 4,
+            'U' => 8,
+            _ => 0,
+        };
+        if digits > 0 {
+            let hex = raw.get(i + 2..i + 2 + digits)?;
+            let ch = u32::from_str_radix(hex, 16).ok().and_then(char::from_u32)?;
+            value.push(ch);
+            offsets.push(i);
+            i += 2 + digits;
+        } else if multi && e.is_whitespace() {
+            // A line-ending backslash: the whitespace and newlines after
+            // it are not part of the value.
+            i += 1;
+            while i < end {
+                match raw[i..].chars().next() {
+                    Some(w) if w.is_whitespace() => i += w.len_utf8(),
+                    _ => break,
+                }
+            }
+        } else {
+            return None;
+        }
+    }
+    offsets.push(end);
+    Some((value, offsets))
 }
 
 /// A file that could not be loaded: at least one error, plus any warnings.

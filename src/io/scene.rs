@@ -14,7 +14,7 @@ use super::fixed::{
     Attenuation, Bounds, Colour, Direction, Fixed, PlaneCoefficients, Position, Range as UvRange,
     Resolution, Triangle,
 };
-use crate::geometry::formula::Formula;
+use crate::geometry::formula::{self, Formula};
 use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
 use crate::scene::rules::{self, Problem};
 use crate::scene::{
@@ -357,13 +357,13 @@ impl Checker<'_> {
         match Formula::parse(v.get_ref(), vars) {
             Ok(f) => Some(f),
             Err(e) => {
-                let span = formula_span(self.src.text, v, e.position);
+                let span = formula_span(&self.src, v, e.position);
                 self.error(
                     span,
                     Problem::new(
                         format!(
                             "in {key} = \"{}\": {} (character {} of the formula)",
-                            v.get_ref(),
+                            formula::excerpt(v.get_ref(), e.position),
                             e.message,
                             e.position + 1
                         ),
@@ -945,12 +945,27 @@ fn convert_shape<'r>(
             f,
             bounds: (lo, hi),
         };
+        if imp.zero_everywhere() {
+            ck.error(
+                r.f.span(),
+                Problem::new(
+                    format!(
+                        "f = \"{}\" is 0 everywhere, so every point of the bounds is on the surface \
+                         (it would draw the box, not a surface)",
+                        formula::excerpt(&imp.f.text, 0)
+                    ),
+                    "the surface is where f changes sign: f must depend on x, y or z, \
+                     e.g. f = \"x^2 + y^2 + z^2 - 1\" (a sphere of radius 1)",
+                ),
+            );
+            return None;
+        }
         if !imp.changes_sign() {
             ck.warn(
                 i.span(),
                 format!(
                     "f = \"{}\" does not change sign anywhere on a 17 x 17 x 17 grid of its bounds: the surface may lie outside the box, be too thin to see, or not exist",
-                    imp.f.text
+                    formula::excerpt(&imp.f.text, 0)
                 ),
                 "make the bounds enclose the surface (f < 0 on one side of it, f > 0 on the other)",
             );
@@ -1158,20 +1173,13 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
     Some(mesh)
 }
 
-/// Where character `position` of a formula string stands in the file: the
-/// string's span starts at its opening quote.
-fn formula_span(text: &str, v: &Spanned<String>, position: usize) -> Range<usize> {
+/// Where character `position` of a formula string stands in the file (see
+/// [`Source::string_char_offset`]: escapes in the string are accounted for).
+fn formula_span(src: &Source<'_>, v: &Spanned<String>, position: usize) -> Range<usize> {
     let span = v.span();
-    let raw = text.get(span.clone()).unwrap_or("");
-    let triple = raw.starts_with("\"\"\"") || raw.starts_with("'''");
-    let quote = if triple { 3 } else { 1 };
-    let inner = raw.get(quote..).unwrap_or("");
-    // Exact while the string has no escapes (a formula needs none).
-    let byte = inner
-        .char_indices()
-        .nth(position)
-        .map_or(inner.len().saturating_sub(quote), |(b, _)| b);
-    let start = (span.start + quote + byte).min(span.end);
+    let start = src
+        .string_char_offset(span.clone(), v.get_ref(), position)
+        .min(span.end);
     start..(start + 1).min(span.end)
 }
 

@@ -14,6 +14,7 @@
 //! builds a `Scene` by hand (tests, the app) keeps them too; the renderer
 //! still never lets a NaN reach a pixel if they are broken.
 
+pub mod limits;
 pub mod rules;
 
 use crate::geometry::{Implicit, Mesh, Parametric};

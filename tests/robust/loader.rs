@@ -565,3 +565,227 @@ fn the_tiny_sphere_warning_prints_a_readable_percentage() {
         assert!(longest <= 8, "{}", w[0]);
     }
 }
+
+/// `good.toml` with one more object, written `object` (a line or a table).
+fn with_object(object: &str) -> String {
+    format!("{}\n[[objects]]\n{object}\n", good())
+}
+
+/// `with_object(object)` where `object` marks with `|` the place the one
+/// error must point at; the text and the place.
+fn marked_object(object: &str) -> (String, (usize, usize)) {
+    let text = with_object(object);
+    let at = text.find('|').expect("a mark");
+    let pos = line_col(&text, at);
+    (text.replacen('|', "", 1), pos)
+}
+
+#[test]
+fn formula_errors_point_into_the_file_through_escapes() {
+    let bounds = "bounds = [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]], material = \"red\"";
+    for f in [
+        // No escape: the plain case.
+        r#""x^2 + y^|^2 - 1""#,
+        // A tab, a quote, a \u escape before the error.
+        r#""x^2 +\ty^|^2 - 1""#,
+        r#""x^2 + \u0079^2 + |\"z\"""#,
+        r#""x + \u0079 + z^|^2""#,
+        r#""\U00000078\x20+ y^|^2""#,
+        // The error is an escaped character: at its backslash.
+        r#""x + |\u00e9""#,
+        r#""x + |\"y\"""#,
+        // A literal string has no escapes: the backslash is a character.
+        r#"'x + |\t'"#,
+        // The end of the formula: at the closing quote.
+        r#""x +\t\t|""#,
+    ] {
+        let (text, at) = marked_object(&format!("implicit = {{ f = {f}, {bounds} }}"));
+        let errors = scene_errors(&text, f);
+        assert_eq!(errors.len(), 1, "{f}: {errors:#?}");
+        assert_eq!((errors[0].line, errors[0].col), at, "{f}: {}", errors[0]);
+        assert!(
+            errors[0].message.contains("of the formula"),
+            "{}",
+            errors[0]
+        );
+    }
+    // Multi-line strings, in a table: the first newline and a line-ending
+    // backslash are not part of the formula.
+    for f in [
+        "\"\"\"\nx^2 + \\\n    y^|^2\"\"\"",
+        "\"\"\"x^2 + \\u0079^2\n + z^|^2\"\"\"",
+        "'''\nx^2 +\n y^|^2'''",
+        "\"\"\"\r\nx^2 + \\\r\n    y^|^2\"\"\"",
+    ] {
+        let (text, at) = marked_object(&format!(
+            "[objects.implicit]\nf = {f}\nbounds = [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]]\nmaterial = \"red\""
+        ));
+        let errors = scene_errors(&text, f);
+        assert_eq!(errors.len(), 1, "{f}: {errors:#?}");
+        assert_eq!((errors[0].line, errors[0].col), at, "{f:?}: {}", errors[0]);
+    }
+    // Parametric formulas too.
+    let (text, at) = marked_object(
+        r#"parametric = { x = "u", y = "\tv +\t|)", z = "0", u = [0.0, 1.0], v = [0.0, 1.0], material = "red" }"#,
+    );
+    let errors = scene_errors(&text, "parametric");
+    assert_eq!((errors[0].line, errors[0].col), at, "{}", errors[0]);
+}
+
+#[test]
+fn a_long_formula_is_quoted_in_part() {
+    // 20 KB with an unknown name in the middle.
+    let half = "x*".repeat(50) + "1 + ";
+    let f = half.repeat(24) + "bogus + " + &half.repeat(24) + "1";
+    assert!(f.len() > 4096 && f.len() < 20_000, "{}", f.len());
+    let short = half.repeat(3) + "bogus + " + &half.repeat(3) + "1";
+    for (f, expect) in [
+        (&short, "unknown name \"bogus\""),
+        (&f, "MAX_FORMULA_CHARS"),
+    ] {
+        let text = with_object(&format!(
+            "implicit = {{ f = \"{f}\", bounds = [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]], material = \"red\" }}"
+        ));
+        let errors = scene_errors(&text, "long");
+        assert_eq!(errors.len(), 1, "{errors:#?}");
+        let e = &errors[0];
+        assert!(e.message.contains(expect), "{e}");
+        assert!(e.message.len() < 300, "{} characters: {e}", e.message.len());
+        assert!(e.message.contains("..."), "{e}");
+    }
+    // The quote is around the problem.
+    let text = with_object(&format!(
+        "implicit = {{ f = \"{short}\", bounds = [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]], material = \"red\" }}"
+    ));
+    let e = &scene_errors(&text, "short")[0];
+    assert!(e.message.contains("1 + bogus + x*x"), "{e}");
+    // A long name or number is cut too.
+    let name = "q".repeat(5000);
+    let e = lightlab::geometry::formula::Formula::parse(&format!("x + {}", &name[..4000]), &["x"])
+        .expect_err("unknown");
+    assert!(e.message.len() < 100, "{}", e.message);
+}
+
+#[test]
+fn formulas_have_a_length_and_an_operation_limit() {
+    use lightlab::geometry::formula::{Formula, MAX_FORMULA_CHARS, MAX_FORMULA_OPS};
+    use lightlab::scene::limits;
+    assert_eq!(
+        (MAX_FORMULA_CHARS, MAX_FORMULA_OPS),
+        (limits::MAX_FORMULA_CHARS, limits::MAX_FORMULA_OPS)
+    );
+    let vars = ["x", "y", "z"];
+    // At the limits: accepted.
+    let longest = format!("x{}", " ".repeat(MAX_FORMULA_CHARS - 1));
+    assert!(Formula::parse(&longest, &vars).is_ok());
+    let sum = |n: usize| vec!["x"; n].join("+");
+    let f = Formula::parse(&sum(256), &vars).expect("511 operations");
+    assert_eq!(f.ops().len(), 511);
+    assert!(f.ops().len() <= MAX_FORMULA_OPS);
+    // One past: refused, with the limit and where to read about it.
+    let e = Formula::parse(&format!("{longest} "), &vars).expect_err("too long");
+    assert!(
+        e.message.contains("more than the limit of 4096"),
+        "{}",
+        e.message
+    );
+    assert!(e.message.contains("docs/limits.md"), "{}", e.message);
+    assert_eq!(e.position, MAX_FORMULA_CHARS);
+    let e = Formula::parse(&sum(257), &vars).expect_err("513 operations");
+    assert!(
+        e.message.contains("more than 512 operations"),
+        "{}",
+        e.message
+    );
+    assert!(e.message.contains("docs/limits.md"), "{}", e.message);
+    // An 80 KB formula in a scene: refused at load, at once.
+    let f = "x*".repeat(40_000) + "1";
+    let text = with_object(&format!(
+        "implicit = {{ f = \"{f}\", bounds = [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]], material = \"red\" }}"
+    ));
+    let start = std::time::Instant::now();
+    let errors = scene_errors(&text, "80 KB");
+    assert!(start.elapsed().as_secs_f64() < 2.0, "{:?}", start.elapsed());
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    assert!(
+        errors[0].message.contains("80001 characters"),
+        "{}",
+        errors[0]
+    );
+    assert!(
+        errors[0]
+            .message
+            .contains("MAX_FORMULA_CHARS, see docs/limits.md"),
+        "{}",
+        errors[0]
+    );
+    // In a parametric surface too.
+    let text = with_object(&format!(
+        "parametric = {{ x = \"u\", y = \"v\", z = \"{}\", u = [0.0, 1.0], v = [0.0, 1.0], material = \"red\" }}",
+        sum(300).replace('x', "u")
+    ));
+    let errors = scene_errors(&text, "parametric");
+    assert!(
+        errors[0].message.contains("MAX_FORMULA_OPS"),
+        "{}",
+        errors[0]
+    );
+}
+
+#[test]
+fn a_formula_that_is_zero_everywhere_is_refused() {
+    let implicit = |f: &str, lo: &str, hi: &str| {
+        format!("implicit = {{ f = \"{f}\", bounds = [{lo}, {hi}], material = \"red\" }}")
+    };
+    let (lo, hi) = ("[-2.0, -2.0, -2.0]", "[2.0, 2.0, 2.0]");
+    for (f, lo) in [
+        ("0", lo),
+        ("x - x", lo),
+        ("0*y", lo),
+        ("x*0 + y - y", lo),
+        ("2*x - x - x", lo),
+        ("(x + 1)^2 - (x^2 + 2*x + 1)", "[0.0, 0.0, 0.0]"),
+        ("sqrt(x) - sqrt(x)", lo),
+        // Zero only in the box: still the whole box.
+        ("max(x, 0)", "[-3.0, -2.0, -2.0]"),
+    ] {
+        let hi = if f.starts_with("max") {
+            "[-1.0, 2.0, 2.0]"
+        } else {
+            hi
+        };
+        let text = with_object(&implicit(f, lo, hi));
+        let errors = scene_errors(&text, f);
+        assert_eq!(errors.len(), 1, "{f}: {errors:#?}");
+        let e = &errors[0];
+        assert!(
+            e.message
+                .contains("is 0 everywhere, so every point of the bounds is on the surface"),
+            "{f}: {e}"
+        );
+        assert!(e.hint.contains("x^2 + y^2 + z^2 - 1"), "{e}");
+        // At the formula.
+        let at = line_col(&text, text.rfind("f = \"").expect("f") + 4);
+        assert_eq!((e.line, e.col), at, "{e}");
+    }
+    // A non-zero constant draws nothing: it loads, with the warning.
+    for f in ["2", "y - y + 1"] {
+        let loaded = parse_scene(&with_object(&implicit(f, lo, hi)), "c.toml")
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(
+            loaded
+                .warnings
+                .iter()
+                .any(|w| w.message.contains("does not change sign")),
+            "{f}: {:?}",
+            loaded.warnings
+        );
+    }
+    // Zero on planes, or at the grid points, is not zero everywhere.
+    for f in ["x*y*z", "sin(pi*x)", "x^2 + y^2 + z^2 - 1"] {
+        let text = with_object(&implicit(f, "[-8.0, -8.0, -8.0]", "[8.0, 8.0, 8.0]"));
+        if let Err(e) = parse_scene(&text, "ok.toml") {
+            panic!("{f}: {e}");
+        }
+    }
+}
