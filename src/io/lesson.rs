@@ -33,6 +33,7 @@ use super::presets;
 use crate::lesson::path::{self, Value};
 use crate::lesson::{CONTROLS, Check, Condition, Lesson, Step, Task};
 use crate::scene::Scene;
+use crate::scene::rules;
 use indexmap::IndexMap;
 use serde::Deserialize;
 use std::ops::Range;
@@ -91,11 +92,11 @@ struct RawTask {
 struct RawCondition {
     quantity: Spanned<String>,
     #[serde(default)]
-    equals: Option<toml::Value>,
+    equals: Option<Spanned<toml::Value>>,
     #[serde(default)]
-    below: Option<f64>,
+    below: Option<Spanned<f64>>,
     #[serde(default)]
-    above: Option<f64>,
+    above: Option<Spanned<f64>>,
     #[serde(default)]
     changed: Option<bool>,
 }
@@ -110,6 +111,34 @@ fn to_value(v: &toml::Value) -> Option<Value> {
     }
 }
 
+/// What kind of value `v` is, in a lesson author's words.
+fn kind_of(path: &str, v: &Value) -> String {
+    match v {
+        Value::Num(_) => "a number".into(),
+        Value::Bool(_) => "a switch (true or false)".into(),
+        Value::Text(_) => match path::words(path) {
+            Some(w) => format!("a word ({})", or_list(w)),
+            None => "a word".into(),
+        },
+    }
+}
+
+/// `a, b or c`.
+fn or_list(words: &[&str]) -> String {
+    match words {
+        [] => String::new(),
+        [one] => (*one).to_string(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+/// Whether `want` can be compared with a value like `have`: numbers and
+/// switches compare with each other (a switch counts as 0 or 1), words with
+/// words.
+fn same_kind(want: &Value, have: &Value) -> bool {
+    matches!(want, Value::Text(_)) == matches!(have, Value::Text(_))
+}
+
 struct Ctx<'a> {
     src: Source<'a>,
     out: Vec<Diagnostic>,
@@ -121,6 +150,35 @@ impl Ctx<'_> {
             self.src
                 .at(Severity::Error, span, message, hint.to_string()),
         );
+    }
+    /// `key = x` must be a finite number (nan and inf compare with nothing:
+    /// `below = nan` can never hold, `below = inf` always does).
+    fn finite(&mut self, span: Range<usize>, key: &str, x: f64) -> bool {
+        if x.is_finite() {
+            return true;
+        }
+        self.err(
+            span,
+            format!("{key} = {} is not a finite number", rules::show(x)),
+            "write an ordinary number, e.g. 0.5",
+        );
+        false
+    }
+    /// A value of `set`, `solution` or `equals`: a number, switch or word,
+    /// numbers finite.
+    fn value(&mut self, key: &str, v: &Spanned<toml::Value>) -> Option<Value> {
+        match to_value(v.get_ref()) {
+            Some(Value::Num(x)) => self.finite(v.span(), key, x).then_some(Value::Num(x)),
+            Some(value) => Some(value),
+            None => {
+                self.err(
+                    v.span(),
+                    format!("{key}: a value must be a number, true/false or a word"),
+                    "e.g. \"materials.red.ks\" = 0.0, \"lights[0].enabled\" = false or \"render.model\" = \"blinn\"",
+                );
+                None
+            }
+        }
     }
 }
 
@@ -244,12 +302,7 @@ fn convert_step(
         },
     };
     for (key, v) in &r.set {
-        let Some(value) = to_value(v.get_ref()) else {
-            cx.err(
-                v.span(),
-                format!("set \"{key}\": a value must be a number, true/false or a word"),
-                "e.g. set = { \"materials.red.ks\" = 0.0 }",
-            );
+        let Some(value) = cx.value(&format!("set \"{key}\""), v) else {
             continue;
         };
         if let Err(e) = path::set(&mut scene, key, &value) {
@@ -280,7 +333,9 @@ fn convert_step(
     }
     let probe = r.probe.as_ref().and_then(|p| {
         let [u, v] = **p.get_ref();
-        if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
+        if !(cx.finite(p.span(), "probe[0]", u) && cx.finite(p.span(), "probe[1]", v)) {
+            None
+        } else if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
             Some([u as f32, v as f32])
         } else {
             cx.err(p.span(), format!("probe = [{u}, {v}] is outside the image"), "the probe point is [fraction of the width, fraction of the height], each in [0, 1]");
@@ -314,33 +369,40 @@ fn convert_condition(
 ) -> Option<Condition> {
     let r = c.get_ref();
     let q = r.quantity.get_ref().clone();
+    let errors_before = cx.out.len();
+    // Each check with the place of its value, for the kind check below.
     let mut checks = Vec::new();
-    if let Some(v) = &r.equals {
-        match to_value(v) {
-            Some(v) => checks.push(Check::Equals(v)),
-            None => cx.err(
-                c.span(),
-                "equals must be a number, true/false or a word".into(),
-                "",
-            ),
+    if let Some(v) = &r.equals
+        && let Some(value) = cx.value("equals", v)
+    {
+        checks.push((Check::Equals(value), v.span()));
+    }
+    for (key, bound) in [("below", &r.below), ("above", &r.above)] {
+        if let Some(x) = bound
+            && cx.finite(x.span(), key, *x.get_ref())
+        {
+            let check = if key == "below" {
+                Check::Below(*x.get_ref())
+            } else {
+                Check::Above(*x.get_ref())
+            };
+            checks.push((check, x.span()));
         }
     }
-    if let Some(x) = r.below {
-        checks.push(Check::Below(x));
-    }
-    if let Some(x) = r.above {
-        checks.push(Check::Above(x));
-    }
     if r.changed == Some(true) {
-        checks.push(Check::Changed);
+        checks.push((Check::Changed, c.span()));
+    }
+    if cx.out.len() > errors_before {
+        return None;
     }
     if checks.len() != 1 {
         cx.err(c.span(), format!("a condition on {q} needs exactly one of equals, below, above, changed = true (found {})", checks.len()), "e.g. { quantity = \"probe.specular\", below = 0.01 }");
         return None;
     }
+    let (check, value_span) = checks.remove(0);
     let cond = Condition {
         quantity: q.clone(),
-        check: checks.remove(0),
+        check,
     };
     let probe = step.probe_of(&step.scene);
     if q.starts_with("probe") && probe.is_none() {
@@ -359,7 +421,71 @@ fn convert_condition(
         );
         return None;
     }
-    Some(cond)
+    check_kind(&cond, value_span, step, probe.as_ref(), cx).then_some(cond)
+}
+
+/// The value a condition compares with is of the quantity's kind: a
+/// number for a number, a word (one the quantity can be) for a word. A
+/// condition that could never hold is an error where its value is written,
+/// not an unsolved task.
+fn check_kind(
+    cond: &Condition,
+    span: Range<usize>,
+    step: &Step,
+    probe: Option<&crate::probe::Probe>,
+    cx: &mut Ctx<'_>,
+) -> bool {
+    let q = cond.quantity.as_str();
+    let have = match probe {
+        Some(p) if q.starts_with("probe") => path::probe_value(p, q),
+        _ => path::get(&step.scene, q),
+    };
+    let Ok(have) = have else {
+        // The quantity was found by `holds`; nothing more to compare.
+        return true;
+    };
+    let is = kind_of(q, &have);
+    match &cond.check {
+        Check::Equals(want) if !same_kind(want, &have) => {
+            let hint = match &have {
+                Value::Text(_) => format!(
+                    "write the word in quotes, e.g. equals = \"{}\"",
+                    path::words(q).and_then(|w| w.last()).unwrap_or(&"...")
+                ),
+                Value::Bool(_) => "write equals = true or equals = false".to_string(),
+                Value::Num(_) => {
+                    "write a number, e.g. equals = 0.5, or use below or above".to_string()
+                }
+            };
+            let not = match want {
+                Value::Text(_) => "a word",
+                Value::Bool(_) => "true or false",
+                Value::Num(_) => "a number",
+            };
+            cx.err(span, format!("{q} is {is}, not {not}"), &hint);
+            false
+        }
+        Check::Equals(Value::Text(word)) => match path::words(q) {
+            Some(words) if !words.contains(&word.as_str()) => {
+                cx.err(
+                    span,
+                    format!("\"{word}\" is not a value of {q}, which is {is}"),
+                    &format!("write one of: {}", or_list(words)),
+                );
+                false
+            }
+            _ => true,
+        },
+        Check::Below(_) | Check::Above(_) if matches!(have, Value::Text(_)) => {
+            cx.err(
+                span,
+                format!("{q} is {is}, not a number: below and above compare numbers"),
+                "compare a word with equals, e.g. equals = \"blinn\"",
+            );
+            false
+        }
+        _ => true,
+    }
 }
 
 fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -> Option<Task> {
@@ -393,13 +519,8 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
     }
     let mut solution = Vec::new();
     for (k, v) in r.solution.get_ref() {
-        match to_value(v.get_ref()) {
-            Some(val) => solution.push((k.clone(), val)),
-            None => cx.err(
-                v.span(),
-                format!("solution \"{k}\": a value must be a number, true/false or a word"),
-                "",
-            ),
+        if let Some(val) = cx.value(&format!("solution \"{k}\""), v) {
+            solution.push((k.clone(), val));
         }
     }
     let task = Task {

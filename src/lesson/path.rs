@@ -161,6 +161,20 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
     }
 }
 
+/// The words a value that is a word may be: `render.model` is `phong` or
+/// `blinn`. `None` when `path` does not name a word (a number, a switch, or
+/// nothing). For messages that say what a lesson should have written.
+#[must_use]
+pub fn words(path: &str) -> Option<&'static [&'static str]> {
+    match path {
+        "render.model" => Some(&["phong", "blinn"]),
+        "render.transfer" => Some(&["linear", "srgb"]),
+        "render.shading" => Some(&["flat", "gouraud", "phong"]),
+        "quality.arithmetic" => Some(&["f32", "f64"]),
+        _ => None,
+    }
+}
+
 /// The value of `path` in `scene`.
 ///
 /// # Errors

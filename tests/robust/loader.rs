@@ -789,3 +789,158 @@ fn a_formula_that_is_zero_everywhere_is_refused() {
         }
     }
 }
+
+/// A lesson of one step with a task; the task's condition and solution
+/// are `condition` and `solution`.
+fn lesson(condition: &str, solution: &str) -> String {
+    format!(
+        "title = \"T\"\n\n[[steps]]\ntitle = \"S\"\ntext = \"t\"\nscene = \"default\"\nprobe = [0.45, 0.35]\n\n\
+         [steps.task]\ngoal = \"g\"\nall = [ {{ {condition} }} ]\nhints = [\"h\"]\nsolution = {{ {solution} }}\n"
+    )
+}
+
+/// The one error of a lesson that must not load, which must stand at the
+/// place marked `|` in the lesson.
+fn lesson_refused_at(text: &str, message: &str, hint: &str) {
+    let at = line_col(text, text.find('|').expect("a mark"));
+    let text = text.replacen('|', "", 1);
+    let err = match parse_lesson(&text, "l.toml", "l", &BuiltIn) {
+        Ok(_) => panic!("must be refused:\n{text}"),
+        Err(e) => e,
+    };
+    let errors: Vec<&Diagnostic> = err.errors().collect();
+    assert_eq!(errors.len(), 1, "{text}\n{err}");
+    let e = errors[0];
+    assert_eq!((e.line, e.col), at, "{text}\n{e}");
+    assert!(e.message.contains(message), "{e}");
+    assert!(e.hint.contains(hint), "{e}");
+}
+
+#[test]
+fn the_base_lessons_load() {
+    for (c, s) in [
+        (
+            "quantity = \"materials.red.ks\", below = 0.01",
+            "\"materials.red.ks\" = 0.0",
+        ),
+        (
+            "quantity = \"render.model\", equals = \"blinn\"",
+            "\"render.model\" = \"blinn\"",
+        ),
+    ] {
+        if let Err(e) = parse_lesson(&lesson(c, s), "l.toml", "l", &BuiltIn) {
+            panic!("{c}: {e}");
+        }
+    }
+}
+
+#[test]
+fn lesson_numbers_must_be_finite() {
+    let ks = "\"materials.red.ks\" = 0.0";
+    for (condition, message) in [
+        (
+            "quantity = \"materials.red.ks\", below = |nan",
+            "below = nan is not a finite number",
+        ),
+        (
+            "quantity = \"materials.red.ks\", above = |-inf",
+            "above = -inf is not a finite number",
+        ),
+        (
+            "quantity = \"materials.red.ks\", equals = |nan",
+            "equals = nan is not a finite number",
+        ),
+    ] {
+        lesson_refused_at(&lesson(condition, ks), message, "an ordinary number");
+    }
+    let below = "quantity = \"materials.red.ks\", below = 0.01";
+    lesson_refused_at(
+        &lesson(below, "\"materials.red.ks\" = |nan"),
+        "solution \"materials.red.ks\" = nan is not a finite number",
+        "",
+    );
+    let text = lesson(below, ks).replace(
+        "probe = [0.45, 0.35]",
+        "probe = [0.45, 0.35]\nset = { \"materials.red.kd\" = |inf }",
+    );
+    lesson_refused_at(
+        &text,
+        "set \"materials.red.kd\" = inf is not a finite number",
+        "",
+    );
+    let text = lesson(below, ks).replace("probe = [0.45, 0.35]", "probe = |[nan, 0.35]");
+    lesson_refused_at(&text, "probe[0] = nan is not a finite number", "");
+}
+
+#[test]
+fn lesson_conditions_compare_values_of_the_quantitys_kind() {
+    let model = "\"render.model\" = \"blinn\"";
+    let ks = "\"materials.red.ks\" = 0.0";
+    lesson_refused_at(
+        &lesson("quantity = \"render.model\", equals = |3.0", model),
+        "render.model is a word (phong or blinn), not a number",
+        "equals = \"blinn\"",
+    );
+    lesson_refused_at(
+        &lesson("quantity = \"render.model\", equals = |true", model),
+        "render.model is a word (phong or blinn), not true or false",
+        "in quotes",
+    );
+    lesson_refused_at(
+        &lesson("quantity = \"render.model\", below = |0.5", model),
+        "render.model is a word (phong or blinn), not a number: below and above compare numbers",
+        "equals",
+    );
+    lesson_refused_at(
+        &lesson(
+            "quantity = \"render.model\", equals = |\"cook-torrance\"",
+            model,
+        ),
+        "\"cook-torrance\" is not a value of render.model",
+        "phong or blinn",
+    );
+    lesson_refused_at(
+        &lesson(
+            "quantity = \"render.shading\", equals = |1",
+            "\"render.shading\" = \"flat\"",
+        ),
+        "render.shading is a word (flat, gouraud or phong), not a number",
+        "",
+    );
+    lesson_refused_at(
+        &lesson("quantity = \"materials.red.ks\", equals = |\"low\"", ks),
+        "materials.red.ks is a number, not a word",
+        "equals = 0.5",
+    );
+    lesson_refused_at(
+        &lesson("quantity = \"probe.hit\", equals = |\"yes\"", ks),
+        "probe.hit is a switch (true or false), not a word",
+        "equals = true or equals = false",
+    );
+}
+
+#[test]
+fn the_words_of_word_values_are_the_words_they_take() {
+    use lightlab::lesson::path::{self, Value};
+    let scene = crate::util::preset("default");
+    for q in [
+        "render.model",
+        "render.transfer",
+        "render.shading",
+        "quality.arithmetic",
+    ] {
+        let words = path::words(q).expect("a word value");
+        assert!(matches!(path::get(&scene, q), Ok(Value::Text(_))), "{q}");
+        for w in words {
+            let mut s = scene.clone();
+            path::set(&mut s, q, &Value::Text((*w).to_string())).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(path::get(&s, q), Ok(Value::Text((*w).to_string())));
+        }
+        let mut s = scene.clone();
+        assert!(
+            path::set(&mut s, q, &Value::Text("nonsense".into())).is_err(),
+            "{q}"
+        );
+    }
+    assert!(path::words("materials.red.ks").is_none());
+}
