@@ -16,6 +16,7 @@ use super::fixed::{
 };
 use crate::geometry::formula::{self, Formula};
 use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
+use crate::scene::limits::{MAX_LIGHTS, MAX_OBJECTS, MAX_TRIANGLES};
 use crate::scene::rules::{self, Problem};
 use crate::scene::{
     Arithmetic, Camera, Effects, Light, LightKind, Material, Model, NormalMethod, Object, Quality,
@@ -292,6 +293,10 @@ struct Checker<'a> {
     src: Source<'a>,
     out: Vec<Diagnostic>,
     files: FileReader<'a>,
+    /// The triangles of the meshes converted so far (see [`MAX_TRIANGLES`]).
+    triangles: usize,
+    /// Whether an object has passed [`MAX_TRIANGLES`] (reported once).
+    over_budget: bool,
 }
 
 impl Checker<'_> {
@@ -400,6 +405,32 @@ impl Checker<'_> {
             *range.start() as u32
         }
     }
+    /// Takes `n` triangles of the scene's budget of [`MAX_TRIANGLES`] for
+    /// the object `what` at `span`, *before* they are built: false (and an
+    /// error, for the first object past the limit) when they do not fit.
+    fn triangles(&mut self, span: Range<usize>, what: &str, n: usize, hint: &str) -> bool {
+        let total = self.triangles.saturating_add(n);
+        if total <= MAX_TRIANGLES {
+            self.triangles = total;
+            return true;
+        }
+        if !self.over_budget {
+            self.over_budget = true;
+            let before = self.triangles;
+            self.error(
+                span,
+                Problem::new(
+                    format!(
+                        "this {what} has {n} triangles, which brings the scene to {total} \
+                         ({before} before it), more than the limit of {MAX_TRIANGLES} \
+                         (MAX_TRIANGLES, see docs/limits.md)"
+                    ),
+                    hint,
+                ),
+            );
+        }
+        false
+    }
     fn direction(&mut self, name: &str, v: &V3<Direction>) -> Vec3 {
         let d = self.vec3(name, v);
         let raw = Self::raw3(v);
@@ -465,6 +496,8 @@ pub fn parse_scene_with(
         src,
         out: Vec::new(),
         files,
+        triangles: 0,
+        over_budget: false,
     };
     let scene = convert(&raw, &mut ck);
     let errors: Vec<Diagnostic> = ck
@@ -756,7 +789,23 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
 
     // [[lights]]
     let mut lights = Vec::new();
-    for entry in &raw.lights {
+    for (i, entry) in raw.lights.iter().enumerate() {
+        if i == MAX_LIGHTS {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!(
+                        "this is light {} of {}, more than the limit of {MAX_LIGHTS} lights, \
+                         ambient lights included (MAX_LIGHTS, see docs/limits.md)",
+                        i + 1,
+                        raw.lights.len()
+                    ),
+                    "every pixel is lit by every light: a lecture scene has one to three; \
+                     remove lights, or merge lights that shine from about the same place",
+                ),
+            );
+            break;
+        }
         let e = entry.get_ref();
         let kinds: Vec<(&str, &Spanned<RawLight>)> = [
             ("ambient", e.ambient.as_ref()),
@@ -786,7 +835,23 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
 
     // [[objects]]
     let mut objects = Vec::new();
-    for entry in &raw.objects {
+    for (i, entry) in raw.objects.iter().enumerate() {
+        if i == MAX_OBJECTS {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!(
+                        "this is object {} of {}, more than the limit of {MAX_OBJECTS} objects \
+                         (MAX_OBJECTS, see docs/limits.md)",
+                        i + 1,
+                        raw.objects.len()
+                    ),
+                    "a lecture scene has a handful of objects: merge many small ones into one mesh, \
+                     or split the scene",
+                ),
+            );
+            break;
+        }
         let e = entry.get_ref();
         let Some((shape, material, name)) = convert_shape(entry, ck, camera.eye) else {
             continue;
@@ -915,6 +980,13 @@ fn convert_shape<'r>(
             2..=1024,
             "stacks divide it from pole to pole: 2 is a double pyramid, 32 looks round",
         );
+        // 2 * slices at the poles, 2 * slices per band between them.
+        let n = 2 * slices as usize * (stacks as usize - 1);
+        let hint = "use fewer slices and stacks (64 x 32 looks round and has 3968 triangles), \
+                    or sphere = { ... }, which is exact and has no triangles";
+        if !ck.triangles(t.span(), "tessellated_sphere", n, hint) {
+            return None;
+        }
         let mesh = Mesh::tessellated_sphere(center, radius, slices, stacks);
         return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
     }
@@ -922,6 +994,14 @@ fn convert_shape<'r>(
         let r = c.get_ref();
         let center = ck.vec3("center", &r.center);
         let size = ck.num_rule(&r.size, |x| rules::positive("size", x));
+        if !ck.triangles(
+            c.span(),
+            "cube",
+            12,
+            "a cube has 12 triangles; use fewer triangles elsewhere",
+        ) {
+            return None;
+        }
         let mesh = Mesh::cube(center, size);
         return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
     }
@@ -993,6 +1073,11 @@ fn convert_shape<'r>(
             None => [48, 24],
         };
         let (fx, fy, fz, u, v) = (fx?, fy?, fz?, u?, v?);
+        let n = 2 * res[0] as usize * res[1] as usize;
+        let hint = "use a lower resolution: [48, 24] (the default, 2304 triangles) looks smooth";
+        if !ck.triangles(p.span(), "parametric surface", n, hint) {
+            return None;
+        }
         let surface = Parametric::new(fx, fy, fz, u, v, res);
         let bad = surface.non_finite_points();
         if surface.mesh.triangles.is_empty() {
@@ -1146,6 +1231,11 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
             return None;
         }
     };
+    let hint = "simplify the mesh (fewer, larger triangles) or split the scene; \
+                a lecture mesh has hundreds to a few thousand triangles";
+    if !ck.triangles(m.span(), "mesh", triangles.len(), hint) {
+        return None;
+    }
     let mesh = Mesh::new(source, vertices, &triangles, smooth);
     for &d in &mesh.degenerate {
         let span = spans

@@ -512,6 +512,21 @@ impl Scene {
             })
     }
 
+    /// The triangles of all meshes (inline, OBJ, tessellated spheres,
+    /// cubes, parametric surfaces), as built: what
+    /// [`limits::MAX_TRIANGLES`] bounds.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh(m) => m.triangles.len(),
+                Shape::Parametric(p) => p.mesh.triangles.len(),
+                Shape::Sphere { .. } | Shape::Plane { .. } | Shape::Implicit(_) => 0,
+            })
+            .sum()
+    }
+
     /// The index of the material called `name`.
     #[must_use]
     pub fn material_index(&self, name: &str) -> Option<usize> {

@@ -7,6 +7,7 @@
 //! a scene built in code. Keeping the rules here, in one place, means the
 //! scene file and the app can never disagree about what is valid.
 
+use super::limits::{MAX_LIGHTS, MAX_OBJECTS, MAX_TRIANGLES};
 use super::{LightKind, Scene, Shape};
 
 /// A broken rule: what is wrong, and how to fix it.
@@ -320,6 +321,27 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
                     );
                 }
             }
+        }
+    }
+    let counts = [
+        ("lights", scene.lights.len(), MAX_LIGHTS, "MAX_LIGHTS"),
+        ("objects", scene.objects.len(), MAX_OBJECTS, "MAX_OBJECTS"),
+        (
+            "triangles",
+            scene.triangle_count(),
+            MAX_TRIANGLES,
+            "MAX_TRIANGLES",
+        ),
+    ];
+    for (what, n, max, name) in counts {
+        if n > max {
+            push(
+                what.into(),
+                Err(Problem::new(
+                    format!("the scene has {n} {what}, more than the limit of {max}"),
+                    format!("see {name} in docs/limits.md"),
+                )),
+            );
         }
     }
     for (i, o) in scene.objects.iter().enumerate() {

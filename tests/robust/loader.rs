@@ -944,3 +944,167 @@ fn the_words_of_word_values_are_the_words_they_take() {
     }
     assert!(path::words("materials.red.ks").is_none());
 }
+
+/// `good.toml` with `n` more `[[objects]]` entries, entry `i` written by
+/// `object(i)`; and the line of each added entry's `[[objects]]` header.
+fn with_objects(n: usize, object: impl Fn(usize) -> String) -> (String, Vec<usize>) {
+    let mut text = good();
+    let mut lines = Vec::with_capacity(n);
+    let mut line = text.matches('\n').count() + 1;
+    for i in 0..n {
+        let entry = format!("\n[[objects]]\n{}\n", object(i));
+        lines.push(line + 1);
+        line += entry.matches('\n').count();
+        text.push_str(&entry);
+    }
+    (text, lines)
+}
+
+#[test]
+fn the_triangle_budget_is_checked_before_the_triangles_are_built() {
+    use lightlab::scene::limits::MAX_TRIANGLES;
+    assert_eq!(MAX_TRIANGLES, 1_000_000);
+    // The issue's file: 3 KB, 20 spheres of 2 * 1024 * 1023 triangles each.
+    // It took 7 GB and 31 s; it is refused at the first sphere, at once.
+    let sphere = |i: usize| {
+        format!(
+            "tessellated_sphere = {{ center = [{i}.0, 1.0, 0.0], radius = 0.5, slices = 1024, stacks = 1024, material = \"red\" }}"
+        )
+    };
+    let (text, lines) = with_objects(20, sphere);
+    assert!(text.len() < 4000, "{}", text.len());
+    let start = std::time::Instant::now();
+    let errors = scene_errors(&text, "20 spheres");
+    assert!(start.elapsed().as_secs_f64() < 1.0, "{:?}", start.elapsed());
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    let e = &errors[0];
+    assert_eq!(e.line, lines[0] + 1, "{e}");
+    assert!(
+        e.message.contains(
+            "this tessellated_sphere has 2095104 triangles, which brings the scene to 2095104 (0 before it), \
+             more than the limit of 1000000 (MAX_TRIANGLES, see docs/limits.md)"
+        ),
+        "{e}"
+    );
+    assert!(e.hint.contains("fewer slices and stacks"), "{e}");
+
+    // The total counts every kind of mesh, in file order: a cube (12) and
+    // an inline mesh (4) leave 999 984 triangles for the rest, so a
+    // parametric surface or a tessellated sphere of exactly 1 000 000 (which
+    // alone would fit) passes the limit. Nothing that large is built.
+    let small = [
+        "cube = { center = [-2.0, 1.0, 0.0], size = 0.5, material = \"red\" }",
+        "mesh = { vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]], \
+         triangles = [[0, 1, 2], [1, 3, 2], [0, 2, 1], [1, 2, 3]], material = \"red\" }",
+    ];
+    let million = [
+        (
+            "parametric = { x = \"u\", y = \"v\", z = \"0\", u = [0.0, 1.0], v = [0.0, 1.0], resolution = [1000, 500], material = \"red\" }",
+            "this parametric surface has 1000000 triangles",
+            "lower resolution",
+        ),
+        (
+            "tessellated_sphere = { center = [2.0, 1.0, 0.0], radius = 0.5, slices = 1000, stacks = 501, material = \"red\" }",
+            "this tessellated_sphere has 1000000 triangles",
+            "fewer slices and stacks",
+        ),
+    ];
+    for (big, message, hint) in million {
+        let (text, lines) = with_objects(3, |i| small.get(i).map_or(big, |s| *s).to_string());
+        let errors = scene_errors(&text, big);
+        assert_eq!(errors.len(), 1, "{errors:#?}");
+        let e = &errors[0];
+        assert_eq!(e.line, lines[2] + 1, "{e}");
+        assert!(e.message.contains(message), "{e}");
+        assert!(
+            e.message
+                .contains("which brings the scene to 1000016 (16 before it)"),
+            "{e}"
+        );
+        assert!(e.hint.contains(hint), "{e}");
+    }
+    // A mesh from an OBJ file of more triangles than the limit: refused
+    // after the file is read, before the mesh is built. (An inline mesh is
+    // counted the same way, from its list of triangles.)
+    let obj = format!(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\n{}",
+        "f 1 2 3\n".repeat(MAX_TRIANGLES + 1)
+    );
+    let text = format!(
+        "{}\n[[objects]]\nmesh = {{ obj = \"big.obj\", material = \"red\" }}\n",
+        good()
+    );
+    let err = lightlab::io::parse_scene_with(&text, "obj.toml", &|_| {
+        Ok((obj.clone(), "big.obj".to_string()))
+    })
+    .expect_err("too many triangles");
+    let e = err.errors().next().expect("an error");
+    assert_eq!(e.line, text.matches('\n').count(), "{e}");
+    assert!(e.message.contains("this mesh has 1000001 triangles"), "{e}");
+    assert!(e.hint.contains("simplify the mesh"), "{e}");
+}
+
+#[test]
+fn objects_and_lights_have_a_limit() {
+    use lightlab::scene::limits::{MAX_LIGHTS, MAX_OBJECTS};
+    assert_eq!((MAX_OBJECTS, MAX_LIGHTS), (100_000, 64));
+    let plane =
+        |_| "plane = { coefficients = [0.0, 1.0, 0.0, -1.0], material = \"red\" }".to_string();
+    // good.toml has 2 objects: MAX_OBJECTS - 2 more are fine, one more not.
+    let (text, _) = with_objects(MAX_OBJECTS - 2, plane);
+    let loaded = parse_scene(&text, "many.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.scene.objects.len(), MAX_OBJECTS);
+    let (text, lines) = with_objects(MAX_OBJECTS + 1, plane);
+    let errors = scene_errors(&text, "too many objects");
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    let e = &errors[0];
+    assert_eq!(e.line, lines[MAX_OBJECTS - 2], "{e}");
+    assert!(
+        e.message.contains(
+            "this is object 100001 of 100003, more than the limit of 100000 objects (MAX_OBJECTS, see docs/limits.md)"
+        ),
+        "{e}"
+    );
+    // Lights: good.toml has 3 (one ambient).
+    let lights = |n: usize| {
+        let mut text = good();
+        for i in 0..n {
+            text.push_str(&format!(
+                "\n[[lights]]\npoint = {{ intensity = 0.01, position = [3.0, 4.0, {i}.0] }}\n"
+            ));
+        }
+        text
+    };
+    let loaded =
+        parse_scene(&lights(MAX_LIGHTS - 3), "lights.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.scene.lights.len(), MAX_LIGHTS);
+    let text = lights(MAX_LIGHTS);
+    let errors = scene_errors(&text, "too many lights");
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    let e = &errors[0];
+    let header = text
+        .match_indices("[[lights]]")
+        .nth(MAX_LIGHTS)
+        .expect("light 65")
+        .0;
+    assert_eq!((e.line, e.col), line_col(&text, header), "{e}");
+    assert!(
+        e.message.contains("this is light 65 of 67, more than the limit of 64 lights, ambient lights included (MAX_LIGHTS, see docs/limits.md)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn scenes_built_in_code_keep_the_limits_too() {
+    let mut scene = crate::util::preset("default");
+    assert!(scene.problems().is_empty());
+    let light = scene.lights[0].clone();
+    scene.lights = vec![light; 65];
+    let problems = scene.problems();
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("the scene has 65 lights, more than the limit of 64")),
+        "{problems:?}"
+    );
+}
