@@ -3,11 +3,14 @@
 //! Loading happens in two stages. First the TOML is parsed into *raw*
 //! structs that mirror the file exactly and remember where every value
 //! stood (`toml::Spanned`); serde rejects unknown keys, wrong types and
-//! wrong array lengths here, pointing at the offending key or value. Then
+//! wrong list lengths here, pointing at the offending key or value (a list
+//! with too many values at its first extra value, see [`super::fixed`]).
+//! Then
 //! every value is checked against the rules in [`crate::scene::rules`];
 //! this stage collects *all* problems of the file instead of stopping at
 //! the first. Only a file without errors becomes a `Scene`, so a scene is
-//! never half-loaded.
+//! never half-loaded. The work a file may ask for is bounded by
+//! [`crate::scene::limits`], each limit checked before the work is done.
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
 use super::fixed::{

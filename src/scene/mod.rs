@@ -8,9 +8,11 @@
 //!
 //! Invariants (checked once, at the boundary, by [`crate::io::scene`]):
 //! every number is finite, colours and intensities are `>= 0`, `ka, kd, ks,
-//! kr, kt` are in `[0, 1]`, `n >= 1`, radii are `> 0`, directions and plane
-//! normals are non-zero, `eye != target`, `up` is not parallel to the view
-//! direction, and every object's material index is in range. Code that
+//! kr, kt` are in `[0, 1]`, `n >= 1`, radii are `> 0` (and normal `f32`
+//! numbers, not 0 or subnormal), directions and plane normals are non-zero,
+//! `eye != target`, `up` is non-zero and not parallel to the view
+//! direction, every object's material index is in range, and the scene
+//! keeps the work limits of [`limits`]. Code that
 //! builds a `Scene` by hand (tests, the app) keeps them too; the renderer
 //! still never lets a NaN reach a pixel if they are broken.
 
