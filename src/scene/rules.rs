@@ -398,9 +398,9 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
 
 /// `[kc, kl, kq]`: each `>= 0` and not all zero (the factor is
 /// `1/(kc + kl d + kq d^2)`, which must never divide by zero). Not all zero
-/// *in `f32`*: `[1e-46, 0, 0]` is `[0, 0, 0]` there, and a sum of
-/// subnormal coefficients overflows `1/(...)`, so at least one coefficient
-/// must be a normal `f32` (see [`normal_in_f32`]).
+/// *in `f32`* either: `[1e-46, 0, 0]` is `[0, 0, 0]` there. (Subnormal
+/// coefficients such as `1e-45` are not zero and are allowed: the renderer
+/// keeps the denominator at least `1e-6`.)
 pub fn attenuation_rule(a: [f64; 3]) -> Result<(), Problem> {
     for (name, v) in ["kc", "kl", "kq"].into_iter().zip(a) {
         non_negative(name, v)?;
@@ -412,14 +412,18 @@ pub fn attenuation_rule(a: [f64; 3]) -> Result<(), Problem> {
             hint,
         ));
     }
-    if !a.iter().any(|&v| (v as f32).is_normal()) {
-        let largest = a.into_iter().fold(0.0, f64::max);
-        let name = ["kc", "kl", "kq"][a.iter().position(|&v| v == largest).unwrap_or(0)];
-        return normal_in_f32(
-            name,
-            largest,
+    if a.iter().all(|&v| v as f32 == 0.0) {
+        return Err(Problem::new(
+            format!(
+                "attenuation = [{}, {}, {}] is too small for single-precision floats: in the f32 \
+                 the renderer computes in (whose smallest normal number is about 1.18e-38) it is \
+                 [0, 0, 0], which would divide by zero",
+                show(a[0]),
+                show(a[1]),
+                show(a[2])
+            ),
             "make at least one coefficient 1e-30 or more, e.g. [1.0, 0.09, 0.032] (or [1.0, 0.0, 0.0] for no fall-off)",
-        );
+        ));
     }
     Ok(())
 }

@@ -472,10 +472,17 @@ fn positive_values_that_are_zero_or_subnormal_in_f32_are_refused() {
             assert!(e.message.contains(value), "{e}");
         }
     }
-    // Attenuation: all zero in f32 divides by zero.
+    // Attenuation: all zero in f32 divides by zero (subnormal is not zero,
+    // and the renderer keeps the denominator >= 1e-6).
     for (to, name) in [
-        ("attenuation = [|1e-46, 0.0, 0.0]", "kc = 1e-46"),
-        ("attenuation = [|0.0, 1e-40, 1e-320]", "kl = 1e-40"),
+        (
+            "attenuation = [|1e-46, 0.0, 0.0]",
+            "attenuation = [1e-46, 0, 0] is too small for single-precision floats",
+        ),
+        (
+            "attenuation = [|0.0, 1e-46, 1e-320]",
+            "attenuation = [0, 1e-46, 1e-320] is too small",
+        ),
     ] {
         let (text, at) = edit(&base, "attenuation = [1.0, 0.0, 0.0]", to);
         let at = (at.0, at.1 - 1); // at the list
@@ -486,11 +493,13 @@ fn positive_values_that_are_zero_or_subnormal_in_f32_are_refused() {
         let text = base.replace("radius = 1.0", &format!("radius = {value}"));
         assert!(parse_scene(&text, "ok.toml").is_ok(), "radius = {value}");
     }
-    let text = base.replace(
-        "attenuation = [1.0, 0.0, 0.0]",
-        "attenuation = [1e-46, 1.0, 0.0]",
-    );
-    assert!(parse_scene(&text, "ok.toml").is_ok(), "kl = 1 is enough");
+    for a in ["[1e-46, 1.0, 0.0]", "[1e-45, 0.0, 1e-40]"] {
+        let text = base.replace(
+            "attenuation = [1.0, 0.0, 0.0]",
+            &format!("attenuation = {a}"),
+        );
+        assert!(parse_scene(&text, "ok.toml").is_ok(), "attenuation = {a}");
+    }
 }
 
 #[test]
