@@ -33,6 +33,10 @@
 //! * [`files`]: every file a student can be sent is read safely (issue 28):
 //!   devices, pipes, directories, oversized files, damaged and hostile PNGs,
 //!   OBJ oddities, symbolic link cycles, outputs that cannot be written.
+//! * [`loader`]: the loader's values (issue 28): lists of exactly their
+//!   length, numbers too small for `f32`, formulas with escapes, constant
+//!   or too long, lesson conditions of the wrong kind, and the work limits
+//!   of `src/scene/limits.rs` (triangles, objects, lights).
 //!
 //! Property tests write their failing cases next to their source file
 //! (`tests/robust/<module>.proptest-regressions`), where they are replayed
@@ -42,6 +46,7 @@ mod bad_input;
 #[cfg(unix)]
 mod files;
 mod lights;
+mod loader;
 mod output;
 mod plane;
 mod reference;

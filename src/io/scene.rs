@@ -3,15 +3,23 @@
 //! Loading happens in two stages. First the TOML is parsed into *raw*
 //! structs that mirror the file exactly and remember where every value
 //! stood (`toml::Spanned`); serde rejects unknown keys, wrong types and
-//! wrong array lengths here, pointing at the offending key or value. Then
+//! wrong list lengths here, pointing at the offending key or value (a list
+//! with too many values at its first extra value, see [`super::fixed`]).
+//! Then
 //! every value is checked against the rules in [`crate::scene::rules`];
 //! this stage collects *all* problems of the file instead of stopping at
 //! the first. Only a file without errors becomes a `Scene`, so a scene is
-//! never half-loaded.
+//! never half-loaded. The work a file may ask for is bounded by
+//! [`crate::scene::limits`], each limit checked before the work is done.
 
 use super::diagnostic::{Diagnostic, LoadError, Severity, Source, hint_for_parse_error};
-use crate::geometry::formula::Formula;
+use super::fixed::{
+    Attenuation, Bounds, Colour, Direction, Fixed, PlaneCoefficients, Position, Range as UvRange,
+    Resolution, Triangle,
+};
+use crate::geometry::formula::{self, Formula};
 use crate::geometry::{Implicit, Mesh, MeshSource, Parametric};
+use crate::scene::limits::{MAX_LIGHTS, MAX_OBJECTS, MAX_TRIANGLES};
 use crate::scene::rules::{self, Problem};
 use crate::scene::{
     Arithmetic, Camera, Effects, Light, LightKind, Material, Model, NormalMethod, Object, Quality,
@@ -26,7 +34,8 @@ use std::sync::Arc;
 use toml::Spanned;
 
 type Num = Spanned<f64>;
-type V3 = Spanned<[Num; 3]>;
+/// Three numbers of kind `K` (a position, a direction, a colour, ...).
+type V3<K> = Spanned<Fixed<Num, 3, K>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,10 +60,10 @@ struct RawScene {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCamera {
-    eye: V3,
-    target: V3,
+    eye: V3<Position>,
+    target: V3<Position>,
     #[serde(default)]
-    up: Option<V3>,
+    up: Option<V3<Direction>>,
     #[serde(default)]
     fov_y: Option<Num>,
 }
@@ -63,7 +72,7 @@ struct RawCamera {
 #[serde(deny_unknown_fields)]
 struct RawRender {
     #[serde(default)]
-    background: Option<V3>,
+    background: Option<V3<Colour>>,
     #[serde(default)]
     model: Option<Spanned<String>>,
     #[serde(default)]
@@ -114,9 +123,9 @@ struct RawQuality {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawMaterial {
-    color: V3,
+    color: V3<Colour>,
     #[serde(default)]
-    specular: Option<V3>,
+    specular: Option<V3<Colour>>,
     ka: Num,
     kd: Num,
     ks: Num,
@@ -150,14 +159,14 @@ struct RawLight {
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
-    color: Option<V3>,
+    color: Option<V3<Colour>>,
     intensity: Num,
     #[serde(default)]
-    direction: Option<V3>,
+    direction: Option<V3<Direction>>,
     #[serde(default)]
-    position: Option<V3>,
+    position: Option<V3<Position>>,
     #[serde(default)]
-    attenuation: Option<V3>,
+    attenuation: Option<V3<Attenuation>>,
     #[serde(default)]
     enabled: Option<bool>,
     #[serde(default)]
@@ -185,7 +194,7 @@ struct RawObjectEntry {
     parametric: Option<Spanned<RawParametric>>,
 }
 
-type Index3 = Spanned<[Spanned<i64>; 3]>;
+type Index3 = Spanned<Fixed<Spanned<i64>, 3, Triangle>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -193,7 +202,7 @@ struct RawMesh {
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
-    vertices: Option<Spanned<Vec<V3>>>,
+    vertices: Option<Spanned<Vec<V3<Position>>>>,
     #[serde(default)]
     triangles: Option<Spanned<Vec<Index3>>>,
     #[serde(default)]
@@ -208,7 +217,7 @@ struct RawMesh {
 struct RawTessellatedSphere {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     radius: Num,
     slices: Spanned<i64>,
     stacks: Spanned<i64>,
@@ -220,7 +229,7 @@ struct RawTessellatedSphere {
 struct RawCube {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     size: Num,
     material: Spanned<String>,
 }
@@ -231,7 +240,7 @@ struct RawImplicit {
     #[serde(default)]
     name: Option<String>,
     f: Spanned<String>,
-    bounds: Spanned<[V3; 2]>,
+    bounds: Spanned<Fixed<V3<Position>, 2, Bounds>>,
     material: Spanned<String>,
 }
 
@@ -243,10 +252,10 @@ struct RawParametric {
     x: Spanned<String>,
     y: Spanned<String>,
     z: Spanned<String>,
-    u: Spanned<[Num; 2]>,
-    v: Spanned<[Num; 2]>,
+    u: Spanned<Fixed<Num, 2, UvRange>>,
+    v: Spanned<Fixed<Num, 2, UvRange>>,
     #[serde(default)]
-    resolution: Option<Spanned<[Spanned<i64>; 2]>>,
+    resolution: Option<Spanned<Fixed<Spanned<i64>, 2, Resolution>>>,
     material: Spanned<String>,
 }
 
@@ -255,7 +264,7 @@ struct RawParametric {
 struct RawSphere {
     #[serde(default)]
     name: Option<String>,
-    center: V3,
+    center: V3<Position>,
     radius: Num,
     material: Spanned<String>,
 }
@@ -265,7 +274,7 @@ struct RawSphere {
 struct RawPlane {
     #[serde(default)]
     name: Option<String>,
-    coefficients: Spanned<[Num; 4]>,
+    coefficients: Spanned<Fixed<Num, 4, PlaneCoefficients>>,
     material: Spanned<String>,
 }
 
@@ -287,6 +296,10 @@ struct Checker<'a> {
     src: Source<'a>,
     out: Vec<Diagnostic>,
     files: FileReader<'a>,
+    /// The triangles of the meshes converted so far (see [`MAX_TRIANGLES`]).
+    triangles: usize,
+    /// Whether an object has passed [`MAX_TRIANGLES`] (reported once).
+    over_budget: bool,
 }
 
 impl Checker<'_> {
@@ -326,7 +339,7 @@ impl Checker<'_> {
             0.0
         }
     }
-    fn vec3(&mut self, name: &str, v: &V3) -> Vec3 {
+    fn vec3<K>(&mut self, name: &str, v: &V3<K>) -> Vec3 {
         let a = v.get_ref();
         Vec3::new(
             self.num(&format!("{name}[0]"), &a[0]),
@@ -334,11 +347,11 @@ impl Checker<'_> {
             self.num(&format!("{name}[2]"), &a[2]),
         )
     }
-    fn raw3(v: &V3) -> [f64; 3] {
+    fn raw3<K>(v: &V3<K>) -> [f64; 3] {
         let a = v.get_ref();
         [*a[0].get_ref(), *a[1].get_ref(), *a[2].get_ref()]
     }
-    fn colour(&mut self, name: &str, v: &V3) -> Vec3 {
+    fn colour(&mut self, name: &str, v: &V3<Colour>) -> Vec3 {
         let a = v.get_ref();
         let mut out = [0.0f32; 3];
         for (i, c) in a.iter().enumerate() {
@@ -352,13 +365,13 @@ impl Checker<'_> {
         match Formula::parse(v.get_ref(), vars) {
             Ok(f) => Some(f),
             Err(e) => {
-                let span = formula_span(self.src.text, v, e.position);
+                let span = formula_span(&self.src, v, e.position);
                 self.error(
                     span,
                     Problem::new(
                         format!(
                             "in {key} = \"{}\": {} (character {} of the formula)",
-                            v.get_ref(),
+                            formula::excerpt(v.get_ref(), e.position),
                             e.message,
                             e.position + 1
                         ),
@@ -395,10 +408,36 @@ impl Checker<'_> {
             *range.start() as u32
         }
     }
-    fn direction(&mut self, name: &str, v: &V3) -> Vec3 {
+    /// Takes `n` triangles of the scene's budget of [`MAX_TRIANGLES`] for
+    /// the object `what` at `span`, *before* they are built: false (and an
+    /// error, for the first object past the limit) when they do not fit.
+    fn triangles(&mut self, span: Range<usize>, what: &str, n: usize, hint: &str) -> bool {
+        let total = self.triangles.saturating_add(n);
+        if total <= MAX_TRIANGLES {
+            self.triangles = total;
+            return true;
+        }
+        if !self.over_budget {
+            self.over_budget = true;
+            let before = self.triangles;
+            self.error(
+                span,
+                Problem::new(
+                    format!(
+                        "this {what} has {n} triangles, which brings the scene to {total} \
+                         ({before} before it), more than the limit of {MAX_TRIANGLES} \
+                         (MAX_TRIANGLES, see docs/limits.md)"
+                    ),
+                    hint,
+                ),
+            );
+        }
+        false
+    }
+    fn direction(&mut self, name: &str, v: &V3<Direction>) -> Vec3 {
         let d = self.vec3(name, v);
         let raw = Self::raw3(v);
-        if raw.iter().all(|x| x.is_finite()) {
+        if raw.iter().all(|&x| rules::finite(name, x).is_ok()) {
             self.check(v.span(), rules::non_zero(name, raw));
         }
         d
@@ -462,6 +501,8 @@ pub fn parse_scene_with(
         src,
         out: Vec::new(),
         files,
+        triangles: 0,
+        over_budget: false,
     };
     let scene = convert(&raw, &mut ck);
     let errors: Vec<Diagnostic> = ck
@@ -492,11 +533,14 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         .map_or(40.0, |f| ck.num_rule(f, rules::fov));
     let (eye_raw, target_raw) = (Checker::raw3(&cam.eye), Checker::raw3(&cam.target));
     let up_raw = cam.up.as_ref().map_or([0.0, 1.0, 0.0], Checker::raw3);
+    // Only when every number is finite (in f32 too; the others have their
+    // own error already), so that eye = [1e39, ...] is not also called
+    // "the same point as target".
     if eye_raw
         .iter()
         .chain(&target_raw)
         .chain(&up_raw)
-        .all(|x| x.is_finite())
+        .all(|&x| rules::finite("", x).is_ok())
     {
         let span = if eye_raw == target_raw {
             cam.target.span()
@@ -602,7 +646,10 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                 ck.error(
                     st.span(),
                     Problem::new(
-                        format!("step = {x} is out of range; step must be in (0, 1]"),
+                        format!(
+                            "step = {} is out of range; step must be in (0, 1]",
+                            rules::show(x)
+                        ),
                         "the step is relative to the surface's size: 1e-5 is accurate, 0.2 too large, 1e-14 too small",
                     ),
                 );
@@ -747,7 +794,23 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
 
     // [[lights]]
     let mut lights = Vec::new();
-    for entry in &raw.lights {
+    for (i, entry) in raw.lights.iter().enumerate() {
+        if i == MAX_LIGHTS {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!(
+                        "this is light {} of {}, more than the limit of {MAX_LIGHTS} lights, \
+                         ambient lights included (MAX_LIGHTS, see docs/limits.md)",
+                        i + 1,
+                        raw.lights.len()
+                    ),
+                    "every pixel is lit by every light: a lecture scene has one to three; \
+                     remove lights, or merge lights that shine from about the same place",
+                ),
+            );
+            break;
+        }
         let e = entry.get_ref();
         let kinds: Vec<(&str, &Spanned<RawLight>)> = [
             ("ambient", e.ambient.as_ref()),
@@ -777,7 +840,23 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
 
     // [[objects]]
     let mut objects = Vec::new();
-    for entry in &raw.objects {
+    for (i, entry) in raw.objects.iter().enumerate() {
+        if i == MAX_OBJECTS {
+            ck.error(
+                entry.span(),
+                Problem::new(
+                    format!(
+                        "this is object {} of {}, more than the limit of {MAX_OBJECTS} objects \
+                         (MAX_OBJECTS, see docs/limits.md)",
+                        i + 1,
+                        raw.objects.len()
+                    ),
+                    "a lecture scene has a handful of objects: merge many small ones into one mesh, \
+                     or split the scene",
+                ),
+            );
+            break;
+        }
         let e = entry.get_ref();
         let Some((shape, material, name)) = convert_shape(entry, ck, camera.eye) else {
             continue;
@@ -873,7 +952,7 @@ fn convert_shape<'r>(
             c[i] = ck.num(["A", "B", "C", "D"][i], v);
         }
         let abc = [*k[0].get_ref(), *k[1].get_ref(), *k[2].get_ref()];
-        if abc.iter().all(|x| x.is_finite()) {
+        if abc.iter().all(|&x| rules::finite("", x).is_ok()) {
             ck.check(
                 r.coefficients.span(),
                 rules::non_zero("plane normal (A, B, C)", abc),
@@ -906,6 +985,13 @@ fn convert_shape<'r>(
             2..=1024,
             "stacks divide it from pole to pole: 2 is a double pyramid, 32 looks round",
         );
+        // 2 * slices at the poles, 2 * slices per band between them.
+        let n = 2 * slices as usize * (stacks as usize - 1);
+        let hint = "use fewer slices and stacks (64 x 32 looks round and has 3968 triangles), \
+                    or sphere = { ... }, which is exact and has no triangles";
+        if !ck.triangles(t.span(), "tessellated_sphere", n, hint) {
+            return None;
+        }
         let mesh = Mesh::tessellated_sphere(center, radius, slices, stacks);
         return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
     }
@@ -913,13 +999,21 @@ fn convert_shape<'r>(
         let r = c.get_ref();
         let center = ck.vec3("center", &r.center);
         let size = ck.num_rule(&r.size, |x| rules::positive("size", x));
+        if !ck.triangles(
+            c.span(),
+            "cube",
+            12,
+            "a cube has 12 triangles; use fewer triangles elsewhere",
+        ) {
+            return None;
+        }
         let mesh = Mesh::cube(center, size);
         return Some((Shape::Mesh(Arc::new(mesh)), &r.material, r.name.clone()));
     }
     if let Some(i) = &e.implicit {
         let r = i.get_ref();
         let f = ck.formula("f", &r.f, &["x", "y", "z"]);
-        let [a, b] = r.bounds.get_ref();
+        let [a, b] = &**r.bounds.get_ref();
         let (lo, hi) = (ck.vec3("bounds[0]", a), ck.vec3("bounds[1]", b));
         if !(lo.cmplt(hi).all()) {
             ck.error(
@@ -936,12 +1030,27 @@ fn convert_shape<'r>(
             f,
             bounds: (lo, hi),
         };
+        if imp.zero_everywhere() {
+            ck.error(
+                r.f.span(),
+                Problem::new(
+                    format!(
+                        "f = \"{}\" is 0 everywhere, so every point of the bounds is on the surface \
+                         (it would draw the box, not a surface)",
+                        formula::excerpt(&imp.f.text, 0)
+                    ),
+                    "the surface is where f changes sign: f must depend on x, y or z, \
+                     e.g. f = \"x^2 + y^2 + z^2 - 1\" (a sphere of radius 1)",
+                ),
+            );
+            return None;
+        }
         if !imp.changes_sign() {
             ck.warn(
                 i.span(),
                 format!(
                     "f = \"{}\" does not change sign anywhere on a 17 x 17 x 17 grid of its bounds: the surface may lie outside the box, be too thin to see, or not exist",
-                    imp.f.text
+                    formula::excerpt(&imp.f.text, 0)
                 ),
                 "make the bounds enclose the surface (f < 0 on one side of it, f > 0 on the other)",
             );
@@ -959,7 +1068,7 @@ fn convert_shape<'r>(
         let v = param_range(ck, "v", &r.v);
         let res = match &r.resolution {
             Some(res) => {
-                let [a, b] = res.get_ref();
+                let [a, b] = &**res.get_ref();
                 let hint = "quads along u and v: 8 looks faceted, 64 looks smooth";
                 [
                     ck.count("resolution[0]", a, 1..=1024, hint),
@@ -969,6 +1078,11 @@ fn convert_shape<'r>(
             None => [48, 24],
         };
         let (fx, fy, fz, u, v) = (fx?, fy?, fz?, u?, v?);
+        let n = 2 * res[0] as usize * res[1] as usize;
+        let hint = "use a lower resolution: [48, 24] (the default, 2304 triangles) looks smooth";
+        if !ck.triangles(p.span(), "parametric surface", n, hint) {
+            return None;
+        }
         let surface = Parametric::new(fx, fy, fz, u, v, res);
         let bad = surface.non_finite_points();
         if surface.mesh.triangles.is_empty() {
@@ -1009,7 +1123,11 @@ fn convert_shape<'r>(
 }
 
 /// `u = [lo, hi]` with `lo < hi`, both finite.
-fn param_range(ck: &mut Checker<'_>, name: &str, v: &Spanned<[Num; 2]>) -> Option<[f64; 2]> {
+fn param_range(
+    ck: &mut Checker<'_>,
+    name: &str,
+    v: &Spanned<Fixed<Num, 2, UvRange>>,
+) -> Option<[f64; 2]> {
     let a = v.get_ref();
     let (lo, hi) = (*a[0].get_ref(), *a[1].get_ref());
     let ok_lo = ck.check(a[0].span(), rules::finite(&format!("{name}[0]"), lo));
@@ -1118,6 +1236,11 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
             return None;
         }
     };
+    let hint = "simplify the mesh (fewer, larger triangles) or split the scene; \
+                a lecture mesh has hundreds to a few thousand triangles";
+    if !ck.triangles(m.span(), "mesh", triangles.len(), hint) {
+        return None;
+    }
     let mesh = Mesh::new(source, vertices, &triangles, smooth);
     for &d in &mesh.degenerate {
         let span = spans
@@ -1145,20 +1268,13 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
     Some(mesh)
 }
 
-/// Where character `position` of a formula string stands in the file: the
-/// string's span starts at its opening quote.
-fn formula_span(text: &str, v: &Spanned<String>, position: usize) -> Range<usize> {
+/// Where character `position` of a formula string stands in the file (see
+/// [`Source::string_char_offset`]: escapes in the string are accounted for).
+fn formula_span(src: &Source<'_>, v: &Spanned<String>, position: usize) -> Range<usize> {
     let span = v.span();
-    let raw = text.get(span.clone()).unwrap_or("");
-    let triple = raw.starts_with("\"\"\"") || raw.starts_with("'''");
-    let quote = if triple { 3 } else { 1 };
-    let inner = raw.get(quote..).unwrap_or("");
-    // Exact while the string has no escapes (a formula needs none).
-    let byte = inner
-        .char_indices()
-        .nth(position)
-        .map_or(inner.len().saturating_sub(quote), |(b, _)| b);
-    let start = (span.start + quote + byte).min(span.end);
+    let start = src
+        .string_char_offset(span.clone(), v.get_ref(), position)
+        .min(span.end);
     start..(start + 1).min(span.end)
 }
 
@@ -1174,10 +1290,10 @@ fn convert_light(
         .as_ref()
         .map_or(Vec3::ONE, |c| ck.colour("color", c));
     let intensity = ck.num_rule(&r.intensity, |x| rules::non_negative("intensity", x));
-    let misplaced = |ck: &mut Checker<'_>, key: &str, v: &Option<V3>, allowed: &str| {
-        if let Some(v) = v {
+    let misplaced = |ck: &mut Checker<'_>, key: &str, span: Option<Range<usize>>, allowed: &str| {
+        if let Some(span) = span {
             ck.error(
-                v.span(),
+                span,
                 Problem::new(
                     format!("a {kind} light has no {key}"),
                     format!(
@@ -1190,15 +1306,40 @@ fn convert_light(
     let lk = match kind {
         "ambient" => {
             let allowed = "color and intensity";
-            misplaced(ck, "direction", &r.direction, allowed);
-            misplaced(ck, "position", &r.position, allowed);
-            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            misplaced(
+                ck,
+                "direction",
+                r.direction.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "position",
+                r.position.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "attenuation",
+                r.attenuation.as_ref().map(Spanned::span),
+                allowed,
+            );
             LightKind::Ambient
         }
         "directional" => {
             let allowed = "color, intensity and direction";
-            misplaced(ck, "position", &r.position, allowed);
-            misplaced(ck, "attenuation", &r.attenuation, allowed);
+            misplaced(
+                ck,
+                "position",
+                r.position.as_ref().map(Spanned::span),
+                allowed,
+            );
+            misplaced(
+                ck,
+                "attenuation",
+                r.attenuation.as_ref().map(Spanned::span),
+                allowed,
+            );
             let Some(d) = &r.direction else {
                 ck.error(
                     l.span(),
@@ -1217,7 +1358,7 @@ fn convert_light(
             misplaced(
                 ck,
                 "direction",
-                &r.direction,
+                r.direction.as_ref().map(Spanned::span),
                 "color, intensity, position and attenuation",
             );
             let Some(p) = &r.position else {
@@ -1284,14 +1425,21 @@ fn warn_tiny_sphere(ck: &mut Checker<'_>, raw: &Num, center: Vec3, radius: f32, 
         } else {
             format!("{far:.3e}")
         };
+        // A percentage of many digits says nothing more than "larger than
+        // the sphere": above 1000% the message says so instead.
+        let by = if 100.0 * rounding <= 1000.0 {
+            format!("by up to {:.2}% of the radius", 100.0 * rounding)
+        } else {
+            "by more than 1000% of the radius (the sphere is smaller than the rounding step)"
+                .to_string()
+        };
         ck.warn(
             raw.span(),
             format!(
                 "radius = {} is much smaller than the sphere's distance {far} from {what}: \
-                 f32 coordinates there are rounded by up to {:.2}% of the radius, \
+                 f32 coordinates there are rounded {by}, \
                  which may show as jagged edges, speckled shadows or a missing sphere",
                 rules::show(*raw.get_ref()),
-                100.0 * rounding
             ),
             "keep features at least 1e-4 times their coordinates: scale the scene up, \
              or move it (with the camera) near the origin",

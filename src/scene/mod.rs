@@ -8,12 +8,15 @@
 //!
 //! Invariants (checked once, at the boundary, by [`crate::io::scene`]):
 //! every number is finite, colours and intensities are `>= 0`, `ka, kd, ks,
-//! kr, kt` are in `[0, 1]`, `n >= 1`, radii are `> 0`, directions and plane
-//! normals are non-zero, `eye != target`, `up` is not parallel to the view
-//! direction, and every object's material index is in range. Code that
+//! kr, kt` are in `[0, 1]`, `n >= 1`, radii are `> 0` (and normal `f32`
+//! numbers, not 0 or subnormal), directions and plane normals are non-zero,
+//! `eye != target`, `up` is non-zero and not parallel to the view
+//! direction, every object's material index is in range, and the scene
+//! keeps the work limits of [`limits`]. Code that
 //! builds a `Scene` by hand (tests, the app) keeps them too; the renderer
 //! still never lets a NaN reach a pixel if they are broken.
 
+pub mod limits;
 pub mod rules;
 
 use crate::geometry::{Implicit, Mesh, Parametric};
@@ -635,6 +638,21 @@ impl Scene {
             .unwrap_or_else(|| {
                 FALLBACK.get_or_init(|| Material::new("fallback", 0.1, 0.7, 0.0, 1.0))
             })
+    }
+
+    /// The triangles of all meshes (inline, OBJ, tessellated spheres,
+    /// cubes, parametric surfaces), as built: what
+    /// [`limits::MAX_TRIANGLES`] bounds.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh(m) => m.triangles.len(),
+                Shape::Parametric(p) => p.mesh.triangles.len(),
+                Shape::Sphere { .. } | Shape::Plane { .. } | Shape::Implicit(_) => 0,
+            })
+            .sum()
     }
 
     /// The index of the material called `name`.

@@ -7,6 +7,7 @@
 //! a scene built in code. Keeping the rules here, in one place, means the
 //! scene file and the app can never disagree about what is valid.
 
+use super::limits::{MAX_LIGHTS, MAX_OBJECTS, MAX_TRIANGLES};
 use super::{LightKind, Scene, Shape};
 
 /// A broken rule: what is wrong, and how to fix it.
@@ -57,6 +58,36 @@ pub fn finite(name: &str, v: f64) -> Result<(), Problem> {
     }
 }
 
+/// The smallest positive normal `f32`, about `1.18e-38`. A positive
+/// number below it is *subnormal* in `f32` (it has lost precision) or, below
+/// about `1.4e-45`, rounds to 0; a radius, size or field of view that small
+/// would make the renderer divide by zero or square it to 0.
+pub const F32_SMALLEST_NORMAL: f64 = f32::MIN_POSITIVE as f64;
+
+/// A value that must be `> 0` must also stay positive and normal as the
+/// `f32` the renderer computes in: `radius = 1e-46` is positive in `f64`
+/// (where the file is read) but 0 in `f32`. `hint` says what to write.
+pub fn normal_in_f32(name: &str, v: f64, hint: &str) -> Result<(), Problem> {
+    let f = v as f32;
+    if v > 0.0 && !f.is_normal() {
+        let becomes = if f == 0.0 {
+            "would round it to 0"
+        } else {
+            "would keep it only as a subnormal number, without its precision"
+        };
+        Err(Problem::new(
+            format!(
+                "{name} = {} is too small for single-precision floats: the renderer computes in f32, \
+                 whose smallest normal number is about 1.18e-38, and {becomes}",
+                show(v)
+            ),
+            hint,
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// `ka`, `kd`, `ks`, `kr`, `kt` are fractions of the incoming light: `[0, 1]`.
 pub fn unit_interval(name: &str, v: f64) -> Result<(), Problem> {
     finite(name, v)?;
@@ -102,11 +133,19 @@ pub fn exponent(v: f64) -> Result<(), Problem> {
     }
 }
 
-/// Sizes such as a radius are `> 0`.
+/// Sizes such as a radius are `> 0` (and normal in `f32`, see
+/// [`normal_in_f32`]).
 pub fn positive(name: &str, v: f64) -> Result<(), Problem> {
     finite(name, v)?;
     if v > 0.0 {
-        Ok(())
+        normal_in_f32(
+            name,
+            v,
+            &format!(
+                "give {name} a value of at least 1e-30, better near 1: to show something tiny, \
+                 scale the whole scene up instead"
+            ),
+        )
     } else {
         Err(Problem::new(
             format!("{name} = {} must be > 0", show(v)),
@@ -115,11 +154,11 @@ pub fn positive(name: &str, v: f64) -> Result<(), Problem> {
     }
 }
 
-/// The index of refraction `ior > 0`.
+/// The index of refraction `ior > 0` (and normal in `f32`).
 pub fn ior(v: f64) -> Result<(), Problem> {
     finite("ior", v)?;
     if v > 0.0 {
-        Ok(())
+        normal_in_f32("ior", v, "glass is about 1.5, water 1.33, air 1.0")
     } else {
         Err(Problem::new(
             format!("ior = {} must be > 0", show(v)),
@@ -128,11 +167,11 @@ pub fn ior(v: f64) -> Result<(), Problem> {
     }
 }
 
-/// `0 < fov_y < 180` degrees.
+/// `0 < fov_y < 180` degrees (and normal in `f32`).
 pub fn fov(v: f64) -> Result<(), Problem> {
     finite("fov_y", v)?;
     if v > 0.0 && v < 180.0 {
-        Ok(())
+        normal_in_f32("fov_y", v, "a typical field of view is 40 to 60 degrees")
     } else {
         Err(Problem::new(
             format!(
@@ -166,7 +205,8 @@ pub fn non_zero(name: &str, v: [f64; 3]) -> Result<(), Problem> {
     }
 }
 
-/// `eye != target`, and `up` not parallel to the view direction.
+/// `eye != target`, `up` not the zero vector, and `up` not parallel to the
+/// view direction.
 pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Problem> {
     // Checked on the f32 values the camera will hold, in f64 arithmetic so
     // that very long or very short vectors neither overflow nor underflow.
@@ -178,7 +218,23 @@ pub fn camera(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> Result<(), Probl
             "move target to the point the camera should look at",
         ));
     };
-    let sin = u.try_normalize().map_or(0.0, |u| forward.cross(u).length());
+    let Some(u) = u.try_normalize() else {
+        let in_f32 = if up.iter().any(|&x| x != 0.0) {
+            " in the f32 the camera holds"
+        } else {
+            ""
+        };
+        return Err(Problem::new(
+            format!(
+                "camera up = [{}, {}, {}] is the zero vector{in_f32}, so 'up' on screen is undefined",
+                show(up[0]),
+                show(up[1]),
+                show(up[2])
+            ),
+            "up says which way is up on screen: use up = [0.0, 1.0, 0.0], or leave it out (that is the default)",
+        ));
+    };
+    let sin = forward.cross(u).length();
     if !(sin >= 1e-6) {
         return Err(Problem::new(
             "camera up is parallel to the view direction (target - eye), so 'up' on screen is undefined",
@@ -267,6 +323,27 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
             }
         }
     }
+    let counts = [
+        ("lights", scene.lights.len(), MAX_LIGHTS, "MAX_LIGHTS"),
+        ("objects", scene.objects.len(), MAX_OBJECTS, "MAX_OBJECTS"),
+        (
+            "triangles",
+            scene.triangle_count(),
+            MAX_TRIANGLES,
+            "MAX_TRIANGLES",
+        ),
+    ];
+    for (what, n, max, name) in counts {
+        if n > max {
+            push(
+                what.into(),
+                Err(Problem::new(
+                    format!("the scene has {n} {what}, more than the limit of {max}"),
+                    format!("see {name} in docs/limits.md"),
+                )),
+            );
+        }
+    }
     for (i, o) in scene.objects.iter().enumerate() {
         let p = format!("objects[{i}]");
         if o.material >= scene.materials.len() {
@@ -320,15 +397,32 @@ pub fn scene_problems(scene: &Scene) -> Vec<String> {
 }
 
 /// `[kc, kl, kq]`: each `>= 0` and not all zero (the factor is
-/// `1/(kc + kl d + kq d^2)`, which must never divide by zero).
+/// `1/(kc + kl d + kq d^2)`, which must never divide by zero). Not all zero
+/// *in `f32`* either: `[1e-46, 0, 0]` is `[0, 0, 0]` there. (Subnormal
+/// coefficients such as `1e-45` are not zero and are allowed: the renderer
+/// keeps the denominator at least `1e-6`.)
 pub fn attenuation_rule(a: [f64; 3]) -> Result<(), Problem> {
     for (name, v) in ["kc", "kl", "kq"].into_iter().zip(a) {
         non_negative(name, v)?;
     }
+    let hint = "use [1.0, 0.0, 0.0] for no fall-off, or e.g. [1.0, 0.09, 0.032]";
     if a.iter().all(|&v| v == 0.0) {
         return Err(Problem::new(
             "attenuation = [0, 0, 0] would divide by zero",
-            "use [1.0, 0.0, 0.0] for no fall-off, or e.g. [1.0, 0.09, 0.032]",
+            hint,
+        ));
+    }
+    if a.iter().all(|&v| v as f32 == 0.0) {
+        return Err(Problem::new(
+            format!(
+                "attenuation = [{}, {}, {}] is too small for single-precision floats: in the f32 \
+                 the renderer computes in (whose smallest normal number is about 1.18e-38) it is \
+                 [0, 0, 0], which would divide by zero",
+                show(a[0]),
+                show(a[1]),
+                show(a[2])
+            ),
+            "make at least one coefficient 1e-30 or more, e.g. [1.0, 0.09, 0.032] (or [1.0, 0.0, 0.0] for no fall-off)",
         ));
     }
     Ok(())
