@@ -43,6 +43,15 @@ pub const LEAF_SAMPLES: u32 = 4;
 /// than stalling the frame.
 pub const MAX_PIECES: u32 = 4096;
 
+/// The work one ray may spend on root finding, in formula operations
+/// evaluated: each piece evaluates the formula a few times, so a long
+/// formula gets fewer pieces (see [`Implicit::max_pieces`]). A torus (about
+/// 25 operations) keeps 655 pieces, far more than any ray of the built-in
+/// scenes needs; `sin(1000x) sin(1000y) sin(1000z) - 0.999`, whose surface
+/// is a dust of tiny blobs that every ray must search, costs about 6 s at
+/// 640x480 instead of 25.
+pub const RAY_WORK: u32 = 16_384;
+
 /// An implicit surface inside a bounding box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Implicit {
@@ -177,6 +186,14 @@ impl Implicit {
         ])
     }
 
+    /// The most pieces one ray examines: [`RAY_WORK`] divided by the
+    /// formula's operations, between 256 and [`MAX_PIECES`].
+    #[must_use]
+    pub fn max_pieces(&self) -> u32 {
+        let ops = u32::try_from(self.f.ops().len()).unwrap_or(u32::MAX).max(1);
+        (RAY_WORK / ops).clamp(256, MAX_PIECES)
+    }
+
     /// The first crossing of `f = 0` with `0 < t < t_max`.
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
@@ -204,6 +221,7 @@ impl Implicit {
         let scale = self.scale();
         let at = |t: f64| o + d * t;
         let mut pieces = 0u32;
+        let max_pieces = self.max_pieces();
         // Depth-first, nearest piece first: the first root found is the
         // closest one.
         let mut stack = [(0.0f64, 0.0f64); 64];
@@ -212,7 +230,7 @@ impl Implicit {
         while sp > 0 {
             sp -= 1;
             pieces += 1;
-            if pieces > MAX_PIECES {
+            if pieces > max_pieces {
                 return None;
             }
             let (a, b) = stack[sp];

@@ -61,8 +61,8 @@ pub const MISS: u32 = u32::MAX;
 /// lighting again. Past this size the lights are evaluated inside the shade
 /// pass instead, one pixel at a time, and nothing per light is kept: memory
 /// then no longer grows with the number of lights, and every frame lights
-/// again. (At 640x480 the cache holds far more than the 64 lights a scene
-/// may have; at 1920x1080 the fast path's holds 32.)
+/// again. (At 640x480 the cache holds far more than the 16 lights a scene
+/// may have; at 4096x2160 the fast path's holds 7.)
 pub const LIGHT_CACHE_BYTES: usize = 512 << 20;
 
 /// Bytes per pixel and light of the scalar path's cache ([`FactorBuffer`]).

@@ -35,8 +35,9 @@
 //! rays cast from their hit points) number at most [`PIXEL_RAY_BUDGET`].
 //! The tree is walked depth first, reflection before refraction, and a ray
 //! is cast only while the budget still holds it and all the shadow rays its
-//! hit may need, so every point seen in a mirror is lit completely or not
-//! at all. The cut is the same for every thread and in the probe, which
+//! hit may need (so every point seen in a mirror is lit completely or not
+//! at all); the budget then loses the ray and the shadow rays actually
+//! cast. The cut is the same for every thread and in the probe, which
 //! says where it happened. The lecture's scenes never reach it (the
 //! glass preset's largest tree is far smaller than a full tree of depth 5,
 //! 62 rays).
@@ -55,7 +56,7 @@ pub const MIN_THROUGHPUT: f32 = 1.0 / 256.0;
 /// The most rays cast behind one primary ray: reflection and refraction
 /// rays, and the shadow rays from the points they hit (see the module
 /// documentation).
-pub const PIXEL_RAY_BUDGET: u32 = 64;
+pub const PIXEL_RAY_BUDGET: u32 = 32;
 
 /// What is left of one primary ray's [`PIXEL_RAY_BUDGET`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,16 +82,25 @@ impl RayBudget {
         }
     }
 
-    /// Takes one secondary ray (with its shadow rays) from the budget;
-    /// `false`, and the budget is marked as cut, when it no longer holds it.
+    /// Takes one secondary ray from the budget, if the budget still holds
+    /// it and every shadow ray its hit may cast; `false`, and the budget is
+    /// marked as cut, when it does not.
     fn take(&mut self) -> bool {
         if self.left >= self.per_ray {
-            self.left -= self.per_ray;
+            self.left -= 1;
             true
         } else {
             self.cut = true;
             false
         }
+    }
+
+    /// Spends the shadow rays a secondary hit did cast (at most what
+    /// [`RayBudget::take`] made sure of).
+    fn spend(&mut self, shadow_rays: u64) {
+        self.left = self
+            .left
+            .saturating_sub(u32::try_from(shadow_rays).unwrap_or(u32::MAX));
     }
 
     /// True when some ray was not cast because the budget was spent.
@@ -216,7 +226,9 @@ pub fn trace(
     let Some(sp) = surface::surface_at(scene, ray.origin, ray) else {
         return scene.render.background;
     };
+    let before = counts.shadow;
     let local = local_color(scene, plan, &sp, counts);
+    budget.spend(counts.shadow - before);
     let sec = secondary(scene, plan, &sp, ray.dir, depth, throughput, budget, counts);
     shading::add_sat(local, Vec3::from(sec.color))
 }

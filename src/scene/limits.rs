@@ -27,19 +27,26 @@ pub const MAX_TRIANGLES: usize = 1_000_000;
 
 /// The most `[[objects]]` entries a scene may have.
 ///
-/// Every object is tested by every ray that reaches its bounding box; a
-/// lecture scene has a handful. 100 000 keeps the object list (and the
-/// acceleration structure over it) to a few megabytes, and a file that
-/// large is certainly generated, not written by hand.
-pub const MAX_OBJECTS: usize = 100_000;
+/// Scenes with more than a few dozen objects are searched through a BVH
+/// (`geometry::accel`), so a ray asks about twenty boxes instead of every
+/// object; but a shadow ray through a dense cloud still visits many of
+/// them. Measured at 640x480 on two cores: 10 000 small spheres with 16
+/// shadowed point lights and glass that reflects and refracts every ray
+/// (`kr = kt = 1`, `max_depth = 64`) take about 6 s; 100 000 spheres with 64
+/// lights took 31 s. A lecture scene has a handful; a file with more than
+/// 10 000 objects is generated, not written.
+pub const MAX_OBJECTS: usize = 10_000;
 
 /// The most `[[lights]]` entries a scene may have, ambient lights included.
 ///
 /// Every pixel is lit by every light (with a shadow ray each when shadows
-/// are on), so the lighting pass costs lights x pixels. 64 lights already
-/// make it 64 times slower than one; the Phong sum of a lecture has one to
-/// three.
-pub const MAX_LIGHTS: usize = 64;
+/// are on), so the lighting pass costs lights x pixels, and the per-light
+/// cache that lets a material edit re-shade without lighting again costs
+/// 8 to 12 bytes per pixel and light (`render::LIGHT_CACHE_BYTES` caps it).
+/// The Phong sum of a lecture has one to three lights; 16 is room for any
+/// demonstration of many lights (1 000 lights took 2.4 GB and 4 s before
+/// this limit; 16 at 640x480 take 0.05 s and 40 MB).
+pub const MAX_LIGHTS: usize = 16;
 
 /// The longest formula (implicit `f`, parametric `x`, `y`, `z`), in
 /// characters.

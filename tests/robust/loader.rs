@@ -1056,7 +1056,7 @@ fn the_triangle_budget_is_checked_before_the_triangles_are_built() {
 #[test]
 fn objects_and_lights_have_a_limit() {
     use lightlab::scene::limits::{MAX_LIGHTS, MAX_OBJECTS};
-    assert_eq!((MAX_OBJECTS, MAX_LIGHTS), (100_000, 64));
+    assert_eq!((MAX_OBJECTS, MAX_LIGHTS), (10_000, 16));
     let plane =
         |_| "plane = { coefficients = [0.0, 1.0, 0.0, -1.0], material = \"red\" }".to_string();
     // good.toml has 2 objects: MAX_OBJECTS - 2 more are fine, one more not.
@@ -1070,7 +1070,7 @@ fn objects_and_lights_have_a_limit() {
     assert_eq!(e.line, lines[MAX_OBJECTS - 2], "{e}");
     assert!(
         e.message.contains(
-            "this is object 100001 of 100003, more than the limit of 100000 objects (MAX_OBJECTS, see docs/limits.md)"
+            "this is object 10001 of 10003, more than the limit of 10000 objects (MAX_OBJECTS, see docs/limits.md)"
         ),
         "{e}"
     );
@@ -1094,11 +1094,11 @@ fn objects_and_lights_have_a_limit() {
     let header = text
         .match_indices("[[lights]]")
         .nth(MAX_LIGHTS)
-        .expect("light 65")
+        .expect("light 17")
         .0;
     assert_eq!((e.line, e.col), line_col(&text, header), "{e}");
     assert!(
-        e.message.contains("this is light 65 of 67, more than the limit of 64 lights, ambient lights included (MAX_LIGHTS, see docs/limits.md)"),
+        e.message.contains("this is light 17 of 19, more than the limit of 16 lights, ambient lights included (MAX_LIGHTS, see docs/limits.md)"),
         "{e}"
     );
 }
