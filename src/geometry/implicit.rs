@@ -25,7 +25,7 @@
 //! rejected. The first root found is the closest.
 //! Touching the surface without crossing it (a tangent ray) is not a hit.
 
-use super::formula::{Dual, Formula, Interval, Number, Slope};
+use super::formula::{Dual, Formula, Interval, Number, Op, Slope};
 use super::{Ray, SurfaceHit, gamma};
 use glam::{DVec3, Vec3};
 
@@ -44,13 +44,13 @@ pub const LEAF_SAMPLES: u32 = 4;
 pub const MAX_PIECES: u32 = 4096;
 
 /// The work one ray may spend on root finding, in formula operations
-/// evaluated: each piece evaluates the formula a few times, so a long
-/// formula gets fewer pieces (see [`Implicit::max_pieces`]). A torus (about
-/// 25 operations) keeps 655 pieces, far more than any ray of the built-in
-/// scenes needs; `sin(1000x) sin(1000y) sin(1000z) - 0.999`, whose surface
-/// is a dust of tiny blobs that every ray must search, costs about 6 s at
-/// 640x480 instead of 25.
-pub const RAY_WORK: u32 = 16_384;
+/// evaluated (a function call or a general power counting 16): each piece
+/// evaluates the formula a few times, so a costlier formula gets fewer
+/// pieces (see [`Implicit::max_pieces`]). A torus (about 25 operations)
+/// keeps 327 pieces, far more than any ray of the built-in scenes needs;
+/// `sin(1000x) sin(1000y) sin(1000z) - 0.999` (61), whose surface is a
+/// dust of tiny blobs that every ray must search, keeps 134.
+pub const RAY_WORK: u32 = 8_192;
 
 /// An implicit surface inside a bounding box.
 #[derive(Clone, Debug, PartialEq)]
@@ -187,11 +187,22 @@ impl Implicit {
     }
 
     /// The most pieces one ray examines: [`RAY_WORK`] divided by the
-    /// formula's operations, between 256 and [`MAX_PIECES`].
+    /// formula's cost in operations, between 64 and [`MAX_PIECES`].
     #[must_use]
     pub fn max_pieces(&self) -> u32 {
-        let ops = u32::try_from(self.f.ops().len()).unwrap_or(u32::MAX).max(1);
-        (RAY_WORK / ops).clamp(256, MAX_PIECES)
+        // A function call (sin, sqrt, ...) or a general power costs about as
+        // much as sixteen additions, on numbers as on intervals.
+        let ops: u32 = self
+            .f
+            .ops()
+            .iter()
+            .map(|op| match op {
+                Op::Call(_) | Op::Pow => 16u32,
+                _ => 1,
+            })
+            .fold(0u32, u32::saturating_add)
+            .max(1);
+        (RAY_WORK / ops).clamp(64, MAX_PIECES)
     }
 
     /// The first crossing of `f = 0` with `0 < t < t_max`.
