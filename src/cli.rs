@@ -40,12 +40,96 @@ fn parse_size(s: &str) -> Result<Size, String> {
         .trim()
         .parse()
         .map_err(|_| format!("'{h}' is not a height in pixels"))?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+    use crate::scene::limits::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(format!(
-            "size {w}x{h} is out of range; each side must be 1 to 16384 pixels"
+            "size {w}x{h} is out of range; each side must be 1 to {MAX_IMAGE_SIDE} pixels \
+             (MAX_IMAGE_SIDE, see docs/limits.md)"
+        ));
+    }
+    if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
+        return Err(format!(
+            "size {w}x{h} is {} pixels; an image may have at most {MAX_IMAGE_PIXELS} \
+             (4096x4096; MAX_IMAGE_PIXELS, see docs/limits.md)",
+            u64::from(w) * u64::from(h)
         ));
     }
     Ok(Size(w, h))
+}
+
+/// `--threads`: 0 (one per core) to [`MAX_THREADS`].
+///
+/// [`MAX_THREADS`]: crate::scene::limits::MAX_THREADS
+fn parse_threads(s: &str) -> Result<usize, String> {
+    use crate::scene::limits::MAX_THREADS;
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of threads"))?;
+    if n > MAX_THREADS {
+        return Err(format!(
+            "{n} threads is more than the {MAX_THREADS} Light Lab starts \
+             (MAX_THREADS, see docs/limits.md); 0 means one per core"
+        ));
+    }
+    Ok(n)
+}
+
+/// `--count` of a quiz: 1 to [`MAX_QUIZ_QUESTIONS`].
+///
+/// [`MAX_QUIZ_QUESTIONS`]: crate::scene::limits::MAX_QUIZ_QUESTIONS
+fn parse_count(s: &str) -> Result<usize, String> {
+    use crate::scene::limits::MAX_QUIZ_QUESTIONS;
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of questions"))?;
+    if n == 0 || n > MAX_QUIZ_QUESTIONS {
+        return Err(format!(
+            "a quiz has 1 to {MAX_QUIZ_QUESTIONS} questions, not {n} \
+             (MAX_QUIZ_QUESTIONS, see docs/limits.md)"
+        ));
+    }
+    Ok(n)
+}
+
+/// `--runs` of a benchmark: 1 to [`MAX_BENCH_RUNS`].
+///
+/// [`MAX_BENCH_RUNS`]: crate::scene::limits::MAX_BENCH_RUNS
+fn parse_runs(s: &str) -> Result<usize, String> {
+    use crate::scene::limits::MAX_BENCH_RUNS;
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of runs"))?;
+    if n == 0 || n > MAX_BENCH_RUNS {
+        return Err(format!(
+            "a benchmark times 1 to {MAX_BENCH_RUNS} runs, not {n} \
+             (MAX_BENCH_RUNS, see docs/limits.md)"
+        ));
+    }
+    Ok(n)
+}
+
+/// `--reference-samples`: a square number in [`REFERENCE_SAMPLES`].
+///
+/// [`REFERENCE_SAMPLES`]: crate::scene::limits::REFERENCE_SAMPLES
+fn parse_reference_samples(s: &str) -> Result<u32, String> {
+    use crate::scene::limits::REFERENCE_SAMPLES;
+    let n: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of samples"))?;
+    let root = f64::from(n).sqrt().round() as u32;
+    if !REFERENCE_SAMPLES.contains(&n) || root * root != n {
+        let (lo, hi) = (REFERENCE_SAMPLES.start(), REFERENCE_SAMPLES.end());
+        return Err(format!(
+            "the reference takes a square number of samples per pixel (a grid) from {lo} \
+             to {hi}, above the 64 it is compared with: e.g. 100, 256 or 1024, not {n} \
+             (REFERENCE_SAMPLES, see docs/limits.md)"
+        ));
+    }
+    Ok(n)
 }
 
 fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
@@ -98,7 +182,7 @@ pub enum Command {
         #[arg(long)]
         stats: bool,
         /// Render threads (0: one per core).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
         /// Draw the normal field (short normals on a grid), and dP/du, dP/dv
         /// at the probed point of a parametric surface.
@@ -136,7 +220,7 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Number of questions.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 10, value_parser = parse_count)]
         count: usize,
         /// Question kinds, comma separated: light-struct, light-image,
         /// light-behaviour, numeric, spot-the-bug (default: all).
@@ -176,7 +260,7 @@ pub enum QuizExport {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Number of questions.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 10, value_parser = parse_count)]
         count: usize,
         /// Question kinds, comma separated (default: all).
         #[arg(long, value_delimiter = ',')]
@@ -199,10 +283,10 @@ pub enum BenchWhat {
         #[arg(long, value_parser = parse_size, default_value = "320x240")]
         size: Size,
         /// Timed runs per setting (after one warm-up).
-        #[arg(long, default_value_t = 5)]
+        #[arg(long, default_value_t = 5, value_parser = parse_runs)]
         runs: usize,
-        /// Samples per pixel of the reference.
-        #[arg(long, default_value_t = 256)]
+        /// Samples per pixel of the reference (a square number, 81 to 1024).
+        #[arg(long, default_value_t = 256, value_parser = parse_reference_samples)]
         reference_samples: u32,
         /// Knobs, comma separated: samples, arithmetic, depth, power, srgb, path,
         /// tessellation, shading, normals (default: all that apply to the scene).
@@ -226,10 +310,10 @@ pub enum BenchWhat {
         #[arg(long, value_parser = parse_size, default_value = "1920x1080")]
         size: Size,
         /// Timed runs of each (after one warm-up).
-        #[arg(long, default_value_t = 15)]
+        #[arg(long, default_value_t = 15, value_parser = parse_runs)]
         runs: usize,
         /// Render threads (0: one per core).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
         /// Which implementation of the passes: the SIMD fast path or the
         /// scalar reference.

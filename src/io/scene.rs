@@ -688,7 +688,19 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                 .ok()
                 .filter(|v| Quality::SAMPLES.contains(v))
             {
-                Some(v) => render.quality.samples = v,
+                Some(v) => {
+                    render.quality.samples = v;
+                    if v >= 64 {
+                        ck.warn(
+                            n.span(),
+                            format!(
+                                "samples = {v}: every pixel casts {v} rays, so each frame \
+                                 takes {v} times as long (seconds per frame in the app)"
+                            ),
+                            "keep 1 while exploring; use 16 or more for a final picture",
+                        );
+                    }
+                }
                 None => ck.error(
                     n.span(),
                     Problem::new(
@@ -767,6 +779,23 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                 r.ks.span(),
                 format!("kd + ks = {} is more than 1: this material reflects more light than it receives", kd + ks),
                 "physically plausible materials keep kd + ks <= 1; fine for a demonstration",
+            );
+        }
+        if kr + kt > 1.0
+            && let Some(v) = r.kt.as_ref().or(r.kr.as_ref())
+        {
+            ck.warn(
+                v.span(),
+                format!(
+                    "kr + kt = {} is more than 1: each mirror or glass hit sends on more light \
+                     than reached it, so reflections grow brighter with every bounce",
+                    kr + kt
+                ),
+                &format!(
+                    "keep kr + kt <= 1 (glass: kr = 0.1, kt = 0.9); past it the tree of rays \
+                     behind a pixel is cut at {} rays",
+                    crate::scene::limits::PIXEL_RAY_BUDGET
+                ),
             );
         }
         if n > 1e4 {

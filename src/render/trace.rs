@@ -53,10 +53,7 @@ use glam::Vec3;
 /// Rays whose throughput falls below this are not cast.
 pub const MIN_THROUGHPUT: f32 = 1.0 / 256.0;
 
-/// The most rays cast behind one primary ray: reflection and refraction
-/// rays, and the shadow rays from the points they hit (see the module
-/// documentation).
-pub const PIXEL_RAY_BUDGET: u32 = 32;
+pub use crate::scene::limits::PIXEL_RAY_BUDGET;
 
 /// What is left of one primary ray's [`PIXEL_RAY_BUDGET`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -62,3 +62,45 @@ pub const MAX_FORMULA_CHARS: usize = 4096;
 /// The same reason as [`MAX_FORMULA_CHARS`], counted in work instead of
 /// text: `x^2 + y^2 + z^2 - 1` is 10 operations, a torus about 20.
 pub const MAX_FORMULA_OPS: usize = 512;
+
+/// The most rays cast behind one primary ray: reflection and refraction
+/// rays, and the shadow rays from the points they hit
+/// (`render::trace` explains how the tree is cut).
+///
+/// Each mirror and glass hit casts up to two rays, so without a budget
+/// `kr = kt = 1` at `max_depth = 20` meant a million rays per pixel (six
+/// nested glass spheres at depth 64 never finished). The built-in scenes'
+/// largest trees stay under it, so their pictures are not changed by it;
+/// at the budget, a 640x480 frame of 10 000 glass spheres with 16 shadowed
+/// lights takes about 6 s on two cores.
+pub const PIXEL_RAY_BUDGET: u32 = 32;
+
+/// The widest or tallest image, in pixels (`--size`, the app's export).
+///
+/// A frame keeps about 50 bytes per pixel (the hit buffer, the image, the
+/// caches); 8192 is an 8K display's width.
+pub const MAX_IMAGE_SIDE: u32 = 8192;
+
+/// The most pixels of one image: 16.7 million (4096 x 4096, or 3840 x 2160
+/// twice over), under a gigabyte of frame buffers. `--size 16384x16384`
+/// needed 4.6 GB before this limit, and `bench speed` at that size aborted.
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 24;
+
+/// The most render threads (`--threads`). More threads than cores only add
+/// switching; 5 000 threads took 14 s to start, 20 000 more than a minute.
+pub const MAX_THREADS: usize = 256;
+
+/// The most questions of one quiz (`quiz --count`, `quiz export --count`).
+/// Picture questions render their pictures; a 1 000-question export takes
+/// a few seconds, a million took minutes and gigabytes.
+pub const MAX_QUIZ_QUESTIONS: usize = 1000;
+
+/// The most timed runs of a benchmark (`bench speed --runs`, `bench
+/// accuracy --runs`): a median of 1 000 is as good as it gets.
+pub const MAX_BENCH_RUNS: usize = 1000;
+
+/// The samples per pixel a `bench accuracy` reference may take: a square
+/// number (the samples are a grid) above the largest count it is compared
+/// with (64), so that the reference is better than what it judges, and at
+/// most 32 x 32 (at 320x240 that is 79 million rays already).
+pub const REFERENCE_SAMPLES: std::ops::RangeInclusive<u32> = 81..=1024;
