@@ -403,8 +403,9 @@ pub enum NormalDerivation {
     Plane {
         /// `(A, B, C)`
         abc: [f32; 3],
-        /// `|(A, B, C)|`
-        length: f32,
+        /// `|(A, B, C)|`, in `f64` (a coefficient past about 1e19 would
+        /// overflow its square in `f32`)
+        length: f64,
         /// The unit normal.
         normal: [f32; 3],
     },
@@ -421,10 +422,11 @@ pub enum NormalDerivation {
         edge1: [f32; 3],
         /// `V2 - V0`
         edge2: [f32; 3],
-        /// `(V1 - V0) x (V2 - V0)` (length: twice the area).
-        cross: [f32; 3],
+        /// `(V1 - V0) x (V2 - V0)` (length: twice the area), in `f64`
+        /// (the products of edges longer than about 1e19 overflow `f32`).
+        cross: [f64; 3],
         /// `|cross|`
-        cross_length: f32,
+        cross_length: f64,
         /// The unit face normal.
         face_normal: [f32; 3],
         /// Barycentric weights `(w0, w1, w2)` of S.
@@ -511,7 +513,7 @@ pub fn normal_derivation(scene: &Scene, sp: &SurfacePoint) -> Option<NormalDeriv
             let abc = Vec3::new(k[0], k[1], k[2]);
             NormalDerivation::Plane {
                 abc: abc.to_array(),
-                length: abc.length(),
+                length: abc.as_dvec3().length(),
                 normal: sp.geometric_normal.to_array(),
             }
         }
@@ -583,7 +585,7 @@ fn triangle_derivation(
     let i = patch.triangle as usize;
     let [v0, v1, v2] = m.corners(i)?;
     let (e1, e2) = (v1 - v0, v2 - v0);
-    let cross = *m.face_cross.get(i)?;
+    let cross = e1.as_dvec3().cross(e2.as_dvec3());
     let face = *m.face_normals.get(i)?;
     let [b1, b2] = patch.b;
     let w = [1.0 - b1 - b2, b1, b2];
@@ -599,7 +601,7 @@ fn triangle_derivation(
         vertices: [v0.to_array(), v1.to_array(), v2.to_array()],
         edge1: e1.to_array(),
         edge2: e2.to_array(),
-        cross: cross.to_array(),
+        cross: f3(cross),
         cross_length: cross.length(),
         face_normal: face.to_array(),
         barycentric: w,
@@ -636,7 +638,7 @@ pub struct GouraudCorner {
 }
 
 fn d3(a: [f64; 3]) -> String {
-    format!("({:.4}, {:.4}, {:.4})", a[0], a[1], a[2])
+    format!("({}, {}, {})", num(a[0]), num(a[1]), num(a[2]))
 }
 
 impl NormalDerivation {
@@ -660,8 +662,9 @@ impl NormalDerivation {
                 normal,
             } => vec![
                 format!(
-                    "   plane: (A, B, C) = {}, |(A, B, C)| = {length:.4}",
-                    v3(*abc)
+                    "   plane: (A, B, C) = {}, |(A, B, C)| = {}",
+                    v3(*abc),
+                    num(*length)
                 ),
                 format!("   N = (A, B, C)/|(A, B, C)| = {}", v3(*normal)),
             ],
@@ -693,8 +696,9 @@ impl NormalDerivation {
                     ),
                     format!("   V1 - V0 = {}, V2 - V0 = {}", v3(*edge1), v3(*edge2)),
                     format!(
-                        "   (V1 - V0) x (V2 - V0) = {} (length {cross_length:.4} = 2 x area)",
-                        v3(*cross)
+                        "   (V1 - V0) x (V2 - V0) = {} (length {} = 2 x area)",
+                        d3(*cross),
+                        num(*cross_length)
                     ),
                     format!("   face normal = cross/|cross| = {}", v3(*face_normal)),
                 ];
@@ -735,7 +739,8 @@ impl NormalDerivation {
                     gradient[0], gradient[1], gradient[2]
                 ),
                 format!(
-                    "   |grad f| = {gradient_length:.4}, N = grad f/|grad f| = {}",
+                    "   |grad f| = {}, N = grad f/|grad f| = {}",
+                    num(*gradient_length),
                     d3(*normal)
                 ),
                 format!(
@@ -773,8 +778,9 @@ impl NormalDerivation {
                         d3(*dv)
                     ),
                     format!(
-                        "   dP/du x dP/dv = {} (length {cross_length:.4})",
-                        d3(*cross)
+                        "   dP/du x dP/dv = {} (length {})",
+                        d3(*cross),
+                        num(*cross_length)
                     ),
                 ];
                 if *degenerate {
@@ -793,8 +799,28 @@ impl NormalDerivation {
     }
 }
 
+/// A number as the probe prints it: four decimals, or four significant
+/// digits in scientific notation from a million up (so that a coefficient
+/// of 3e23 is not printed as 24 digits), and words for a value that is not
+/// finite (which nothing the probe prints should be; this is the last
+/// guard).
+fn num(x: f64) -> String {
+    if !x.is_finite() {
+        "(too large for single precision)".to_string()
+    } else if x.abs() >= 1e6 {
+        format!("{x:.4e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
 fn v3(a: [f32; 3]) -> String {
-    format!("({:.4}, {:.4}, {:.4})", a[0], a[1], a[2])
+    format!(
+        "({}, {}, {})",
+        num(f64::from(a[0])),
+        num(f64::from(a[1])),
+        num(f64::from(a[2]))
+    )
 }
 
 impl Probe {
@@ -903,6 +929,22 @@ impl Probe {
             );
         }
         let nn = glam::Vec3::from(normal);
+        let length = nn.length();
+        if (length - 1.0).abs() > 1e-3 {
+            let _ = writeln!(
+                s,
+                "   N is not normalized ([normals] normalize = false, a mistake): |N| = {}",
+                num(f64::from(length))
+            );
+            if length >= crate::render::surface::MAX_RAW_NORMAL * (1.0 - 1e-6) {
+                let _ = writeln!(
+                    s,
+                    "   (the raw normal is longer still; it is kept only up to {}: longer, \
+                     R = 2(N.L)N - L would overflow single precision)",
+                    num(f64::from(crate::render::surface::MAX_RAW_NORMAL))
+                );
+            }
+        }
         for l in &self.lights {
             let lv = glam::Vec3::from(l.l);
             let r_vec = 2.0 * nn.dot(lv) * nn - lv;

@@ -556,7 +556,8 @@ fn the_probe_derives_the_normal_for_every_kind() {
                     ..
                 } => {
                     let c = Vec3::from(*edge1).cross(Vec3::from(*edge2));
-                    assert!((c - Vec3::from(*cross)).length() < 1e-5);
+                    let cross = &glam::DVec3::from(*cross).as_vec3();
+                    assert!((c - *cross).length() < 1e-5);
                     assert!((c.normalize() - Vec3::from(*face_normal)).length() < 1e-5);
                     if hit.object == 5 {
                         // The inline triangle, by hand: e1 = (1.6, 0, 0),

@@ -36,6 +36,15 @@ pub struct SurfacePoint {
     pub patch: Option<geometry::Patch>,
 }
 
+/// The longest normal the "forgot to normalize" mistake
+/// (`[normals] normalize = false`) lights with. A raw normal is as long as
+/// its formula makes it (|grad f| of `1e30 (x^2 + y^2 + z^2 - 1)` is 2e30),
+/// and `R = 2(N.L)N - L` grows with its square: past about 1e19 it
+/// overflows `f32` and R.V becomes NaN. Any length past a thousand already
+/// saturates every lit pixel, so a longer one is shortened to this, and
+/// the probe says so.
+pub const MAX_RAW_NORMAL: f32 = 1e6;
+
 /// V = (Q - S)/|Q - S|. If S rounds onto the eye, the reversed ray
 /// direction is the only meaningful fallback.
 #[inline]
@@ -67,9 +76,11 @@ pub fn surface_at(scene: &Scene, eye: Vec3, ray: &Ray) -> Option<SurfacePoint> {
     let (normal, offset) = if ns.normalize || !(sn.length > 0.0) {
         (normal, offset)
     } else {
-        // The "forgot to normalize" mistake: N keeps its raw length. Rays
-        // leaving S are still pushed off by the same distance.
-        (normal * sn.length, offset / sn.length)
+        // The "forgot to normalize" mistake: N keeps its raw length (up
+        // to MAX_RAW_NORMAL). Rays leaving S are still pushed off by the
+        // same distance.
+        let length = sn.length.min(MAX_RAW_NORMAL);
+        (normal * length, offset / length)
     };
     Some(SurfacePoint {
         object: hit.object,
