@@ -138,7 +138,8 @@ fn light_scene(light: Vec3, blocker: Vec3) -> Scene {
             },
             material: 0,
         },
-    ];
+    ]
+    .into();
     scene
 }
 
@@ -367,7 +368,7 @@ proptest! {
         let origin = target - incoming * radius * 3.0;
         let ray = Ray { origin, dir: incoming };
         let scene = Scene {
-            objects: vec![Object { name: None, shape: shape.clone(), material: 0 }],
+            objects: vec![Object { name: None, shape: shape.clone(), material: 0 }].into(),
             ..lightlab::io::parse_scene(lightlab::io::presets::SCENES[0].2, "default").map(|l| l.scene).unwrap_or_else(|e| panic!("{e}"))
         };
         let Some(sp) = surface::surface_at(&scene, origin, &ray) else {

@@ -33,6 +33,9 @@
 //! * [`files`]: every file a student can be sent is read safely (issue 28):
 //!   devices, pipes, directories, oversized files, damaged and hostile PNGs,
 //!   OBJ oddities, symbolic link cycles, outputs that cannot be written.
+//! * [`limits`]: small inputs that ask for large work (issue 28): the ray
+//!   budget, the light cache, the BVH over many objects, the implicit root
+//!   finder's bound, the command line's counts.
 //! * [`loader`]: the loader's values (issue 28): lists of exactly their
 //!   length, numbers too small for `f32`, formulas with escapes, constant
 //!   or too long, lesson conditions of the wrong kind, and the work limits
@@ -46,6 +49,7 @@ mod bad_input;
 #[cfg(unix)]
 mod files;
 mod lights;
+mod limits;
 mod loader;
 mod output;
 mod plane;

@@ -244,7 +244,8 @@ fn one_object(shape: Shape) -> Scene {
         name: None,
         shape,
         material: 0,
-    }];
+    }]
+    .into();
     scene
 }
 

@@ -96,7 +96,8 @@ pub fn plane_scene(eye: Vec3, material: Material, lights: Vec<Light>) -> Scene {
                 coefficients: [0.0, 0.0, 1.0, 0.0],
             },
             material: 0,
-        }],
+        }]
+        .into(),
     }
 }
 

@@ -558,6 +558,12 @@ impl From<Vec<Object>> for ObjectList {
     }
 }
 
+impl FromIterator<Object> for ObjectList {
+    fn from_iter<I: IntoIterator<Item = Object>>(iter: I) -> Self {
+        Self::new(iter.into_iter().collect())
+    }
+}
+
 impl std::ops::Deref for ObjectList {
     type Target = Vec<Object>;
     fn deref(&self) -> &Vec<Object> {

@@ -13,7 +13,7 @@
 //!   `LIGHTLAB_FUZZ_ITER=100000 cargo test --release --test main robust --
 //!   --ignored`).
 
-use super::strategies::{assert_frame_clean, config};
+use super::strategies::{assert_frame_clean, config, probe_problems};
 use crate::util::{presets, root};
 use lightlab::io::lesson::{BuiltIn, parse_lesson};
 use lightlab::io::{LoadError, Severity, parse_scene};
@@ -168,6 +168,13 @@ fn judge(
                 assert_frame_clean(frame, &what());
             }));
             r.map_err(|_| format!("{}: the scene loads but its frame is not clean", what()))?;
+            // What a student reads at the centre and near the corners.
+            for (x, y) in [(width / 2, height / 2), (1, 1), (width - 2, height - 2)] {
+                let p = lightlab::probe::probe(&loaded.scene, width, height, x, y);
+                if let Some(bad) = probe_problems(&p) {
+                    return Err(format!("{}: the probe at ({x}, {y}): {bad}", what()));
+                }
+            }
             Ok(true)
         }
         Err(LoadError { diagnostics }) => {
@@ -545,6 +552,11 @@ fn load_everything(text: &str) -> Result<(), TestCaseError> {
             prop_assert!(frame.linear.iter().all(|v| v.is_finite()));
             Ok(())
         })?;
+        for (x, y) in [(6, 4), (0, 0), (11, 8)] {
+            let p = lightlab::probe::probe(&loaded.scene, 12, 9, x, y);
+            let bad = probe_problems(&p);
+            prop_assert!(bad.is_none(), "probe at ({}, {}): {:?}", x, y, bad);
+        }
     }
     let _ = parse_lesson(text, "fuzz.toml", "fuzz", &BuiltIn);
     Ok(())
@@ -579,4 +591,66 @@ proptest! {
         }
         load_everything(&text)?;
     }
+
+    /// Arbitrary text and random edits of a small OBJ never panic the OBJ
+    /// reader; what it accepts has in-range, finite triangles.
+    #[test]
+    fn obj_text_never_panics_the_obj_reader(
+        noise in "(v|f|l|p|vn|vt|#|-?[0-9]{1,3}(\\.[0-9])?|/|/ | |\n){0,60}",
+        edits in prop::collection::vec(edit(), 0..4),
+    ) {
+        let mut text = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n{noise}");
+        for e in &edits {
+            text = apply(&text, e);
+        }
+        if let Ok((vertices, triangles)) = lightlab::io::obj::parse_obj(&text) {
+            prop_assert!(vertices.iter().all(|v| v.is_finite()));
+            prop_assert!(!triangles.is_empty());
+            prop_assert!(triangles.iter().flatten().all(|&i| (i as usize) < vertices.len()));
+        }
+    }
+
+    /// Random bytes, and random byte edits of a PNG that carries a scene,
+    /// never panic the PNG reader; it finds the scene, or says why not.
+    #[test]
+    fn png_bytes_never_panic_the_scene_chunk_reader(
+        flips in prop::collection::vec((any::<usize>(), any::<u8>()), 0..8),
+        cut in any::<usize>(),
+        noise in prop::collection::vec(any::<u8>(), 0..64),
+    ) {
+        let png = carrier_png();
+        let mut bytes = png.to_vec();
+        for (at, b) in &flips {
+            let i = at % bytes.len();
+            bytes[i] ^= b;
+        }
+        bytes.truncate(bytes.len() - cut % 32);
+        bytes.extend_from_slice(&noise);
+        match lightlab::io::png_scene::scene_in(&bytes) {
+            Ok(Some(text)) => {
+                // An intact scene chunk: the loader judges the text.
+                let _ = parse_scene(&text, "fuzz.png");
+            }
+            Ok(None) => {}
+            Err(e) => prop_assert!(!e.is_empty()),
+        }
+        let _ = lightlab::io::png_scene::scene_in(&noise);
+    }
+}
+
+/// A small PNG with the default scene in its scene chunk, written once.
+fn carrier_png() -> &'static [u8] {
+    static PNG: OnceLock<Vec<u8>> = OnceLock::new();
+    PNG.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("lightlab-fuzz-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("carrier.png");
+        let text = std::fs::read_to_string(root().join("assets/scenes/default.toml"))
+            .expect("read the default scene");
+        lightlab::io::png_scene::write(&path, 4, 3, &[200u8; 4 * 4 * 3], &text)
+            .expect("write the PNG");
+        let bytes = std::fs::read(&path).expect("read the PNG back");
+        let _ = std::fs::remove_dir_all(&dir);
+        bytes
+    })
 }

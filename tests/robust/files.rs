@@ -31,17 +31,17 @@ use std::time::{Duration, Instant};
 const DEADLINE: Duration = Duration::from_secs(30);
 
 /// What one run of the binary did.
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-    took: Duration,
+pub(super) struct Run {
+    pub(super) code: Option<i32>,
+    pub(super) stdout: String,
+    pub(super) stderr: String,
+    pub(super) took: Duration,
 }
 
 /// Runs `lightlab ARGS` from the crate root under [`DEADLINE`] and a 2 GiB
 /// address-space ceiling (`ulimit -v`): a read that never ends is killed
 /// and fails the test rather than hanging it or eating the machine's memory.
-fn lightlab(args: &[&str]) -> Run {
+pub(super) fn lightlab(args: &[&str]) -> Run {
     let start = Instant::now();
     let mut child = Command::new("sh")
         .arg("-c")
@@ -96,7 +96,7 @@ fn lightlab(args: &[&str]) -> Run {
 
 /// A failure with exit code `code`, no panic, and `expect` on stderr.
 #[track_caller]
-fn assert_fails(r: &Run, code: i32, expect: &str) {
+pub(super) fn assert_fails(r: &Run, code: i32, expect: &str) {
     assert!(
         !r.stderr.contains("panicked"),
         "the binary panicked:\n{}",

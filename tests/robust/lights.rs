@@ -60,7 +60,8 @@ fn sphere_scene(material: Material, lights: Vec<Light>) -> Scene {
                 radius: 1.0,
             },
             material: 0,
-        }],
+        }]
+        .into(),
     }
 }
 

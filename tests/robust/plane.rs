@@ -222,7 +222,8 @@ fn on_plane_scene(k: [f32; 4], eye: Vec3, target: Vec3, light: Vec3) -> Scene {
                 },
                 material: 1,
             },
-        ],
+        ]
+        .into(),
     }
 }
 

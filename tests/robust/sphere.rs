@@ -289,7 +289,8 @@ fn camera_inside_the_sphere_sees_a_face_forwarded_normal() {
                 radius: 10.0,
             },
             material: 0,
-        }],
+        }]
+        .into(),
     };
     for shadows in [false, true] {
         scene.effects.shadows = shadows;

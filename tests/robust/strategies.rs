@@ -217,3 +217,40 @@ pub fn assert_probe_finite(p: &Probe, what: &str) {
         "{what}: a probe value is not finite:\n{p:#?}"
     );
 }
+
+/// Every number of `probe` (walked through its serialized form, where a
+/// non-finite `f32` stays a float rather than becoming JSON's `null`) is
+/// finite, and its text shows no `NaN` or `inf`: a student never reads
+/// one. Returns what is wrong.
+pub fn probe_problems(probe: &Probe) -> Option<String> {
+    fn walk(v: &toml::Value, path: &str, bad: &mut Vec<String>) {
+        match v {
+            toml::Value::Float(f) if !f.is_finite() => bad.push(format!("{path} = {f}")),
+            toml::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(x, &format!("{path}[{i}]"), bad);
+                }
+            }
+            toml::Value::Table(t) => {
+                for (k, x) in t {
+                    walk(x, &format!("{path}.{k}"), bad);
+                }
+            }
+            _ => {}
+        }
+    }
+    let value = match toml::Value::try_from(probe) {
+        Ok(v) => v,
+        Err(e) => return Some(format!("the probe does not serialize: {e}")),
+    };
+    let mut bad = Vec::new();
+    walk(&value, "probe", &mut bad);
+    let text = probe.explain();
+    for word in text.split(|c: char| !c.is_ascii_alphanumeric()) {
+        if word.eq_ignore_ascii_case("nan") || word.eq_ignore_ascii_case("inf") {
+            bad.push(format!("the text shows {word}:\n{text}"));
+            break;
+        }
+    }
+    (!bad.is_empty()).then(|| bad.join("\n"))
+}
