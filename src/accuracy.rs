@@ -122,9 +122,19 @@ fn has_tessellation(scene: &Scene) -> bool {
 }
 
 /// `scene` with every generated sphere and parametric surface tessellated
-/// `k` times finer along each parameter (at least 3 x 2 quads).
+/// `k` times finer along each parameter (at least 3 x 2 quads; finer only
+/// as far as the scene stays within [`MAX_TRIANGLES`], which bounds what
+/// one setting of the benchmark may build).
+///
+/// [`MAX_TRIANGLES`]: crate::scene::limits::MAX_TRIANGLES
 #[must_use]
 pub fn retessellated(scene: &Scene, k: f32) -> Scene {
+    let most = crate::scene::limits::MAX_TRIANGLES as f32 / scene.triangle_count().max(1) as f32;
+    let k = if k > 1.0 {
+        k.min(most.sqrt().max(1.0))
+    } else {
+        k
+    };
     let mut s = scene.clone();
     let scale = |n: u32, min: u32| ((n as f32 * k).round() as u32).clamp(min, 1024);
     for o in &mut s.objects {

@@ -660,6 +660,17 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 .name
                 .clone()
                 .unwrap_or_else(|| format!("object {i}"));
+            // The scene's other triangles: a new tessellation may bring the
+            // total up to MAX_TRIANGLES, not past it (it is counted before
+            // it is built, as the loader does).
+            let others = app.scene.triangle_count()
+                - match &app.scene.objects[i].shape {
+                    Shape::Mesh(m) => m.triangles.len(),
+                    Shape::Parametric(p) => p.mesh.triangles.len(),
+                    _ => 0,
+                };
+            let fits = |n: usize| others + n <= crate::scene::limits::MAX_TRIANGLES;
+            let mut refused = None;
             let rebuilt = match &app.scene.objects[i].shape {
                 Shape::Mesh(m) => match m.source {
                     crate::geometry::MeshSource::TessellatedSphere {
@@ -681,7 +692,11 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                                 .clamping(egui::SliderClamping::Edits)
                                 .text(format!("{name} stacks")),
                         );
-                        ((slices, stacks) != (s0, t0)).then(|| {
+                        let n = 2 * slices as usize * (stacks as usize).saturating_sub(1);
+                        if (slices, stacks) != (s0, t0) && !fits(n) {
+                            refused = Some(n);
+                        }
+                        ((slices, stacks) != (s0, t0) && fits(n)).then(|| {
                             Shape::Mesh(std::sync::Arc::new(
                                 crate::geometry::Mesh::tessellated_sphere(
                                     center, radius, slices, stacks,
@@ -706,7 +721,11 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                             .clamping(egui::SliderClamping::Edits)
                             .text(format!("{name} v quads")),
                     );
-                    ([nu, nv] != old).then(|| {
+                    let n = 2 * nu as usize * nv as usize;
+                    if [nu, nv] != old && !fits(n) {
+                        refused = Some(n);
+                    }
+                    ([nu, nv] != old && fits(n)).then(|| {
                         Shape::Parametric(std::sync::Arc::new(p.with_resolution([nu, nv])))
                     })
                 }
@@ -714,6 +733,13 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
             };
             if let Some(s) = rebuilt {
                 app.scene.objects[i].shape = s;
+            }
+            if let Some(n) = refused {
+                app.notice = format!(
+                    "{name}: {n} triangles would bring the scene past {} \
+                     (the limit of docs/limits.md); kept the tessellation it has",
+                    crate::scene::limits::MAX_TRIANGLES
+                );
             }
         }
     });

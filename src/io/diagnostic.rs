@@ -64,26 +64,46 @@ pub struct Source<'a> {
     pub file: &'a str,
     /// Its text.
     pub text: &'a str,
+    /// Where each line starts, and whether the text is ASCII (then a
+    /// column is a byte count), made when the first position is asked for.
+    /// A file with many problems (a generated mesh with thousands of
+    /// degenerate triangles) would otherwise rescan the text from its start
+    /// for each one.
+    index: std::sync::OnceLock<(Vec<usize>, bool)>,
 }
 
 impl<'a> Source<'a> {
     /// A source named `file` with contents `text`.
     #[must_use]
     pub fn new(file: &'a str, text: &'a str) -> Self {
-        Self { file, text }
+        Self {
+            file,
+            text,
+            index: std::sync::OnceLock::new(),
+        }
     }
 
-    /// 1-based (line, column) of byte `offset` (clamped into the text).
+    /// 1-based (line, column) of byte `offset` (clamped into the text);
+    /// the column counts characters.
     #[must_use]
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
         let mut offset = offset.min(self.text.len());
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let col = before[line_start..].chars().count() + 1;
+        let (starts, ascii) = self.index.get_or_init(|| {
+            let mut starts = vec![0];
+            starts.extend(self.text.match_indices('\n').map(|(i, _)| i + 1));
+            (starts, self.text.is_ascii())
+        });
+        // The last line start at or before `offset`.
+        let line = starts.partition_point(|&s| s <= offset).max(1);
+        let line_start = starts.get(line - 1).copied().unwrap_or(0);
+        let col = if *ascii {
+            offset - line_start
+        } else {
+            self.text[line_start..offset].chars().count()
+        } + 1;
         (line, col)
     }
 

@@ -300,18 +300,57 @@ struct Checker<'a> {
     triangles: usize,
     /// Whether an object has passed [`MAX_TRIANGLES`] (reported once).
     over_budget: bool,
+    /// Errors and warnings past [`MAX_DIAGNOSTICS`], counted, not kept.
+    dropped: (usize, usize),
 }
+
+/// The most problems one file reports one by one: a generated file with a
+/// mistake repeated a hundred thousand times gets the first ones and a
+/// count of the rest, not a hundred thousand lines.
+const MAX_DIAGNOSTICS: usize = 100;
 
 impl Checker<'_> {
     fn error(&mut self, span: Range<usize>, p: Problem) {
+        if self.out.len() >= MAX_DIAGNOSTICS {
+            self.dropped.0 += 1;
+            return;
+        }
         self.out
             .push(self.src.at(Severity::Error, span, p.message, p.hint));
     }
     fn warn(&mut self, span: Range<usize>, message: String, hint: &str) {
+        if self.out.len() >= MAX_DIAGNOSTICS {
+            self.dropped.1 += 1;
+            return;
+        }
         self.out.push(
             self.src
                 .at(Severity::Warning, span, message, hint.to_string()),
         );
+    }
+
+    /// The summary of what [`MAX_DIAGNOSTICS`] left out, as one last
+    /// diagnostic (an error when an error was left out, so that the file
+    /// is still refused).
+    fn summarize_dropped(&mut self) {
+        let (errors, warnings) = self.dropped;
+        if errors + warnings == 0 {
+            return;
+        }
+        let severity = if errors > 0 {
+            Severity::Error
+        } else {
+            Severity::Warning
+        };
+        self.out.push(self.src.at(
+            severity,
+            self.src.text.len()..self.src.text.len(),
+            format!(
+                "and {errors} more errors and {warnings} more warnings, not listed \
+                 (the first {MAX_DIAGNOSTICS} problems are)"
+            ),
+            "fix the problems listed first; the rest are often the same mistake".to_string(),
+        ));
     }
     fn check(&mut self, span: Range<usize>, r: Result<(), Problem>) -> bool {
         match r {
@@ -503,8 +542,10 @@ pub fn parse_scene_with(
         files,
         triangles: 0,
         over_budget: false,
+        dropped: (0, 0),
     };
     let scene = convert(&raw, &mut ck);
+    ck.summarize_dropped();
     let errors: Vec<Diagnostic> = ck
         .out
         .iter()
@@ -1271,7 +1312,21 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
         return None;
     }
     let mesh = Mesh::new(source, vertices, &triangles, smooth);
-    for &d in &mesh.degenerate {
+    // The first few degenerate triangles each get a warning at their
+    // place; the rest one summary (a generated mesh may have thousands).
+    const LISTED: usize = 10;
+    if mesh.degenerate.len() > LISTED {
+        ck.warn(
+            m.span(),
+            format!(
+                "{} of the mesh's {} triangles are degenerate and skipped (the first {LISTED} are listed)",
+                mesh.degenerate.len(),
+                triangles.len()
+            ),
+            "a triangle needs three distinct vertices that are not on one line",
+        );
+    }
+    for &d in mesh.degenerate.iter().take(LISTED) {
         let span = spans
             .as_ref()
             .and_then(|s| s.get(d as usize).cloned())

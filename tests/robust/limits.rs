@@ -332,3 +332,50 @@ fn a_png_handout_carrying_an_endless_tree_opens_and_probes_within_the_budget() {
     assert!(r.stderr.contains("reached the ray budget"), "{}", r.stderr);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn overflowing_normals_and_lengths_reach_the_student_as_numbers() {
+    let head = "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\n\
+                fov_y = 40.0\n\n[normals]\nnormalize = NORMALIZE\n\n[materials.m]\n\
+                color = [1.0, 1.0, 1.0]\nka = 0.1\nkd = 0.5\nks = 0.5\nn = 30.0\n\n\
+                [[lights]]\npoint = { color = [1.0, 1.0, 1.0], intensity = 0.8, position = [3.0, 4.0, 2.0] }\n\n\
+                [[objects]]\n";
+    let cases = [
+        // A steep gradient: |grad f| = 2e30 with the normalize mistake
+        // made R = (inf, -inf, inf) and R.V = NaN.
+        (
+            "implicit = { f = \"1e30*(x^2 + y^2 + z^2 - 1)\", bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]], material = \"m\" }",
+            "kept only up to 1.0000e6",
+        ),
+        // A valid plane whose |(A, B, C)| overflows f32.
+        (
+            "plane = { coefficients = [0.0, 3e23, 1e23, 0.0], material = \"m\" }",
+            "|(A, B, C)| = 3.1623e23",
+        ),
+        // A parametric surface whose cross products overflow f32.
+        (
+            "parametric = { x = \"1e30*u\", y = \"1e30*v\", z = \"0\", u = [-1.0, 1.0], v = [-1.0, 1.0], material = \"m\" }",
+            "(length 1.0000e60)",
+        ),
+    ];
+    for (object, expect) in cases {
+        for normalize in ["false", "true"] {
+            let text = head.replace("NORMALIZE", normalize) + object + "\n";
+            let scene = load(&text, "overflow.toml");
+            let frame = lightlab::render::render(&scene, 64, 48);
+            assert_eq!(frame.stats.non_finite, 0, "{object}");
+            let p = lightlab::probe::probe(&scene, 64, 48, 32, 24);
+            assert!(p.hit, "{object}");
+            assert_eq!(
+                probe_problems(&p),
+                None,
+                "{object}, normalize = {normalize}"
+            );
+            let explained = p.explain();
+            if normalize == "false" || !expect.starts_with("kept") {
+                assert!(explained.contains(expect), "{expect:?} in\n{explained}");
+            }
+            assert_eq!(p.display, frame.pixel(32, 24), "{object}");
+        }
+    }
+}

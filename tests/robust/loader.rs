@@ -1108,12 +1108,12 @@ fn scenes_built_in_code_keep_the_limits_too() {
     let mut scene = crate::util::preset("default");
     assert!(scene.problems().is_empty());
     let light = scene.lights[0].clone();
-    scene.lights = vec![light; 65];
+    scene.lights = vec![light; 17];
     let problems = scene.problems();
     assert!(
         problems
             .iter()
-            .any(|p| p.contains("the scene has 65 lights, more than the limit of 64")),
+            .any(|p| p.contains("the scene has 17 lights, more than the limit of 16")),
         "{problems:?}"
     );
 }
