@@ -239,7 +239,7 @@ fn bench_accuracy_cli_prints_the_table_and_json() {
             "--runs",
             "1",
             "--reference-samples",
-            "16",
+            "81",
             "--knobs",
             "samples",
             "--plot",

@@ -563,7 +563,7 @@ fn the_probe_derives_the_normal_for_every_kind() {
                     if hit.object == 5 {
                         // The inline triangle, by hand: e1 = (1.6, 0, 0),
                         // e2 = (0.8, 1.4, 0), e1 x e2 = (0, 0, 2.24).
-                        assert!((Vec3::from(*cross) - Vec3::new(0.0, 0.0, 2.24)).length() < 1e-5);
+                        assert!((*cross - Vec3::new(0.0, 0.0, 2.24)).length() < 1e-5);
                     }
                     "mesh"
                 }
