@@ -75,22 +75,27 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
+/// A whole number from 1 to `most`, or a message that names the limit
+/// (`limit`, a constant of `scene::limits`) and what is counted.
+fn parse_one_to(s: &str, most: usize, what: &str, limit: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of {what}"))?;
+    if n == 0 || n > most {
+        return Err(format!(
+            "give 1 to {most} {what}, not {n} ({limit}, see docs/limits.md)"
+        ));
+    }
+    Ok(n)
+}
+
 /// `--count` of a quiz: 1 to [`MAX_QUIZ_QUESTIONS`].
 ///
 /// [`MAX_QUIZ_QUESTIONS`]: crate::scene::limits::MAX_QUIZ_QUESTIONS
 fn parse_count(s: &str) -> Result<usize, String> {
     use crate::scene::limits::MAX_QUIZ_QUESTIONS;
-    let n: usize = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number of questions"))?;
-    if n == 0 || n > MAX_QUIZ_QUESTIONS {
-        return Err(format!(
-            "a quiz has 1 to {MAX_QUIZ_QUESTIONS} questions, not {n} \
-             (MAX_QUIZ_QUESTIONS, see docs/limits.md)"
-        ));
-    }
-    Ok(n)
+    parse_one_to(s, MAX_QUIZ_QUESTIONS, "questions", "MAX_QUIZ_QUESTIONS")
 }
 
 /// `--runs` of a benchmark: 1 to [`MAX_BENCH_RUNS`].
@@ -98,17 +103,7 @@ fn parse_count(s: &str) -> Result<usize, String> {
 /// [`MAX_BENCH_RUNS`]: crate::scene::limits::MAX_BENCH_RUNS
 fn parse_runs(s: &str) -> Result<usize, String> {
     use crate::scene::limits::MAX_BENCH_RUNS;
-    let n: usize = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number of runs"))?;
-    if n == 0 || n > MAX_BENCH_RUNS {
-        return Err(format!(
-            "a benchmark times 1 to {MAX_BENCH_RUNS} runs, not {n} \
-             (MAX_BENCH_RUNS, see docs/limits.md)"
-        ));
-    }
-    Ok(n)
+    parse_one_to(s, MAX_BENCH_RUNS, "timed runs", "MAX_BENCH_RUNS")
 }
 
 /// `--reference-samples`: a square number in [`REFERENCE_SAMPLES`].

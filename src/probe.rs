@@ -363,17 +363,7 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
     }
     if plan.secondary && (m.kr > 0.0 || m.kt > 0.0) {
         let mut counts = crate::render::RayCounts::default();
-        let mut budget = crate::render::trace::RayBudget::for_primary(&plan);
-        let s = crate::render::trace::secondary(
-            scene,
-            &plan,
-            &sp,
-            ray.dir,
-            0,
-            1.0,
-            &mut budget,
-            &mut counts,
-        );
+        let s = crate::render::trace::secondary_of_primary(scene, &plan, &sp, ray.dir, &mut counts);
         sum = shading::add_sat(sum, Vec3::from(s.color));
         p.secondary = Some(s);
     }

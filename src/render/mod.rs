@@ -1187,18 +1187,7 @@ fn secondary_pass(
                 // few pixels that need the full hit record.
                 let ray = view.ray(x as u32, y as u32);
                 if let Some(sp) = surface::surface_at(scene, view.eye, &ray) {
-                    let mut budget = trace::RayBudget::for_primary(plan);
-                    let s = trace::secondary(
-                        scene,
-                        plan,
-                        &sp,
-                        ray.dir,
-                        0,
-                        1.0,
-                        &mut budget,
-                        &mut counts,
-                    );
-                    counts.budget_cut += u64::from(s.cut_by_budget);
+                    let s = trace::secondary_of_primary(scene, plan, &sp, ray.dir, &mut counts);
                     *out = Vec3::from(s.color);
                 }
             }

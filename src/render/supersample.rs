@@ -74,18 +74,13 @@ pub fn render_linear(scene: &Scene, w: u32, h: u32, samples: u32) -> (Vec<Vec3>,
                             let c = match surface::surface_at(scene, view.eye, &ray) {
                                 Some(sp) => {
                                     let local = trace::local_color(scene, &plan, &sp, &mut counts);
-                                    let mut budget = trace::RayBudget::for_primary(&plan);
-                                    let s = trace::secondary(
+                                    let s = trace::secondary_of_primary(
                                         scene,
                                         &plan,
                                         &sp,
                                         ray.dir,
-                                        0,
-                                        1.0,
-                                        &mut budget,
                                         &mut counts,
                                     );
-                                    counts.budget_cut += u64::from(s.cut_by_budget);
                                     shading::add_sat(local, Vec3::from(s.color))
                                 }
                                 None => scene.render.background,

@@ -138,6 +138,24 @@ pub struct Secondary {
     pub cut_by_budget: bool,
 }
 
+/// The reflection and refraction at a primary hit `sp` seen along
+/// `incoming`: [`secondary`] with a full [`RayBudget`]; a cut tree is
+/// counted in `counts.budget_cut`. What the renderer, the supersampler and
+/// the probe all call, so their trees are the same.
+#[must_use]
+pub fn secondary_of_primary(
+    scene: &Scene,
+    plan: &Plan,
+    sp: &SurfacePoint,
+    incoming: Vec3,
+    counts: &mut RayCounts,
+) -> Secondary {
+    let mut budget = RayBudget::for_primary(plan);
+    let s = secondary(scene, plan, sp, incoming, 0, 1.0, &mut budget, counts);
+    counts.budget_cut += u64::from(s.cut_by_budget);
+    s
+}
+
 /// `D - 2(D.N)N`: the mirror direction of an incoming `d`.
 #[must_use]
 pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {

@@ -262,7 +262,10 @@ fn command_line_counts_past_their_limits_are_refused() {
             vec!["quiz", "export", "--count", "18446744073709551615"],
             "MAX_QUIZ_QUESTIONS",
         ),
-        (vec!["quiz", "export", "--count", "1000000"], "1 to 1000"),
+        (
+            vec!["quiz", "export", "--count", "1000000"],
+            "give 1 to 1000 questions",
+        ),
         (vec!["quiz", "--count", "0"], "MAX_QUIZ_QUESTIONS"),
         (
             vec!["render", default, "-o", &out, "--threads", "5000"],
