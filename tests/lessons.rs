@@ -242,12 +242,28 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
     let s = d(scene.camera.target);
     let q = d(scene.camera.eye);
     let v = (q - s).normalize();
-    let mut nrm = match scene.objects[0].shape {
-        Shape::Sphere { center, radius } => (s - d(center)) / f64::from(radius),
-        Shape::Plane { coefficients: c } => {
+    let mut nrm = match &scene.objects[0].shape {
+        &Shape::Sphere { center, radius } => (s - d(center)) / f64::from(radius),
+        &Shape::Plane { coefficients: c } => {
             DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])).normalize()
         }
-        _ => panic!("a sphere or a plane"),
+        // The right-hand rule: (V1 - V0) x (V2 - V0).
+        Shape::Mesh(m) => {
+            let [v0, v1, v2] = m.corners(0).expect("one triangle");
+            (d(v1) - d(v0)).cross(d(v2) - d(v0)).normalize()
+        }
+        // The gradient by central differences in f64, from the formula.
+        Shape::Implicit(f) => {
+            let at = |p: DVec3| f.f.eval(&[p.x, p.y, p.z]);
+            let h = 1e-6;
+            DVec3::new(
+                at(s + DVec3::X * h) - at(s - DVec3::X * h),
+                at(s + DVec3::Y * h) - at(s - DVec3::Y * h),
+                at(s + DVec3::Z * h) - at(s - DVec3::Z * h),
+            )
+            .normalize()
+        }
+        other => panic!("unexpected surface {other:?}"),
     };
     if nrm.dot(v) < 0.0 {
         nrm = -nrm;
@@ -255,6 +271,7 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
     let mut ia = DVec3::ZERO;
     let mut total = DVec3::ZERO;
     let mut per_light = Vec::new();
+    let mut vectors = Vec::new();
     for l in &scene.lights {
         let is = d(l.color) * f64::from(l.intensity);
         let lv = match l.kind {
@@ -268,6 +285,7 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
         };
         let n_dot_l = nrm.dot(lv);
         let r = 2.0 * n_dot_l * nrm - lv;
+        vectors.push(r);
         let cos_phi = if n_dot_l > 0.0 {
             r.dot(v).max(0.0)
         } else {
@@ -291,6 +309,13 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
         "probe.color" => max3(color),
         "probe.color.g" => color.y,
         "probe.display.b" => (255.0 * color.z.clamp(0.0, 1.0)).round(),
+        "probe.normal.x" => nrm.x,
+        "probe.normal.y" => nrm.y,
+        "probe.normal.z" => nrm.z,
+        // The first point light is light 1, the first R computed.
+        "probe.lights[1].r.x" => vectors[0].x,
+        "probe.lights[1].r.y" => vectors[0].y,
+        "probe.lights[1].r.z" => vectors[0].z,
         other => panic!("unexpected asked quantity {other}"),
     }
 }

@@ -267,6 +267,15 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
         ["probe", "color", ch] => Ok(Value::Num(f64::from(p.color[channel(ch, path)?]))),
         ["probe", "display", ch] => Ok(Value::Num(f64::from(p.display[channel(ch, path)?]))),
         ["probe", "display"] => Ok(Value::Num(f64::from(*p.display.iter().max().unwrap_or(&0)))),
+        ["probe", vector @ ("normal" | "view" | "point"), ax] => {
+            let v = match *vector {
+                "normal" => p.normal,
+                "view" => p.view,
+                _ => p.point,
+            };
+            let v = v.ok_or_else(|| format!("'{path}': the pixel shows no surface"))?;
+            Ok(Value::Num(f64::from(v[axis(ax, path)?])))
+        }
         ["probe", "lights", field, ch] => {
             let i = segs[1]
                 .1
@@ -274,12 +283,15 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
             let l = p.lights.iter().find(|l| l.index == i).ok_or_else(|| {
                 format!("'{path}': light {i} is not a directional or point light of this scene")
             })?;
-            let c = channel(ch, path)?;
             match *field {
-                "diffuse" => Ok(Value::Num(f64::from(l.diffuse[c]))),
-                "specular" => Ok(Value::Num(f64::from(l.specular[c]))),
+                "diffuse" => Ok(Value::Num(f64::from(l.diffuse[channel(ch, path)?]))),
+                "specular" => Ok(Value::Num(f64::from(l.specular[channel(ch, path)?]))),
+                // The unit vectors of the lecture's section 4, by component.
+                "l" => Ok(Value::Num(f64::from(l.l[axis(ch, path)?]))),
+                "r" => Ok(Value::Num(f64::from(l.r[axis(ch, path)?]))),
                 _ => Err(format!(
-                    "'{path}': a channel (.r, .g, .b) goes with diffuse or specular"
+                    "'{path}': a channel (.r, .g, .b) goes with diffuse or specular, \
+                     a component (.x, .y, .z) with l or r"
                 )),
             }
         }
@@ -318,6 +330,16 @@ fn channel_name(c: &str) -> &'static str {
         "g" => "green",
         "b" => "blue",
         _ => "?",
+    }
+}
+
+/// The component index of `.x`, `.y`, `.z`.
+fn axis(ax: &str, path: &str) -> Result<usize, String> {
+    match ax {
+        "x" => Ok(0),
+        "y" => Ok(1),
+        "z" => Ok(2),
+        _ => Err(format!("'{path}': the component is x, y or z")),
     }
 }
 

@@ -633,15 +633,53 @@ pub const NUMERIC_COLOURED: &[(&str, &str)] = &[
     ),
 ];
 
+/// The quantities asked where N has to be computed from the surface's
+/// geometry (a plane's (A, B, C), a triangle's cross product, an implicit
+/// surface's gradient): a component of N, N·L, or a component of R.
+pub const NUMERIC_NORMALS: &[(&str, &str)] = &[
+    (
+        "probe.normal.x",
+        "the x component of the unit normal N at S",
+    ),
+    (
+        "probe.normal.y",
+        "the y component of the unit normal N at S",
+    ),
+    (
+        "probe.normal.z",
+        "the z component of the unit normal N at S",
+    ),
+    (
+        "probe.lights[1].n_dot_l",
+        "N·L, the cosine of θ before clamping",
+    ),
+    (
+        "probe.lights[1].r.x",
+        "the x component of the reflected vector R = 2(N·L)N − L",
+    ),
+    (
+        "probe.lights[1].r.y",
+        "the y component of the reflected vector R = 2(N·L)N − L",
+    ),
+    (
+        "probe.lights[1].r.z",
+        "the z component of the reflected vector R = 2(N·L)N − L",
+    ),
+];
+
 /// Every quantity a numeric question may ask for.
 #[must_use]
 pub fn numeric_quantities() -> Vec<&'static str> {
-    NUMERIC
+    let mut all: Vec<&str> = NUMERIC
         .iter()
         .chain(NUMERIC_TWO_LIGHTS)
         .chain(NUMERIC_COLOURED)
+        .chain(NUMERIC_NORMALS)
         .map(|(q, _)| *q)
-        .collect()
+        .collect();
+    all.sort_unstable();
+    all.dedup();
+    all
 }
 
 /// The surfaces and lights of the lecture a numeric question is set in.
@@ -657,6 +695,25 @@ enum Setting {
     TwoLights,
     /// S on the floor, a coloured point light and a coloured material.
     Coloured,
+    /// S on a tilted plane Ax + By + Cz + D = 0 with |(A, B, C)| != 1
+    /// (N = (A, B, C)/|(A, B, C)|), one white point light.
+    TiltedPlane,
+    /// S in a triangle V0 V1 V2 (N = normalize((V1 − V0) × (V2 − V0)), the
+    /// right-hand rule), one white point light.
+    Triangle,
+    /// S on the ellipsoid x²/a + (y − 1)²/b + z²/c − 1 = 0 (N = ∇f/|∇f|),
+    /// one white point light.
+    Ellipsoid,
+}
+
+impl Setting {
+    /// True for the settings where N is computed from the geometry.
+    fn derives_normal(self) -> bool {
+        matches!(
+            self,
+            Setting::TiltedPlane | Setting::Triangle | Setting::Ellipsoid
+        )
+    }
 }
 
 /// A random configuration in one of the lecture's settings (a surface, its
@@ -670,10 +727,14 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
         Setting::Ball,
         Setting::TwoLights,
         Setting::Coloured,
+        Setting::TiltedPlane,
+        Setting::Triangle,
+        Setting::Ellipsoid,
     ]);
     let (asked, what) = match setting {
         Setting::TwoLights => *rng.pick(NUMERIC_TWO_LIGHTS),
         Setting::Coloured => *rng.pick(NUMERIC_COLOURED),
+        s if s.derives_normal() => *rng.pick(NUMERIC_NORMALS),
         _ => *rng.pick(NUMERIC),
     };
     let mut tries = 0;
@@ -685,7 +746,14 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
             .and_then(|v| v.as_f64())
             .unwrap_or(0.0);
         let lit = pr.lights.iter().all(|l| l.n_dot_l > 0.05);
-        if (trivially_guessed(value) || !pr.hit || !lit) && tries < 300 {
+        // The pixel must show the stated S from the side N points to (a
+        // ray that met the ellipsoid's far side first, or a flipped
+        // normal, would make the stated N wrong).
+        let seen = pr
+            .point
+            .is_some_and(|p| Vec3::from(p).distance(scene.camera.target) < 1e-3)
+            && pr.flipped != Some(true);
+        if (trivially_guessed(value) || !pr.hit || !lit || !seen) && tries < 300 {
             continue;
         }
         return numeric_question(number, asked, what, scene, pr, value);
@@ -711,7 +779,9 @@ fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
     let is = round2(rng.range(0.5, 1.0));
     let mut m = Material::new("surface", ka, kd, ks, n);
     m.color = Vec3::ONE;
-    let (s_point, shape) = if setting == Setting::Ball {
+    let (s_point, shape) = if setting.derives_normal() {
+        derived_surface(rng, setting, q)
+    } else if setting == Setting::Ball {
         let c = v3r(rng, [-0.5, 0.8, -0.5], [0.5, 1.2, 0.5]);
         let r = round2(rng.range(0.6, 1.2));
         // A point of the half facing the eye, given to 2 decimals and put
@@ -763,7 +833,11 @@ fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
             lights.push(l);
             m.color = v3r(rng, [0.2, 0.2, 0.2], [1.0, 1.0, 1.0]);
         }
-        Setting::FloorPoint | Setting::Ball => lights.push(Light::point(p, is)),
+        Setting::FloorPoint
+        | Setting::Ball
+        | Setting::TiltedPlane
+        | Setting::Triangle
+        | Setting::Ellipsoid => lights.push(Light::point(p, is)),
     }
     let scene = Scene {
         camera: Camera {
@@ -791,8 +865,91 @@ fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
     (scene, pr)
 }
 
+/// S and a surface whose normal at S the student derives, oriented so
+/// that the eye `q` sees the side the stated N points to.
+fn derived_surface(rng: &mut Rng, setting: Setting, q: Vec3) -> (Vec3, Shape) {
+    match setting {
+        Setting::TiltedPlane => {
+            let whole = |rng: &mut Rng, lo: f32, hi: f32| rng.range(lo, hi).round();
+            let (a, b, c) = (
+                whole(rng, -2.0, 2.0),
+                whole(rng, 1.0, 3.0),
+                whole(rng, -2.0, 2.0),
+            );
+            let s = v3r(rng, [-1.0, 0.0, -1.0], [1.0, 1.0, 1.0]);
+            let abc = Vec3::new(a, b, c);
+            let mut k = [a, b, c, round2(-abc.dot(s))];
+            // S is on the plane to 2 decimals: D is chosen for it.
+            if abc.dot(q) + k[3] < 0.0 {
+                k = k.map(|x| -x);
+            }
+            (s, Shape::Plane { coefficients: k })
+        }
+        Setting::Triangle => {
+            let r1 = |rng: &mut Rng, lo: [f32; 3], hi: [f32; 3]| {
+                let v = v3r(rng, lo, hi);
+                (v * 10.0).round() / 10.0
+            };
+            let v0 = r1(rng, [-1.5, 0.0, -1.0], [-0.5, 0.5, 0.0]);
+            let mut v1 = r1(rng, [0.5, 0.0, -1.0], [1.5, 0.5, 0.0]);
+            let mut v2 = r1(rng, [-0.5, 1.0, -0.5], [0.5, 2.0, 0.5]);
+            // The right-hand rule: seen from the eye, V0 V1 V2 run
+            // counter-clockwise, so the cross product points at the eye.
+            let centre = (v0 + v1 + v2) / 3.0;
+            if (v1 - v0).cross(v2 - v0).dot(q - centre) < 0.0 {
+                std::mem::swap(&mut v1, &mut v2);
+            }
+            // S at barycentric weights given to 2 decimals.
+            let (w1, w2) = (round2(rng.range(0.15, 0.45)), round2(rng.range(0.15, 0.45)));
+            let s = v0 + (v1 - v0) * w1 + (v2 - v0) * w2;
+            let mesh = crate::geometry::Mesh::new(
+                crate::geometry::MeshSource::Inline,
+                vec![v0, v1, v2],
+                &[[0, 1, 2]],
+                false,
+            );
+            (s, Shape::Mesh(std::sync::Arc::new(mesh)))
+        }
+        _ => {
+            let (a, b, c) = (
+                *rng.pick(&[1.0f32, 2.0, 4.0]),
+                *rng.pick(&[1.0f32, 2.0, 4.0]),
+                *rng.pick(&[1.0f32, 2.0, 4.0]),
+            );
+            let text = format!("x^2/{a} + (y - 1)^2/{b} + z^2/{c} - 1");
+            let f = crate::geometry::formula::Formula::parse(&text, &["x", "y", "z"]);
+            // A point of the half facing the eye, scaled onto the surface.
+            let toward = (q - Vec3::Y).normalize_or(Vec3::Z);
+            let side = toward.any_orthonormal_vector();
+            let d = (toward + side * rng.range(-0.6, 0.6)).normalize_or(toward);
+            let scale = 1.0 / (d.x * d.x / a + d.y * d.y / b + d.z * d.z / c).sqrt();
+            let s = Vec3::Y + d * scale;
+            let half = Vec3::new(a.sqrt(), b.sqrt(), c.sqrt()) + 0.1;
+            match f {
+                Ok(f) => (
+                    s,
+                    Shape::Implicit(std::sync::Arc::new(crate::geometry::Implicit {
+                        f,
+                        bounds: (Vec3::Y - half, Vec3::Y + half),
+                    })),
+                ),
+                // (The formula is fixed text; were it ever refused, the
+                // question falls back to the unit sphere.)
+                Err(_) => (
+                    Vec3::Y + d,
+                    Shape::Sphere {
+                        center: Vec3::Y,
+                        radius: 1.0,
+                    },
+                ),
+            }
+        }
+    }
+}
+
 fn p3(v: Vec3) -> String {
-    format!("({:.2}, {:.2}, {:.2})", v.x, v.y, v.z)
+    // (`+ 0.0` turns a -0.0 into 0.0, which would print as "-0.00".)
+    format!("({:.2}, {:.2}, {:.2})", v.x + 0.0, v.y + 0.0, v.z + 0.0)
 }
 
 fn numeric_question(
@@ -805,10 +962,31 @@ fn numeric_question(
 ) -> Question {
     let m = &scene.materials[0];
     let s_point = pr.point.map_or(scene.camera.target, Vec3::from);
-    let surface = match scene.objects[0].shape {
-        Shape::Sphere { center, radius } => format!(
+    let surface = match &scene.objects[0].shape {
+        &Shape::Sphere { center, radius } => format!(
             "lies on the sphere with centre C = {} and radius r = {radius} (N = (S − C)/r)",
             p3(center)
+        ),
+        &Shape::Plane { coefficients: k } if k != [0.0, 1.0, 0.0, 0.0] => format!(
+            "lies on the plane Ax + By + Cz + D = 0 with (A, B, C, D) = ({}, {}, {}, {}); \
+             its unit normal is N = (A, B, C)/|(A, B, C)|, on the side the eye is",
+            k[0], k[1], k[2], k[3]
+        ),
+        Shape::Mesh(m) => match m.corners(0) {
+            Some([v0, v1, v2]) => format!(
+                "lies in the triangle V0 = {}, V1 = {}, V2 = {}; its unit normal is \
+                 N = (V1 − V0) × (V2 − V0) normalized (the right-hand rule: the eye sees \
+                 V0, V1, V2 counter-clockwise)",
+                p3(v0),
+                p3(v1),
+                p3(v2)
+            ),
+            None => "lies in a triangle".to_string(),
+        },
+        Shape::Implicit(f) => format!(
+            "lies on the implicit surface f(x, y, z) = {} = 0; its unit normal is \
+             N = ∇f/|∇f| (the gradient of f at S, normalized)",
+            f.f.text
         ),
         _ => "lies on the floor y = 0 (N = (0, 1, 0))".to_string(),
     };
