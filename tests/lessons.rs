@@ -226,7 +226,7 @@ fn grading_right_wrong_and_within_tolerance() {
 
 /// The lecture's computation at S in f64, from the numbers a numeric
 /// question states (its scene): independent of the renderer and the probe.
-fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
+fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str, uv: Option<[f64; 2]>) -> f64 {
     use glam::DVec3;
     use lightlab::scene::{LightKind, Shape};
     let d = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
@@ -263,6 +263,18 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
             )
             .normalize()
         }
+        // dP/du x dP/dv by central differences in f64, at the (u, v) the
+        // question states (the probe's, found by projecting S).
+        Shape::Parametric(ps) => {
+            let [u, v] = uv.expect("a parametric question states (u, v)");
+            let at = |u: f64, v: f64| {
+                DVec3::new(ps.x.eval(&[u, v]), ps.y.eval(&[u, v]), ps.z.eval(&[u, v]))
+            };
+            let h = 1e-6;
+            let du = (at(u + h, v) - at(u - h, v)) / (2.0 * h);
+            let dv = (at(u, v + h) - at(u, v - h)) / (2.0 * h);
+            du.cross(dv).normalize()
+        }
         other => panic!("unexpected surface {other:?}"),
     };
     if nrm.dot(v) < 0.0 {
@@ -272,6 +284,7 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
     let mut total = DVec3::ZERO;
     let mut per_light = Vec::new();
     let mut vectors = Vec::new();
+    let mut ls = Vec::new();
     for l in &scene.lights {
         let is = d(l.color) * f64::from(l.intensity);
         let lv = match l.kind {
@@ -286,6 +299,7 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
         let n_dot_l = nrm.dot(lv);
         let r = 2.0 * n_dot_l * nrm - lv;
         vectors.push(r);
+        ls.push(lv);
         let cos_phi = if n_dot_l > 0.0 {
             r.dot(v).max(0.0)
         } else {
@@ -309,6 +323,11 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str) -> f64 {
         "probe.color" => max3(color),
         "probe.color.g" => color.y,
         "probe.display.b" => (255.0 * color.z.clamp(0.0, 1.0)).round(),
+        "probe.exact_normal.x" => nrm.x,
+        "probe.exact_normal.z" => nrm.z,
+        "probe.lights[1].l.x" => ls[0].x,
+        "probe.view.z" => v.z,
+        "probe.lights[1].r_dot_v" => vectors[0].dot(v),
         "probe.normal.x" => nrm.x,
         "probe.normal.y" => nrm.y,
         "probe.normal.z" => nrm.z,
@@ -339,13 +358,33 @@ fn every_numeric_key_is_the_probes_value_and_agrees_with_an_independent_computat
                 .expect("a number");
             assert_eq!(value, probe_value, "seed {seed} question {}", q.number);
             // An independent f64 computation from the stated numbers agrees.
-            let independent = lecture_in_f64(&scene, &asked);
+            let uv = match &p.normal_derivation {
+                Some(lightlab::probe::NormalDerivation::Parametric { uv, .. }) => Some(*uv),
+                _ => None,
+            };
+            if let Some([u, v]) = uv {
+                // The prompt states the (u, v) the key is computed at.
+                assert!(
+                    q.prompt.contains(&format!("({u:.4}, {v:.4})")),
+                    "{}",
+                    q.prompt
+                );
+            }
+            let independent = lecture_in_f64(&scene, &asked, uv);
             assert!(
                 (independent - value).abs() <= tolerance,
                 "seed {seed} question {} ({asked}): key {value}, f64 {independent}, tolerance {tolerance}",
                 q.number
             );
-            // A student who guesses 0 or 1 is not marked right.
+            // A student who guesses 0 or 1 is not marked right, except
+            // for the specular term of a light the prompt puts behind the
+            // surface, which is 0 by the lecture's rule.
+            let behind = p.lights.iter().any(|l| l.n_dot_l < 0.0);
+            if behind && asked.ends_with("specular") {
+                assert_eq!(value, 0.0, "seed {seed} question {}", q.number);
+                assert!(q.prompt.contains("behind the surface"), "{}", q.prompt);
+                continue;
+            }
             for guess in [0.0, 1.0] {
                 assert!(
                     !q.grade(&quiz::Response::Number(guess)).correct,

@@ -267,6 +267,22 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
         ["probe", "color", ch] => Ok(Value::Num(f64::from(p.color[channel(ch, path)?]))),
         ["probe", "display", ch] => Ok(Value::Num(f64::from(p.display[channel(ch, path)?]))),
         ["probe", "display"] => Ok(Value::Num(f64::from(*p.display.iter().max().unwrap_or(&0)))),
+        // The exact normal the derivation computes (the gradient, or
+        // dP/du x dP/dv at the (u, v) of S), not the tessellation's
+        // interpolated one; for other surfaces the normal used.
+        ["probe", "exact_normal", ax] => {
+            use crate::probe::NormalDerivation;
+            let i = axis(ax, path)?;
+            let v = match &p.normal_derivation {
+                Some(NormalDerivation::Parametric { normal, .. })
+                | Some(NormalDerivation::Implicit { normal, .. }) => normal[i],
+                _ => f64::from(
+                    p.normal
+                        .ok_or_else(|| format!("'{path}': the pixel shows no surface"))?[i],
+                ),
+            };
+            Ok(Value::Num(v))
+        }
         ["probe", vector @ ("normal" | "view" | "point"), ax] => {
             let v = match *vector {
                 "normal" => p.normal,

@@ -582,6 +582,11 @@ pub const NUMERIC: &[(&str, &str)] = &[
         "probe.color",
         "the total intensity I = ka·Ia + kd·Is·max(0, N·L) + ks·Is·max(0, R·V)^n, before clamping to 1",
     ),
+    (
+        "probe.lights[1].l.x",
+        "the x component of L, the unit vector from S towards the light",
+    ),
+    ("probe.view.z", "the z component of V = (Q − S)/|Q − S|"),
 ];
 
 /// The accepted difference for a numeric answer `value`: 1 % of it, at
@@ -667,6 +672,38 @@ pub const NUMERIC_NORMALS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The quantities asked on a parametric surface, where N is the
+/// normalized cross product of the tangents at (u, v).
+pub const NUMERIC_PARAMETRIC: &[(&str, &str)] = &[
+    (
+        "probe.exact_normal.x",
+        "the x component of the unit normal N = (dP/du × dP/dv)/|dP/du × dP/dv| at S",
+    ),
+    (
+        "probe.exact_normal.z",
+        "the z component of the unit normal N = (dP/du × dP/dv)/|dP/du × dP/dv| at S",
+    ),
+];
+
+/// The quantities asked with the light behind the surface (N·L < 0): N·L
+/// itself, and the specular term, which is 0 however R·V comes out (the
+/// prompt says that the light is behind, so 0 is the answer to a stated
+/// situation, not a guess).
+pub const NUMERIC_BEHIND: &[(&str, &str)] = &[
+    (
+        "probe.lights[1].n_dot_l",
+        "N·L, the cosine of θ before clamping",
+    ),
+    (
+        "probe.lights[1].r_dot_v",
+        "R·V before clamping (R = 2(N·L)N − L as written, although the light is behind)",
+    ),
+    (
+        "probe.lights[1].specular",
+        "the specular term ks·Is·max(0, R·V)^n as the lecture's model gives it when the light is behind the surface",
+    ),
+];
+
 /// Every quantity a numeric question may ask for.
 #[must_use]
 pub fn numeric_quantities() -> Vec<&'static str> {
@@ -675,6 +712,8 @@ pub fn numeric_quantities() -> Vec<&'static str> {
         .chain(NUMERIC_TWO_LIGHTS)
         .chain(NUMERIC_COLOURED)
         .chain(NUMERIC_NORMALS)
+        .chain(NUMERIC_PARAMETRIC)
+        .chain(NUMERIC_BEHIND)
         .map(|(q, _)| *q)
         .collect();
     all.sort_unstable();
@@ -704,6 +743,11 @@ enum Setting {
     /// S on the ellipsoid x²/a + (y − 1)²/b + z²/c − 1 = 0 (N = ∇f/|∇f|),
     /// one white point light.
     Ellipsoid,
+    /// S on the parametric surface P(u, v) = (v, h(u, v), u) at a stated
+    /// (u, v) (N from dP/du × dP/dv), one white point light.
+    Parametric,
+    /// S on the floor with a point light below it (N·L < 0).
+    Behind,
 }
 
 impl Setting {
@@ -711,7 +755,7 @@ impl Setting {
     fn derives_normal(self) -> bool {
         matches!(
             self,
-            Setting::TiltedPlane | Setting::Triangle | Setting::Ellipsoid
+            Setting::TiltedPlane | Setting::Triangle | Setting::Ellipsoid | Setting::Parametric
         )
     }
 }
@@ -730,10 +774,14 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
         Setting::TiltedPlane,
         Setting::Triangle,
         Setting::Ellipsoid,
+        Setting::Parametric,
+        Setting::Behind,
     ]);
     let (asked, what) = match setting {
         Setting::TwoLights => *rng.pick(NUMERIC_TWO_LIGHTS),
         Setting::Coloured => *rng.pick(NUMERIC_COLOURED),
+        Setting::Parametric => *rng.pick(NUMERIC_PARAMETRIC),
+        Setting::Behind => *rng.pick(NUMERIC_BEHIND),
         s if s.derives_normal() => *rng.pick(NUMERIC_NORMALS),
         _ => *rng.pick(NUMERIC),
     };
@@ -745,7 +793,17 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
             .ok()
             .and_then(|v| v.as_f64())
             .unwrap_or(0.0);
-        let lit = pr.lights.iter().all(|l| l.n_dot_l > 0.05);
+        // Lit from the front, or (the stated situation) clearly from behind.
+        let lit = if setting == Setting::Behind {
+            pr.lights
+                .iter()
+                .all(|l| l.n_dot_l < -0.05 && l.r_dot_v.abs() > 0.05)
+        } else {
+            pr.lights.iter().all(|l| l.n_dot_l > 0.05)
+        };
+        // Only the specular term of a light behind may be 0, and the
+        // prompt says that the light is behind.
+        let guessed = trivially_guessed(value) && !asked.ends_with("specular");
         // The pixel must show the stated S from the side N points to (a
         // ray that met the ellipsoid's far side first, or a flipped
         // normal, would make the stated N wrong).
@@ -753,7 +811,12 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
             .point
             .is_some_and(|p| Vec3::from(p).distance(scene.camera.target) < 1e-3)
             && pr.flipped != Some(true);
-        if (trivially_guessed(value) || !pr.hit || !lit || !seen) && tries < 300 {
+        let guessed = if setting == Setting::Behind {
+            guessed
+        } else {
+            trivially_guessed(value)
+        };
+        if (guessed || !pr.hit || !lit || !seen) && tries < 300 {
             continue;
         }
         return numeric_question(number, asked, what, scene, pr, value);
@@ -833,11 +896,16 @@ fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
             lights.push(l);
             m.color = v3r(rng, [0.2, 0.2, 0.2], [1.0, 1.0, 1.0]);
         }
+        Setting::Behind => {
+            let below = Vec3::new(p.x, -p.y, p.z);
+            lights.push(Light::point(below, is));
+        }
         Setting::FloorPoint
         | Setting::Ball
         | Setting::TiltedPlane
         | Setting::Triangle
-        | Setting::Ellipsoid => lights.push(Light::point(p, is)),
+        | Setting::Ellipsoid
+        | Setting::Parametric => lights.push(Light::point(p, is)),
     }
     let scene = Scene {
         camera: Camera {
@@ -909,6 +977,43 @@ fn derived_surface(rng: &mut Rng, setting: Setting, q: Vec3) -> (Vec3, Shape) {
                 false,
             );
             (s, Shape::Mesh(std::sync::Arc::new(mesh)))
+        }
+        Setting::Parametric => {
+            // P(u, v) = (v, h, u) with h = 0.5 + a u^2 + b v^2: the tangents
+            // are (0, 2au, 1) and (1, 2bv, 0), their cross product
+            // (-2bv, 1, -2au) points up, to the eye.
+            let (a, b) = (
+                *rng.pick(&[0.2f32, 0.3, 0.5]),
+                *rng.pick(&[-0.3f32, 0.2, 0.4]),
+            );
+            let (u, v) = (round2(rng.range(-0.8, 0.8)), round2(rng.range(-0.8, 0.8)));
+            let h = |u: f32, v: f32| 0.5 + a * u * u + b * v * v;
+            let s = Vec3::new(v, h(u, v), u);
+            let parse = |t: &str| crate::geometry::formula::Formula::parse(t, &["u", "v"]);
+            match (
+                parse("v"),
+                parse(&format!("0.5 + {a}*u^2 + {b}*v^2")),
+                parse("u"),
+            ) {
+                (Ok(x), Ok(y), Ok(z)) => (
+                    s,
+                    Shape::Parametric(std::sync::Arc::new(crate::geometry::Parametric::new(
+                        x,
+                        y,
+                        z,
+                        [-1.0, 1.0],
+                        [-1.0, 1.0],
+                        [96, 96],
+                    ))),
+                ),
+                // (Fixed text; were it ever refused, a flat floor.)
+                _ => (
+                    Vec3::new(v, 0.0, u),
+                    Shape::Plane {
+                        coefficients: [0.0, 1.0, 0.0, 0.0],
+                    },
+                ),
+            }
         }
         _ => {
             let (a, b, c) = (
@@ -983,6 +1088,21 @@ fn numeric_question(
             ),
             None => "lies in a triangle".to_string(),
         },
+        Shape::Parametric(ps) => {
+            let uv = pr
+                .normal_derivation
+                .as_ref()
+                .and_then(|d| match d {
+                    crate::probe::NormalDerivation::Parametric { uv, .. } => Some(*uv),
+                    _ => None,
+                })
+                .unwrap_or([0.0, 0.0]);
+            format!(
+                "lies on the parametric surface P(u, v) = ({}, {}, {}), at (u, v) = ({:.4}, {:.4}); \
+                 its unit normal is N = (dP/du × dP/dv)/|dP/du × dP/dv| there",
+                ps.x.text, ps.y.text, ps.z.text, uv[0], uv[1]
+            )
+        }
         Shape::Implicit(f) => format!(
             "lies on the implicit surface f(x, y, z) = {} = 0; its unit normal is \
              N = ∇f/|∇f| (the gradient of f at S, normalized)",
