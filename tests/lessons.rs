@@ -275,7 +275,6 @@ fn lecture_in_f64(scene: &lightlab::scene::Scene, asked: &str, uv: Option<[f64; 
             let dv = (at(u, v + h) - at(u, v - h)) / (2.0 * h);
             du.cross(dv).normalize()
         }
-        other => panic!("unexpected surface {other:?}"),
     };
     if nrm.dot(v) < 0.0 {
         nrm = -nrm;
