@@ -207,6 +207,40 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
         1,
         "PageDown goes to the next step"
     );
+    // Think first: until a number is committed the numbers at S are hidden
+    // and the controls (and the check) are locked.
+    h.get_by_label_contains("Think first: cos φ = max(0, R·V) at S");
+    h.get_by_label_contains("The numbers at S appear once");
+    assert!(h.query_by_label_contains("R_vec = 2(N.L)N - L").is_none());
+    let ks = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks");
+    assert!(ks.accesskit_node().is_disabled(), "ks is locked");
+    assert!(
+        h.get_by_label("Check my answer")
+            .accesskit_node()
+            .is_disabled()
+    );
+    // Something that is not a number is not committed.
+    h.get_by_label("My prediction:").focus();
+    h.run();
+    h.get_by_label("My prediction:").type_text("about a half");
+    h.run();
+    h.get_by_label("Commit").click();
+    h.run();
+    h.get_by_label_contains("'about a half' is not a number");
+    assert!(h.state().awaits_prediction());
+    // A wrong number: committed, and the tool says by how much it is off.
+    h.state_mut().player.guess = "0,05".into();
+    h.get_by_label("Commit").click();
+    h.run();
+    let c = h.state().player.prediction.clone().expect("committed");
+    assert_eq!(c.guess, 0.05);
+    assert!(!c.right(), "{c:?}");
+    h.get_by_label_contains("You predicted 0.05; Light Lab computes");
+    h.get_by_label_contains("off by");
+    // Now the numbers and the controls are there.
+    h.get_by_label_contains("R_vec = 2(N.L)N - L");
+    let ks = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks");
+    assert!(!ks.accesskit_node().is_disabled());
     // A wrong try first: a hint appears.
     h.get_by_label("Check my answer").click();
     h.run();

@@ -780,3 +780,47 @@ fn the_terminal_quiz_asks_again_names_its_pictures_and_writes_who_and_which_seed
     let _ = std::fs::remove_file(csv);
     let _ = std::fs::remove_dir_all(pics);
 }
+
+#[test]
+fn at_least_ten_tasks_ask_for_a_prediction_first_and_none_is_a_free_guess() {
+    let lessons = lightlab::io::lesson::builtin_lessons().expect("the built-in lessons load");
+    let mut predictions = 0;
+    for l in &lessons {
+        for (i, step) in l.steps.iter().enumerate() {
+            let Some(p) = step.task.as_ref().and_then(|t| t.predict.as_ref()) else {
+                continue;
+            };
+            predictions += 1;
+            let value = step
+                .predicted_value(lightlab::lesson::TASK_PROBE_SIZE)
+                .expect("a probe number")
+                .expect("a prediction");
+            // The question does not print its answer.
+            assert!(
+                !p.question.contains(&format!("{value:.2}")),
+                "{} step {}: {}",
+                l.id,
+                i + 1,
+                p.question
+            );
+            // The committed guess is compared with the tool's value.
+            let right = step
+                .check_prediction(value, lightlab::lesson::TASK_PROBE_SIZE)
+                .expect("checked");
+            assert!(right.right() && right.said().contains(": right."));
+            let delta = 3.0 * right.tolerance + 0.5;
+            let off = step
+                .check_prediction(value + delta, lightlab::lesson::TASK_PROBE_SIZE)
+                .expect("checked");
+            assert!(
+                !off.right() && off.said().contains(&format!("off by {delta:.4}")),
+                "{}",
+                off.said()
+            );
+        }
+    }
+    assert!(
+        predictions >= 10,
+        "{predictions} tasks ask for a prediction"
+    );
+}

@@ -503,10 +503,10 @@ fn short(what: &str) -> String {
     what.replace(", light ", " ")
 }
 
-/// While a quiz's predict question waits for its answer, the numbers at
-/// S (cos phi above all) would give the answer away.
+/// While a quiz's predict question, or a lesson step's prediction, waits
+/// for its answer, the numbers at S would give the answer away.
 fn hidden_for_quiz(app: &LightLab) -> bool {
-    app.mode == super::Mode::Quiz && app.quiz.awaits_point()
+    (app.mode == super::Mode::Quiz && app.quiz.awaits_point()) || app.awaits_prediction()
 }
 
 /// The 2-D figure: the surface at S, N up, L to one side, R mirrored, V

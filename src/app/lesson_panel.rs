@@ -15,6 +15,12 @@ pub struct LessonPlayer {
     pub current: Option<usize>,
     /// The last check of the current step.
     pub verdict: Option<Verdict>,
+    /// What the student is typing as the step's prediction.
+    pub guess: String,
+    /// Why the last committed guess was not read as a number.
+    pub guess_error: Option<String>,
+    /// The committed prediction, compared with the tool's value.
+    pub prediction: Option<crate::lesson::PredictionCheck>,
 }
 
 impl LessonPlayer {
@@ -90,8 +96,58 @@ impl LightLab {
         self.material = 0;
         self.gate = step.controls.clone();
         self.player.verdict = None;
+        self.player.guess.clear();
+        self.player.guess_error = None;
+        self.player.prediction = None;
         self.set_progress(p);
         self.select_step_point(step);
+    }
+
+    /// The current lesson step, if a lesson is open.
+    #[must_use]
+    pub fn current_step(&self) -> Option<&crate::lesson::Step> {
+        let lesson = self.player.lesson()?;
+        lesson.steps.get(self.progress().step)
+    }
+
+    /// True while the current step asks for a prediction that has not been
+    /// committed: the numbers at S, the vectors and the controls wait.
+    #[must_use]
+    pub fn awaits_prediction(&self) -> bool {
+        self.mode == super::Mode::Lesson
+            && self.player.prediction.is_none()
+            && self
+                .current_step()
+                .and_then(|s| s.task.as_ref())
+                .is_some_and(|t| t.predict.is_some())
+    }
+
+    /// Commits the typed prediction (a number; a comma is read as the
+    /// decimal point) and compares it with the tool's value.
+    pub fn commit_prediction(&mut self) {
+        let text = self.player.guess.trim().replace(',', ".");
+        let Ok(guess) = text.parse::<f64>() else {
+            self.player.guess_error = Some(format!(
+                "'{}' is not a number: type your prediction, e.g. 0.42",
+                self.player.guess.trim()
+            ));
+            return;
+        };
+        if !guess.is_finite() {
+            self.player.guess_error = Some("type a finite number".into());
+            return;
+        }
+        let size = self.probe_size();
+        let Some(step) = self.current_step().cloned() else {
+            return;
+        };
+        match step.check_prediction(guess, size) {
+            Ok(c) => {
+                self.player.prediction = Some(c);
+                self.player.guess_error = None;
+            }
+            Err(e) => self.player.guess_error = Some(e),
+        }
     }
 
     /// Checks the current step's task and records the result.
@@ -240,18 +296,47 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if let Some(task) = &step.task {
         ui.separator();
         let done = p.done.contains(&p.step);
+        let waiting = app.awaits_prediction();
+        if let Some(pr) = &task.predict {
+            ui.label(egui::RichText::new(format!("Think first: {}", pr.question)).strong());
+            if waiting {
+                ui.label("The numbers at S and the controls wait until you commit a number.");
+                ui.horizontal_wrapped(|ui| {
+                    let label = ui.label("My prediction:");
+                    let edit = ui
+                        .add(egui::TextEdit::singleline(&mut app.player.guess).desired_width(90.0))
+                        .labelled_by(label.id);
+                    let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
+                    if ui.button("Commit").clicked() || enter {
+                        app.commit_prediction();
+                    }
+                });
+                if let Some(e) = &app.player.guess_error {
+                    ui.colored_label(egui::Color32::from_rgb(230, 159, 0), e);
+                }
+            } else if let Some(c) = &app.player.prediction {
+                let colour = if c.right() {
+                    egui::Color32::from_rgb(0, 158, 115)
+                } else {
+                    egui::Color32::from_rgb(230, 159, 0)
+                };
+                ui.colored_label(colour, c.said());
+            }
+        }
         ui.label(egui::RichText::new(format!("Task: {}", task.goal)).strong());
-        ui.horizontal_wrapped(|ui| {
-            if ui.button("Check my answer").clicked() {
-                app.check_step();
-            }
-            if ui
-                .button("Show me")
-                .on_hover_text("Apply a worked solution")
-                .clicked()
-            {
-                app.show_solution();
-            }
+        ui.add_enabled_ui(!waiting, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                if ui.button("Check my answer").clicked() {
+                    app.check_step();
+                }
+                if ui
+                    .button("Show me")
+                    .on_hover_text("Apply a worked solution")
+                    .clicked()
+                {
+                    app.show_solution();
+                }
+            });
         });
         if done {
             ui.colored_label(egui::Color32::from_rgb(0, 158, 115), "Task done.");

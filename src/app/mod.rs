@@ -357,6 +357,7 @@ impl LightLab {
                 lessons: io::lesson::builtin_lessons().unwrap_or_default(),
                 current: None,
                 verdict: None,
+                ..Default::default()
             },
             progress: BTreeMap::new(),
             student: "student".into(),
@@ -607,7 +608,8 @@ impl LightLab {
         }
         // While a predict question waits for its answer, the arrows (R
         // above all) would give it away: the viewport marks the click alone.
-        let hidden = self.mode == Mode::Quiz && self.quiz.awaits_point();
+        let hidden =
+            (self.mode == Mode::Quiz && self.quiz.awaits_point()) || self.awaits_prediction();
         if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.frame_scene) {
             // The labels keep clear of the light glyphs the viewport draws
             // over the picture.
@@ -1332,7 +1334,9 @@ impl LightLab {
             Mode::Lesson => {
                 lesson_panel::ui(self, ui);
                 ui.separator();
-                panels::controls(self, ui);
+                // A prediction comes before the controls.
+                let locked = self.awaits_prediction();
+                ui.add_enabled_ui(!locked, |ui| panels::controls(self, ui));
             }
             Mode::Quiz => quiz_panel::ui(self, ui),
         }

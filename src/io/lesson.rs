@@ -85,6 +85,15 @@ struct RawTask {
     #[serde(default)]
     hints: Vec<String>,
     solution: Spanned<IndexMap<String, Spanned<toml::Value>>>,
+    #[serde(default)]
+    predict: Option<Spanned<RawPredict>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPredict {
+    question: String,
+    quantity: Spanned<String>,
 }
 
 #[derive(Deserialize)]
@@ -523,6 +532,10 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
             solution.push((k.clone(), val));
         }
     }
+    let predict = r.predict.as_ref().map(|p| crate::lesson::Predict {
+        question: p.get_ref().question.clone(),
+        quantity: p.get_ref().quantity.get_ref().clone(),
+    });
     let task = Task {
         goal: r.goal.clone(),
         all,
@@ -530,7 +543,20 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
         unchanged: r.unchanged.iter().map(|u| u.get_ref().clone()).collect(),
         hints: r.hints.clone(),
         solution,
+        predict,
     };
+    // A prediction is a number of the probe at the step's S.
+    if let Some(p) = &r.predict {
+        let mut with = step.clone();
+        with.task = Some(task.clone());
+        if let Err(e) = with.predicted_value(crate::lesson::TASK_PROBE_SIZE) {
+            cx.err(
+                p.get_ref().quantity.span(),
+                format!("step {}: predict: {e}", i + 1),
+                "predict a number of the probe, e.g. quantity = \"probe.lights[1].n_dot_l\", in a step with a probe = [u, v]",
+            );
+        }
+    }
     if cx.out.len() > errors_before {
         return None;
     }

@@ -109,6 +109,60 @@ pub struct Task {
     /// A worked solution: `set` assignments that achieve the goal (used by
     /// the tests to prove every task is achievable, and by "show me").
     pub solution: Vec<(String, Value)>,
+    /// Think first: a number the student commits before the readout and
+    /// the controls are shown (see [`Predict`]).
+    pub predict: Option<Predict>,
+}
+
+/// A prediction asked before a task's controls unlock: the step's numbers
+/// at S and the vectors stay hidden, and the controls locked, until the
+/// student commits a number; then the tool shows the value it computes
+/// and how far the prediction was ("predict the byte, then unlock the
+/// slider").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Predict {
+    /// What to predict, in words (e.g. "the diffuse term at S").
+    pub question: String,
+    /// The probe quantity that is the answer (`probe.lights[1].n_dot_l`,
+    /// `probe.display.r`, ...), in the step's starting scene at its S.
+    pub quantity: String,
+}
+
+/// How close a committed prediction was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PredictionCheck {
+    /// The number the student committed.
+    pub guess: f64,
+    /// The value the tool computes.
+    pub value: f64,
+    /// The accepted difference (1 %, at least 0.0005, as the quiz).
+    pub tolerance: f64,
+}
+
+impl PredictionCheck {
+    /// True when the guess is within the tolerance.
+    #[must_use]
+    pub fn right(&self) -> bool {
+        (self.guess - self.value).abs() <= self.tolerance
+    }
+
+    /// One line for the student: the value, and right or how far off.
+    #[must_use]
+    pub fn said(&self) -> String {
+        if self.right() {
+            format!(
+                "You predicted {}; Light Lab computes {:.4}: right.",
+                self.guess, self.value
+            )
+        } else {
+            format!(
+                "You predicted {}; Light Lab computes {:.4} (off by {:.4}). Open the computation to see where the difference comes from.",
+                self.guess,
+                self.value,
+                (self.guess - self.value).abs()
+            )
+        }
+    }
 }
 
 /// One step of a lesson.
@@ -276,6 +330,44 @@ impl Step {
     pub fn probe_in(&self, scene: &Scene, size: (u32, u32)) -> Option<Probe> {
         self.probe
             .map(|at| probe_seen(scene, size, anchor_of(&self.scene, at), at))
+    }
+
+    /// The value the step's prediction asks for (in the step's starting
+    /// scene, at S seen in an image of `size`), if it has one.
+    ///
+    /// # Errors
+    /// When the quantity is not a number of the probe (the lesson checker
+    /// rejects such lessons).
+    pub fn predicted_value(&self, size: (u32, u32)) -> Result<Option<f64>, String> {
+        let Some(pr) = self.task.as_ref().and_then(|t| t.predict.as_ref()) else {
+            return Ok(None);
+        };
+        let probe = self
+            .probe_in(&self.scene, size)
+            .ok_or_else(|| format!("{} needs a probe point in this step", pr.quantity))?;
+        path::probe_value(&probe, &pr.quantity)?
+            .as_f64()
+            .map(Some)
+            .ok_or_else(|| format!("{} is not a number", pr.quantity))
+    }
+
+    /// Compares a committed `guess` with [`Step::predicted_value`].
+    ///
+    /// # Errors
+    /// As [`Step::predicted_value`], and when the step predicts nothing.
+    pub fn check_prediction(
+        &self,
+        guess: f64,
+        size: (u32, u32),
+    ) -> Result<PredictionCheck, String> {
+        let value = self
+            .predicted_value(size)?
+            .ok_or_else(|| "this step asks for no prediction".to_string())?;
+        Ok(PredictionCheck {
+            guess,
+            value,
+            tolerance: quiz::numeric_tolerance(value),
+        })
     }
 
     /// Checks the task against the current scene (`now`) in an image of
