@@ -209,7 +209,7 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
     );
     // Think first: until a number is committed the numbers at S are hidden
     // and the controls (and the check) are locked.
-    h.get_by_label_contains("Think first: cos φ = max(0, R·V) at S");
+    h.get_by_label_contains("Think first: the specular term ks·Is·max(0, R·V)^n of light 1");
     h.get_by_label_contains("The numbers at S appear once");
     assert!(h.query_by_label_contains("R_vec = 2(N.L)N - L").is_none());
     let ks = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks");

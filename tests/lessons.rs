@@ -795,6 +795,14 @@ fn at_least_ten_tasks_ask_for_a_prediction_first_and_none_is_a_free_guess() {
                 .predicted_value(lightlab::lesson::TASK_PROBE_SIZE)
                 .expect("a probe number")
                 .expect("a prediction");
+            // Neither 0 nor 1 would pass without thinking.
+            assert!(
+                !lightlab::lesson::quiz::trivially_guessed(value),
+                "{} step {}: {} = {value}",
+                l.id,
+                i + 1,
+                p.quantity
+            );
             // The question does not print its answer.
             assert!(
                 !p.question.contains(&format!("{value:.2}")),

@@ -505,7 +505,7 @@ fn short(what: &str) -> String {
 
 /// While a quiz's predict question, or a lesson step's prediction, waits
 /// for its answer, the numbers at S would give the answer away.
-fn hidden_for_quiz(app: &LightLab) -> bool {
+pub(crate) fn hidden_for_quiz(app: &LightLab) -> bool {
     (app.mode == super::Mode::Quiz && app.quiz.awaits_point()) || app.awaits_prediction()
 }
 

@@ -249,7 +249,10 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
     if g.show.is_empty() || g.shows("n") || g.shows("material") {
         let n = app.scene.materials[app.material].n;
         let model = app.scene.render.model;
-        let phi = app.probe.as_ref().and_then(|p| {
+        // (Not while a prediction or a quiz answer waits: S's phi and
+        // cos^n phi would give it away.)
+        let hidden = super::computation::hidden_for_quiz(app);
+        let phi = app.probe.as_ref().filter(|_| !hidden).and_then(|p| {
             let l = p
                 .lights
                 .get(app.diagram_light.min(p.lights.len().saturating_sub(1)))?;
@@ -375,9 +378,23 @@ pub fn lobe_plot(ui: &mut Ui, n: f32, model: Model, phi_at_s: Option<f32>) {
             y.clamp(0.0, 1.0),
         );
         painter.circle_filled(at, 4.0, Color32::WHITE);
+        // Above the point, unless that would run into the title: then
+        // below it; and to its left near the right end of the axis.
+        let below = at.y - 18.0 < r.top();
+        let left = at.x > r.center().x;
+        let (dx, align_x) = if left {
+            (-6.0, egui::Align::Max)
+        } else {
+            (6.0, egui::Align::Min)
+        };
+        let (dy, align_y) = if below {
+            (6.0, egui::Align::Min)
+        } else {
+            (-6.0, egui::Align::Max)
+        };
         painter.text(
-            at + egui::vec2(6.0, -6.0),
-            egui::Align2::LEFT_BOTTOM,
+            at + egui::vec2(dx, dy),
+            egui::Align2([align_x, align_y]),
             format!(
                 "S: φ = {:.0}°, {:.3}",
                 if model == Model::Blinn { 2.0 * x } else { x },

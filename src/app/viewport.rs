@@ -408,12 +408,11 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
     };
     draw_light_glyphs(app, &painter, rect, full, ppp);
-    if app.mode == super::Mode::Quiz
-        && app.quiz.awaits_point()
+    if ((app.mode == super::Mode::Quiz && app.quiz.awaits_point()) || app.awaits_prediction())
         && let Some(sel) = app.selection
     {
-        // The student's click, without the vectors that would answer the
-        // question.
+        // The student's click (or the step's S), without the vectors that
+        // would answer the question.
         let at = rect.min + Vec2::new(sel.u * rect.width(), sel.v * rect.height());
         painter.circle(at, 6.0, Color32::WHITE, Stroke::new(2.0, Color32::BLACK));
     }
