@@ -219,6 +219,13 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
             .accesskit_node()
             .is_disabled()
     );
+    // The scene's keys are off too: 3 does not switch the specular term.
+    h.key_press(Key::Num3);
+    h.run();
+    assert!(
+        h.state().scene.render.terms.specular,
+        "3 is ignored while waiting"
+    );
     // Something that is not a number is not committed.
     h.get_by_label("My prediction:").focus();
     h.run();

@@ -187,7 +187,9 @@ impl LightLab {
         if pressed(Key::F7) || pressed(Key::CloseBracket) {
             self.toggle_computation();
         }
-        if self.mode == Mode::Quiz {
+        // In a quiz, and while a lesson step waits for a prediction, the
+        // scene's keys are off (the controls are locked then too).
+        if self.mode == Mode::Quiz || self.awaits_prediction() {
             return;
         }
         let locked = |app: &LightLab, c: &str| app.gate.locks(c) || !app.gate.shows(c);

@@ -447,9 +447,13 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         )
     };
 
+    // While a lesson step waits for a prediction, S stays the step's and
+    // the lights stay where they are (the camera may still turn).
+    let waiting = app.awaits_prediction();
     if response.double_clicked() {
         app.scene.camera = app.home_camera;
     } else if response.clicked()
+        && !waiting
         && let Some(p) = response.interact_pointer_pos()
     {
         let sel = to_uv(p);
@@ -472,18 +476,18 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         let pos = response.interact_pointer_pos();
         match app.view_state.drag {
             Drag::Orbit if !app.gate.locks("camera") => orbit(&mut app.scene.camera, delta),
-            Drag::Probe => {
+            Drag::Probe if !waiting => {
                 if let Some(p) = pos {
                     app.select(Some(to_uv(p)));
                 }
             }
-            Drag::Light(i) => {
+            Drag::Light(i) if !waiting => {
                 if let Some(p) = pos {
                     let s = (p - rect.min) * ppp;
                     move_light(app, i, &view, s.x, s.y);
                 }
             }
-            Drag::Orbit | Drag::None => {}
+            Drag::Orbit | Drag::Probe | Drag::Light(_) | Drag::None => {}
         }
     }
     if response.drag_stopped() {
