@@ -1390,40 +1390,23 @@ fn convert_light(
     let lk = match kind {
         "ambient" => {
             let allowed = "color and intensity";
-            misplaced(
-                ck,
-                "direction",
-                r.direction.as_ref().map(Spanned::span),
-                allowed,
-            );
-            misplaced(
-                ck,
-                "position",
-                r.position.as_ref().map(Spanned::span),
-                allowed,
-            );
-            misplaced(
-                ck,
-                "attenuation",
-                r.attenuation.as_ref().map(Spanned::span),
-                allowed,
-            );
+            for (key, span) in [
+                ("direction", r.direction.as_ref().map(Spanned::span)),
+                ("position", r.position.as_ref().map(Spanned::span)),
+                ("attenuation", r.attenuation.as_ref().map(Spanned::span)),
+            ] {
+                misplaced(ck, key, span, allowed);
+            }
             LightKind::Ambient
         }
         "directional" => {
             let allowed = "color, intensity and direction";
-            misplaced(
-                ck,
-                "position",
-                r.position.as_ref().map(Spanned::span),
-                allowed,
-            );
-            misplaced(
-                ck,
-                "attenuation",
-                r.attenuation.as_ref().map(Spanned::span),
-                allowed,
-            );
+            for (key, span) in [
+                ("position", r.position.as_ref().map(Spanned::span)),
+                ("attenuation", r.attenuation.as_ref().map(Spanned::span)),
+            ] {
+                misplaced(ck, key, span, allowed);
+            }
             let Some(d) = &r.direction else {
                 ck.error(
                     l.span(),
