@@ -19,8 +19,9 @@
 //!
 //! Sample sizes are small so `cargo bench --bench render` finishes in a few
 //! minutes on two cores; `cargo bench --bench render -- fast` runs the fast
-//! path only. The llvmpipe peer (`../shared/peer/llvmpipe_peer.py`) and
-//! `lightlab bench speed` measure the same frames from the command line.
+//! path only. `lightlab bench speed` measures the same frames from the
+//! command line (the form in which they are compared with the same scenes
+//! drawn by OpenGL on Mesa's llvmpipe software rasterizer).
 
 use criterion::{
     BenchmarkGroup, Criterion, criterion_group, criterion_main, measurement::WallTime,
