@@ -1227,25 +1227,59 @@ impl Probe {
             self.pixel[0], self.pixel[1]
         );
         let _ = writeln!(s, "\\begin{{align*}}");
+        // The lecture's order: the light at P, the viewer at Q, the point
+        // S; then L, V, N and R (R_vec, its length, R normalized).
+        for l in &self.lights {
+            let i = l.index;
+            match (l.position, l.direction) {
+                (Some(p), _) => {
+                    let _ = writeln!(s, "P_{i} &= {} \\\\", tex3(p));
+                }
+                (None, Some(d)) => {
+                    let _ = writeln!(s, "d_{i} &= {} \\quad\\text{{(directional)}} \\\\", tex3(d));
+                }
+                (None, None) => {}
+            }
+        }
         let _ = writeln!(s, "Q &= {} & S &= {} \\\\", tex3(self.eye), tex3(point));
+        for l in &self.lights {
+            let i = l.index;
+            let how = if l.position.is_some() {
+                format!("\\frac{{P_{i} - S}}{{\\lVert P_{i} - S \\rVert}}")
+            } else {
+                format!("-\\frac{{d_{i}}}{{\\lVert d_{i} \\rVert}}")
+            };
+            let _ = writeln!(s, "L_{i} &= {how} = {} \\\\", tex3(l.l));
+        }
         let _ = writeln!(
             s,
             "V &= \\frac{{Q - S}}{{\\lVert Q - S \\rVert}} = {} & N &= {} \\\\",
             tex3(view),
             tex3(normal)
         );
+        let nn = glam::Vec3::from(normal);
         for l in &self.lights {
             let i = l.index;
+            let lv = glam::Vec3::from(l.l);
+            let r_vec = 2.0 * nn.dot(lv) * nn - lv;
             let _ = writeln!(
                 s,
-                "L_{i} &= {} & R_{i} &= 2(N\\cdot L_{i})N - L_{i} = {} \\\\",
-                tex3(l.l),
+                "\\vec R_{i} &= 2(N\\cdot L_{i})N - L_{i} = {} & \\lVert \\vec R_{i} \\rVert &= {:.4} \\\\",
+                tex3(r_vec.to_array()),
+                r_vec.length()
+            );
+            let _ = writeln!(
+                s,
+                "R_{i} &= \\frac{{\\vec R_{i}}}{{\\lVert \\vec R_{i} \\rVert}} = {} \\\\",
                 tex3(l.r)
             );
             let _ = writeln!(
                 s,
-                "\\cos\\theta_{i} &= N\\cdot L_{i} = {:.4} & \\cos\\phi_{i} &= R_{i}\\cdot V = {:.4} \\\\",
-                l.n_dot_l, l.r_dot_v
+                "\\cos\\theta_{i} &= N\\cdot L_{i} = {:.4}\\ ({:.1}^\\circ) & \\cos\\phi_{i} &= R_{i}\\cdot V = {:.4}\\ ({:.1}^\\circ) \\\\",
+                l.n_dot_l,
+                l.theta_degrees(),
+                l.r_dot_v,
+                l.phi_degrees(self.model)
             );
         }
         let _ = write!(s, "I &= k_a I_a");

@@ -216,6 +216,15 @@ fn probe_copies_as_markdown_and_latex() {
     assert!(md.contains(&format!("{:?}", p.display)));
     let tex = p.explain_latex();
     assert!(tex.contains("\\begin{align*}") && tex.contains("\\end{align*}"));
+    // The same order in LaTeX: P, Q, S; L, V, N; R_vec, |R_vec|, R.
+    let at = |needle: &str| {
+        tex.find(needle)
+            .unwrap_or_else(|| panic!("{needle}: {tex}"))
+    };
+    assert!(at("P_2 &=") < at("Q &=") && at("Q &=") < at("S &="));
+    assert!(at("L_1 &=") < at("V &=") && at("V &=") < at("N &="));
+    assert!(at("N &=") < at("\\vec R_1 &=") && at("\\vec R_1 &=") < at("R_1 &= \\frac"));
+    assert!(tex.contains("^\\circ"), "theta and phi in degrees");
     assert_eq!(
         tex.matches('{').count(),
         tex.matches('}').count(),
