@@ -740,7 +740,7 @@ enum Setting {
     /// S in a triangle V0 V1 V2 (N = normalize((V1 − V0) × (V2 − V0)), the
     /// right-hand rule), one white point light.
     Triangle,
-    /// S on the ellipsoid x²/a + (y − 1)²/b + z²/c − 1 = 0 (N = ∇f/|∇f|),
+    /// S on the ellipsoid x²/a + (y − 1)²/b + z²/c − 1 = 0 (N = grad f/|grad f|),
     /// one white point light.
     Ellipsoid,
     /// S on the parametric surface P(u, v) = (v, h(u, v), u) at a stated
@@ -1105,7 +1105,7 @@ fn numeric_question(
         }
         Shape::Implicit(f) => format!(
             "lies on the implicit surface f(x, y, z) = {} = 0; its unit normal is \
-             N = ∇f/|∇f| (the gradient of f at S, normalized)",
+             N = grad f/|grad f| (the gradient of f at S, normalized)",
             f.f.text
         ),
         _ => "lies on the floor y = 0 (N = (0, 1, 0))".to_string(),
