@@ -2,7 +2,7 @@
 //!
 //! [`super::intersect`] asks every object in turn, which is right for the
 //! handful of spheres and planes a lecture scene has, and the clearest
-//! statement of SPEC's "closest hit with t > 0". A scene of 10,000 spheres
+//! statement of the reference's "closest hit with t > 0". A scene of 10,000 spheres
 //! would ask 10,000 questions per ray; a BVH asks about twenty. It puts a
 //! box around each *bounded* object (spheres, meshes, tessellations,
 //! parametric and implicit surfaces), then boxes around halves of those
