@@ -63,7 +63,7 @@ fn header(app: &mut LightLab, ui: &mut Ui) -> Option<Probe> {
                 );
             });
     }
-    if hidden_for_quiz(app) {
+    if app.answer_pending() {
         ui.label("The numbers at S appear once your answer is submitted.");
         return None;
     }
@@ -421,7 +421,7 @@ fn substituted(ui: &mut Ui, p: &Probe) {
 pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
     let big = |t: String| egui::RichText::new(t).size(20.0);
     let mid = |t: String| egui::RichText::new(t).size(14.0).monospace();
-    if hidden_for_quiz(app) {
+    if app.answer_pending() {
         ui.label(big("The numbers at S appear once the answer is in.".into()));
         return;
     }
@@ -501,12 +501,6 @@ fn short(what: &str) -> String {
         return "kr·Ir+kt·It".into();
     }
     what.replace(", light ", " ")
-}
-
-/// While a quiz's predict question, or a lesson step's prediction, waits
-/// for its answer, the numbers at S would give the answer away.
-pub(crate) fn hidden_for_quiz(app: &LightLab) -> bool {
-    (app.mode == super::Mode::Quiz && app.quiz.awaits_point()) || app.awaits_prediction()
 }
 
 /// The 2-D figure: the surface at S, N up, L to one side, R mirrored, V

@@ -122,6 +122,14 @@ impl LightLab {
                 .is_some_and(|t| t.predict.is_some())
     }
 
+    /// True while an answer is awaited that the numbers at S, the vectors
+    /// or the lobe plot's S would give away: a quiz's predict question or
+    /// a lesson step's prediction.
+    #[must_use]
+    pub fn answer_pending(&self) -> bool {
+        (self.mode == super::Mode::Quiz && self.quiz.awaits_point()) || self.awaits_prediction()
+    }
+
     /// Commits the typed prediction (a number; a comma is read as the
     /// decimal point) and compares it with the tool's value.
     pub fn commit_prediction(&mut self) {

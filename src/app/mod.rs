@@ -608,8 +608,7 @@ impl LightLab {
         }
         // While a predict question waits for its answer, the arrows (R
         // above all) would give it away: the viewport marks the click alone.
-        let hidden =
-            (self.mode == Mode::Quiz && self.quiz.awaits_point()) || self.awaits_prediction();
+        let hidden = self.answer_pending();
         if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.frame_scene) {
             // The labels keep clear of the light glyphs the viewport draws
             // over the picture.

@@ -251,7 +251,7 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         let model = app.scene.render.model;
         // (Not while a prediction or a quiz answer waits: S's phi and
         // cos^n phi would give it away.)
-        let hidden = super::computation::hidden_for_quiz(app);
+        let hidden = app.answer_pending();
         let phi = app.probe.as_ref().filter(|_| !hidden).and_then(|p| {
             let l = p
                 .lights

@@ -408,7 +408,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
     };
     draw_light_glyphs(app, &painter, rect, full, ppp);
-    if ((app.mode == super::Mode::Quiz && app.quiz.awaits_point()) || app.awaits_prediction())
+    if app.answer_pending()
         && let Some(sel) = app.selection
     {
         // The student's click (or the step's S), without the vectors that

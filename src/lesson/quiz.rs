@@ -803,7 +803,8 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
         };
         // Only the specular term of a light behind may be 0, and the
         // prompt says that the light is behind.
-        let guessed = trivially_guessed(value) && !asked.ends_with("specular");
+        let zero_stated = setting == Setting::Behind && asked.ends_with("specular");
+        let guessed = trivially_guessed(value) && !zero_stated;
         // The pixel must show the stated S from the side N points to (a
         // ray that met the ellipsoid's far side first, or a flipped
         // normal, would make the stated N wrong).
@@ -811,11 +812,6 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
             .point
             .is_some_and(|p| Vec3::from(p).distance(scene.camera.target) < 1e-3)
             && pr.flipped != Some(true);
-        let guessed = if setting == Setting::Behind {
-            guessed
-        } else {
-            trivially_guessed(value)
-        };
         if (guessed || !pr.hit || !lit || !seen) && tries < 300 {
             continue;
         }

@@ -1257,34 +1257,31 @@ fn shade_pass(
                         .unwrap_or_else(|| scene.material_of(0));
                     let mut value = shading::ambient(m, ia, terms);
                     c.ambient += u64::from(terms.ambient);
-                    match factors {
-                        Factors::Cached(bufs) => {
-                            for (fb, &s) in bufs.iter().zip(&strengths) {
-                                let f = LightFactors {
+                    for (k, (planned, &s)) in plan.lights.iter().zip(&strengths).enumerate() {
+                        let f = match factors {
+                            Factors::Cached(bufs) => {
+                                let Some(fb) = bufs.get(k) else {
+                                    break;
+                                };
+                                LightFactors {
                                     diffuse: fb.diffuse[i],
                                     spec_base: fb.spec_base[i],
                                     weight: fb.weight[i],
-                                };
-                                c.count(m, f, terms);
-                                value = shading::accumulate(
-                                    value,
-                                    shading::contribution_with(m, s, f, terms, fast_power),
-                                );
+                                }
                             }
-                        }
-                        Factors::Live => {
-                            for (planned, &s) in plan.lights.iter().zip(&strengths) {
+                            Factors::Live => {
                                 let (f, shadow, eval) =
                                     factors_at(gb, i, (x, y), scene, planned, plan, view);
                                 c.shadow_rays += u64::from(shadow);
                                 c.light_evaluations += u64::from(eval);
-                                c.count(m, f, terms);
-                                value = shading::accumulate(
-                                    value,
-                                    shading::contribution_with(m, s, f, terms, fast_power),
-                                );
+                                f
                             }
-                        }
+                        };
+                        c.count(m, f, terms);
+                        value = shading::accumulate(
+                            value,
+                            shading::contribution_with(m, s, f, terms, fast_power),
+                        );
                     }
                     value
                 };
