@@ -420,7 +420,12 @@ fn substituted(ui: &mut Ui, p: &Probe) {
 /// back row, large.
 pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
     let big = |t: String| egui::RichText::new(t).size(20.0);
-    let mid = |t: String| egui::RichText::new(t).size(14.0).monospace();
+    // The sum's rows are about 32 monospace characters wide (a term's
+    // name and three channels): the monospace size is what fits the
+    // column (at most 14 points; a 1024-px-wide window cut the blue
+    // channel off at 14).
+    let mono = (ui.available_width() / (32.0 * 0.62)).clamp(8.0, 14.0);
+    let mid = |t: String| egui::RichText::new(t).size(mono).monospace();
     if app.answer_pending() {
         ui.label(big("The numbers at S appear once the answer is in.".into()));
         return;
@@ -451,7 +456,7 @@ pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
     let s = sum(&p);
     ui.label(
         egui::RichText::new("          red   green blue")
-            .size(15.0)
+            .size(mono)
             .monospace()
             .weak(),
     );
@@ -469,7 +474,7 @@ pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
             ui.label(big("I".into()).strong());
             // The sum and the byte in bold monospace, aligned with the
             // terms above (a larger size would not fit the column).
-            let sum_font = |t: String| egui::RichText::new(t).size(14.0).monospace().strong();
+            let sum_font = |t: String| egui::RichText::new(t).size(mono).monospace().strong();
             ui.label(sum_font(format!(
                 "{:.3} {:.3} {:.3}",
                 s.total[0], s.total[1], s.total[2]
