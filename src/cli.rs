@@ -3,6 +3,7 @@
 
 use crate::io::{self, LoadError};
 use crate::lesson::quiz::{self, Kind};
+use crate::lesson::worksheet;
 use crate::overlay::{self, OverlayOptions};
 use crate::probe;
 use crate::render::{RenderPath, Renderer, SimdLevel};
@@ -232,6 +233,18 @@ pub enum Command {
         #[arg(long)]
         pictures: Option<PathBuf>,
     },
+    /// The lecture's computation at a surface point, by hand: given P, Q, S
+    /// and the surface, type L, V, N, R_vec, R, cos θ, cos^n φ, the terms
+    /// and I, each checked as it is entered; or export printable sheets.
+    Worksheet {
+        /// `export` writes sheets with their answer key instead of asking
+        /// one here.
+        #[command(subcommand)]
+        export: Option<WorksheetExport>,
+        /// The seed: the same seed gives the same sheet.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Measure speed (and, later, what accuracy costs in time).
     Bench {
         /// What to measure.
@@ -260,6 +273,30 @@ pub enum QuizExport {
         /// Question kinds, comma separated (default: all).
         #[arg(long, value_delimiter = ',')]
         kinds: Vec<String>,
+        /// Output file (default: standard output).
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
+    },
+}
+
+/// Worksheet export.
+#[derive(Subcommand, Debug)]
+pub enum WorksheetExport {
+    /// Write worksheets (seeds SEED, SEED + 1, ...) as Markdown or HTML with
+    /// an answer key, or as GIFT items for Moodle.
+    Export {
+        /// markdown, html or gift.
+        #[arg(long, default_value = "html")]
+        format: String,
+        /// The first sheet's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Number of sheets.
+        #[arg(long, default_value_t = 1, value_parser = parse_count)]
+        count: usize,
+        /// Leave out the answer key (Markdown and HTML).
+        #[arg(long)]
+        no_key: bool,
         /// Output file (default: standard output).
         #[arg(short = 'o', long = "output")]
         output: Option<PathBuf>,
@@ -443,6 +480,16 @@ pub fn run(cli: Cli, open_app: Option<&dyn Fn(OpenRequest) -> ExitCode>) -> Exit
             json,
         }) => probe_cmd(&scene, pixel, size, json),
         Some(Command::Check { files }) => check(&files),
+        Some(Command::Worksheet { export, seed }) => match export {
+            Some(WorksheetExport::Export {
+                format,
+                seed,
+                count,
+                no_key,
+                output,
+            }) => worksheet_export(&format, seed, count, !no_key, output.as_deref()),
+            None => worksheet_terminal(seed),
+        },
         Some(Command::Quiz {
             export,
             seed,
@@ -809,6 +856,107 @@ fn quiz_export(
             ExitCode::SUCCESS
         }
     }
+}
+
+/// Writes `text` to `output`, or to standard output.
+fn write_out(text: &str, output: Option<&Path>) -> ExitCode {
+    match output {
+        Some(p) => match std::fs::write(p, text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("lightlab: {}: cannot write: {e}", p.display());
+                ExitCode::from(1)
+            }
+        },
+        None => {
+            say(text.trim_end());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+fn worksheet_export(
+    format: &str,
+    seed: u64,
+    count: usize,
+    key: bool,
+    output: Option<&Path>,
+) -> ExitCode {
+    let sheets: Vec<worksheet::Sheet> = (0..count as u64)
+        .map(|i| worksheet::generate(seed.wrapping_add(i)))
+        .collect();
+    let text = match format {
+        "markdown" | "md" => io::worksheet::markdown(&sheets, key),
+        "html" => io::worksheet::html(&sheets, key),
+        "gift" => io::worksheet::gift(&sheets),
+        other => {
+            eprintln!("lightlab: '{other}' is not a worksheet format; use markdown, html or gift");
+            return ExitCode::from(2);
+        }
+    };
+    write_out(&text, output)
+}
+
+/// Works through one sheet on the terminal: each step is asked until it is
+/// right or the student types `show` for the correct value (the next steps
+/// go on from it); an entry that is not a value is asked again.
+fn worksheet_terminal(seed: u64) -> ExitCode {
+    use std::io::BufRead;
+    let mut run = worksheet::Run::new(worksheet::generate(seed));
+    say(&format!(
+        "Light Lab worksheet {seed}: the lecture's computation at a surface point S.\nGiven:"
+    ));
+    for g in &run.sheet.given {
+        say(&format!("  {g}"));
+    }
+    say(
+        "Type each value to 4 decimals (a vector as three numbers, e.g. 0.6, 0, 0.8); \
+         'show' gives the correct value and goes on, 'quit' stops.",
+    );
+    let stdin = std::io::stdin();
+    let mut lines = stdin.lock().lines();
+    let total = run.sheet.steps.len();
+    'steps: while let Some(step) = run.current().cloned() {
+        say(&format!(
+            "\nStep {} of {total}: {}",
+            run.index + 1,
+            step.prompt
+        ));
+        loop {
+            let Some(Ok(line)) = lines.next() else {
+                break 'steps;
+            };
+            let word = line.trim().to_lowercase();
+            if word == "quit" || word == "q" {
+                break 'steps;
+            }
+            if word == "show" || word == "?" {
+                say(&format!(
+                    "{} = {}. {}.",
+                    step.id.symbol(),
+                    step.answer.text(step.id),
+                    step.working
+                ));
+                run.show();
+                continue 'steps;
+            }
+            match worksheet::parse_value(step.id.is_vector(), &line) {
+                Ok(v) => {
+                    let verdict = run.submit(v);
+                    if let Some(verdict) = verdict {
+                        say(&verdict.message(&step));
+                        if verdict.is_right() {
+                            continue 'steps;
+                        }
+                        say("Try again, or type 'show' for the correct value:");
+                    }
+                }
+                Err(why) => say(&format!("{why}. Try again:")),
+            }
+        }
+    }
+    say(&format!("\n{}.", run.summary()));
+    ExitCode::SUCCESS
 }
 
 /// What `lightlab quiz` asks for.

@@ -187,9 +187,10 @@ impl LightLab {
         if pressed(Key::F7) || pressed(Key::CloseBracket) {
             self.toggle_computation();
         }
-        // In a quiz, and while a lesson step waits for a prediction, the
-        // scene's keys are off (the controls are locked then too).
-        if self.mode == Mode::Quiz || self.awaits_prediction() {
+        // In a quiz, while a lesson step waits for a prediction and while
+        // a worksheet is worked, the scene's keys are off (the controls are
+        // locked or hidden then too).
+        if self.mode == Mode::Quiz || self.input_locked() {
             return;
         }
         let locked = |app: &LightLab, c: &str| app.gate.locks(c) || !app.gate.shows(c);

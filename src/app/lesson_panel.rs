@@ -127,7 +127,24 @@ impl LightLab {
     /// a lesson step's prediction.
     #[must_use]
     pub fn answer_pending(&self) -> bool {
-        (self.mode == super::Mode::Quiz && self.quiz.awaits_point()) || self.awaits_prediction()
+        (self.mode == super::Mode::Quiz && self.quiz.awaits_point())
+            || self.awaits_prediction()
+            || self.sheet_pending()
+    }
+
+    /// True while a worksheet is on screen and not finished: its answers
+    /// are the numbers at S.
+    #[must_use]
+    pub fn sheet_pending(&self) -> bool {
+        self.mode == super::Mode::Worksheet && self.sheet.in_progress()
+    }
+
+    /// True while S and the lights must stay where they are (clicks and
+    /// drags that would move them are ignored, and so are the scene's
+    /// keys): a lesson's prediction or a worksheet waits for its answers.
+    #[must_use]
+    pub fn input_locked(&self) -> bool {
+        self.awaits_prediction() || self.sheet_pending()
     }
 
     /// Commits the typed prediction (a number; a comma is read as the

@@ -9,7 +9,9 @@
 //! * [`computation`]: the lecture's computation at the clicked point S,
 //!   and the plane-of-incidence diagram;
 //! * [`viewport`]: the shaded image, camera orbit and zoom, clicking S,
-//!   dragging point lights.
+//!   dragging point lights;
+//! * [`worksheet_panel`]: the lecture's computation at S typed step by
+//!   step, each value checked as it is entered.
 //!
 //! State that survives a restart ([`Persisted`]) is kept apart from runtime
 //! caches (textures, the render worker). Rendering happens on a worker
@@ -28,6 +30,7 @@ pub mod panels;
 pub mod quiz_panel;
 pub mod viewport;
 pub mod worker;
+pub mod worksheet_panel;
 
 use crate::io;
 use crate::lesson::Progress;
@@ -73,6 +76,8 @@ pub enum Mode {
     Lesson,
     /// A quiz.
     Quiz,
+    /// The lecture's computation at a point, typed step by step.
+    Worksheet,
 }
 
 /// Something a button or a key asks the app to do that is more than a
@@ -225,6 +230,8 @@ pub struct LightLab {
     pub student: String,
     /// The quiz.
     pub quiz: quiz_panel::QuizState,
+    /// The worksheet in progress.
+    pub sheet: worksheet_panel::SheetState,
     /// Text size factor for lesson text (presenter mode raises it).
     pub ui_scale: f32,
     /// Render with a typical mistake (the "misconception lens").
@@ -362,6 +369,7 @@ impl LightLab {
             progress: BTreeMap::new(),
             student: "student".into(),
             quiz: quiz_panel::QuizState::default(),
+            sheet: worksheet_panel::SheetState::default(),
             ui_scale: 1.0,
             lens: None,
             normal_field: false,
@@ -1152,7 +1160,11 @@ impl LightLab {
             ui.selectable_value(&mut self.mode, Mode::Explore, "Explore");
             ui.selectable_value(&mut self.mode, Mode::Lesson, "Lessons");
             ui.selectable_value(&mut self.mode, Mode::Quiz, "Quiz");
+            ui.selectable_value(&mut self.mode, Mode::Worksheet, "Worksheet");
             if self.mode != before {
+                if before == Mode::Worksheet {
+                    worksheet_panel::unstage(self);
+                }
                 if self.mode == Mode::Lesson
                     && self.player.current.is_none()
                     && !self.player.lessons.is_empty()
@@ -1179,6 +1191,7 @@ impl LightLab {
                 Mode::Explore => "Controls",
                 Mode::Lesson => "Lesson",
                 Mode::Quiz => "Quiz",
+                Mode::Worksheet => "Worksheet",
             };
             if ui
                 .selectable_label(left, left_name)
@@ -1338,6 +1351,7 @@ impl LightLab {
                 ui.add_enabled_ui(!locked, |ui| panels::controls(self, ui));
             }
             Mode::Quiz => quiz_panel::ui(self, ui),
+            Mode::Worksheet => worksheet_panel::ui(self, ui),
         }
     }
 

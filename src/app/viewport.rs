@@ -449,7 +449,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
 
     // While a lesson step waits for a prediction, S stays the step's and
     // the lights stay where they are (the camera may still turn).
-    let waiting = app.awaits_prediction();
+    let waiting = app.input_locked();
     if response.double_clicked() {
         app.scene.camera = app.home_camera;
     } else if response.clicked()

@@ -14,6 +14,7 @@ pub mod presets;
 pub mod quiz;
 pub mod read;
 pub mod scene;
+pub mod worksheet;
 
 pub use diagnostic::{Diagnostic, LoadError, Severity};
 pub use scene::{Loaded, parse_scene, parse_scene_with, read_next_to, scene_to_toml};

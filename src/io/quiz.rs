@@ -75,7 +75,7 @@ fn pictures_png(q: &Question) -> Result<Vec<Vec<u8>>, String> {
         .collect()
 }
 
-fn xml_escape(s: &str) -> String {
+pub(crate) fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -162,7 +162,7 @@ pub fn moodle_xml(questions: &[Question]) -> Result<String, String> {
     Ok(s)
 }
 
-fn gift_escape(s: &str) -> String {
+pub(crate) fn gift_escape(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
         if matches!(c, '~' | '=' | '#' | '{' | '}' | ':') {

@@ -15,6 +15,7 @@
 pub mod misconception;
 pub mod path;
 pub mod quiz;
+pub mod worksheet;
 
 use crate::probe::{self, Probe};
 use crate::scene::Scene;

@@ -604,7 +604,7 @@ pub fn trivially_guessed(value: f64) -> bool {
     [0.0, 1.0].iter().any(|g| (value - g).abs() <= tol)
 }
 
-fn round2(x: f32) -> f32 {
+pub(crate) fn round2(x: f32) -> f32 {
     (x * 100.0).round() / 100.0
 }
 
@@ -723,7 +723,7 @@ pub fn numeric_quantities() -> Vec<&'static str> {
 
 /// The surfaces and lights of the lecture a numeric question is set in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Setting {
+pub(crate) enum Setting {
     /// S on the floor, one white point light.
     FloorPoint,
     /// S on the floor, one white directional light.
@@ -819,7 +819,7 @@ fn numeric(rng: &mut Rng, number: usize) -> Question {
     }
 }
 
-fn v3r(rng: &mut Rng, lo: [f32; 3], hi: [f32; 3]) -> Vec3 {
+pub(crate) fn v3r(rng: &mut Rng, lo: [f32; 3], hi: [f32; 3]) -> Vec3 {
     Vec3::new(
         round2(rng.range(lo[0], hi[0])),
         round2(rng.range(lo[1], hi[1])),
@@ -827,7 +827,7 @@ fn v3r(rng: &mut Rng, lo: [f32; 3], hi: [f32; 3]) -> Vec3 {
     )
 }
 
-fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
+pub(crate) fn numeric_configuration(rng: &mut Rng, setting: Setting) -> (Scene, Probe) {
     let q = v3r(rng, [-3.0, 1.0, 2.0], [3.0, 4.0, 5.0]);
     let p = v3r(rng, [-3.0, 1.0, -3.0], [3.0, 4.0, 3.0]);
     let ka = round2(rng.range(0.05, 0.3));
@@ -1048,22 +1048,18 @@ fn derived_surface(rng: &mut Rng, setting: Setting, q: Vec3) -> (Vec3, Shape) {
     }
 }
 
-fn p3(v: Vec3) -> String {
+pub(crate) fn p3(v: Vec3) -> String {
     // (`+ 0.0` turns a -0.0 into 0.0, which would print as "-0.00".)
     format!("({:.2}, {:.2}, {:.2})", v.x + 0.0, v.y + 0.0, v.z + 0.0)
 }
 
-fn numeric_question(
-    number: usize,
-    asked: &str,
-    what: &str,
-    scene: Scene,
-    pr: Probe,
-    value: f64,
-) -> Question {
-    let m = &scene.materials[0];
-    let s_point = pr.point.map_or(scene.camera.target, Vec3::from);
-    let surface = match &scene.objects[0].shape {
+/// How the prompt of a numeric question (and a worksheet) states where S
+/// lies and how its normal is found: "lies on the sphere with centre C = ..."
+pub(crate) fn describe_surface(scene: &Scene, pr: &Probe) -> String {
+    let Some(object) = scene.objects.first() else {
+        return "lies on no surface".to_string();
+    };
+    match &object.shape {
         &Shape::Sphere { center, radius } => format!(
             "lies on the sphere with centre C = {} and radius r = {radius} (N = (S − C)/r)",
             p3(center)
@@ -1105,7 +1101,20 @@ fn numeric_question(
             f.f.text
         ),
         _ => "lies on the floor y = 0 (N = (0, 1, 0))".to_string(),
-    };
+    }
+}
+
+fn numeric_question(
+    number: usize,
+    asked: &str,
+    what: &str,
+    scene: Scene,
+    pr: Probe,
+    value: f64,
+) -> Question {
+    let m = &scene.materials[0];
+    let s_point = pr.point.map_or(scene.camera.target, Vec3::from);
+    let surface = describe_surface(&scene, &pr);
     let colour = |c: Vec3| {
         if c == Vec3::ONE {
             "white".to_string()
