@@ -1,4 +1,4 @@
-//! The pinhole camera of docs/reference.md section 3: pixels to rays, and points back to
+//! The pinhole camera of docs/scene-format.md section 3: pixels to rays, and points back to
 //! pixels.
 //!
 //! The camera looks from `eye` towards `target`. Its orthonormal basis is

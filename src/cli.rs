@@ -1,4 +1,4 @@
-//! The `lightlab` command line (docs/reference.md section 4): argument parsing and the
+//! The `lightlab` command line (docs/scene-format.md section 4): argument parsing and the
 //! headless commands. `main.rs` only calls [`run`].
 
 use crate::io::{self, LoadError};

@@ -103,7 +103,7 @@ impl ProbeLight {
     }
 }
 
-/// Everything at one pixel (docs/reference.md section 4's probe JSON, plus extra fields).
+/// Everything at one pixel (docs/scene-format.md section 4's probe JSON, plus extra fields).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Probe {
     /// `[x, y]`.

@@ -1,4 +1,4 @@
-//! The Phong illumination model, term by term (docs/reference.md section 2).
+//! The Phong illumination model, term by term (docs/scene-format.md section 2).
 //!
 //! ```text
 //! I = ka Ia Cd  +  sum over lights  kd Is Cd max(0, N.L)

@@ -1,4 +1,4 @@
-//! The command line of docs/reference.md section 4, run as a real process.
+//! The command line of docs/scene-format.md section 4, run as a real process.
 
 use crate::util::{TempFile, root, temp_path};
 use serde_json::Value;

@@ -1,6 +1,6 @@
 //! The probe and the renderer agree byte for byte (the scalar reference
 //! path; the fast path, the default, within one display code), and the
-//! probe's JSON has every field of docs/reference.md section 4.
+//! probe's JSON has every field of docs/scene-format.md section 4.
 
 use crate::util::{preset, presets};
 use lightlab::color;
@@ -95,7 +95,7 @@ fn array_of_numbers(v: &Value, len: usize, what: &str) {
     assert!(a.iter().all(Value::is_number), "{what}: {v}");
 }
 
-/// Checks a probe JSON object of a hit against docs/reference.md section 4.
+/// Checks a probe JSON object of a hit against docs/scene-format.md section 4.
 pub fn assert_hit_fields(j: &Value) {
     for key in [
         "pixel", "size", "hit", "object", "kind", "point", "normal", "view", "ambient", "lights",

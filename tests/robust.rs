@@ -24,7 +24,7 @@
 //!   whole scene scaled from 1e-6 to 1e6 renders the same image.
 //! * [`output`]: sums far above 1, limits of the validation, the display
 //!   encoders, the non-finite counter.
-//! * [`reference`]: an independent `f64` implementation of docs/reference.md sections 2
+//! * [`reference`]: an independent `f64` implementation of docs/scene-format.md sections 2
 //!   and 3, compared with the probe over random scenes and random vectors.
 //! * [`bad_input`]: arbitrary and mutated scene text never panics; every
 //!   number of every preset replaced by a hostile value gives a located

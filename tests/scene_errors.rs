@@ -1,4 +1,4 @@
-//! Scene validation (docs/reference.md section 1): one bad fixture per rule, each with
+//! Scene validation (docs/scene-format.md section 1): one bad fixture per rule, each with
 //! the exact `FILE:LINE:COL: error: ...` it must produce; warnings; and the
 //! round trip scene -> TOML -> scene.
 

@@ -1,4 +1,4 @@
-//! The lighting formulas of docs/reference.md section 2 against values computed by hand.
+//! The lighting formulas of docs/scene-format.md section 2 against values computed by hand.
 //!
 //! Every expected number has its hand computation next to it. The geometry
 //! is the lecture's: S at the origin on the plane z = 0, seen from the

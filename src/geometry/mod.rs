@@ -98,7 +98,7 @@ pub fn intersect_shape(shape: &Shape, ray: &Ray, t_max: f32) -> Option<SurfaceHi
     }
 }
 
-/// The closest hit with `t > 0` among `objects` (docs/reference.md section 3).
+/// The closest hit with `t > 0` among `objects` (docs/scene-format.md section 3).
 #[must_use]
 pub fn intersect(objects: &[Object], ray: &Ray) -> Option<Hit> {
     let mut best: Option<Hit> = None;

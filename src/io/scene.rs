@@ -1,4 +1,4 @@
-//! Scene files (docs/reference.md section 1): TOML text to a validated [`Scene`], and back.
+//! Scene files (docs/scene-format.md section 1): TOML text to a validated [`Scene`], and back.
 //!
 //! Loading happens in two stages. First the TOML is parsed into *raw*
 //! structs that mirror the file exactly and remember where every value
@@ -1552,7 +1552,7 @@ fn warn_lights_inside(scene: &Scene, raw: &RawScene, ck: &mut Checker<'_>) {
 }
 
 /// Writes `scene` as a scene file that [`parse_scene`] reads back to an equal
-/// scene (docs/reference.md section 1 layout, inline light and object tables).
+/// scene (docs/scene-format.md section 1 layout, inline light and object tables).
 #[must_use]
 pub fn scene_to_toml(scene: &Scene) -> String {
     fn f(v: f32) -> String {

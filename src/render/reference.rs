@@ -325,7 +325,7 @@ fn direction(scene: &Scene, w: u32, h: u32, sx: f64, sy: f64) -> (DVec3, DVec3) 
 }
 
 /// Linear intensities of the f64 path at `samples` stratified samples per
-/// pixel (1: the pixel centre, as docs/reference.md section 3), averaged with a box filter.
+/// pixel (1: the pixel centre, as docs/scene-format.md section 3), averaged with a box filter.
 #[must_use]
 pub fn render_linear(scene: &Scene, w: u32, h: u32, samples: u32) -> Vec<Vec3> {
     let grid = f64::from(samples.max(1)).sqrt().round().max(1.0) as u32;

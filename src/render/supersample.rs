@@ -8,7 +8,7 @@
 //! to [0, 1] before averaging (a box filter over what the display can
 //! show), so a tiny bright highlight cannot brighten a whole pixel.
 //!
-//! One sample per pixel is the pixel centre, as docs/reference.md section 3 says; then
+//! One sample per pixel is the pixel centre, as docs/scene-format.md section 3 says; then
 //! the result equals the main renderer's to the bit.
 
 use super::plan::Plan;

@@ -1,6 +1,6 @@
 //! The scene: pure, validated data.
 //!
-//! A [`Scene`] is what a scene file (docs/reference.md section 1) describes once it has
+//! A [`Scene`] is what a scene file (docs/scene-format.md section 1) describes once it has
 //! been read and checked by [`crate::io`]: a camera, render and effect
 //! settings, named materials, lights and objects. Nothing in here reads
 //! files or knows about pixels; the renderer takes a `&Scene` and the app
@@ -24,7 +24,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-/// A pinhole camera (docs/reference.md section 3).
+/// A pinhole camera (docs/scene-format.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Camera {
     /// Q, the observer's eye.
@@ -530,7 +530,7 @@ impl ObjectList {
             .as_deref()
     }
 
-    /// The closest hit with `t > 0` (docs/reference.md section 3): the same answer as
+    /// The closest hit with `t > 0` (docs/scene-format.md section 3): the same answer as
     /// [`crate::geometry::intersect`], found through the BVH when there is
     /// one.
     #[must_use]
@@ -667,7 +667,7 @@ impl Scene {
         self.materials.iter().position(|m| m.name == name)
     }
 
-    /// Every rule of docs/reference.md section 1 that a scene built in code could break,
+    /// Every rule of docs/scene-format.md section 1 that a scene built in code could break,
     /// as human-readable problems (empty = valid). The file loader reports
     /// the same rules with file:line:col; this is for scenes edited in the
     /// app or built by generators.

@@ -1,4 +1,4 @@
-//! The validation rules of docs/reference.md section 1, one function per rule.
+//! The validation rules of docs/scene-format.md section 1, one function per rule.
 //!
 //! Each rule takes a value (as read from a file, in `f64`) and either
 //! accepts it or returns a [`Problem`]: a message that says what is wrong

@@ -56,7 +56,7 @@ fn the_display_encoders_never_see_or_give_nan_or_a_negative() {
         let srgb = to_byte(v, Transfer::Srgb);
         assert_eq!(srgb, if v >= 1.0 { 255 } else { 0 }, "srgb {v:?}");
     }
-    // The hand values of docs/reference.md section 2.
+    // The hand values of docs/scene-format.md section 2.
     assert_eq!(to_byte(0.4, Transfer::Linear), 102);
     assert_eq!(to_byte(0.5, Transfer::Linear), 128, "round(127.5) = 128");
     assert_eq!(to_byte(1.9, Transfer::Linear), 255);

@@ -1,7 +1,7 @@
-//! An independent `f64` reference of docs/reference.md sections 2 and 3, compared with
+//! An independent `f64` reference of docs/scene-format.md sections 2 and 3, compared with
 //! the probe (and the shading functions) over random scenes and vectors.
 //!
-//! The reference is written from docs/reference.md, separately from the
+//! The reference is written from docs/scene-format.md, separately from the
 //! production code (which stays `f32`, not generic): its own camera, its own
 //! intersection (the geometric form), its own shadow test, its own terms.
 //! Values are compared with an absolute plus a relative tolerance; where the
@@ -25,7 +25,7 @@ fn d(v: Vec3) -> DVec3 {
     v.as_dvec3()
 }
 
-/// docs/reference.md section 3: the unit direction through the centre of pixel (x, y).
+/// docs/scene-format.md section 3: the unit direction through the centre of pixel (x, y).
 fn reference_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> DVec3 {
     let forward = (d(c.target) - d(c.eye)).normalize();
     let right = forward.cross(d(c.up)).normalize();
@@ -102,7 +102,7 @@ fn reference_hit(
     Ok(Some((i0, t0)))
 }
 
-/// The geometric normal of docs/reference.md section 2 at S.
+/// The geometric normal of docs/scene-format.md section 2 at S.
 fn reference_normal(shape: &Shape, s: DVec3) -> DVec3 {
     match *shape {
         Shape::Sphere { center, .. } => (s - d(center)).normalize(),
@@ -113,7 +113,7 @@ fn reference_normal(shape: &Shape, s: DVec3) -> DVec3 {
     }
 }
 
-/// One light at S, per docs/reference.md section 2.
+/// One light at S, per docs/scene-format.md section 2.
 #[derive(Debug)]
 struct RefLight {
     index: usize,
@@ -301,7 +301,7 @@ fn compare(
 ) -> Result<bool, TestCaseError> {
     let p = probe(scene, w, h, x, y);
     assert_probe_finite(&p, "random scene");
-    // docs/reference.md section 3: the camera ray.
+    // docs/scene-format.md section 3: the camera ray.
     let dir = reference_ray(&scene.camera, w, h, x, y);
     close3("ray", p.ray, dir, 2e-6, 0.0)?;
     // The closest hit, from the f32 ray the renderer used.
@@ -570,7 +570,7 @@ proptest! {
 
     /// The shading functions on random unit vectors, and on targeted
     /// configurations (V exactly along R, V = N, L = N, exact axes), against
-    /// the f64 formulas of docs/reference.md section 2.
+    /// the f64 formulas of docs/scene-format.md section 2.
     #[test]
     fn the_shading_functions_agree_with_an_f64_reference(
         n in unit_dir(),
