@@ -10,9 +10,8 @@
 //! * **Two registers per value.** A packet is 16 lanes, as with AVX-512,
 //!   held as two 8-lane registers that every operation treats alike. The
 //!   halves are independent chains of work that the processor interleaves,
-//!   which hides the latency of each operation: 19 % off a 1080p frame
-//!   against packets of 8 lanes (and 12 % fewer instructions: the
-//!   per-packet work is shared by twice the pixels; see [`R`]).
+//!   which hides the latency of each operation; and the per-packet work is
+//!   shared by twice the pixels of a packet of 8 lanes (see [`R`]).
 //! * **Masks are vectors.** AVX2 has no mask registers: a comparison gives
 //!   a lane of all ones or all zeros, a select is a blend by those lanes,
 //!   and the per-packet tests (no lane, every lane, how many) read the

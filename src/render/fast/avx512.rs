@@ -15,64 +15,62 @@
 //! but for AVX-512 the compiler keeps its masks as vectors of 32-bit lanes
 //! (not in the mask registers that AVX-512 has for them), converts them back
 //! and forth, and spills many values of a packet to the stack. Written here
-//! with `__m512` and `__mmask16`, and with the changes below, a full
-//! 1920x1080 frame of the default scene takes 3.6-4.1 ms instead of
-//! 6.4-7.7 ms and a light-colour re-shade 1.2-1.4 ms instead of 2.3-3.8 ms
-//! (2 threads; medians of `lightlab bench speed` with and without
-//! `--generic-kernels` side by side, the range over a day's runs on a
-//! shared machine; `cargo bench --bench render -- kernels` measures the
-//! same).
+//! with `__m512` and `__mmask16`, and with the changes below, the frames it
+//! takes (a full frame, a re-shade) run faster than the generic kernels'.
+//! `lightlab bench speed` with and without `--generic-kernels`, and
+//! `cargo bench --bench render -- kernels`, measure both;
+//! `docs/performance.md` has the figures.
 //!
-//! What it does differently, each measured:
+//! What it does differently, and why:
 //!
 //! * **Stages over chunks of 256 pixels**: the rays and closest hits of all
 //!   16 packets, then their surfaces, lights and shading. A whole packet is
 //!   one long chain of dependent square roots, divisions and polynomials;
-//!   cut in two, the processor overlaps independent packets (-11 %).
+//!   cut in two, the processor overlaps independent packets.
 //! * **Terms that are zero in every lane are skipped**: no highlight in the
 //!   packet, no power raised; an unlit packet adds no
-//!   diffuse term (-16 %). Exact: such a term adds exactly 0 (only done when
+//!   diffuse term. Exact: such a term adds exactly 0 (only done when
 //!   the coefficients are finite, where `inf * 0` cannot make a NaN).
 //! * **A sphere's cone**: a packet whose rays all miss a sphere's cone of
 //!   directions (with a milliradian to spare) skips its intersection (no
 //!   measurable change on the default scene, where one sphere covers a
 //!   fifth of the frame; it saves a square root and a division per packet
 //!   and sphere elsewhere).
-//! * **Estimates instead of square roots and divisions** (below): -4 to
-//!   -5 % for a full frame, measured frame by frame against the exact
-//!   operations.
-//! * **Streaming stores for the factor planes** (see [`store_line`]):
-//!   -2 to -8 % for a full frame; and for the distances, which the second
-//!   stage takes from the chunk instead of the row: -1 to -2 % more.
+//! * **Estimates instead of square roots and divisions** (below, with
+//!   why): the exact operations wait on a unit of the CPU that is not
+//!   pipelined.
+//! * **Streaming stores for the factor planes** (see [`store_line`]): they
+//!   are written far more than the caches hold, and a plain store would
+//!   first fetch each line only to overwrite it. The hit distances are
+//!   streamed only when the frame's image and hits are more than the
+//!   last-level cache holds well (`store_hit_line`): while they fit, a
+//!   plain store leaves them where the next frame finds them.
 //! * **Per-lane materials**: a packet that shows two objects (a silhouette)
 //!   looks each lane's coefficients up in 16-entry tables (`vpermps`, hence
 //!   at most 16 objects) and is shaded once; a packet of one object (most)
 //!   broadcasts them, and computes its surface (S and N) for that object
-//!   alone, without a select per object (measured on the AVX2 machine:
-//!   7 % fewer instructions, -3 % for a full frame). The tables are made
-//!   once per frame.
+//!   alone, without a select per object (fewer instructions for most
+//!   packets). The tables are made once per frame.
 //! * **Colour re-shades from stored powers**: a full re-shade also stores
 //!   each light's specular power (`w * base^n`, one plane per light), and
 //!   an edit of light colours or intensities only (a light's slider: the
 //!   factors, the exponents and the counts all stand) is then one
 //!   multiply-add per term and channel (`colour_lanes`), bit for bit the
-//!   re-shade's words. Measured on the AVX2 machine (Zen 2, 1920x1080, 2
-//!   threads, three rounds alternating): 2.58-2.68 -> 1.81-1.93 ms a
-//!   colour edit. The first colour edit after new factors pays for the
-//!   stores (and, the first time at a size, for the plane's fresh pages:
-//!   9 ms with 4 KB pages, 22 ms with huge pages, once); memory: 4 bytes
-//!   per pixel and light more, from that edit on.
+//!   re-shade's words: no power is raised and nothing is tested. The first
+//!   colour edit after new factors pays for the stores (and, the first time
+//!   at a size, for the plane's fresh pages); memory: 4 bytes per pixel and
+//!   light more, from that edit on.
 //!
-//! What did not help, measured and left out: software prefetching of the
+//! What did not help, and was left out: software prefetching of the
 //! factor planes; a per-packet bit saying which planes are all zero, so
-//! that a re-shade skips reading them (it reads about a fifth less and
-//! got 2 % faster, but the full frame and the lighting pass got 5-7 %
-//! slower); the factor cache in blocks of 16 pixels, every plane of a
-//! packet contiguous (this kernel's re-shade 10 % faster, the generic
-//! kernels' 30 % slower); splitting the shading into a third stage; not storing the
-//! factors in a full frame (6 % faster, but the first material edit after a camera move would then
-//! rerun the lighting pass, and "a material edit reruns only the shade
-//! pass" is what the app teaches).
+//! that a re-shade skips reading them (the re-shade read less, but the
+//! full frame and the lighting pass got slower); the factor cache in blocks
+//! of 16 pixels, every plane of a packet contiguous (this kernel's re-shade
+//! got faster, the generic kernels' slower); splitting the shading into a
+//! third stage. (A frame that no edit follows, such as a camera drag's,
+//! stores no factors at all: `Renderer::set_keep_cache(false)`. A frame
+//! that an edit may follow keeps them, so that a material edit reruns only
+//! the shade pass, as the app teaches.)
 //!
 //! **The same numbers, to the last bit or two.** Every operation is the
 //! one the generic kernel performs with `FMA = true`, in the same order:

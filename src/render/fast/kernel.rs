@@ -3,8 +3,8 @@
 //! Generic over the packet width `W` and over `FMA`; `dispatch` compiles
 //! each kernel once per CPU level, all with 16 lanes (AVX-512: one register
 //! a value, with FMA; AVX2: two, with FMA; baseline: four, without; with 8
-//! lanes AVX2 was slower, 26 ms against 18-21 for a 1080p frame: the work
-//! per packet weighs more) and picks one at run time. Every
+//! lanes AVX2 was slower: the work per packet weighs more) and picks one at
+//! run time. Every
 //! function here is `#[inline(always)]`, so the whole row loop is compiled
 //! with the features of the dispatching function.
 //!

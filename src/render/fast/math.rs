@@ -108,11 +108,9 @@ pub fn log2<const FMA: bool>(x: f32) -> f32 {
 /// `c0 + c1 t`, `c2 + c3 t`, ..., joined with `t^2`, then with `t^4`. That
 /// is 3 multiply-adds deep where Horner's rule (`c0 + t (c1 + t (c2 + ...))`)
 /// is 7 deep: the processor overlaps the independent ones, and the packet
-/// kernels wait for results more than they run out of arithmetic units
-/// (1080p full frame with AVX2: 10.8 -> 10.3 ms, the median of three
-/// rounds side by side with the Horner build). One extra
-/// multiplication (`t^4`), the same accuracy (the bounds in the module
-/// documentation hold).
+/// kernels wait for results more than they run out of arithmetic units.
+/// One extra multiplication (`t^4`), the same accuracy (the bounds in the
+/// module documentation hold).
 #[inline(always)]
 #[must_use]
 pub(crate) fn log2_poly<const FMA: bool>(t: f32) -> f32 {

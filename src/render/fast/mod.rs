@@ -4,8 +4,8 @@
 //! The scalar passes in `render/mod.rs` are the readable reference: one
 //! pixel at a time, in `f64` where the geometry needs it, through the very
 //! functions the probe calls. This module computes the same image within
-//! one display code per channel (`tests/fast.rs` checks every preset), up to
-//! thirty-five times faster:
+//! one display code per channel (`tests/fast.rs` checks every preset), at a
+//! fraction of the cost (`docs/performance.md` has the figures):
 //!
 //! * **Packets, not pixels.** A row is cut into packets of `W` lanes
 //!   (16: one AVX-512 register, two AVX2 or four SSE2 ones). Every lane
@@ -40,9 +40,9 @@
 //! * **Hand-written kernels for AVX-512 and AVX2** (`avx512.rs`,
 //!   `avx2.rs`, their packets written once in `packets.rs`) for the
 //!   commonest frames (spheres and planes, up to 8 lights, no shadows):
-//!   within one display code of the generic kernels, in 40 % of their time
-//!   for a full frame (1080p: 6.3 against 15.5 ms with AVX2, 3.8 against
-//!   9.1 ms with AVX-512).
+//!   within one display code of the generic kernels, and faster than them
+//!   (`lightlab bench speed --generic-kernels` measures the difference; see
+//!   `avx512.rs` for why).
 //!
 //! Reflection and refraction stay on the scalar secondary pass, which the
 //! fast shade pass adds in. Scenes the fast path does not take (more than
@@ -295,9 +295,8 @@ pub struct FastScene {
     /// and hits are more than its last-level cache holds well (see
     /// [`crate::render::Renderer::set_llc_bytes`]). While they fit, a plain
     /// store leaves them in the cache, where the next frame (or the next
-    /// light move) finds them: the 1080p default scene's full frame took
-    /// 3.90 ms with plain stores against 4.28 ms streamed (medians of eight
-    /// interleaved rounds, AVX2, 32 MB cache); a no-store bound, 3.87 ms.
+    /// light move) finds them; a streaming store would send every line to
+    /// memory, to be fetched back by that frame.
     pub(crate) stream_hits: bool,
     /// Run the generic kernels even where a hand-written one takes the
     /// frame (to compare the two; see [`crate::render::Renderer::set_generic_kernels`]).

@@ -74,9 +74,8 @@ fn quotient(a: V, b: V) -> V {
 /// Stores `v` to `s` without reading its line first when `s` starts on a
 /// multiple of `STREAM_BYTES` (a streaming store): the factor planes are
 /// written far more than the caches hold, and a plain store would first
-/// fetch each line from memory only to overwrite all of it (-2 to -8 % for
-/// a full frame with AVX-512, measured frame by frame against plain
-/// stores). Any other `s`: a plain store. [`geometry_lanes`] ends with a
+/// fetch each line from memory only to overwrite all of it. Any other
+/// `s`: a plain store. [`geometry_lanes`] ends with a
 /// [`fence`], so the row's lines are in memory before another thread is
 /// told that the row is done.
 #[inline(always)]
@@ -94,8 +93,8 @@ fn store_line(v: V, s: &mut [f32; W]) {
 /// Stores hit distances `v` to `s`: streamed ([`store_line`]) when the
 /// frame's buffers are more than the last-level cache holds
 /// (`fs.stream_hits`), else a plain store, which leaves the line in the
-/// cache for the next frame (streamed, every line went to memory, and a
-/// 1080p frame took 10 % longer on a processor with a 32 MB cache).
+/// cache for the next frame (streamed, every line goes to memory, and the
+/// next frame has to fetch it back).
 #[inline(always)]
 fn store_hit_line(fs: &Ctx<'_>, v: V, s: &mut [f32; W]) {
     if fs.stream_hits {

@@ -7,13 +7,10 @@
 //! entries on Zen 2: 8 MB). Linux can back a range with 2 MB pages
 //! instead ("transparent huge pages"); most distributions do that only for
 //! ranges that ask for it (`/sys/kernel/mm/transparent_hugepage/enabled`
-//! reads `[madvise]`), which is what [`advise_huge`] does.
-//!
-//! Measured on a 2-core AMD EPYC (Zen 2), 1920x1080, the same binary with
-//! the system setting at `madvise` (no huge pages for this process) and at
-//! `always`, three rounds alternating: the light-colour re-shade
-//! 2.82-2.85 -> 2.57-2.71 ms, the full frame 9.23-9.75 -> 9.06-9.24 ms,
-//! a light move 7.56-7.65 -> 7.26-7.41 ms.
+//! reads `[madvise]`), which is what [`advise_huge`] does. With fewer
+//! page-table walks, the re-shade, the full frame and a light move were
+//! each faster when this was measured (the figures are in
+//! `docs/performance-log.md`).
 //!
 //! The advice changes how the kernel backs the memory, never its contents
 //! or the program's behaviour; elsewhere than on Linux it is a no-op.
