@@ -22,11 +22,30 @@
 //! ```
 //!
 //! The pure core ([`scene`], [`geometry`], [`camera`], [`shading`],
-//! [`color`], [`render`], [`probe`]) knows nothing of files, egui or
-//! screens. Adapters around it read and write files ([`io`]), draw the
-//! vector overlay ([`overlay`]) and run the user interface (`app`, behind
-//! the `gui` feature). Where is the specular term computed? In
-//! [`shading::contribution`], and nowhere else.
+//! [`color`], [`render`], [`probe`], and `lesson` and `accuracy`) knows
+//! nothing of files, egui or screens. Adapters around it read files and
+//! write pictures ([`io`]), draw the vector overlay and plots ([`overlay`],
+//! `plot`), run the command line (`cli`, which also writes quiz exports)
+//! and run the user interface (`app`, behind the `gui` feature, which also
+//! saves scenes). `docs/architecture.md` describes the layers.
+//!
+//! Where is the Phong sum computed? Its scalar truth is
+//! [`shading::contribution`] (with `shading::ambient` and
+//! `shading::accumulate`): the scalar render passes (`render/mod.rs`, and
+//! `render/trace.rs` and `render/gouraud.rs`) and the probe call it, so the
+//! probe's numbers are the scalar path's pixel, bit for bit
+//! (`tests/probe.rs`). The sum is written again, on purpose, in four more
+//! places: the fast path's generic packet kernel (`render/fast/kernel.rs`)
+//! and its hand-written kernels (`render/fast/packets.rs`, compiled once
+//! for AVX2 and once for AVX-512), which `tests/fast.rs` holds within one
+//! display code of the scalar path and of each other; the independent
+//! `f64` reference (`render/reference.rs`), which `tests/accuracy.rs` holds
+//! within one display code of the `f32` renderer on all but at most 0.5 %
+//! of a preset's pixels (silhouettes);
+//! and the deliberate mistakes of `lesson/misconception.rs`, which reuse
+//! `shading::incidence` and `shading::specular_power` but add up the terms
+//! themselves (`tests/lessons.rs` checks only that each mistake changes the
+//! picture).
 
 pub mod accuracy;
 pub mod camera;

@@ -3,13 +3,27 @@
 //! The app is a library: [`LightLab`] holds the state and draws itself into
 //! any `egui::Ui` with [`LightLab::ui`]; the binary only wraps it in an
 //! eframe window ([`run`]) and the tests drive it with egui_kittest. Panels
-//! live in their own modules, each with a `ui` function:
+//! and windows live in their own modules:
 //!
-//! * [`panels`]: model switches, material and lights (the sliders);
-//! * [`computation`]: the lecture's computation at the clicked point S,
-//!   and the plane-of-incidence diagram;
+//! * [`panels`]: the controls on the left: Model, Material (with the
+//!   specular lobe plot), Surfaces and normals, Lights, the Misconception
+//!   lens and "What this frame computed";
+//! * [`computation`]: the lecture's computation at the clicked point S
+//!   (the sum, every step, the plane-of-incidence diagram, the small 3-D
+//!   view of the vectors), and the presenter column's large numbers;
 //! * [`viewport`]: the shaded image, camera orbit and zoom, clicking S,
-//!   dragging point lights.
+//!   dragging lights; with Compare A/B, both pictures and |A − B|;
+//! * `compare`: the A/B compare view's second scene and the lines in
+//!   which it differs from the first;
+//! * `lesson_panel`: the lesson player (text, task, check, hints);
+//! * `quiz_panel`: the quiz mode;
+//! * `accuracy_panel`: the "Accuracy vs time" window;
+//! * `files`: the built-in file dialog (open, save, export);
+//! * `classroom`: presenter mode, themes, the keyboard shortcuts and
+//!   their help window, and the View menu's controls.
+//!
+//! Around them: `layout` decides where the panels go, `markdown` draws
+//! lesson texts, and [`worker`] renders off the UI thread.
 //!
 //! State that survives a restart ([`Persisted`]) is kept apart from runtime
 //! caches (textures, the render worker). Rendering happens on a worker

@@ -1,9 +1,16 @@
 //! File adapters: scene files in and out, PNG images out.
 //!
-//! This is the only part of the library that touches the file system. It
-//! turns text into validated data ([`scene::parse_scene`]) once, at the
-//! boundary, with messages that name file:line:col; everything behind it
-//! works on data that is known to be valid.
+//! Every file Light Lab reads (scenes, lessons, OBJ meshes, the scene
+//! inside an exported PNG) is read here, through the size and file-kind
+//! checks of `read`, and PNG pictures are written here. The pure core
+//! never touches the file system. Two other adapters do, for what they
+//! own: the command line (`cli`) walks the folders given to `check` and
+//! writes quiz exports, CSV scores and quiz pictures; the app (`app`)
+//! saves scenes, writes a quiz's CSV scores and lists folders in its file
+//! dialog (and eframe stores the persisted state). This module turns text
+//! into validated data ([`scene::parse_scene`]) once, at the boundary, with
+//! messages that name file:line:col; everything behind it works on data
+//! that is known to be valid.
 
 pub mod diagnostic;
 pub mod fixed;

@@ -6,9 +6,12 @@
 //!
 //! The shipped build stays generic (no `-C target-cpu`): the AVX code
 //! lives in `#[target_feature]` functions, which may only be called once
-//! the CPU is known to have those features. This is the one module of the
-//! crate that needs `unsafe`, and only for those calls; every call is
-//! preceded by the run-time feature check that makes it sound.
+//! the CPU is known to have those features. This module needs `unsafe`
+//! for those calls, each preceded by the run-time feature check that makes
+//! it sound, and for one view of a frame's bytes as `u32` words
+//! (`pixels_mut`). (The crate denies `unsafe` everywhere else but in the
+//! hand-written kernels, `avx512.rs` and `avx2.rs` with the `packets.rs`
+//! they include, and `pages.rs`.)
 
 #![allow(unsafe_code)]
 
