@@ -115,7 +115,7 @@ pub struct Probe {
     /// Index of the object hit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub object: Option<usize>,
-    /// Its kind: "sphere" or "plane".
+    /// Its kind: "sphere", "plane", "mesh", "implicit" or "parametric".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kind: Option<&'static str>,
     /// The object's material name.
