@@ -656,3 +656,77 @@ fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
     let frame = h.state().frame().expect("a frame");
     assert_eq!(passes_run(frame), ["shade"], "{:?}", frame.stats.passes);
 }
+
+#[test]
+fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
+    use lightlab::lesson::worksheet::Value;
+    let mut h = harness();
+    let before = h.state().scene.camera;
+    h.get_by_label("Worksheet").click();
+    h.run();
+    h.get_by_label("New sheet").click();
+    h.run();
+    h.run();
+    let sheet = h.state().sheet.run.as_ref().expect("started").sheet.clone();
+    assert_eq!(
+        h.state().scene.camera.eye,
+        sheet.scene.camera.eye,
+        "the viewport shows the sheet's scene from Q"
+    );
+    h.get_by_label_contains("Step 1 of 12: L, the unit vector from S towards the light");
+    h.get_by_label_contains(&sheet.given[0]);
+    // The numbers at S would give the answers away: hidden until the end.
+    h.get_by_label_contains("The numbers at S appear once");
+    assert!(h.query_by_label_contains("R_vec = 2(N.L)N - L").is_none());
+    let Value::Vector(l) = sheet.steps[0].answer else {
+        panic!("L is a vector");
+    };
+    // A wrong step, typed as a student types: L from the light to S.
+    for (axis, c) in ["x", "y", "z"].iter().zip(l) {
+        h.get_by_label(axis).focus();
+        h.run();
+        h.get_by_label(axis)
+            .type_text(&format!("{:.4}", -c).replace('.', ","));
+        h.run();
+    }
+    assert!(
+        h.get_by_label("Show the correct value")
+            .accesskit_node()
+            .is_disabled(),
+        "a value is shown only after a try"
+    );
+    h.get_by_label("Check").click();
+    h.run();
+    h.get_by_label_contains("Not yet (L points from the light to S)");
+    assert_eq!(h.state().sheet.run.as_ref().map(|r| r.index), Some(0));
+    assert!(
+        !h.get_by_label("Show the correct value")
+            .accesskit_node()
+            .is_disabled()
+    );
+    // Corrected, and then every step right.
+    h.state_mut().sheet.xyz = l.map(|c| format!("{c:.4}"));
+    h.get_by_label("Check").click();
+    h.run();
+    h.get_by_label_contains("Right: L = ");
+    for step in &sheet.steps[1..] {
+        match step.answer {
+            Value::Vector(v) => h.state_mut().sheet.xyz = v.map(|c| format!("{c:.4}")),
+            Value::Scalar(x) => h.state_mut().sheet.number = format!("{x:.4}"),
+        }
+        h.run();
+        h.get_by_label("Check").click();
+        h.run();
+        h.get_by_label_contains(&format!("Right: {} = ", step.id.symbol()));
+    }
+    h.run();
+    h.get_by_label_contains(
+        "Done: 11 of 12 steps right at the first try, 1 after another try, 0 shown",
+    );
+    // Now the tool's own numbers at S are there to compare with.
+    h.get_by_label_contains("R_vec = 2(N.L)N - L");
+    // Leaving the worksheet gives the viewport its scene back.
+    h.get_by_label("Explore").click();
+    h.run();
+    assert_eq!(h.state().scene.camera, before);
+}

@@ -16,3 +16,4 @@ mod scene_errors;
 mod shading;
 mod surfaces;
 mod util;
+mod worksheet;

@@ -489,15 +489,34 @@ pub fn generate(seed: u64) -> Sheet {
         } else {
             point_light.cos_phi_n > 0.05
         };
-        if seen && lit {
-            best = Some((scene, pr));
-            if highlight {
-                break;
-            }
+        if !(seen && lit) {
+            continue;
         }
+        let sheet = build(seed, scene, pr);
+        if highlight && !guessable(&sheet) {
+            return sheet;
+        }
+        best.get_or_insert(sheet);
     }
-    let (scene, pr) = best.unwrap_or_else(|| quiz::numeric_configuration(&mut rng, setting));
-    build(seed, scene, pr)
+    best.unwrap_or_else(|| {
+        let (scene, pr) = quiz::numeric_configuration(&mut rng, setting);
+        build(seed, scene, pr)
+    })
+}
+
+/// True when a number step's key would pass for a guess of 0 or 1 that
+/// needs no computation (a specular factor of 0 is a computed clamp, not
+/// a guess, when R·V < 0: those sheets test it).
+fn guessable(sheet: &Sheet) -> bool {
+    let clamped = sheet.probe.lights.first().is_some_and(|l| l.r_dot_v < 0.0);
+    sheet.steps.iter().any(|step| {
+        if step.id.is_vector() || step.id == StepId::Byte {
+            return false;
+        }
+        let zero_is_computed = clamped && matches!(step.id, StepId::CosPhiN | StepId::Specular);
+        (step.check(&Value::Scalar(0.0)).is_right() && !zero_is_computed)
+            || step.check(&Value::Scalar(1.0)).is_right()
+    })
 }
 
 /// The numbers of a sheet, in f64, from its scene and probe.
