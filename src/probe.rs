@@ -224,6 +224,18 @@ pub fn pixel_of(scene: &Scene, width: u32, height: u32, point: glam::Vec3) -> Op
     inside.then(|| ((s.x as u32).min(width - 1), (s.y as u32).min(height - 1)))
 }
 
+/// Probes along the ray from the eye through `point` exactly (not through
+/// the centre of the pixel that contains it): the numbers at a given
+/// surface point, such as a worksheet's S, reported for that pixel. `None`
+/// when the point is behind the camera or outside the image.
+#[must_use]
+pub fn probe_through(scene: &Scene, width: u32, height: u32, point: glam::Vec3) -> Option<Probe> {
+    pixel_of(scene, width, height, point)?;
+    let view = View::new(&scene.camera, width, height);
+    let s = view.project(point)?;
+    Some(probe_at(scene, width, height, s.x, s.y))
+}
+
 fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::Ray) -> Probe {
     let plan = Plan::for_scene(scene);
     let transfer = scene.render.transfer;

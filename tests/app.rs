@@ -682,7 +682,7 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
         panic!("L is a vector");
     };
     // A wrong step, typed as a student types: L from the light to S.
-    for (axis, c) in ["x", "y", "z"].iter().zip(l) {
+    for (axis, c) in ["L x", "L y", "L z"].iter().zip(l) {
         h.get_by_label(axis).focus();
         h.run();
         h.get_by_label(axis)

@@ -745,3 +745,28 @@ fn lesson_italics_are_shown_as_italics_not_as_stars() {
     );
     h.get_by_label_contains("local");
 }
+
+#[test]
+fn no_mode_makes_the_top_bar_longer_than_explore() {
+    // At 1024 x 700 the app's bar is one row in Explore (the classroom
+    // screenshots); each mode renames the left panel's toggle and must not
+    // push Help further along (or onto a second row) than Explore does.
+    use lightlab::app::Mode;
+    for presenter in [false, true] {
+        let mut end = None;
+        for mode in [Mode::Explore, Mode::Lesson, Mode::Quiz, Mode::Worksheet] {
+            let mut h = harness_at(Vec2::new(1024.0, 700.0));
+            h.state_mut().mode = mode;
+            h.state_mut().presenter = presenter;
+            h.run();
+            h.run();
+            let help = h.get_by_label("Help").rect();
+            let at = (help.max.y.round() as i32, help.max.x.round() as i32);
+            let explore = *end.get_or_insert(at);
+            assert!(
+                at <= explore,
+                "{mode:?} (presenter {presenter}): Help ends at {at:?}, in Explore at {explore:?}"
+            );
+        }
+    }
+}

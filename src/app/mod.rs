@@ -220,6 +220,8 @@ pub struct LightLab {
     received: u64,
     requested: Option<(Scene, u32, u32, Option<Misconception>, bool)>,
     overlay_dirty: bool,
+    /// Whether the overlay was last drawn with the vectors hidden.
+    overlay_hidden: bool,
     undo: Vec<Scene>,
     redo: Vec<Scene>,
     pending_undo: Option<Scene>,
@@ -363,6 +365,7 @@ impl LightLab {
             received: 0,
             requested: None,
             overlay_dirty: true,
+            overlay_hidden: false,
             undo: Vec::new(),
             redo: Vec::new(),
             pending_undo: None,
@@ -728,13 +731,17 @@ impl LightLab {
     fn update_probe(&mut self) {
         let (w, h) = self.probe_size();
         let (w, h) = (w.max(1), h.max(1));
+        // A worksheet's S is a given point, not a clicked pixel: its
+        // numbers are those at S exactly, as the sheet's keys are.
+        let exact = self.mode == Mode::Worksheet && self.sheet.run.is_some();
         self.probe = self.selection.map(|s| {
-            crate::lesson::probe_seen(
-                &self.scene,
-                (w, h),
-                s.anchor.map(glam::Vec3::from),
-                [s.u, s.v],
-            )
+            let anchor = s.anchor.map(glam::Vec3::from);
+            anchor
+                .filter(|_| exact)
+                .and_then(|a| crate::probe::probe_through(&self.scene, w, h, a))
+                .unwrap_or_else(|| {
+                    crate::lesson::probe_seen(&self.scene, (w, h), anchor, [s.u, s.v])
+                })
         });
         // (u, v) follow where S is seen now.
         if let (Some(s), Some(p)) = (&mut self.selection, &self.probe) {
@@ -1097,6 +1104,14 @@ impl LightLab {
                 (y.min(h - 1) as f32 + 0.5) / h as f32,
             )));
         }
+        // The vectors at S are drawn over the picture unless an answer is
+        // pending: when that changes (a prediction committed, a quiz's
+        // point submitted, a worksheet finished) the overlay is redrawn.
+        let hidden = self.answer_pending();
+        if hidden != self.overlay_hidden {
+            self.overlay_hidden = hidden;
+            self.overlay_dirty = true;
+        }
         if self.overlay_dirty
             && let Some(frame) = &self.frame
         {
@@ -1205,7 +1220,7 @@ impl LightLab {
                 Mode::Explore => "Controls",
                 Mode::Lesson => "Lesson",
                 Mode::Quiz => "Quiz",
-                Mode::Worksheet => "Worksheet",
+                Mode::Worksheet => "Sheet",
             };
             if ui
                 .selectable_label(left, left_name)

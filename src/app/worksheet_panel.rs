@@ -32,6 +32,10 @@ pub struct SheetState {
     saved_scene: Option<crate::scene::Scene>,
     /// The seed of the sheet whose scene is in the viewport.
     staged: Option<u64>,
+    /// Put the keyboard focus into the next step's first field (after a
+    /// step is done, so that a sheet can be worked from the keyboard:
+    /// Tab between components, Enter to check).
+    focus_next: bool,
 }
 
 impl Default for SheetState {
@@ -44,6 +48,7 @@ impl Default for SheetState {
             feedback: None,
             saved_scene: None,
             staged: None,
+            focus_next: false,
         }
     }
 }
@@ -59,6 +64,7 @@ impl SheetState {
     fn clear_entry(&mut self) {
         self.xyz = Default::default();
         self.number.clear();
+        self.focus_next = true;
     }
 
     /// True while a sheet is started and not finished.
@@ -112,6 +118,9 @@ impl SheetState {
             self.feedback = Some((right, verdict.message(&step)));
             if right {
                 self.clear_entry();
+            } else {
+                // Back to the entry, to correct it.
+                self.focus_next = true;
             }
         }
     }
@@ -158,6 +167,8 @@ fn stage(app: &mut LightLab) {
     app.sheet.staged = Some(seed);
     app.home_camera = scene.camera;
     app.scene = scene;
+    // The sheet's scene is not an edit of the last one: undo starts again.
+    app.history_reset = true;
     // The camera looks from Q at S: S is the picture's centre.
     app.select(Some(Selection::at_point(0.5, 0.5, s.to_array())));
 }
@@ -169,6 +180,7 @@ pub fn unstage(app: &mut LightLab) {
     if let Some(saved) = app.sheet.saved_scene.take() {
         app.home_camera = saved.camera;
         app.scene = saved;
+        app.history_reset = true;
         app.select(None);
     }
 }
@@ -200,82 +212,103 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         ui.label(format!("• {g}"));
     }
     ui.separator();
-    // The steps done so far, with how each ended.
-    egui::Grid::new("worksheet-steps")
-        .num_columns(2)
-        .spacing([8.0, 2.0])
-        .show(ui, |ui| {
-            for (step, record) in run.sheet.steps.iter().zip(&run.records).take(run.index) {
+    let total = run.sheet.steps.len();
+    let current = run.current().cloned();
+    let index = run.index;
+    let summary = run.summary();
+    // The current step first, its feedback under its buttons, and the
+    // steps done below: what the student types into stays where it is
+    // when feedback appears.
+    match current {
+        Some(step) => {
+            ui.label(
+                RichText::new(format!("Step {} of {total}: {}", index + 1, step.prompt)).strong(),
+            );
+            let mut enter = false;
+            if step.id.is_vector() {
+                // One row per component, wide enough for "-0.1234" in a
+                // narrow panel.
+                for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                    ui.horizontal(|ui| {
+                        let l = ui.label(format!("{} {axis}", step.id.symbol()));
+                        let r = ui
+                            .add(egui::TextEdit::singleline(&mut st.xyz[i]).desired_width(96.0))
+                            .labelled_by(l.id);
+                        if i == 0 && std::mem::take(&mut st.focus_next) {
+                            r.request_focus();
+                        }
+                        enter |= r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                    });
+                }
+            }
+            ui.horizontal_wrapped(|ui| {
+                if !step.id.is_vector() {
+                    let l = ui.label(format!("{} =", step.id.symbol()));
+                    let r = ui
+                        .add(egui::TextEdit::singleline(&mut st.number).desired_width(96.0))
+                        .labelled_by(l.id);
+                    if std::mem::take(&mut st.focus_next) {
+                        r.request_focus();
+                    }
+                    enter |= r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                }
+            });
+            ui.horizontal_wrapped(|ui| {
+                if ui.button("Check").clicked() || enter {
+                    st.check();
+                }
+                let tried = st
+                    .run
+                    .as_ref()
+                    .and_then(|r| r.records.get(r.index))
+                    .is_some_and(|r| r.tries > 0);
+                if ui
+                    .add_enabled(tried, egui::Button::new("Show the correct value"))
+                    .on_disabled_hover_text("try once first")
+                    .clicked()
+                {
+                    st.show();
+                }
+            });
+            ui.label(
+                RichText::new(
+                    "4 decimals; accepted within 1 % (at least 0.002; the byte within 1).",
+                )
+                .small(),
+            );
+        }
+        None => {
+            ui.strong(format!("Done: {summary}."));
+            ui.label(
+                "The picture now shows L, V, N and R at S, and the panel on the right Light \
+                 Lab's own numbers: compare them with yours.",
+            );
+        }
+    }
+    if let Some((right, text)) = &st.feedback {
+        ui.colored_label(if *right { RIGHT } else { WRONG }, text);
+    }
+    let Some(run) = st.run.as_ref() else {
+        return;
+    };
+    if run.index > 0 {
+        ui.separator();
+        // The steps done so far, with how each ended.
+        for (step, record) in run.sheet.steps.iter().zip(&run.records).take(run.index) {
+            let (text, colour) = match record.outcome {
+                Outcome::RightFirst => ("right".to_string(), RIGHT),
+                Outcome::RightLater => (format!("right at try {}", record.tries), RIGHT),
+                Outcome::Shown => ("shown".to_string(), WRONG),
+                Outcome::Open => (String::new(), RIGHT),
+            };
+            ui.horizontal_wrapped(|ui| {
                 ui.label(format!(
                     "{} = {}",
                     step.id.symbol(),
                     step.answer.text(step.id)
                 ));
-                let (text, colour) = match record.outcome {
-                    Outcome::RightFirst => ("right".to_string(), RIGHT),
-                    Outcome::RightLater => (format!("right at try {}", record.tries), RIGHT),
-                    Outcome::Shown => ("shown".to_string(), WRONG),
-                    Outcome::Open => (String::new(), RIGHT),
-                };
                 ui.colored_label(colour, text);
-                ui.end_row();
-            }
-        });
-    let total = run.sheet.steps.len();
-    let current = run.current().cloned();
-    let index = run.index;
-    let summary = run.summary();
-    if let Some((right, text)) = &st.feedback {
-        ui.colored_label(if *right { RIGHT } else { WRONG }, text);
+            });
+        }
     }
-    let Some(step) = current else {
-        ui.separator();
-        ui.strong(format!("Done: {summary}."));
-        ui.label(
-            "The picture now shows L, V, N and R at S, and the Computation panel Light Lab's \
-             own numbers: compare them with yours.",
-        );
-        return;
-    };
-    ui.separator();
-    ui.label(RichText::new(format!("Step {} of {total}: {}", index + 1, step.prompt)).strong());
-    let mut enter = false;
-    ui.horizontal_wrapped(|ui| {
-        if step.id.is_vector() {
-            for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-                let l = ui.label(*axis);
-                let r = ui
-                    .add(egui::TextEdit::singleline(&mut st.xyz[i]).desired_width(64.0))
-                    .labelled_by(l.id);
-                enter |= r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            }
-        } else {
-            let l = ui.label("value");
-            let r = ui
-                .add(egui::TextEdit::singleline(&mut st.number).desired_width(96.0))
-                .labelled_by(l.id);
-            enter |= r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-        }
-    });
-    ui.horizontal_wrapped(|ui| {
-        if ui.button("Check").clicked() || enter {
-            st.check();
-        }
-        let tried = st
-            .run
-            .as_ref()
-            .and_then(|r| r.records.get(r.index))
-            .is_some_and(|r| r.tries > 0);
-        if ui
-            .add_enabled(tried, egui::Button::new("Show the correct value"))
-            .on_disabled_hover_text("try once first")
-            .clicked()
-        {
-            st.show();
-        }
-    });
-    ui.label(
-        RichText::new("4 decimals; accepted within 1 % (at least 0.002; the byte within 1).")
-            .small(),
-    );
 }

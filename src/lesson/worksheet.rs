@@ -740,9 +740,7 @@ fn build(seed: u64, scene: Scene, pr: Probe) -> Sheet {
                 (
                     Mistake::LFromLightToS,
                     Value::vector(-x.l),
-                    "this vector points from the light to S. The lecture's L points from S \
-                     towards the light: L = (P − S)/|P − S|."
-                        .into(),
+                    "the lecture's L points from S towards the light: L = (P − S)/|P − S|.".into(),
                 ),
                 (
                     Mistake::LNotNormalized,
@@ -773,9 +771,7 @@ fn build(seed: u64, scene: Scene, pr: Probe) -> Sheet {
                 (
                     Mistake::VFromEyeToS,
                     Value::vector(-x.v),
-                    "this vector points from the eye to S. V points from S towards the eye: \
-                     V = (Q − S)/|Q − S|."
-                        .into(),
+                    "V points from S towards the eye: V = (Q − S)/|Q − S|.".into(),
                 ),
                 (
                     Mistake::VNotNormalized,
