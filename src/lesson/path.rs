@@ -416,6 +416,22 @@ pub fn describe(path: &str) -> String {
                 other => format!("{other} of light {i}"),
             }
         }
+        ["probe", "lights", field, c] => {
+            let i = light(1);
+            match *field {
+                "diffuse" | "specular" => {
+                    format!(
+                        "the {} channel of the {field} term of light {i}",
+                        channel_name(c)
+                    )
+                }
+                "l" => format!("the {c} component of L for light {i}"),
+                "r" => format!("the {c} component of R for light {i}"),
+                other => format!("{other}.{c} of light {i}"),
+            }
+        }
+        ["probe", "normal", c] => format!("the {c} component of N at S"),
+        ["probe", "view", c] => format!("the {c} component of V at S"),
         ["lights", "enabled"] => format!("light {} is on", light(0)),
         ["lights", "intensity"] => format!("the intensity of light {}", light(0)),
         ["lights", "color", c] => format!("the {} of light {}'s colour", channel(c), light(0)),
