@@ -22,7 +22,7 @@
 //! never turned away from an object the linear search would hit.
 
 use super::{Hit, Ray, intersect_shape};
-use crate::scene::{Object, Shape};
+use super::Shape;
 use glam::Vec3;
 
 /// Objects per leaf.
@@ -75,11 +75,11 @@ impl Bvh {
     /// Builds the hierarchy of `objects` (median splits along the widest
     /// axis of the boxes' centres).
     #[must_use]
-    pub fn build(objects: &[Object]) -> Self {
+    pub fn build<O: AsRef<Shape>>(objects: &[O]) -> Self {
         let mut boxes = Vec::new();
         let mut unbounded = Vec::new();
         for (i, o) in objects.iter().enumerate() {
-            match bounds_of(&o.shape) {
+            match bounds_of(o.as_ref()) {
                 Some(b) => boxes.push((i as u32, b)),
                 None => unbounded.push(i as u32),
             }
@@ -163,12 +163,12 @@ impl Bvh {
     /// The closest hit with `t > 0` among `objects` (which must be the list
     /// the hierarchy was built from).
     #[must_use]
-    pub fn intersect(&self, objects: &[Object], ray: &Ray) -> Option<Hit> {
+    pub fn intersect<O: AsRef<Shape>>(&self, objects: &[O], ray: &Ray) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_max = f32::INFINITY;
         let ask = |i: u32, t_max: &mut f32, best: &mut Option<Hit>| {
             if let Some(o) = objects.get(i as usize)
-                && let Some(s) = intersect_shape(&o.shape, ray, *t_max)
+                && let Some(s) = intersect_shape(o.as_ref(), ray, *t_max)
             {
                 *t_max = s.t;
                 *best = Some(Hit {
@@ -189,11 +189,16 @@ impl Bvh {
 
     /// The first object found that blocks `origin + t dir`, `0 < t < t_max`.
     #[must_use]
-    pub fn occluded(&self, objects: &[Object], ray: &Ray, t_max: f32) -> Option<usize> {
+    pub fn occluded<O: AsRef<Shape>>(
+        &self,
+        objects: &[O],
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<usize> {
         let blocks = |i: u32| {
             objects
                 .get(i as usize)
-                .is_some_and(|o| super::blocks(&o.shape, ray, t_max))
+                .is_some_and(|o| super::blocks(o.as_ref(), ray, t_max))
         };
         if let Some(&i) = self.unbounded.iter().find(|&&i| blocks(i)) {
             return Some(i as usize);
@@ -308,7 +313,7 @@ mod tests {
     use super::*;
     use crate::geometry;
 
-    fn spheres(n: usize) -> Vec<Object> {
+    fn spheres(n: usize) -> Vec<Shape> {
         // A deterministic scatter of small spheres, plus a floor.
         let mut s = 12_345u32;
         let mut next = move || {
@@ -317,22 +322,14 @@ mod tests {
             s ^= s << 5;
             (s as f32 / u32::MAX as f32) * 2.0 - 1.0
         };
-        let mut v: Vec<Object> = (0..n)
-            .map(|_| Object {
-                name: None,
-                shape: Shape::Sphere {
-                    center: Vec3::new(next() * 4.0, next() * 2.0 + 1.0, next() * 4.0),
-                    radius: 0.05 + 0.1 * next().abs(),
-                },
-                material: 0,
+        let mut v: Vec<Shape> = (0..n)
+            .map(|_| Shape::Sphere {
+                center: Vec3::new(next() * 4.0, next() * 2.0 + 1.0, next() * 4.0),
+                radius: 0.05 + 0.1 * next().abs(),
             })
             .collect();
-        v.push(Object {
-            name: None,
-            shape: Shape::Plane {
-                coefficients: [0.0, 1.0, 0.0, 0.0],
-            },
-            material: 0,
+        v.push(Shape::Plane {
+            coefficients: [0.0, 1.0, 0.0, 0.0],
         });
         v
     }
@@ -369,7 +366,7 @@ mod tests {
         let objects = spheres(100);
         let bvh = Bvh::build(&objects);
         for o in &objects[..100] {
-            let Shape::Sphere { center, .. } = o.shape else {
+            let Shape::Sphere { center, .. } = *o else {
                 continue;
             };
             for dir in [Vec3::X, Vec3::NEG_Y, Vec3::Z] {

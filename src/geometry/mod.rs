@@ -20,15 +20,16 @@ pub mod implicit;
 pub mod mesh;
 pub mod parametric;
 mod plane;
+mod shape;
 mod sphere;
 
 pub use implicit::Implicit;
 pub use mesh::{Mesh, MeshSource};
 pub use parametric::Parametric;
 pub use plane::intersect_plane;
+pub use shape::Shape;
 pub use sphere::intersect_sphere;
 
-use crate::scene::{Object, Shape};
 use glam::{DVec3, Vec3};
 
 /// A ray `origin + t * dir` for `t > 0`. `dir` is a unit vector.
@@ -98,13 +99,15 @@ pub fn intersect_shape(shape: &Shape, ray: &Ray, t_max: f32) -> Option<SurfaceHi
     }
 }
 
-/// The closest hit with `t > 0` among `objects` (docs/scene-format.md section 3).
+/// The closest hit with `t > 0` among `objects` (docs/scene-format.md section 3):
+/// anything that has a [`Shape`] (a scene's objects); the hit names the
+/// object by its index in the list.
 #[must_use]
-pub fn intersect(objects: &[Object], ray: &Ray) -> Option<Hit> {
+pub fn intersect<O: AsRef<Shape>>(objects: &[O], ray: &Ray) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     let mut t_max = f32::INFINITY;
     for (i, o) in objects.iter().enumerate() {
-        if let Some(s) = intersect_shape(&o.shape, ray, t_max) {
+        if let Some(s) = intersect_shape(o.as_ref(), ray, t_max) {
             t_max = s.t;
             best = Some(Hit {
                 object: i,
@@ -118,8 +121,8 @@ pub fn intersect(objects: &[Object], ray: &Ray) -> Option<Hit> {
 /// The first object that blocks the segment `origin + t dir`, `0 < t < t_max`
 /// (a shadow ray). Returns its index; no hit record is built.
 #[must_use]
-pub fn occluded(objects: &[Object], ray: &Ray, t_max: f32) -> Option<usize> {
-    objects.iter().position(|o| blocks(&o.shape, ray, t_max))
+pub fn occluded<O: AsRef<Shape>>(objects: &[O], ray: &Ray, t_max: f32) -> Option<usize> {
+    objects.iter().position(|o| blocks(o.as_ref(), ray, t_max))
 }
 
 /// Whether `shape` blocks the segment `origin + t dir`, `0 < t < t_max`.

@@ -22,8 +22,8 @@
 
 use super::plan::Plan;
 use super::surface::{self, SurfacePoint};
-use crate::geometry::{Mesh, Patch};
-use crate::scene::{Scene, ShadingMode, Shape};
+use crate::geometry::Patch;
+use crate::scene::Scene;
 use crate::shading;
 use glam::Vec3;
 
@@ -53,25 +53,6 @@ pub struct GouraudPoint {
     pub shadow_rays: u64,
 }
 
-/// The mesh of object `o` when the scene shades it with Gouraud's method.
-#[must_use]
-pub fn mesh_of(scene: &Scene, o: usize) -> Option<&Mesh> {
-    if scene.render.shading != ShadingMode::Gouraud {
-        return None;
-    }
-    match &scene.objects.get(o)?.shape {
-        Shape::Mesh(m) => Some(m),
-        Shape::Parametric(p) => Some(&p.mesh),
-        _ => None,
-    }
-}
-
-/// Whether any object of `scene` is Gouraud-shaded.
-#[must_use]
-pub fn any(scene: &Scene) -> bool {
-    (0..scene.objects.len()).any(|o| mesh_of(scene, o).is_some())
-}
-
 /// The Gouraud colour at a surface point of object `object`, inside
 /// triangle `patch`; `back` when the viewer sees the triangle's back
 /// (the normals are negated). `eye` is where V points to.
@@ -84,7 +65,7 @@ pub fn shade(
     back: bool,
     eye: Vec3,
 ) -> Option<GouraudPoint> {
-    let mesh = mesh_of(scene, object)?;
+    let mesh = scene.gouraud_mesh(object)?;
     let tri = patch.triangle as usize;
     let positions = mesh.corners(tri)?;
     let face = *mesh.face_normals.get(tri)?;

@@ -1235,7 +1235,7 @@ fn shade_pass(
             let (rgb, value) = if o == MISS {
                 (background, bg_linear)
             } else {
-                let gouraud = if plan.gouraud && gouraud::mesh_of(scene, o as usize).is_some() {
+                let gouraud = if plan.gouraud && scene.gouraud_mesh(o as usize).is_some() {
                     // Gouraud pixels blend the colours lit at their
                     // triangle's corners; the ray is cast again for the
                     // triangle and the barycentric weights (the G-buffer

@@ -197,7 +197,7 @@ impl Plan {
                 crate::scene::Shape::Mesh(_) | crate::scene::Shape::Parametric(_)
             )
         });
-        let gouraud = super::gouraud::any(scene);
+        let gouraud = scene.has_gouraud();
         decide(
             "gouraud",
             gouraud,

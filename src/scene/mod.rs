@@ -19,7 +19,6 @@
 pub mod limits;
 pub mod rules;
 
-use crate::geometry::{Implicit, Mesh, Parametric};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -415,49 +414,9 @@ impl Light {
     }
 }
 
-/// The geometry of an object.
-///
-/// Spheres and planes are a few numbers; meshes and the surfaces given by
-/// formulas carry their data (triangles, BVH, parsed formulas) behind an
-/// `Arc`, so cloning a scene (the app does, for every edit) stays cheap.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    /// A sphere with centre C and radius r > 0. Normal `(S - C)/r`.
-    Sphere {
-        /// C
-        center: Vec3,
-        /// r
-        radius: f32,
-    },
-    /// The plane `A x + B y + C z + D = 0`. Normal `normalize([A, B, C])`.
-    Plane {
-        /// `[A, B, C, D]`; `(A, B, C)` is non-zero.
-        coefficients: [f32; 4],
-    },
-    /// A triangle mesh (inline, from an OBJ file, or generated). Face normal
-    /// `normalize((V1 - V0) x (V2 - V0))`.
-    Mesh(Arc<Mesh>),
-    /// An implicit surface `f(x, y, z) = 0`. Normal `grad f / |grad f|`.
-    Implicit(Arc<Implicit>),
-    /// A parametric surface `P(u, v)`. Normal `normalize(dP/du x dP/dv)`.
-    Parametric(Arc<Parametric>),
-}
-
-impl Shape {
-    /// `"sphere"`, `"plane"`, `"mesh"`, `"implicit"` or `"parametric"`, as
-    /// in the probe JSON (generated meshes, `tessellated_sphere` and `cube`
-    /// in the file, are `"mesh"`).
-    #[must_use]
-    pub fn kind_name(&self) -> &'static str {
-        match self {
-            Shape::Sphere { .. } => "sphere",
-            Shape::Plane { .. } => "plane",
-            Shape::Mesh(_) => "mesh",
-            Shape::Implicit(_) => "implicit",
-            Shape::Parametric(_) => "parametric",
-        }
-    }
-}
+/// The geometry of an object (defined with the intersection code it
+/// feeds, in [`crate::geometry`]).
+pub use crate::geometry::Shape;
 
 /// One `[[objects]]` entry.
 #[derive(Clone, Debug, PartialEq)]
@@ -468,6 +427,14 @@ pub struct Object {
     pub shape: Shape,
     /// Index into [`Scene::materials`].
     pub material: usize,
+}
+
+impl AsRef<Shape> for Object {
+    /// The object's geometry: what [`crate::geometry`]'s searches over a
+    /// list of objects look at (they know nothing else of an object).
+    fn as_ref(&self) -> &Shape {
+        &self.shape
+    }
 }
 
 /// A whole validated scene.
@@ -620,6 +587,27 @@ impl std::fmt::Debug for ObjectList {
 }
 
 impl Scene {
+    /// The mesh of object `o` when the scene shades it with Gouraud's
+    /// method (a mesh or a parametric surface's tessellation, with
+    /// `[render] shading = "gouraud"`).
+    #[must_use]
+    pub fn gouraud_mesh(&self, o: usize) -> Option<&crate::geometry::Mesh> {
+        if self.render.shading != ShadingMode::Gouraud {
+            return None;
+        }
+        match &self.objects.get(o)?.shape {
+            Shape::Mesh(m) => Some(m),
+            Shape::Parametric(p) => Some(&p.mesh),
+            _ => None,
+        }
+    }
+
+    /// Whether any object of the scene is Gouraud-shaded.
+    #[must_use]
+    pub fn has_gouraud(&self) -> bool {
+        (0..self.objects.len()).any(|o| self.gouraud_mesh(o).is_some())
+    }
+
     /// `Ia`: the sum of the enabled ambient lights' `color * intensity`.
     /// Ambient is added once per pixel, never per light.
     #[must_use]
