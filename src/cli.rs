@@ -634,7 +634,7 @@ fn render(
             "lightlab: note: {} pixels reached the ray budget ({} rays behind one pixel); \
              their mirror and glass reflections were cut short (lower kr, kt or max_depth)",
             frame.stats.rays.budget_cut,
-            crate::render::trace::PIXEL_RAY_BUDGET
+            crate::pixel::trace::PIXEL_RAY_BUDGET
         );
     }
     if stats {

@@ -10,7 +10,7 @@
 //! ```text
 //! scene.toml --io::parse_scene--> Scene (validated, pure data)
 //!                                   |
-//!                 render::Plan::for_scene: which passes, terms and lights exist at all
+//!                 pixel::Plan::for_scene: which passes, terms and lights exist at all
 //!                                   |
 //!     primary pass: rays -> G-buffer (object, S, N)        <- camera/objects changed
 //!     lighting pass: per light N.L, R.V, shadows           <- a light moved
@@ -21,7 +21,7 @@
 //!     overlay (tiny-skia arrows) | PNG (io) | app (egui texture)
 //! ```
 //!
-//! The pure core ([`scene`], [`geometry`], [`camera`], [`shading`],
+//! The pure core ([`scene`], [`geometry`], [`camera`], [`pixel`],
 //! [`color`], [`render`], [`probe`], and `lesson` and `accuracy`) knows
 //! nothing of files, egui or screens. Adapters around it read files and
 //! write pictures ([`io`]), draw the vector overlay and plots ([`overlay`],
@@ -30,9 +30,10 @@
 //! saves scenes). `docs/architecture.md` describes the layers.
 //!
 //! Where is the Phong sum computed? Its scalar truth is
-//! [`shading::contribution`] (with `shading::ambient` and
-//! `shading::accumulate`): the scalar render passes (`render/mod.rs`, and
-//! `render/trace.rs` and `render/gouraud.rs`) and the probe call it, so the
+//! [`pixel::shading::contribution`] (with `shading::ambient` and
+//! `shading::accumulate`), in [`pixel`], the module of the per-pixel truth
+//! (with `pixel/trace.rs` and `pixel/gouraud.rs`): the scalar render passes
+//! (`render/mod.rs`) and the probe call it, so the
 //! probe's numbers are the scalar path's pixel, bit for bit
 //! (`tests/probe.rs`). The sum is written again, on purpose, in four more
 //! places: the fast path's generic packet kernel (`render/fast/kernel.rs`)
@@ -55,11 +56,11 @@ pub mod geometry;
 pub mod io;
 pub mod lesson;
 pub mod overlay;
+pub mod pixel;
 pub mod plot;
 pub mod probe;
 pub mod render;
 pub mod scene;
-pub mod shading;
 
 #[cfg(feature = "gui")]
 pub mod app;

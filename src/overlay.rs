@@ -618,7 +618,7 @@ pub fn draw_normal_field(rgba: &mut [u8], width: u32, height: u32, scene: &Scene
         let mut x = spacing / 2;
         while x < width {
             let ray = view.ray(x, y);
-            if let Some(sp) = crate::render::surface::surface_at(scene, view.eye, &ray) {
+            if let Some(sp) = crate::pixel::surface::surface_at(scene, view.eye, &ray) {
                 let n = sp.normal.normalize_or_zero();
                 if let Some((p0, p1)) = screen_arrow(&view, sp.point, n, length) {
                     if (p1 - p0).length() < lw * 3.0 {

@@ -2,7 +2,7 @@
 //!
 //! [`probe`] follows one pixel's primary ray to S and evaluates every light
 //! there with the same functions the render passes use
-//! ([`crate::render::surface`], [`crate::shading`]), keeping every
+//! ([`crate::pixel::surface`], [`crate::pixel::shading`]), keeping every
 //! intermediate value: S, N (and whether it was flipped to face the
 //! viewer), V, and per light L, R (or H), N.L, R.V, the power, the terms and
 //! the sum. Its `display` bytes are the pixel the renderer draws: a test
@@ -11,10 +11,10 @@
 
 use crate::camera::View;
 use crate::color;
-use crate::render::surface::SurfacePoint;
-use crate::render::{Plan, PlannedLight, surface};
+use crate::pixel::shading;
+use crate::pixel::surface::SurfacePoint;
+use crate::pixel::{Plan, PlannedLight, surface};
 use crate::scene::{LightKind, Model, NormalMethod, Scene, ShadingMode, Shape, Transfer};
-use crate::shading;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
@@ -165,7 +165,7 @@ pub struct Probe {
     pub lights: Vec<ProbeLight>,
     /// Mirror reflection and refraction at S (when the scene has them).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary: Option<crate::render::trace::Secondary>,
+    pub secondary: Option<crate::pixel::trace::Secondary>,
     /// How the normal at S was computed (`None` for a miss).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub normal_derivation: Option<NormalDerivation>,
@@ -355,7 +355,7 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
     }
     p.normal_derivation = normal_derivation(scene, &sp);
     if plan.gouraud
-        && let Some(g) = crate::render::gouraud::shade_point(scene, &plan, &sp, view.eye)
+        && let Some(g) = crate::pixel::gouraud::shade_point(scene, &plan, &sp, view.eye)
     {
         sum = g.color;
         p.gouraud = Some(GouraudProbe {
@@ -375,7 +375,7 @@ fn probe_ray(scene: &Scene, view: &View, x: u32, y: u32, ray: crate::geometry::R
     }
     if plan.secondary && (m.kr > 0.0 || m.kt > 0.0) {
         let mut counts = crate::render::RayCounts::default();
-        let s = crate::render::trace::secondary_of_primary(scene, &plan, &sp, ray.dir, &mut counts);
+        let s = crate::pixel::trace::secondary_of_primary(scene, &plan, &sp, ray.dir, &mut counts);
         sum = shading::add_sat(sum, Vec3::from(s.color));
         p.secondary = Some(s);
     }
@@ -938,12 +938,12 @@ impl Probe {
                 "   N is not normalized ([normals] normalize = false, a mistake): |N| = {}",
                 num(f64::from(length))
             );
-            if length >= crate::render::surface::MAX_RAW_NORMAL * (1.0 - 1e-6) {
+            if length >= crate::pixel::surface::MAX_RAW_NORMAL * (1.0 - 1e-6) {
                 let _ = writeln!(
                     s,
                     "   (the raw normal is longer still; it is kept only up to {}: longer, \
                      R = 2(N.L)N - L would overflow single precision)",
-                    num(f64::from(crate::render::surface::MAX_RAW_NORMAL))
+                    num(f64::from(crate::pixel::surface::MAX_RAW_NORMAL))
                 );
             }
         }
@@ -1071,7 +1071,7 @@ impl Probe {
                 let _ = writeln!(
                     s,
                     "   the ray budget ({} rays behind one pixel) ended the tree of rays here",
-                    crate::render::trace::PIXEL_RAY_BUDGET
+                    crate::pixel::trace::PIXEL_RAY_BUDGET
                 );
             }
             let _ = writeln!(s, "   added: {}", v3(sec.color));

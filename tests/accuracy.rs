@@ -305,7 +305,7 @@ fn the_quality_table_is_read_checked_saved_and_rendered() {
 
 #[test]
 fn fast_power_and_its_polynomials_are_accurate() {
-    use lightlab::shading::{fast_exp2, fast_log2, fast_power, specular_power};
+    use lightlab::pixel::shading::{fast_exp2, fast_log2, fast_power, specular_power};
     let mut worst_log = 0.0f64;
     let mut x = 1e-30f32;
     while x < 1e30 {

@@ -4,9 +4,10 @@
 use crate::util::{preset, temp_path};
 use glam::Vec3;
 use lightlab::geometry::{self, Ray};
+use lightlab::pixel::surface;
+use lightlab::pixel::trace::{reflect, refract, schlick};
 use lightlab::probe::probe;
-use lightlab::render::trace::{reflect, refract, schlick};
-use lightlab::render::{Plan, Renderer, surface};
+use lightlab::render::{Plan, Renderer};
 use lightlab::scene::{Light, Material, Object, Scene, Shape};
 use proptest::prelude::*;
 
@@ -280,7 +281,10 @@ fn attenuation_halves_the_light_at_the_right_distance() {
         let expected = 1.0 / (1.0 + 0.22 * d + 0.2 * d * d);
         assert!((l.attenuation - expected).abs() < 1e-5);
     }
-    assert_eq!(lightlab::shading::attenuation([1.0, 0.0, 1.0], 1.0), 0.5);
+    assert_eq!(
+        lightlab::pixel::shading::attenuation([1.0, 0.0, 1.0], 1.0),
+        0.5
+    );
 }
 
 #[test]

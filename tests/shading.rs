@@ -7,13 +7,13 @@
 use crate::util::{close, close3, plane_scene, white};
 use glam::Vec3;
 use lightlab::color::{self, srgb_decode, srgb_encode, to_byte};
-use lightlab::probe::{Probe, probe};
-use lightlab::render;
-use lightlab::scene::{Light, LightKind, Material, Model, Scene, Terms, Transfer};
-use lightlab::shading::{
+use lightlab::pixel::shading::{
     self, Contribution, LightFactors, ambient, ambient_strength, attenuation, contribution,
     incidence, light_geometry, specular_power, strength, sum,
 };
+use lightlab::probe::{Probe, probe};
+use lightlab::render;
+use lightlab::scene::{Light, LightKind, Material, Model, Scene, Terms, Transfer};
 use std::f32::consts::FRAC_1_SQRT_2 as S45;
 
 const TOL: f32 = 1e-4;
@@ -674,8 +674,8 @@ fn guard_extreme_values_saturate() {
 
 mod properties {
     use glam::Vec3;
+    use lightlab::pixel::shading::{contribution, light_geometry};
     use lightlab::scene::{Material, Model, Terms};
-    use lightlab::shading::{contribution, light_geometry};
     use proptest::prelude::*;
 
     fn unit() -> impl Strategy<Value = Vec3> {

@@ -180,7 +180,7 @@ pub fn frame_panel(app: &LightLab, ui: &mut Ui) {
         ui.label(format!(
             "{} pixels reached the ray budget ({} rays behind one pixel): their mirror and glass trees were cut short",
             stats.rays.budget_cut,
-            crate::render::trace::PIXEL_RAY_BUDGET
+            crate::pixel::trace::PIXEL_RAY_BUDGET
         ));
     }
     ui.label(format!(

@@ -21,8 +21,8 @@
 //! rounding of the slab test), so a ray that grazes an object's box is
 //! never turned away from an object the linear search would hit.
 
-use super::{Hit, Ray, intersect_shape};
 use super::Shape;
+use super::{Hit, Ray, intersect_shape};
 use glam::Vec3;
 
 /// Objects per leaf.
@@ -189,12 +189,7 @@ impl Bvh {
 
     /// The first object found that blocks `origin + t dir`, `0 < t < t_max`.
     #[must_use]
-    pub fn occluded<O: AsRef<Shape>>(
-        &self,
-        objects: &[O],
-        ray: &Ray,
-        t_max: f32,
-    ) -> Option<usize> {
+    pub fn occluded<O: AsRef<Shape>>(&self, objects: &[O], ray: &Ray, t_max: f32) -> Option<usize> {
         let blocks = |i: u32| {
             objects
                 .get(i as usize)

@@ -4,14 +4,14 @@
 //! formulas. [`render`] shades a scene with one of them, so a quiz can put
 //! the wrong picture next to the right one ("which bug is this?") and a
 //! lecturer can switch the lens on in the app. The correct shading lives in
-//! [`crate::shading`]; this module reuses its geometry and changes only the
+//! [`crate::pixel::shading`]; this module reuses its geometry and changes only the
 //! one step that the mistake gets wrong.
 
 use crate::camera::View;
 use crate::color;
-use crate::render::surface;
+use crate::pixel::shading;
+use crate::pixel::surface;
 use crate::scene::{LightKind, Model, Scene};
-use crate::shading;
 use glam::Vec3;
 
 /// A typical mistake in the lighting computation.

@@ -22,7 +22,7 @@
 //! [`Renderer::set_path`]:
 //!
 //! * [`RenderPath::Scalar`], the functions below: one pixel at a time,
-//!   through the same [`surface`] and [`crate::shading`] functions the probe
+//!   through the same [`surface`] and [`crate::pixel::shading`] functions the probe
 //!   calls. This is the readable reference, and the probe's numbers are its
 //!   numbers, bit for bit.
 //! * [`RenderPath::Fast`] (the default), in [`fast`]: the same passes on
@@ -31,23 +31,20 @@
 //!   (`tests/fast.rs` checks every preset), at a fraction of the cost.
 
 pub mod fast;
-pub mod gouraud;
-mod plan;
 pub mod quality;
 pub mod reference;
 mod stats;
 pub mod supersample;
-pub mod surface;
-pub mod trace;
 
+pub use crate::pixel::plan::{Decision, Plan, PlannedLight};
 pub use fast::SimdLevel;
-pub use plan::{Decision, Plan, PlannedLight};
 pub use stats::{PassStats, RayCounts, Stats, TermCounts};
 
 use crate::camera::View;
 use crate::color;
+use crate::pixel::shading::{self, LightFactors};
+use crate::pixel::{gouraud, surface, trace};
 use crate::scene::{Camera, Object, Scene};
-use crate::shading::{self, LightFactors};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::time::Instant;

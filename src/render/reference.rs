@@ -297,7 +297,7 @@ fn shade(scene: &Scene, o: DVec3, d: DVec3, depth: u32, throughput: f64) -> DVec
             kr += kt;
             kt = 0.0;
         }
-        let min = f64::from(super::trace::MIN_THROUGHPUT);
+        let min = f64::from(crate::pixel::trace::MIN_THROUGHPUT);
         if kr > 0.0 && throughput * kr >= min {
             let r = (d - 2.0 * d.dot(n) * n).normalize();
             sum += kr * shade(scene, h.p + n * eps(h.p), r, depth + 1, throughput * kr);

@@ -2,9 +2,10 @@
 //! evaluations, and the count of non-finite values caught (which must be 0).
 //! Printed by `lightlab render --stats` and shown in the app's status bar.
 
-use super::plan::{Decision, Plan};
+use crate::pixel::plan::{Decision, Plan};
+use crate::pixel::shading::LightFactors;
+pub use crate::pixel::trace::RayCounts;
 use crate::scene::{Material, Terms};
-use crate::shading::LightFactors;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -19,36 +20,6 @@ pub struct PassStats {
     pub ms: f64,
     /// Why it ran or did not.
     pub why: String,
-}
-
-/// Rays cast, by kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct RayCounts {
-    /// One per pixel when the primary pass ran.
-    pub primary: u64,
-    /// Shadow rays (only with `[effects] shadows`).
-    pub shadow: u64,
-    /// Mirror-reflection rays.
-    pub reflection: u64,
-    /// Refraction rays.
-    pub refraction: u64,
-    /// Primary rays whose tree of secondary rays the per-pixel ray budget
-    /// cut short (`trace::PIXEL_RAY_BUDGET`).
-    pub budget_cut: u64,
-}
-
-impl RayCounts {
-    /// The sum of two counts.
-    #[must_use]
-    pub fn merged(self, o: Self) -> Self {
-        Self {
-            primary: self.primary + o.primary,
-            shadow: self.shadow + o.shadow,
-            reflection: self.reflection + o.reflection,
-            refraction: self.refraction + o.refraction,
-            budget_cut: self.budget_cut + o.budget_cut,
-        }
-    }
 }
 
 /// How many times each term was evaluated in the shade pass, and how many
@@ -76,7 +47,7 @@ pub struct TermCounts {
 }
 
 impl TermCounts {
-    /// Counts what [`crate::shading::contribution`] will evaluate for `f`.
+    /// Counts what [`crate::pixel::shading::contribution`] will evaluate for `f`.
     #[inline]
     pub fn count(&mut self, m: &Material, f: LightFactors, terms: Terms) {
         let lit = f.weight > 0.0;

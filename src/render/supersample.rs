@@ -11,12 +11,12 @@
 //! One sample per pixel is the pixel centre, as docs/scene-format.md section 3 says; then
 //! the result equals the main renderer's to the bit.
 
-use super::plan::Plan;
 use super::stats::RayCounts;
-use super::{surface, trace};
 use crate::camera::View;
+use crate::pixel::plan::Plan;
+use crate::pixel::shading;
+use crate::pixel::{surface, trace};
 use crate::scene::Scene;
-use crate::shading;
 use glam::Vec3;
 use rayon::prelude::*;
 

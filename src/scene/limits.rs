@@ -65,7 +65,7 @@ pub const MAX_FORMULA_OPS: usize = 512;
 
 /// The most rays cast behind one primary ray: reflection and refraction
 /// rays, and the shadow rays from the points they hit
-/// (`render::trace` explains how the tree is cut).
+/// (`pixel::trace` explains how the tree is cut).
 ///
 /// Each mirror and glass hit casts up to two rays, so without a budget
 /// `kr = kt = 1` at `max_depth = 20` meant a million rays per pixel (six

@@ -9,12 +9,12 @@ use super::strategies::{
 use crate::util::{plane_scene, white};
 use glam::{DVec3, Vec3};
 use lightlab::camera::View;
+use lightlab::pixel::shading::{contribution, incidence, light_geometry, specular_power};
 use lightlab::probe::{Probe, probe};
 use lightlab::render::Renderer;
 use lightlab::scene::{
     Camera, Effects, Light, LightKind, Material, Model, Object, RenderSettings, Scene, Shape, Terms,
 };
-use lightlab::shading::{contribution, incidence, light_geometry, specular_power};
 use proptest::prelude::*;
 
 /// The probe of the centre pixel of a 3x3 image (whose ray is the camera's

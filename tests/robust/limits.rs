@@ -24,7 +24,8 @@ use super::files::{assert_fails, lightlab};
 use super::strategies::probe_problems;
 use crate::util::{preset, presets, root};
 use lightlab::io::parse_scene;
-use lightlab::render::{Renderer, trace::PIXEL_RAY_BUDGET};
+use lightlab::pixel::trace::PIXEL_RAY_BUDGET;
+use lightlab::render::Renderer;
 use lightlab::scene::Scene;
 use lightlab::scene::limits::MAX_LIGHTS;
 

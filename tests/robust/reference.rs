@@ -13,12 +13,12 @@ use super::secondary::scaled;
 use super::sphere::reference_t;
 use super::strategies::{assert_probe_finite, config, log_uniform, uniform32, unit_dir};
 use glam::{DVec3, Vec3};
+use lightlab::pixel::shading::{contribution, incidence, light_geometry};
 use lightlab::probe::{Probe, probe};
 use lightlab::scene::{
     Camera, Effects, Light, LightKind, Material, Model, Object, RenderSettings, Scene, Shape,
     Terms, Transfer,
 };
-use lightlab::shading::{contribution, incidence, light_geometry};
 use proptest::prelude::*;
 
 fn d(v: Vec3) -> DVec3 {

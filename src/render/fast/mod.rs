@@ -71,11 +71,11 @@ pub use kernel::MISS16;
 /// the `u16` object ids' limit.)
 pub const MAX_OBJECTS: usize = crate::geometry::accel::MIN_OBJECTS;
 
-use super::plan::Plan;
 use crate::camera::View;
 use crate::color;
+use crate::pixel::plan::Plan;
+use crate::pixel::shading;
 use crate::scene::{LightKind, Model, Scene, Shape, Transfer};
-use crate::shading;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
@@ -436,10 +436,10 @@ impl Ctx<'_> {
             return false;
         };
         let ray = self.view.ray(x as u32, y as u32);
-        let Some(sp) = super::surface::surface_at(self.scene, self.view.eye, &ray) else {
+        let Some(sp) = crate::pixel::surface::surface_at(self.scene, self.view.eye, &ray) else {
             return false;
         };
-        super::surface::evaluate_light(
+        crate::pixel::surface::evaluate_light(
             self.scene,
             planned,
             self.plan.model,

@@ -23,8 +23,8 @@
 use super::plan::Plan;
 use super::surface::{self, SurfacePoint};
 use crate::geometry::Patch;
+use crate::pixel::shading;
 use crate::scene::Scene;
-use crate::shading;
 use glam::Vec3;
 
 /// One lit corner of the triangle.

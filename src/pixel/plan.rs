@@ -73,7 +73,7 @@ impl Plan {
             .map(|i| scene.material_of(i))
             .collect();
         let want = scene.render.terms;
-        let ia = crate::shading::ambient_strength(&scene.lights);
+        let ia = crate::pixel::shading::ambient_strength(&scene.lights);
 
         let ambient = if !want.ambient {
             decide(
@@ -133,7 +133,7 @@ impl Plan {
                     false,
                     "neither diffuse nor specular is evaluated".into(),
                 )
-            } else if crate::shading::strength(l) == glam::Vec3::ZERO {
+            } else if crate::pixel::shading::strength(l) == glam::Vec3::ZERO {
                 decide(&what, false, "its colour * intensity is 0".into())
             } else {
                 decide(&what, true, "lights the scene".into())

@@ -43,12 +43,42 @@
 //! 62 rays).
 
 use super::plan::Plan;
-use super::stats::RayCounts;
 use super::surface::{self, SurfacePoint};
 use crate::geometry::{self, Ray};
+use crate::pixel::shading;
 use crate::scene::Scene;
-use crate::shading;
 use glam::Vec3;
+use serde::Serialize;
+
+/// Rays cast, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RayCounts {
+    /// One per pixel when the primary pass ran.
+    pub primary: u64,
+    /// Shadow rays (only with `[effects] shadows`).
+    pub shadow: u64,
+    /// Mirror-reflection rays.
+    pub reflection: u64,
+    /// Refraction rays.
+    pub refraction: u64,
+    /// Primary rays whose tree of secondary rays the per-pixel ray budget
+    /// cut short (`trace::PIXEL_RAY_BUDGET`).
+    pub budget_cut: u64,
+}
+
+impl RayCounts {
+    /// The sum of two counts.
+    #[must_use]
+    pub fn merged(self, o: Self) -> Self {
+        Self {
+            primary: self.primary + o.primary,
+            shadow: self.shadow + o.shadow,
+            reflection: self.reflection + o.reflection,
+            refraction: self.refraction + o.refraction,
+            budget_cut: self.budget_cut + o.budget_cut,
+        }
+    }
+}
 
 /// Rays whose throughput falls below this are not cast.
 pub const MIN_THROUGHPUT: f32 = 1.0 / 256.0;

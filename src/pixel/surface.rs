@@ -8,8 +8,8 @@
 use super::plan::PlannedLight;
 use crate::geometry::Mesh;
 use crate::geometry::{self, Ray};
+use crate::pixel::shading::{self, Incidence, LightGeometry};
 use crate::scene::{LightKind, Model, NormalMethod, NormalSettings, Scene, ShadingMode, Shape};
-use crate::shading::{self, Incidence, LightGeometry};
 use glam::Vec3;
 
 /// A visible surface point and its unit vectors.
