@@ -38,9 +38,23 @@
 //! [`MAX_DEPTH`]. Messages quote at most [`EXCERPT_CHARS`] characters of
 //! it ([`excerpt`]), so a 20 KB formula does not fill the screen.
 
-pub use crate::scene::limits::{MAX_FORMULA_CHARS, MAX_FORMULA_OPS};
 use std::fmt;
 use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// The longest formula (implicit `f`, parametric `x`, `y`, `z`), in
+/// characters.
+///
+/// A formula is evaluated for every step of every ray that meets its
+/// surface, so its length is multiplied by millions. The formulas of a
+/// lecture are one line (`x^2 + y^2 + z^2 - 1`); 4096 characters is a page.
+pub const MAX_FORMULA_CHARS: usize = 4096;
+
+/// The most operations a formula may have once parsed (numbers, variables,
+/// `+ - * / ^`, function calls: the nodes of its expression tree).
+///
+/// The same reason as [`MAX_FORMULA_CHARS`], counted in work instead of
+/// text: `x^2 + y^2 + z^2 - 1` is 10 operations, a torus about 20.
+pub const MAX_FORMULA_OPS: usize = 512;
 
 /// A formula that failed to parse, with the character position of the
 /// problem (0-based, counted in characters of the formula text).

@@ -48,20 +48,10 @@ pub const MAX_OBJECTS: usize = 10_000;
 /// this limit; 16 at 640x480 take 0.05 s and 40 MB).
 pub const MAX_LIGHTS: usize = 16;
 
-/// The longest formula (implicit `f`, parametric `x`, `y`, `z`), in
-/// characters.
-///
-/// A formula is evaluated for every step of every ray that meets its
-/// surface, so its length is multiplied by millions. The formulas of a
-/// lecture are one line (`x^2 + y^2 + z^2 - 1`); 4096 characters is a page.
-pub const MAX_FORMULA_CHARS: usize = 4096;
-
-/// The most operations a formula may have once parsed (numbers, variables,
-/// `+ - * / ^`, function calls: the nodes of its expression tree).
-///
-/// The same reason as [`MAX_FORMULA_CHARS`], counted in work instead of
-/// text: `x^2 + y^2 + z^2 - 1` is 10 operations, a torus about 20.
-pub const MAX_FORMULA_OPS: usize = 512;
+/// The longest formula and the most operations it may have once parsed:
+/// defined with the formula parser that enforces them
+/// ([`crate::geometry::formula`]).
+pub use crate::geometry::formula::{MAX_FORMULA_CHARS, MAX_FORMULA_OPS};
 
 /// The most rays cast behind one primary ray: reflection and refraction
 /// rays, and the shadow rays from the points they hit
