@@ -155,6 +155,14 @@ fn the_compare_view_renders_b_and_the_difference() {
     assert_eq!(c.scene.camera, app.scene.camera, "linked cameras");
     assert!(c.frame.is_some() && c.textures.is_some());
     assert!(c.max_difference > 0, "n = 32 vs 200 must differ");
+    // The scene keys act on the side being edited: 3 turns B's specular
+    // term off and leaves A's on.
+    h.key_press(Key::Num3);
+    h.run();
+    let app = h.state();
+    assert!(app.scene.render.terms.specular, "A unchanged");
+    let c = app.compare.as_ref().expect("compare open");
+    assert!(!c.scene.render.terms.specular, "B's specular term is off");
 }
 
 #[test]

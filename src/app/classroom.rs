@@ -194,24 +194,32 @@ impl LightLab {
             return;
         }
         let locked = |app: &LightLab, c: &str| app.gate.locks(c) || !app.gate.shows(c);
-        let t = &mut self.scene.render.terms;
-        if pressed(Key::Num1) && !self.gate.locks("terms") {
+        let (terms, model, effects) = (
+            self.gate.locks("terms"),
+            locked(self, "model"),
+            locked(self, "effects"),
+        );
+        // The scene keys act on the side being edited (B, with the
+        // compare view on B).
+        let scene = self.edited_scene();
+        let t = &mut scene.render.terms;
+        if pressed(Key::Num1) && !terms {
             t.ambient = !t.ambient;
         }
-        if pressed(Key::Num2) && !self.gate.locks("terms") {
+        if pressed(Key::Num2) && !terms {
             t.diffuse = !t.diffuse;
         }
-        if pressed(Key::Num3) && !self.gate.locks("terms") {
+        if pressed(Key::Num3) && !terms {
             t.specular = !t.specular;
         }
-        if pressed(Key::B) && !locked(self, "model") {
-            self.scene.render.model = match self.scene.render.model {
+        if pressed(Key::B) && !model {
+            scene.render.model = match scene.render.model {
                 Model::Phong => Model::Blinn,
                 Model::Blinn => Model::Phong,
             };
         }
-        if pressed(Key::S) && !locked(self, "effects") {
-            self.scene.effects.shadows = !self.scene.effects.shadows;
+        if pressed(Key::S) && !effects {
+            scene.effects.shadows = !scene.effects.shadows;
         }
         if pressed(Key::L) {
             let n = self.probe.as_ref().map_or(0, |p| p.lights.len());

@@ -326,11 +326,52 @@ impl LightLab {
         app
     }
 
-    /// With `on` and the compare view open, exchanges A's and B's scenes, so
-    /// that code written for `self.scene` edits B. Called in pairs.
-    fn swap_b_in(&mut self, on: bool) {
-        if let (true, Some(c)) = (on, &mut self.compare) {
-            std::mem::swap(&mut self.scene, &mut c.scene);
+    /// The scene the controls and the scene keys change: B's with the
+    /// compare view open and "edit B" chosen, A's (`self.scene`) otherwise.
+    pub fn edited_scene(&mut self) -> &mut Scene {
+        match (&mut self.compare, self.edit_b) {
+            (Some(c), true) => &mut c.scene,
+            _ => &mut self.scene,
+        }
+    }
+
+    /// Draws the control panels for the edited scene (A's, or B's when
+    /// `b`), and takes back what they changed besides the scene (the
+    /// material shown, the lens, the diagram's light, the normal field, a
+    /// notice).
+    fn edit_controls(&mut self, ui: &mut egui::Ui, b: bool) {
+        let hidden = self.answer_pending();
+        let scene = match (&mut self.compare, b) {
+            (Some(c), true) => &mut c.scene,
+            _ => &mut self.scene,
+        };
+        let mut e = panels::Edit {
+            scene,
+            material: self.material,
+            lens: self.lens,
+            diagram_light: self.diagram_light,
+            normal_field: self.normal_field,
+            notice: None,
+            gate: &self.gate,
+            mode: self.mode,
+            stats: self.frame.as_ref().map(|f| &f.stats),
+            probe: self.probe.as_ref(),
+            hidden,
+        };
+        panels::controls(&mut e, ui);
+        let (material, lens, diagram_light, normal_field, notice) = (
+            e.material,
+            e.lens,
+            e.diagram_light,
+            e.normal_field,
+            e.notice,
+        );
+        self.material = material;
+        self.lens = lens;
+        self.diagram_light = diagram_light;
+        self.normal_field = normal_field;
+        if let Some(n) = notice {
+            self.notice = n;
         }
     }
 
@@ -873,12 +914,10 @@ impl LightLab {
         self.lesson_keys(&ctx);
         let pointer_down = ctx.input(|i| i.pointer.any_down());
         self.pointer_down = pointer_down;
-        // With the compare view, the shortcuts act on the side being edited.
-        let swap = self.edit_b && self.compare.is_some();
+        // With the compare view, the scene keys act on the side being
+        // edited (`edited_scene`).
         let before_keys = self.scene.clone();
-        self.swap_b_in(swap);
         self.classroom_keys(&ctx);
-        self.swap_b_in(swap);
         self.settle_edit(before_keys, true, pointer_down);
         if std::mem::take(&mut self.compare_toggle_requested) {
             self.toggle_compare();
@@ -1364,20 +1403,16 @@ impl LightLab {
                     ui.selectable_value(&mut self.edit_b, false, "A (left)");
                     ui.selectable_value(&mut self.edit_b, true, "B (right)");
                 });
-                // The panels edit `self.scene`; for B, swap B in for
-                // the duration of the panels.
-                let swap = self.edit_b;
-                self.swap_b_in(swap);
-                panels::controls(self, ui);
-                self.swap_b_in(swap);
+                let b = self.edit_b;
+                self.edit_controls(ui, b);
             }
-            Mode::Explore => panels::controls(self, ui),
+            Mode::Explore => self.edit_controls(ui, false),
             Mode::Lesson => {
                 lesson_panel::ui(self, ui);
                 ui.separator();
                 // A prediction comes before the controls.
                 let locked = self.awaits_prediction();
-                ui.add_enabled_ui(!locked, |ui| panels::controls(self, ui));
+                ui.add_enabled_ui(!locked, |ui| self.edit_controls(ui, false));
             }
             Mode::Quiz => quiz_panel::ui(self, ui),
             Mode::Worksheet => worksheet_panel::ui(self, ui),

@@ -3,11 +3,43 @@
 //! Every control has a unique label, so a screen reader can name it and a
 //! test can find it ("ks", "Light 2 intensity").
 
-use super::{Gate, LightLab};
+use super::{Gate, Mode};
 use crate::lesson::misconception::Misconception;
-use crate::scene::{Light, LightKind, Material, Model, Transfer};
+use crate::probe::Probe;
+use crate::render::Stats;
+use crate::scene::{Light, LightKind, Material, Model, Scene, Transfer};
 use egui::Ui;
 use glam::Vec3;
+
+/// What the control panels work on: the scene they change (A's, or B's
+/// of the compare view: the panels do not know which) and the few
+/// choices of the inspector they also set; the rest is read only. The app
+/// builds one for a frame of the panels and takes the choices back
+/// afterwards, so the panels edit exactly the part they are given.
+pub struct Edit<'a> {
+    /// The scene the controls change.
+    pub scene: &'a mut Scene,
+    /// The material the Material panel shows.
+    pub material: usize,
+    /// The misconception lens.
+    pub lens: Option<Misconception>,
+    /// The light the diagrams and the lobe plot follow.
+    pub diagram_light: usize,
+    /// Whether the normal field is drawn.
+    pub normal_field: bool,
+    /// A message for the status line, when a control refused something.
+    pub notice: Option<String>,
+    /// What the lesson step shows, highlights and locks.
+    pub gate: &'a Gate,
+    /// The app's mode.
+    pub mode: Mode,
+    /// What the last frame computed.
+    pub stats: Option<&'a Stats>,
+    /// The numbers at S.
+    pub probe: Option<&'a Probe>,
+    /// True while an answer is pending (S's numbers would give it away).
+    pub hidden: bool,
+}
 
 /// Shows `add` when the step shows `name` (or its `group`), disabled when
 /// locked, framed when highlighted.
@@ -34,7 +66,7 @@ fn gated(ui: &mut Ui, g: &Gate, group: &str, name: &str, add: impl FnOnce(&mut U
 }
 
 /// All control panels, top to bottom, as far as the lesson step shows them.
-pub fn controls(app: &mut LightLab, ui: &mut Ui) {
+pub fn controls(app: &mut Edit<'_>, ui: &mut Ui) {
     let g = app.gate.clone();
     let any = |names: &[&str]| g.show.is_empty() || names.iter().any(|n| g.shows(n));
     if any(&["model", "terms", "transfer", "effects", "quality"]) {
@@ -65,7 +97,7 @@ pub fn controls(app: &mut LightLab, ui: &mut Ui) {
                 gated(ui, &g, "lights", "lights", |ui| lights_panel(app, ui))
             });
     }
-    if app.mode == super::Mode::Explore {
+    if app.mode == Mode::Explore {
         egui::CollapsingHeader::new("Misconception lens")
             .default_open(false)
             .show(ui, |ui| lens_panel(app, ui));
@@ -76,7 +108,7 @@ pub fn controls(app: &mut LightLab, ui: &mut Ui) {
 }
 
 /// Render with a typical student mistake, to show what it looks like.
-pub fn lens_panel(app: &mut LightLab, ui: &mut Ui) {
+pub fn lens_panel(app: &mut Edit<'_>, ui: &mut Ui) {
     ui.label("Shade with a typical mistake (for discussion):");
     ui.radio_value(&mut app.lens, None, "none: the correct Phong model");
     for bug in Misconception::ALL {
@@ -85,7 +117,7 @@ pub fn lens_panel(app: &mut LightLab, ui: &mut Ui) {
 }
 
 /// Terms, Phong vs Blinn-Phong, linear vs sRGB, effects.
-pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
+pub fn model_panel(app: &mut Edit<'_>, ui: &mut Ui, g: &Gate) {
     let r = &mut app.scene.render;
     gated(ui, g, "terms", "terms", |ui| {
         ui.horizontal_wrapped(|ui| {
@@ -153,8 +185,8 @@ pub fn model_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
 
 /// What the last frame computed: every pass with its time, greyed out when
 /// the scene does not call for it, with the reason.
-pub fn frame_panel(app: &LightLab, ui: &mut Ui) {
-    let Some(stats) = app.stats() else {
+pub fn frame_panel(app: &Edit<'_>, ui: &mut Ui) {
+    let Some(stats) = app.stats else {
         ui.label("nothing rendered yet");
         return;
     };
@@ -207,7 +239,7 @@ const MATERIAL_PRESETS: &[(&str, f32, f32, f32, bool)] = &[
 ];
 
 /// Sliders for ka, kd, ks, n, colour pickers for Cd and Cs, presets.
-pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
+pub fn material_panel(app: &mut Edit<'_>, ui: &mut Ui, g: &Gate) {
     if app.scene.materials.is_empty() {
         ui.label("This scene has no materials.");
         return;
@@ -251,8 +283,8 @@ pub fn material_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
         let model = app.scene.render.model;
         // (Not while a prediction or a quiz answer waits: S's phi and
         // cos^n phi would give it away.)
-        let hidden = app.answer_pending();
-        let phi = app.probe.as_ref().filter(|_| !hidden).and_then(|p| {
+        let hidden = app.hidden;
+        let phi = app.probe.filter(|_| !hidden).and_then(|p| {
             let l = p
                 .lights
                 .get(app.diagram_light.min(p.lights.len().saturating_sub(1)))?;
@@ -442,7 +474,7 @@ pub fn direction_from(azimuth: f32, elevation: f32) -> Vec3 {
 }
 
 /// The list of lights with their parameters; add and remove.
-pub fn lights_panel(app: &mut LightLab, ui: &mut Ui) {
+pub fn lights_panel(app: &mut Edit<'_>, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         if ui.button("+ ambient").clicked() {
             app.scene.lights.push(Light::ambient(0.2));
@@ -614,7 +646,7 @@ fn vec3_edit(ui: &mut Ui, label: &str, v: &mut Vec3, direction: bool) {
 
 /// Shading frequency, how normals are computed, the tessellation of
 /// generated meshes, and the normal mistakes a teacher can show on purpose.
-pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
+pub fn surfaces_panel(app: &mut Edit<'_>, ui: &mut Ui, g: &Gate) {
     use crate::scene::{NormalMethod, ShadingMode, Shape};
     let r = &mut app.scene.render;
     gated(ui, g, "shading", "shading", |ui| {
@@ -752,11 +784,11 @@ pub fn surfaces_panel(app: &mut LightLab, ui: &mut Ui, g: &Gate) {
                 app.scene.objects[i].shape = s;
             }
             if let Some(n) = refused {
-                app.notice = format!(
+                app.notice = Some(format!(
                     "{name}: {n} triangles would bring the scene past {} \
                      (the limit of docs/limits.md); kept the tessellation it has",
                     crate::scene::limits::MAX_TRIANGLES
-                );
+                ));
             }
         }
     });
