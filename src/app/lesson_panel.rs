@@ -91,7 +91,7 @@ impl LightLab {
             return;
         };
         self.scene = step.scene.clone();
-        self.history_reset = true;
+        self.history.reset();
         self.home_camera = step.scene.camera;
         self.material = 0;
         self.gate = step.controls.clone();

@@ -37,6 +37,7 @@ pub mod classroom;
 pub mod compare;
 pub mod computation;
 pub mod files;
+pub mod history;
 pub mod layout;
 pub mod lesson_panel;
 pub mod markdown;
@@ -222,12 +223,9 @@ pub struct LightLab {
     overlay_dirty: bool,
     /// Whether the overlay was last drawn with the vectors hidden.
     overlay_hidden: bool,
-    undo: Vec<Scene>,
-    redo: Vec<Scene>,
-    pending_undo: Option<Scene>,
+    /// The undo history of the scene.
+    history: history::History,
     commands: Vec<Command>,
-    /// A lesson step replaced the scene: the undo history starts again.
-    history_reset: bool,
     pointer_down: bool,
     /// Size in pixels the viewport wants.
     pub viewport_px: (u32, u32),
@@ -407,11 +405,8 @@ impl LightLab {
             requested: None,
             overlay_dirty: true,
             overlay_hidden: false,
-            undo: Vec::new(),
-            redo: Vec::new(),
-            pending_undo: None,
+            history: history::History::default(),
             commands: Vec::new(),
-            history_reset: false,
             pointer_down: false,
             viewport_px: (640, 480),
             viewport_rect: egui::Rect::NOTHING,
@@ -468,8 +463,7 @@ impl LightLab {
 
     /// Replaces the scene (keeps undo history: loading is undoable).
     pub fn set_scene(&mut self, scene: Scene, path: Option<PathBuf>, warnings: Vec<String>) {
-        self.undo.push(self.scene.clone());
-        self.redo.clear();
+        self.history.record(self.scene.clone());
         self.home_camera = scene.camera;
         self.scene = scene;
         self.view_state.forget();
@@ -796,38 +790,30 @@ impl LightLab {
     /// the viewport then renders at the resolution its budget allows.
     #[must_use]
     pub fn editing(&self) -> bool {
-        self.pending_undo.is_some() && self.pointer_down
+        self.history.dragging() && self.pointer_down
     }
 
     /// Undo the last edit.
     pub fn undo(&mut self) {
-        self.commit_pending();
-        if let Some(s) = self.undo.pop() {
-            self.redo.push(std::mem::replace(&mut self.scene, s));
-            self.material = self
-                .material
-                .min(self.scene.materials.len().saturating_sub(1));
-            self.update_probe();
+        if self.history.undo(&mut self.scene) {
+            self.after_history_step();
         }
     }
 
     /// Redo the last undone edit.
     pub fn redo(&mut self) {
-        if let Some(s) = self.redo.pop() {
-            self.undo.push(std::mem::replace(&mut self.scene, s));
-            self.material = self
-                .material
-                .min(self.scene.materials.len().saturating_sub(1));
-            self.update_probe();
+        if self.history.redo(&mut self.scene) {
+            self.after_history_step();
         }
     }
 
-    fn commit_pending(&mut self) {
-        if let Some(s) = self.pending_undo.take()
-            && s != self.scene
-        {
-            self.push_undo(s);
-        }
+    /// After an undo or redo: the material shown still exists, and the
+    /// numbers at S are those of the scene now.
+    fn after_history_step(&mut self) {
+        self.material = self
+            .material
+            .min(self.scene.materials.len().saturating_sub(1));
+        self.update_probe();
     }
 
     /// What is saved between runs.
@@ -869,33 +855,11 @@ impl LightLab {
     /// own at once; a continuous one (a slider or camera drag) becomes one
     /// step when the pointer is released.
     fn settle_edit(&mut self, before: Scene, discrete: bool, pointer_down: bool) {
-        if std::mem::take(&mut self.history_reset) {
-            // A new lesson step: its scene is not an edit of the last one.
-            self.undo.clear();
-            self.redo.clear();
-            self.pending_undo = None;
+        if self
+            .history
+            .settle(before, &self.scene, discrete, pointer_down)
+        {
             self.update_probe();
-            return;
-        }
-        if self.scene != before {
-            if discrete {
-                self.commit_pending();
-                self.push_undo(before);
-            } else if self.pending_undo.is_none() {
-                self.pending_undo = Some(before);
-            }
-            self.update_probe();
-        }
-        if self.pending_undo.is_some() && !pointer_down {
-            self.commit_pending();
-        }
-    }
-
-    fn push_undo(&mut self, s: Scene) {
-        self.undo.push(s);
-        self.redo.clear();
-        if self.undo.len() > 500 {
-            self.undo.remove(0);
         }
     }
 
@@ -1290,17 +1254,14 @@ impl LightLab {
             }
             ui.separator();
             if ui
-                .add_enabled(
-                    !self.undo.is_empty() || self.pending_undo.is_some(),
-                    egui::Button::new("Undo"),
-                )
+                .add_enabled(self.history.can_undo(), egui::Button::new("Undo"))
                 .on_hover_text("Ctrl+Z")
                 .clicked()
             {
                 self.command(Command::Undo);
             }
             if ui
-                .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo"))
+                .add_enabled(self.history.can_redo(), egui::Button::new("Redo"))
                 .on_hover_text("Ctrl+Shift+Z")
                 .clicked()
             {

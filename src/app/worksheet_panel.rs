@@ -168,7 +168,7 @@ fn stage(app: &mut LightLab) {
     app.home_camera = scene.camera;
     app.scene = scene;
     // The sheet's scene is not an edit of the last one: undo starts again.
-    app.history_reset = true;
+    app.history.reset();
     // The camera looks from Q at S: S is the picture's centre.
     app.select(Some(Selection::at_point(0.5, 0.5, s.to_array())));
 }
@@ -180,7 +180,7 @@ pub fn unstage(app: &mut LightLab) {
     if let Some(saved) = app.sheet.saved_scene.take() {
         app.home_camera = saved.camera;
         app.scene = saved;
-        app.history_reset = true;
+        app.history.reset();
         app.select(None);
     }
 }
