@@ -155,7 +155,7 @@ impl LightLab {
             self.ui_scale = s;
         }
         ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.presenter));
-        self.overlay_dirty = true;
+        self.render.overlay_dirty = true;
     }
 
     /// The classroom shortcuts (not while typing in a text field). C only

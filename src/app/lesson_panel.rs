@@ -171,7 +171,7 @@ impl LightLab {
                 self.player.prediction = Some(c);
                 self.player.guess_error = None;
                 // The vectors at S may be drawn over the picture now.
-                self.overlay_dirty = true;
+                self.render.overlay_dirty = true;
             }
             Err(e) => self.player.guess_error = Some(e),
         }

@@ -181,6 +181,28 @@ impl Selection {
     }
 }
 
+/// The picture part of the app: the render worker, what it was last
+/// asked for, the latest frame (with the scene it shows) and the texture
+/// the viewport draws it from, with the overlay of the vectors at S.
+struct RenderView {
+    worker: worker::Worker,
+    texture: Option<egui::TextureHandle>,
+    /// The last image handed to the texture: once egui has uploaded it
+    /// (and let go of its reference), its buffer is filled again for the
+    /// next frame instead of allocating one.
+    upload: Option<std::sync::Arc<egui::ColorImage>>,
+    /// How the texture was last told to be sampled.
+    sampled: egui::TextureOptions,
+    /// The latest frame received.
+    frame: Option<Frame>,
+    frame_scene: Option<Scene>,
+    received: u64,
+    requested: Option<(Scene, u32, u32, Option<Misconception>, bool)>,
+    overlay_dirty: bool,
+    /// Whether the overlay was last drawn with the vectors hidden.
+    overlay_hidden: bool,
+}
+
 /// The whole app state.
 pub struct LightLab {
     /// The scene being edited.
@@ -207,22 +229,8 @@ pub struct LightLab {
     /// A short message in the status bar ("saved scene.toml").
     pub notice: String,
     notice_seen: (String, std::time::Instant),
-    worker: worker::Worker,
-    texture: Option<egui::TextureHandle>,
-    /// The last image handed to the texture: once egui has uploaded it
-    /// (and let go of its reference), its buffer is filled again for the
-    /// next frame instead of allocating one.
-    upload: Option<std::sync::Arc<egui::ColorImage>>,
-    /// How the texture was last told to be sampled.
-    sampled: egui::TextureOptions,
-    /// The latest frame received.
-    frame: Option<Frame>,
-    frame_scene: Option<Scene>,
-    received: u64,
-    requested: Option<(Scene, u32, u32, Option<Misconception>, bool)>,
-    overlay_dirty: bool,
-    /// Whether the overlay was last drawn with the vectors hidden.
-    overlay_hidden: bool,
+    /// The picture: the render worker, the latest frame and its texture.
+    render: RenderView,
     /// The undo history of the scene.
     history: history::History,
     commands: Vec<Command>,
@@ -352,7 +360,7 @@ impl LightLab {
             notice: None,
             gate: &self.gate,
             mode: self.mode,
-            stats: self.frame.as_ref().map(|f| &f.stats),
+            stats: self.render.frame.as_ref().map(|f| &f.stats),
             probe: self.probe.as_ref(),
             hidden,
         };
@@ -395,16 +403,18 @@ impl LightLab {
             path_input: String::new(),
             notice: String::new(),
             notice_seen: (String::new(), std::time::Instant::now()),
-            worker,
-            texture: None,
-            upload: None,
-            sampled: egui::TextureOptions::LINEAR,
-            frame: None,
-            frame_scene: None,
-            received: 0,
-            requested: None,
-            overlay_dirty: true,
-            overlay_hidden: false,
+            render: RenderView {
+                worker,
+                texture: None,
+                upload: None,
+                sampled: egui::TextureOptions::LINEAR,
+                frame: None,
+                frame_scene: None,
+                received: 0,
+                requested: None,
+                overlay_dirty: true,
+                overlay_hidden: false,
+            },
             history: history::History::default(),
             commands: Vec::new(),
             pointer_down: false,
@@ -548,7 +558,7 @@ impl LightLab {
     /// size), or a size of its own, rendered afresh, with S found again by
     /// its 3-D point and the overlay scaled to the image.
     pub fn export_png(&mut self, path: &Path) {
-        let Some(frame) = &self.frame else {
+        let Some(frame) = &self.render.frame else {
             self.error = Some("nothing rendered yet".into());
             return;
         };
@@ -632,11 +642,11 @@ impl LightLab {
     /// options were chosen when the frame arrived, for the rectangle of
     /// that moment. No copy: the image is the one kept for reuse.
     fn resample_texture(&mut self, rect: egui::Rect, ppp: f32) {
-        if let (Some(t), Some(img)) = (&mut self.texture, &self.upload) {
+        if let (Some(t), Some(img)) = (&mut self.render.texture, &self.render.upload) {
             let want = viewport::sampling(rect, ppp, (img.size[0] as u32, img.size[1] as u32));
-            if want != self.sampled && t.size() == img.size {
+            if want != self.render.sampled && t.size() == img.size {
                 t.set_partial([0, 0], img.clone(), want);
-                self.sampled = want;
+                self.render.sampled = want;
             }
         }
     }
@@ -661,7 +671,7 @@ impl LightLab {
     /// image the size of `frame`.
     fn draw_overlays(&self, rgba: &mut [u8], frame: &Frame) {
         if self.normal_field
-            && let Some(s) = &self.frame_scene
+            && let Some(s) = &self.render.frame_scene
         {
             let spacing = (frame.height / 16).max(12);
             crate::overlay::draw_normal_field(rgba, frame.width, frame.height, s, spacing);
@@ -669,7 +679,7 @@ impl LightLab {
         // While a predict question waits for its answer, the arrows (R
         // above all) would give it away: the viewport marks the click alone.
         let hidden = self.answer_pending();
-        if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.frame_scene) {
+        if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.render.frame_scene) {
             // The labels keep clear of the light glyphs the viewport draws
             // over the picture.
             let scale = if self.viewport_rect.width() > 0.0 {
@@ -717,7 +727,8 @@ impl LightLab {
     /// with the overlay drawn on), as RGBA bytes; for tests.
     #[must_use]
     pub fn viewport_pixels(&self) -> Option<Vec<u8>> {
-        self.upload
+        self.render
+            .upload
             .as_ref()
             .map(|img| bytemuck::cast_slice::<egui::Color32, u8>(&img.pixels).to_vec())
     }
@@ -725,13 +736,13 @@ impl LightLab {
     /// The stats of the latest frame.
     #[must_use]
     pub fn stats(&self) -> Option<&Stats> {
-        self.frame.as_ref().map(|f| &f.stats)
+        self.render.frame.as_ref().map(|f| &f.stats)
     }
 
     /// The latest frame.
     #[must_use]
     pub fn frame(&self) -> Option<&Frame> {
-        self.frame.as_ref()
+        self.render.frame.as_ref()
     }
 
     /// Selects the surface point at image position (u, v) in [0, 1]^2
@@ -758,7 +769,8 @@ impl LightLab {
     /// screen (or, before the first one, the size asked for).
     #[must_use]
     pub fn probe_size(&self) -> (u32, u32) {
-        self.frame
+        self.render
+            .frame
             .as_ref()
             .map_or(self.viewport_px, |f| (f.width, f.height))
     }
@@ -783,7 +795,7 @@ impl LightLab {
             s.u = (p.pixel[0] as f32 + 0.5) / w as f32;
             s.v = (p.pixel[1] as f32 + 0.5) / h as f32;
         }
-        self.overlay_dirty = true;
+        self.render.overlay_dirty = true;
     }
 
     /// True while a continuous edit is under way (a slider held down):
@@ -960,8 +972,8 @@ impl LightLab {
             c.update(
                 &ctx,
                 &self.scene,
-                self.frame.as_ref(),
-                self.received,
+                self.render.frame.as_ref(),
+                self.render.received,
                 self.viewport_px,
             );
         }
@@ -997,13 +1009,14 @@ impl LightLab {
             ScreenshotState::Waiting => {
                 self.passes_drawn += 1;
                 let settled = self
+                    .render
                     .frame
                     .as_ref()
                     .is_some_and(|f| (f.width, f.height) == self.viewport_px);
                 if settled
                     && self.passes_drawn > 3
-                    && !self.worker.busy(self.received)
-                    && !self.overlay_dirty
+                    && !self.render.worker.busy(self.render.received)
+                    && !self.render.overlay_dirty
                 {
                     if let Ok(mut s) = self.screenshot_state.lock() {
                         *s = ScreenshotState::Requested;
@@ -1050,16 +1063,16 @@ impl LightLab {
             viewport::Drag::Orbit | viewport::Drag::Light(_)
         );
         let wanted = (self.scene.clone(), w, h, self.lens, keep);
-        if self.requested.as_ref() != Some(&wanted) {
-            self.worker.set_keep_cache(keep);
-            self.worker.submit(&self.scene, w, h, self.lens);
-            self.requested = Some(wanted);
+        if self.render.requested.as_ref() != Some(&wanted) {
+            self.render.worker.set_keep_cache(keep);
+            self.render.worker.submit(&self.scene, w, h, self.lens);
+            self.render.requested = Some(wanted);
         }
     }
 
     fn receive_frame(&mut self, ctx: &egui::Context) {
-        if let Some(done) = self.worker.poll() {
-            self.received = done.id;
+        if let Some(done) = self.render.worker.poll() {
+            self.render.received = done.id;
             {
                 let st = &done.frame.stats;
                 let recast = st
@@ -1080,26 +1093,28 @@ impl LightLab {
                 );
             }
             let size_changed = self
+                .render
                 .frame
                 .as_ref()
                 .is_none_or(|f| (f.width, f.height) != (done.frame.width, done.frame.height));
-            if let Some(old) = self.frame.replace(done.frame) {
-                self.worker.recycle(old);
+            if let Some(old) = self.render.frame.replace(done.frame) {
+                self.render.worker.recycle(old);
             }
-            self.frame_scene = Some(done.scene);
+            self.render.frame_scene = Some(done.scene);
             if size_changed {
                 self.update_probe();
             }
-            self.overlay_dirty = true;
+            self.render.overlay_dirty = true;
         }
         // `open --probe X,Y` names a pixel of the settled viewport
         // image: wait for a frame of that size (the first frames may be
         // of the window's size before it was laid out).
         let settled = self
+            .render
             .frame
             .as_ref()
             .is_some_and(|f| (f.width, f.height) == self.viewport_px);
-        if settled && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.frame) {
+        if settled && let (Some((x, y)), Some(f)) = (self.pending_probe, &self.render.frame) {
             self.pending_probe = None;
             let (w, h) = (f.width, f.height);
             self.select(Some(Selection::at(
@@ -1111,38 +1126,39 @@ impl LightLab {
         // pending: when that changes (a prediction committed, a quiz's
         // point submitted, a worksheet finished) the overlay is redrawn.
         let hidden = self.answer_pending();
-        if hidden != self.overlay_hidden {
-            self.overlay_hidden = hidden;
-            self.overlay_dirty = true;
+        if hidden != self.render.overlay_hidden {
+            self.render.overlay_hidden = hidden;
+            self.render.overlay_dirty = true;
         }
-        if self.overlay_dirty
-            && let Some(frame) = &self.frame
+        if self.render.overlay_dirty
+            && let Some(frame) = &self.render.frame
         {
             let spare = self
+                .render
                 .upload
                 .take()
                 .and_then(|a| std::sync::Arc::try_unwrap(a).ok())
                 .map(|img| img.pixels);
             let image = std::sync::Arc::new(self.viewport_image(frame, spare));
-            self.upload = Some(image.clone());
+            self.render.upload = Some(image.clone());
             let options = viewport::sampling(
                 self.viewport_rect,
                 ctx.pixels_per_point(),
                 (frame.width, frame.height),
             );
-            self.sampled = options;
+            self.render.sampled = options;
             // (With the glow backend a partial update also sets the
             // sampling; wgpu's would keep the texture's first sampler.)
-            match &mut self.texture {
+            match &mut self.render.texture {
                 // The same size: the GL texture is updated in place
                 // (`glTexSubImage2D`), not made anew.
                 Some(t) if t.size() == image.size => t.set_partial([0, 0], image, options),
                 Some(t) => t.set(image, options),
                 None => {
-                    self.texture = Some(ctx.load_texture("viewport", image, options));
+                    self.render.texture = Some(ctx.load_texture("viewport", image, options));
                 }
             }
-            self.overlay_dirty = false;
+            self.render.overlay_dirty = false;
         }
     }
 
@@ -1412,7 +1428,7 @@ impl LightLab {
             self.notice_seen.0.clear();
         }
         ui.horizontal(|ui| {
-            match &self.frame {
+            match &self.render.frame {
                 Some(f) => {
                     let r = &f.stats.rays;
                     let recast = r.primary + r.shadow + r.reflection + r.refraction > 0;
@@ -1439,7 +1455,7 @@ impl LightLab {
                     ui.label("rendering…");
                 }
             }
-            if self.worker.busy(self.received) {
+            if self.render.worker.busy(self.render.received) {
                 ui.spinner();
             }
             if !self.notice.is_empty() {

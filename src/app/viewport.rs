@@ -341,7 +341,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // window pixels under llvmpipe).
     // (Only images that are there: before the first frame, the whole.)
     let mut shown: Vec<Rect> = Vec::with_capacity(3);
-    if app.texture.is_some() {
+    if app.render.texture.is_some() {
         shown.push(rect);
     }
     if app.compare.as_ref().is_some_and(|c| c.textures.is_some()) {
@@ -351,7 +351,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         painter.rect_filled(bar, 0.0, Color32::from_gray(20));
     }
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
-    if let Some(tex) = &app.texture {
+    if let Some(tex) = &app.render.texture {
         painter.image(tex.id(), rect, uv, Color32::WHITE);
     }
     if let Some(c) = &app.compare {
