@@ -540,7 +540,7 @@ fn viewport_image_sits_on_the_pixel_grid() {
     let mut h = harness();
     for scale in [1.0, 1.25, 1.5, 2.0] {
         // The classroom zoom: pixels per point = scale.
-        h.state_mut().ui_scale = scale;
+        h.state_mut().look.ui_scale = scale;
         h.run();
         let ppp = h.ctx.pixels_per_point();
         assert!((ppp - scale).abs() < 1e-4, "{ppp}");

@@ -23,14 +23,14 @@ fn presenter_mode_scales_the_ui_and_f5_switches_it_back() {
     assert!((h.ctx.zoom_factor() - 1.0).abs() < 1e-6);
     h.key_press(Key::F5);
     h.run();
-    assert!(h.state().presenter);
+    assert!(h.state().look.presenter);
     assert!(
         h.ctx.zoom_factor() >= lightlab::app::classroom::PRESENTER_SCALE,
         "zoom {}",
         h.ctx.zoom_factor()
     );
     assert_eq!(
-        h.state().theme,
+        h.state().look.theme,
         lightlab::app::classroom::Theme::HighContrast
     );
     assert!(
@@ -39,10 +39,10 @@ fn presenter_mode_scales_the_ui_and_f5_switches_it_back() {
     );
     h.key_press(Key::F5);
     h.run();
-    assert!(!h.state().presenter);
+    assert!(!h.state().look.presenter);
     assert!((h.ctx.zoom_factor() - 1.0).abs() < 1e-6);
     // The UI scale is part of the saved state.
-    h.state_mut().ui_scale = 1.5;
+    h.state_mut().look.ui_scale = 1.5;
     h.run();
     assert_eq!(h.state().persisted().ui_scale, 1.5);
 }
@@ -53,13 +53,13 @@ fn every_shortcut_does_what_the_help_overlay_says() {
     // The help overlay lists every shortcut.
     h.key_press(Key::F1);
     h.run();
-    assert!(h.state().help);
+    assert!(h.state().look.help);
     for s in SHORTCUTS {
         h.get_by_label(s.does);
     }
     h.key_press(Key::Escape);
     h.run();
-    assert!(!h.state().help);
+    assert!(!h.state().look.help);
     let terms = |h: &Harness<'static, LightLab>| h.state().scene.render.terms;
     for (key, which) in [(Key::Num1, 0), (Key::Num2, 1), (Key::Num3, 2)] {
         let before = terms(&h);

@@ -112,7 +112,7 @@ fn presenter_mode_gives_the_picture_most_of_a_projector() {
     hr.key_press(Key::F5);
     hr.run();
     hr.run();
-    assert!(hr.state().presenter);
+    assert!(hr.state().look.presenter);
     let r = hr.state().viewport_rect;
     let share = r.area() / (hr.ctx.content_rect().area());
     assert!(r.width() > r.height());
@@ -162,8 +162,8 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         (Vec2::new(1600.0, 900.0), false, false), // 16:9, panels collapsed
     ] {
         let mut h = harness_at(size);
-        h.state_mut().panels.controls = controls;
-        h.state_mut().panels.computation = computation;
+        h.state_mut().look.panels.controls = controls;
+        h.state_mut().look.panels.computation = computation;
         h.state_mut().mode = Mode::Lesson;
         let i = h
             .state()
@@ -757,7 +757,7 @@ fn no_mode_makes_the_top_bar_longer_than_explore() {
         for mode in [Mode::Explore, Mode::Lesson, Mode::Quiz, Mode::Worksheet] {
             let mut h = harness_at(Vec2::new(1024.0, 700.0));
             h.state_mut().mode = mode;
-            h.state_mut().presenter = presenter;
+            h.state_mut().look.presenter = presenter;
             h.run();
             h.run();
             let help = h.get_by_label("Help").rect();

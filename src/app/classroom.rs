@@ -5,6 +5,38 @@ use super::{LightLab, Mode};
 use crate::scene::Model;
 use egui::{Key, Ui};
 
+/// How the window looks (saved between runs, except presenter mode and
+/// the help overlay): the colour theme, the text size, presenter mode and
+/// which side panels are open.
+#[derive(Clone, Debug)]
+pub struct Look {
+    /// The colour theme.
+    pub theme: Theme,
+    /// Text size factor (presenter mode raises it).
+    pub ui_scale: f32,
+    /// Presenter mode: full screen, large, high contrast.
+    pub presenter: bool,
+    /// Which side panels are open (saved).
+    pub panels: super::layout::PanelPrefs,
+    /// The theme and text size to go back to when presenter mode ends.
+    pub(super) saved_look: Option<(Theme, f32)>,
+    /// The keyboard help overlay is open.
+    pub help: bool,
+}
+
+impl Default for Look {
+    fn default() -> Self {
+        Self {
+            theme: Theme::Dark,
+            ui_scale: 1.0,
+            presenter: false,
+            panels: super::layout::PanelPrefs::default(),
+            saved_look: None,
+            help: false,
+        }
+    }
+}
+
 /// The colour theme.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Theme {
@@ -110,7 +142,7 @@ pub const PRESENTER_SCALE: f32 = 1.25;
 impl LightLab {
     /// Applies the theme and the UI scale to the context.
     pub fn apply_look(&self, ctx: &egui::Context) {
-        let visuals = match self.theme {
+        let visuals = match self.look.theme {
             Theme::Dark => egui::Visuals::dark(),
             Theme::Light => egui::Visuals::light(),
             Theme::HighContrast => {
@@ -135,7 +167,7 @@ impl LightLab {
         if ctx.global_style().visuals != visuals {
             ctx.set_visuals(visuals);
         }
-        let scale = self.ui_scale.clamp(0.75, 2.0);
+        let scale = self.look.ui_scale.clamp(0.75, 2.0);
         if (ctx.zoom_factor() - scale).abs() > 1e-3 {
             ctx.set_zoom_factor(scale);
         }
@@ -143,18 +175,18 @@ impl LightLab {
 
     /// Switches presenter mode on or off.
     pub fn toggle_presenter(&mut self, ctx: &egui::Context) {
-        self.presenter = !self.presenter;
-        if self.presenter {
-            self.saved_look = Some((self.theme, self.ui_scale));
-            self.theme = Theme::HighContrast;
+        self.look.presenter = !self.look.presenter;
+        if self.look.presenter {
+            self.look.saved_look = Some((self.look.theme, self.look.ui_scale));
+            self.look.theme = Theme::HighContrast;
             // Large enough for the back row, small enough that the picture
             // keeps most of a 1280 x 800 projector (`layout::plan`).
-            self.ui_scale = self.ui_scale.max(PRESENTER_SCALE);
-        } else if let Some((t, s)) = self.saved_look.take() {
-            self.theme = t;
-            self.ui_scale = s;
+            self.look.ui_scale = self.look.ui_scale.max(PRESENTER_SCALE);
+        } else if let Some((t, s)) = self.look.saved_look.take() {
+            self.look.theme = t;
+            self.look.ui_scale = s;
         }
-        ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.presenter));
+        ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.look.presenter));
         self.render.overlay_dirty = true;
     }
 
@@ -176,10 +208,10 @@ impl LightLab {
                     .any(|e| matches!(e, egui::Event::Text(t) if t == "?"))
             })
         {
-            self.help = !self.help;
+            self.look.help = !self.look.help;
         }
         if pressed(Key::Escape) {
-            self.help = false;
+            self.look.help = false;
         }
         if pressed(Key::F6) || pressed(Key::OpenBracket) {
             self.toggle_controls();
@@ -252,7 +284,7 @@ impl LightLab {
 
 /// The help overlay.
 pub fn help_window(app: &mut LightLab, ctx: &egui::Context) {
-    let mut open = app.help;
+    let mut open = app.look.help;
     egui::Window::new("Keyboard shortcuts")
         .open(&mut open)
         .collapsible(false)
@@ -273,25 +305,25 @@ pub fn help_window(app: &mut LightLab, ctx: &egui::Context) {
                 ui.end_row();
             });
         });
-    app.help = open;
+    app.look.help = open;
 }
 
 /// Theme, UI scale, the compare view and the accuracy window (the View
 /// menu).
 pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
     egui::ComboBox::from_label("Theme")
-        .selected_text(match app.theme {
+        .selected_text(match app.look.theme {
             Theme::Dark => "dark",
             Theme::Light => "light",
             Theme::HighContrast => "high contrast",
         })
         .show_ui(ui, |ui| {
-            ui.selectable_value(&mut app.theme, Theme::Dark, "dark");
-            ui.selectable_value(&mut app.theme, Theme::Light, "light");
-            ui.selectable_value(&mut app.theme, Theme::HighContrast, "high contrast");
+            ui.selectable_value(&mut app.look.theme, Theme::Dark, "dark");
+            ui.selectable_value(&mut app.look.theme, Theme::Light, "light");
+            ui.selectable_value(&mut app.look.theme, Theme::HighContrast, "high contrast");
         });
     ui.add(
-        egui::Slider::new(&mut app.ui_scale, 0.75..=2.0)
+        egui::Slider::new(&mut app.look.ui_scale, 0.75..=2.0)
             .text("UI scale")
             .step_by(0.05),
     );

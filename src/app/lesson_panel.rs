@@ -319,7 +319,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
     ui.separator();
     ui.heading(&step.title);
-    markdown::show(ui, &step.text, app.ui_scale.max(1.0));
+    markdown::show(ui, &step.text, app.look.ui_scale.max(1.0));
     if let Some(task) = &step.task {
         ui.separator();
         let done = p.done.contains(&p.step);

@@ -254,26 +254,17 @@ pub struct LightLab {
     pub quiz: quiz_panel::QuizState,
     /// The worksheet in progress.
     pub sheet: worksheet_panel::SheetState,
-    /// Text size factor for lesson text (presenter mode raises it).
-    pub ui_scale: f32,
     /// Render with a typical mistake (the "misconception lens").
     pub lens: Option<Misconception>,
     /// Draw small normals on a grid over the image (and dP/du, dP/dv at
     /// the clicked point of a parametric surface).
     pub normal_field: bool,
-    /// The colour theme.
-    pub theme: classroom::Theme,
-    /// Presenter mode: full screen, large, high contrast.
-    pub presenter: bool,
-    /// Which side panels are open (saved).
-    pub panels: layout::PanelPrefs,
     /// The size "Export PNG" writes.
     pub export_size: ExportSize,
     /// The 3-D vector view's viewpoint: (yaw, pitch) in radians.
     pub vector_view: (f32, f32),
-    saved_look: Option<(classroom::Theme, f32)>,
-    /// The keyboard help overlay is open.
-    pub help: bool,
+    /// How the window looks: theme, text size, presenter mode, panels.
+    pub look: classroom::Look,
     /// The A/B compare view, when open.
     pub compare: Option<compare::Compare>,
     /// Print every received frame to stderr (`LIGHTLAB_FRAME_LOG=1`), to
@@ -433,16 +424,11 @@ impl LightLab {
             student: "student".into(),
             quiz: quiz_panel::QuizState::default(),
             sheet: worksheet_panel::SheetState::default(),
-            ui_scale: 1.0,
             lens: None,
             normal_field: false,
-            theme: classroom::Theme::Dark,
-            presenter: false,
-            panels: layout::PanelPrefs::default(),
             export_size: ExportSize::Viewport,
             vector_view: (0.6, 0.35),
-            saved_look: None,
-            help: false,
+            look: classroom::Look::default(),
             compare: None,
             accuracy: accuracy_panel::AccuracyPanel::default(),
             file_dialog: None,
@@ -708,7 +694,7 @@ impl LightLab {
     #[must_use]
     pub fn overlay_options(&self) -> crate::overlay::OverlayOptions {
         let d = crate::overlay::OverlayOptions::default();
-        if self.presenter {
+        if self.look.presenter {
             crate::overlay::OverlayOptions {
                 line_width: d.line_width * 2.0,
                 arrow_length: d.arrow_length * 1.2,
@@ -837,9 +823,9 @@ impl LightLab {
             path_input: self.path_input.clone(),
             student: self.student.clone(),
             progress: self.progress.clone(),
-            theme: self.saved_look.map_or(self.theme, |(t, _)| t),
-            ui_scale: self.saved_look.map_or(self.ui_scale, |(_, s)| s),
-            panels: self.panels,
+            theme: self.look.saved_look.map_or(self.look.theme, |(t, _)| t),
+            ui_scale: self.look.saved_look.map_or(self.look.ui_scale, |(_, s)| s),
+            panels: self.look.panels,
         }
     }
 
@@ -910,8 +896,8 @@ impl LightLab {
         let central = egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
         let plan = layout::plan(
             ui.max_rect().size(),
-            self.panels,
-            self.presenter,
+            self.look.panels,
+            self.look.presenter,
             self.mode == Mode::Explore,
         );
         egui::Panel::top("menu")
@@ -942,7 +928,7 @@ impl LightLab {
                 layout::Numbers::Hidden => None,
             };
             if let Some(panel) = panel {
-                let presenter = self.presenter;
+                let presenter = self.look.presenter;
                 let below = matches!(plan.numbers, layout::Numbers::Bottom(_));
                 let r = panel.frame(side).resizable(false).show(ui, |ui| {
                     // Both ways: a line wider than the panel scrolls inside
@@ -1248,7 +1234,7 @@ impl LightLab {
             {
                 self.toggle_controls();
             }
-            let right_name = if self.presenter {
+            let right_name = if self.look.presenter {
                 "Numbers"
             } else {
                 "Computation"
@@ -1262,7 +1248,7 @@ impl LightLab {
             }
             let ctx = ui.ctx().clone();
             if ui
-                .selectable_label(self.presenter, "Presenter")
+                .selectable_label(self.look.presenter, "Presenter")
                 .on_hover_text("F5: the picture large, the numbers at S beside it")
                 .clicked()
             {
@@ -1288,7 +1274,7 @@ impl LightLab {
                 .on_hover_text("F1: the keyboard shortcuts")
                 .clicked()
             {
-                self.help = !self.help;
+                self.look.help = !self.look.help;
             }
         });
         if let Some(e) = self.error.clone() {
@@ -1399,23 +1385,27 @@ impl LightLab {
     /// Collapses or restores the left panel (in the current mode's layout).
     pub fn toggle_controls(&mut self) {
         let (left, _) = self
+            .look
             .panels
-            .switches(self.presenter, self.mode == Mode::Explore);
+            .switches(self.look.presenter, self.mode == Mode::Explore);
         *left = !*left;
     }
 
     /// Collapses or restores the computation (or presenter numbers) panel.
     pub fn toggle_computation(&mut self) {
         let (_, right) = self
+            .look
             .panels
-            .switches(self.presenter, self.mode == Mode::Explore);
+            .switches(self.look.presenter, self.mode == Mode::Explore);
         *right = !*right;
     }
 
     /// Whether the left and the computation panel are open now.
     #[must_use]
     pub fn panels_open(&self) -> (bool, bool) {
-        self.panels.open(self.presenter, self.mode == Mode::Explore)
+        self.look
+            .panels
+            .open(self.look.presenter, self.mode == Mode::Explore)
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
@@ -1610,11 +1600,11 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
                     s.student.clone()
                 };
                 app.progress = s.progress.clone();
-                app.theme = s.theme;
+                app.look.theme = s.theme;
                 if s.ui_scale.is_finite() && s.ui_scale > 0.0 {
-                    app.ui_scale = s.ui_scale.clamp(0.75, 2.0);
+                    app.look.ui_scale = s.ui_scale.clamp(0.75, 2.0);
                 }
-                app.panels = s.panels;
+                app.look.panels = s.panels;
             }
             if req.presenter {
                 app.toggle_presenter(&cc.egui_ctx);

@@ -253,7 +253,7 @@ pub struct Measured {
 
 /// Draws the viewport and handles its input.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
-    if !app.presenter {
+    if !app.look.presenter {
         ui.horizontal(|ui| {
             if ui.button("Reset view").clicked() {
                 app.scene.camera = app.home_camera;
