@@ -192,6 +192,7 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
     // Lesson 7, step 2: "make the highlight disappear without touching the light".
     let i = h
         .state()
+        .teaching
         .player
         .lessons
         .iter()
@@ -236,10 +237,16 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
     h.get_by_label_contains("'about a half' is not a number");
     assert!(h.state().awaits_prediction());
     // A wrong number: committed, and the tool says by how much it is off.
-    h.state_mut().player.guess = "0,05".into();
+    h.state_mut().teaching.player.guess = "0,05".into();
     h.get_by_label("Commit").click();
     h.run();
-    let c = h.state().player.prediction.clone().expect("committed");
+    let c = h
+        .state()
+        .teaching
+        .player
+        .prediction
+        .clone()
+        .expect("committed");
     assert_eq!(c.guess, 0.05);
     assert!(!c.right(), "{c:?}");
     h.get_by_label_contains("You predicted 0.05; Light Lab computes");
@@ -270,7 +277,7 @@ fn a_student_answers_a_quiz_question_in_the_ui() {
     h.run();
     h.get_by_label("Start quiz").click();
     h.run();
-    let q = h.state().quiz.questions[0].clone();
+    let q = h.state().teaching.quiz.questions[0].clone();
     let lightlab::lesson::quiz::Answer::Choice(right) = q.answer else {
         panic!("seed 1 starts with a struct question");
     };
@@ -278,11 +285,11 @@ fn a_student_answers_a_quiz_question_in_the_ui() {
     h.run();
     h.get_by_label("Submit").click();
     h.run();
-    assert_eq!(h.state().quiz.score(), 1);
+    assert_eq!(h.state().teaching.quiz.score(), 1);
     h.get_by_label_contains("right: the answer is");
     h.get_by_label("Next question").click();
     h.run();
-    assert_eq!(h.state().quiz.index, 1);
+    assert_eq!(h.state().teaching.quiz.index, 1);
 }
 
 #[test]
@@ -334,18 +341,20 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     let before = h.state().scene.clone();
     let i = h
         .state()
+        .teaching
         .quiz
         .questions
         .iter()
         .position(|q| q.kind == lightlab::lesson::quiz::Kind::Predict)
         .expect("a predict question");
-    h.state_mut().quiz.index = i;
+    h.state_mut().teaching.quiz.index = i;
     h.run();
     assert!(
         !h.state().scene.render.terms.specular,
         "the highlight is hidden"
     );
-    let lightlab::lesson::quiz::Answer::Point { point, .. } = h.state().quiz.questions[i].answer
+    let lightlab::lesson::quiz::Answer::Point { point, .. } =
+        h.state().teaching.quiz.questions[i].answer
     else {
         panic!("point answer");
     };
@@ -393,11 +402,11 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
             "after the answer the vectors at the peak are drawn"
         );
     }
-    assert_eq!(h.state().quiz.score(), 1);
+    assert_eq!(h.state().teaching.quiz.score(), 1);
     // Leaving the question gives the viewport its scene back.
     h.get_by_label("Next question").click();
     h.run();
-    h.state_mut().quiz.index = h.state().quiz.questions.len();
+    h.state_mut().teaching.quiz.index = h.state().teaching.quiz.questions.len();
     h.run();
     assert_eq!(h.state().scene, before);
 }
@@ -408,20 +417,20 @@ fn every_lesson_step_and_quiz_kind_renders_with_the_app_fonts() {
     // lesson and one question of every kind.
     let mut h = harness();
     h.state_mut().mode = lightlab::app::Mode::Lesson;
-    let n = h.state().player.lessons.len();
+    let n = h.state().teaching.player.lessons.len();
     for i in 0..n {
         h.state_mut().open_lesson(i);
-        let steps = h.state().player.lessons[i].steps.len();
+        let steps = h.state().teaching.player.lessons[i].steps.len();
         for s in 0..steps {
             h.state_mut().go_to_step(s);
             h.run();
         }
     }
     h.state_mut().mode = lightlab::app::Mode::Quiz;
-    h.state_mut().quiz.count = 12;
-    h.state_mut().quiz.start();
+    h.state_mut().teaching.quiz.count = 12;
+    h.state_mut().teaching.quiz.start();
     for k in 0..12 {
-        h.state_mut().quiz.index = k;
+        h.state_mut().teaching.quiz.index = k;
         h.run();
     }
 }
@@ -667,7 +676,15 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
     h.get_by_label("New sheet").click();
     h.run();
     h.run();
-    let sheet = h.state().sheet.run.as_ref().expect("started").sheet.clone();
+    let sheet = h
+        .state()
+        .teaching
+        .sheet
+        .run
+        .as_ref()
+        .expect("started")
+        .sheet
+        .clone();
     assert_eq!(
         h.state().scene.camera.eye,
         sheet.scene.camera.eye,
@@ -698,21 +715,24 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
     h.get_by_label("Check").click();
     h.run();
     h.get_by_label_contains("Not yet (L points from the light to S)");
-    assert_eq!(h.state().sheet.run.as_ref().map(|r| r.index), Some(0));
+    assert_eq!(
+        h.state().teaching.sheet.run.as_ref().map(|r| r.index),
+        Some(0)
+    );
     assert!(
         !h.get_by_label("Show the correct value")
             .accesskit_node()
             .is_disabled()
     );
     // Corrected, and then every step right.
-    h.state_mut().sheet.xyz = l.map(|c| format!("{c:.4}"));
+    h.state_mut().teaching.sheet.xyz = l.map(|c| format!("{c:.4}"));
     h.get_by_label("Check").click();
     h.run();
     h.get_by_label_contains("Right: L = ");
     for step in &sheet.steps[1..] {
         match step.answer {
-            Value::Vector(v) => h.state_mut().sheet.xyz = v.map(|c| format!("{c:.4}")),
-            Value::Scalar(x) => h.state_mut().sheet.number = format!("{x:.4}"),
+            Value::Vector(v) => h.state_mut().teaching.sheet.xyz = v.map(|c| format!("{c:.4}")),
+            Value::Scalar(x) => h.state_mut().teaching.sheet.number = format!("{x:.4}"),
         }
         h.run();
         h.get_by_label("Check").click();

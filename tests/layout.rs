@@ -147,7 +147,7 @@ fn a_click_does_not_move_the_picture() {
     let lesson_rect = h.state().viewport_rect;
     h.state_mut().check_step();
     h.run();
-    assert!(h.state().player.verdict.is_some());
+    assert!(h.state().teaching.player.verdict.is_some());
     assert_eq!(h.state().viewport_rect, lesson_rect);
 }
 
@@ -167,6 +167,7 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         h.state_mut().mode = Mode::Lesson;
         let i = h
             .state()
+            .teaching
             .player
             .lessons
             .iter()
@@ -187,14 +188,14 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         h.state_mut().check_step();
         h.run();
         let app = h.state();
-        let verdict = app.player.verdict.clone().expect("checked");
+        let verdict = app.teaching.player.verdict.clone().expect("checked");
         let line = verdict.report.first().expect("one condition");
         assert!(
             line.contains(&format!("now {want:.4}")),
             "{size:?}: graded {line:?}, the panel shows {want:.4}"
         );
         // The whole probe is the same: the grader's and the panel's.
-        let lesson = app.player.lesson().expect("open");
+        let lesson = app.teaching.player.lesson().expect("open");
         let step = &lesson.steps[3];
         assert_eq!(
             step.probe_in(&app.scene, (fw, fh)).as_ref(),
@@ -724,7 +725,7 @@ fn presenter_mode_can_be_asked_for_on_the_command_line() {
 #[test]
 fn lesson_italics_are_shown_as_italics_not_as_stars() {
     let mut h = harness_at(Vec2::new(1280.0, 1000.0));
-    let lessons = h.state().player.lessons.clone();
+    let lessons = h.state().teaching.player.lessons.clone();
     let (li, si) = lessons
         .iter()
         .enumerate()

@@ -225,9 +225,10 @@ impl LightLab {
         if self.mode == Mode::Quiz || self.input_locked() {
             return;
         }
-        let locked = |app: &LightLab, c: &str| app.gate.locks(c) || !app.gate.shows(c);
+        let locked =
+            |app: &LightLab, c: &str| app.teaching.gate.locks(c) || !app.teaching.gate.shows(c);
         let (terms, model, effects) = (
-            self.gate.locks("terms"),
+            self.teaching.gate.locks("terms"),
             locked(self, "model"),
             locked(self, "effects"),
         );
@@ -261,7 +262,7 @@ impl LightLab {
                 (self.diagram_light + 1) % n
             };
         }
-        if (pressed(Key::R) || pressed(Key::Home)) && !self.gate.locks("camera") {
+        if (pressed(Key::R) || pressed(Key::Home)) && !self.teaching.gate.locks("camera") {
             self.scene.camera = self.home_camera;
         }
         if pressed(Key::C) {

@@ -41,39 +41,51 @@ impl LightLab {
     /// The current student's progress in the open lesson.
     #[must_use]
     pub fn progress(&self) -> Progress {
-        self.player
+        self.teaching
+            .player
             .lesson()
-            .and_then(|l| self.progress.get(&key(&self.student, l)).cloned())
+            .and_then(|l| {
+                self.teaching
+                    .progress
+                    .get(&key(&self.teaching.student, l))
+                    .cloned()
+            })
             .unwrap_or_default()
     }
 
     fn set_progress(&mut self, p: Progress) {
-        if let Some(l) = self.player.lesson() {
-            let k = key(&self.student, l);
-            self.progress.insert(k, p);
+        if let Some(l) = self.teaching.player.lesson() {
+            let k = key(&self.teaching.student, l);
+            self.teaching.progress.insert(k, p);
         }
     }
 
     /// Opens lesson `i` at the student's saved step.
     pub fn open_lesson(&mut self, i: usize) {
-        if i >= self.player.lessons.len() {
+        if i >= self.teaching.player.lessons.len() {
             return;
         }
-        self.player.current = Some(i);
+        self.teaching.player.current = Some(i);
         let step = self.progress().step;
         self.go_to_step(step);
     }
 
     /// Adds a lesson (from a file) and opens it.
     pub fn add_lesson(&mut self, lesson: Lesson) {
-        let i = match self.player.lessons.iter().position(|l| l.id == lesson.id) {
+        let i = match self
+            .teaching
+            .player
+            .lessons
+            .iter()
+            .position(|l| l.id == lesson.id)
+        {
             Some(i) => {
-                self.player.lessons[i] = lesson;
+                self.teaching.player.lessons[i] = lesson;
                 i
             }
             None => {
-                self.player.lessons.push(lesson);
-                self.player.lessons.len() - 1
+                self.teaching.player.lessons.push(lesson);
+                self.teaching.player.lessons.len() - 1
             }
         };
         self.mode = super::Mode::Lesson;
@@ -82,7 +94,7 @@ impl LightLab {
 
     /// Shows step `s` of the open lesson: its scene, probe point and controls.
     pub fn go_to_step(&mut self, s: usize) {
-        let Some(lesson) = self.player.lesson().cloned() else {
+        let Some(lesson) = self.teaching.player.lesson().cloned() else {
             return;
         };
         let mut p = self.progress();
@@ -94,11 +106,11 @@ impl LightLab {
         self.history.reset();
         self.home_camera = step.scene.camera;
         self.material = 0;
-        self.gate = step.controls.clone();
-        self.player.verdict = None;
-        self.player.guess.clear();
-        self.player.guess_error = None;
-        self.player.prediction = None;
+        self.teaching.gate = step.controls.clone();
+        self.teaching.player.verdict = None;
+        self.teaching.player.guess.clear();
+        self.teaching.player.guess_error = None;
+        self.teaching.player.prediction = None;
         self.set_progress(p);
         self.select_step_point(step);
     }
@@ -106,7 +118,7 @@ impl LightLab {
     /// The current lesson step, if a lesson is open.
     #[must_use]
     pub fn current_step(&self) -> Option<&crate::lesson::Step> {
-        let lesson = self.player.lesson()?;
+        let lesson = self.teaching.player.lesson()?;
         lesson.steps.get(self.progress().step)
     }
 
@@ -115,7 +127,7 @@ impl LightLab {
     #[must_use]
     pub fn awaits_prediction(&self) -> bool {
         self.mode == super::Mode::Lesson
-            && self.player.prediction.is_none()
+            && self.teaching.player.prediction.is_none()
             && self
                 .current_step()
                 .and_then(|s| s.task.as_ref())
@@ -127,7 +139,7 @@ impl LightLab {
     /// a lesson step's prediction.
     #[must_use]
     pub fn answer_pending(&self) -> bool {
-        (self.mode == super::Mode::Quiz && self.quiz.awaits_point())
+        (self.mode == super::Mode::Quiz && self.teaching.quiz.awaits_point())
             || self.awaits_prediction()
             || self.sheet_pending()
     }
@@ -136,7 +148,7 @@ impl LightLab {
     /// are the numbers at S.
     #[must_use]
     pub fn sheet_pending(&self) -> bool {
-        self.mode == super::Mode::Worksheet && self.sheet.in_progress()
+        self.mode == super::Mode::Worksheet && self.teaching.sheet.in_progress()
     }
 
     /// True while S and the lights must stay where they are (clicks and
@@ -150,16 +162,16 @@ impl LightLab {
     /// Commits the typed prediction (a number; a comma is read as the
     /// decimal point) and compares it with the tool's value.
     pub fn commit_prediction(&mut self) {
-        let text = self.player.guess.trim().replace(',', ".");
+        let text = self.teaching.player.guess.trim().replace(',', ".");
         let Ok(guess) = text.parse::<f64>() else {
-            self.player.guess_error = Some(format!(
+            self.teaching.player.guess_error = Some(format!(
                 "'{}' is not a number: type your prediction, e.g. 0.42",
-                self.player.guess.trim()
+                self.teaching.player.guess.trim()
             ));
             return;
         };
         if !guess.is_finite() {
-            self.player.guess_error = Some("type a finite number".into());
+            self.teaching.player.guess_error = Some("type a finite number".into());
             return;
         }
         let size = self.probe_size();
@@ -168,18 +180,18 @@ impl LightLab {
         };
         match step.check_prediction(guess, size) {
             Ok(c) => {
-                self.player.prediction = Some(c);
-                self.player.guess_error = None;
+                self.teaching.player.prediction = Some(c);
+                self.teaching.player.guess_error = None;
                 // The vectors at S may be drawn over the picture now.
                 self.render.overlay_dirty = true;
             }
-            Err(e) => self.player.guess_error = Some(e),
+            Err(e) => self.teaching.player.guess_error = Some(e),
         }
     }
 
     /// Checks the current step's task and records the result.
     pub fn check_step(&mut self) {
-        let Some(lesson) = self.player.lesson() else {
+        let Some(lesson) = self.teaching.player.lesson() else {
             return;
         };
         let mut p = self.progress();
@@ -200,7 +212,7 @@ impl LightLab {
             },
         };
         p.record(&verdict);
-        self.player.verdict = Some(verdict);
+        self.teaching.player.verdict = Some(verdict);
         self.set_progress(p);
     }
 
@@ -218,7 +230,7 @@ impl LightLab {
 
     /// Applies the worked solution of the current step ("show me").
     pub fn show_solution(&mut self) {
-        let Some(lesson) = self.player.lesson() else {
+        let Some(lesson) = self.teaching.player.lesson() else {
             return;
         };
         let p = self.progress();
@@ -227,13 +239,13 @@ impl LightLab {
         {
             self.scene = s;
             // The last check's "Not yet" no longer describes the scene.
-            self.player.verdict = None;
+            self.teaching.player.verdict = None;
         }
     }
 
     /// PageDown / PageUp (and the arrow keys when no text field has focus).
     pub fn lesson_keys(&mut self, ctx: &egui::Context) {
-        if self.player.lesson().is_none() || self.mode != super::Mode::Lesson {
+        if self.teaching.player.lesson().is_none() || self.mode != super::Mode::Lesson {
             return;
         }
         let typing = ctx.memory(|m| m.focused().is_some());
@@ -257,11 +269,17 @@ impl LightLab {
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         ui.label("Student:");
-        ui.add(egui::TextEdit::singleline(&mut app.student).desired_width(120.0))
+        ui.add(egui::TextEdit::singleline(&mut app.teaching.student).desired_width(120.0))
             .on_hover_text("Progress is saved per student name");
     });
-    let names: Vec<String> = app.player.lessons.iter().map(|l| l.title.clone()).collect();
-    let current = app.player.current;
+    let names: Vec<String> = app
+        .teaching
+        .player
+        .lessons
+        .iter()
+        .map(|l| l.title.clone())
+        .collect();
+    let current = app.teaching.player.current;
     let label = ui.label("Lesson:");
     egui::ComboBox::from_id_salt("lesson-choice")
         .selected_text(
@@ -280,7 +298,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         })
         .response
         .labelled_by(label.id);
-    let Some(lesson) = app.player.lesson().cloned() else {
+    let Some(lesson) = app.teaching.player.lesson().cloned() else {
         ui.label("Choose a lesson above, or open a lesson file (lightlab open lessons/02-ambient-light.toml).");
         return;
     };
@@ -331,17 +349,20 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
                 ui.horizontal_wrapped(|ui| {
                     let label = ui.label("My prediction:");
                     let edit = ui
-                        .add(egui::TextEdit::singleline(&mut app.player.guess).desired_width(90.0))
+                        .add(
+                            egui::TextEdit::singleline(&mut app.teaching.player.guess)
+                                .desired_width(90.0),
+                        )
                         .labelled_by(label.id);
                     let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
                     if ui.button("Commit").clicked() || enter {
                         app.commit_prediction();
                     }
                 });
-                if let Some(e) = &app.player.guess_error {
+                if let Some(e) = &app.teaching.player.guess_error {
                     ui.colored_label(egui::Color32::from_rgb(230, 159, 0), e);
                 }
-            } else if let Some(c) = &app.player.prediction {
+            } else if let Some(c) = &app.teaching.player.prediction {
                 let colour = if c.right() {
                     egui::Color32::from_rgb(0, 158, 115)
                 } else {
@@ -368,7 +389,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         if done {
             ui.colored_label(egui::Color32::from_rgb(0, 158, 115), "Task done.");
         }
-        if let Some(v) = &app.player.verdict {
+        if let Some(v) = &app.teaching.player.verdict {
             if v.done {
                 ui.colored_label(
                     egui::Color32::from_rgb(0, 158, 115),

@@ -181,6 +181,24 @@ impl Selection {
     }
 }
 
+/// The teaching part of the app: what the lesson step shows and locks,
+/// the lesson player, the progress per student, the quiz and the
+/// worksheet.
+pub struct Teaching {
+    /// Controls shown and locked by the current lesson step.
+    pub gate: Gate,
+    /// The lesson player.
+    pub player: lesson_panel::LessonPlayer,
+    /// Lesson progress per "student/lesson".
+    pub progress: BTreeMap<String, Progress>,
+    /// The student's name.
+    pub student: String,
+    /// The quiz.
+    pub quiz: quiz_panel::QuizState,
+    /// The worksheet in progress.
+    pub sheet: worksheet_panel::SheetState,
+}
+
 /// The picture part of the app: the render worker, what it was last
 /// asked for, the latest frame (with the scene it shows) and the texture
 /// the viewport draws it from, with the overlay of the vectors at S.
@@ -242,18 +260,8 @@ pub struct LightLab {
     view_state: viewport::ViewState,
     /// Explore, lesson or quiz.
     pub mode: Mode,
-    /// Controls shown and locked by the current lesson step.
-    pub gate: Gate,
-    /// The lesson player.
-    pub player: lesson_panel::LessonPlayer,
-    /// Lesson progress per "student/lesson".
-    pub progress: BTreeMap<String, Progress>,
-    /// The student's name.
-    pub student: String,
-    /// The quiz.
-    pub quiz: quiz_panel::QuizState,
-    /// The worksheet in progress.
-    pub sheet: worksheet_panel::SheetState,
+    /// Lessons, quizzes and worksheets: what the student is doing.
+    pub teaching: Teaching,
     /// Render with a typical mistake (the "misconception lens").
     pub lens: Option<Misconception>,
     /// Draw small normals on a grid over the image (and dP/du, dP/dv at
@@ -349,7 +357,7 @@ impl LightLab {
             diagram_light: self.diagram_light,
             normal_field: self.normal_field,
             notice: None,
-            gate: &self.gate,
+            gate: &self.teaching.gate,
             mode: self.mode,
             stats: self.render.frame.as_ref().map(|f| &f.stats),
             probe: self.probe.as_ref(),
@@ -413,17 +421,19 @@ impl LightLab {
             viewport_rect: egui::Rect::NOTHING,
             view_state: viewport::ViewState::default(),
             mode: Mode::Explore,
-            gate: Gate::default(),
-            player: lesson_panel::LessonPlayer {
-                lessons: io::lesson::builtin_lessons().unwrap_or_default(),
-                current: None,
-                verdict: None,
-                ..Default::default()
+            teaching: Teaching {
+                gate: Gate::default(),
+                player: lesson_panel::LessonPlayer {
+                    lessons: io::lesson::builtin_lessons().unwrap_or_default(),
+                    current: None,
+                    verdict: None,
+                    ..Default::default()
+                },
+                progress: BTreeMap::new(),
+                student: "student".into(),
+                quiz: quiz_panel::QuizState::default(),
+                sheet: worksheet_panel::SheetState::default(),
             },
-            progress: BTreeMap::new(),
-            student: "student".into(),
-            quiz: quiz_panel::QuizState::default(),
-            sheet: worksheet_panel::SheetState::default(),
             lens: None,
             normal_field: false,
             export_size: ExportSize::Viewport,
@@ -766,7 +776,7 @@ impl LightLab {
         let (w, h) = (w.max(1), h.max(1));
         // A worksheet's S is a given point, not a clicked pixel: its
         // numbers are those at S exactly, as the sheet's keys are.
-        let exact = self.mode == Mode::Worksheet && self.sheet.run.is_some();
+        let exact = self.mode == Mode::Worksheet && self.teaching.sheet.run.is_some();
         self.probe = self.selection.map(|s| {
             let anchor = s.anchor.map(glam::Vec3::from);
             anchor
@@ -821,8 +831,8 @@ impl LightLab {
             scene_toml: Some(io::scene_to_toml(&self.scene)),
             scene_path: self.scene_path.clone(),
             path_input: self.path_input.clone(),
-            student: self.student.clone(),
-            progress: self.progress.clone(),
+            student: self.teaching.student.clone(),
+            progress: self.teaching.progress.clone(),
             theme: self.look.saved_look.map_or(self.look.theme, |(t, _)| t),
             ui_scale: self.look.saved_look.map_or(self.look.ui_scale, |(_, s)| s),
             panels: self.look.panels,
@@ -917,7 +927,8 @@ impl LightLab {
                     egui::ScrollArea::both().show(ui, |ui| self.left_panel(ui));
                 });
         }
-        let computation_shown = self.gate.shows("computation") || self.mode != Mode::Lesson;
+        let computation_shown =
+            self.teaching.gate.shows("computation") || self.mode != Mode::Lesson;
         self.computation_rect = egui::Rect::NOTHING;
         if computation_shown {
             let panel = match plan.numbers {
@@ -1200,12 +1211,12 @@ impl LightLab {
                     worksheet_panel::unstage(self);
                 }
                 if self.mode == Mode::Lesson
-                    && self.player.current.is_none()
-                    && !self.player.lessons.is_empty()
+                    && self.teaching.player.current.is_none()
+                    && !self.teaching.player.lessons.is_empty()
                 {
                     self.open_lesson(0);
                 } else if self.mode != Mode::Lesson {
-                    self.gate = Gate::default();
+                    self.teaching.gate = Gate::default();
                 }
             }
             ui.separator();
@@ -1594,12 +1605,12 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
             };
             let mut app = LightLab::new(scene, &cc.egui_ctx);
             if let Some(s) = &saved {
-                app.student = if s.student.is_empty() {
+                app.teaching.student = if s.student.is_empty() {
                     "student".into()
                 } else {
                     s.student.clone()
                 };
-                app.progress = s.progress.clone();
+                app.teaching.progress = s.progress.clone();
                 app.look.theme = s.theme;
                 if s.ui_scale.is_finite() && s.ui_scale > 0.0 {
                     app.look.ui_scale = s.ui_scale.clamp(0.75, 2.0);

@@ -151,13 +151,18 @@ impl QuizState {
 /// highlight, and takes the clicked point as the answer; other questions
 /// give the viewport back.
 fn stage_predict(app: &mut LightLab) {
-    let current = app.quiz.questions.get(app.quiz.index).cloned();
+    let current = app
+        .teaching
+        .quiz
+        .questions
+        .get(app.teaching.quiz.index)
+        .cloned();
     match current {
         Some(question) if question.kind == quiz::Kind::Predict => {
-            if app.quiz.staged != Some(app.quiz.index) {
-                app.quiz.staged = Some(app.quiz.index);
-                if app.quiz.saved_scene.is_none() {
-                    app.quiz.saved_scene = Some(app.scene.clone());
+            if app.teaching.quiz.staged != Some(app.teaching.quiz.index) {
+                app.teaching.quiz.staged = Some(app.teaching.quiz.index);
+                if app.teaching.quiz.saved_scene.is_none() {
+                    app.teaching.quiz.saved_scene = Some(app.scene.clone());
                 }
                 if let Some(p) = question.pictures.first() {
                     let mut s = p.scene.clone();
@@ -167,14 +172,15 @@ fn stage_predict(app: &mut LightLab) {
                 }
                 app.select(None);
             }
-            if !app.quiz.submitted {
-                app.quiz.point = app.selection.map(|s| (s.u, s.v));
-                app.quiz.point_size = app.frame().map_or(app.viewport_px, |f| (f.width, f.height));
+            if !app.teaching.quiz.submitted {
+                app.teaching.quiz.point = app.selection.map(|s| (s.u, s.v));
+                app.teaching.quiz.point_size =
+                    app.frame().map_or(app.viewport_px, |f| (f.width, f.height));
             }
         }
         _ => {
-            app.quiz.staged = None;
-            if let Some(saved) = app.quiz.saved_scene.take() {
+            app.teaching.quiz.staged = None;
+            if let Some(saved) = app.teaching.quiz.saved_scene.take() {
                 app.home_camera = saved.camera;
                 app.scene = saved;
                 app.select(None);
@@ -185,7 +191,7 @@ fn stage_predict(app: &mut LightLab) {
 
 /// Reveals a predict question's answer: the highlight, and the probe at its peak.
 fn reveal_predict(app: &mut LightLab) {
-    let Some(question) = app.quiz.questions.get(app.quiz.index) else {
+    let Some(question) = app.teaching.quiz.questions.get(app.teaching.quiz.index) else {
         return;
     };
     if let quiz::Answer::Point { u, v, point, .. } = question.answer {
@@ -198,7 +204,7 @@ fn reveal_predict(app: &mut LightLab) {
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     stage_predict(app);
     let mut revealed = false;
-    let q = &mut app.quiz;
+    let q = &mut app.teaching.quiz;
     ui.horizontal_wrapped(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut q.seed).range(0..=u64::MAX))
@@ -232,7 +238,8 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             ui.add(egui::TextEdit::singleline(&mut q.csv_path).desired_width(180.0))
                 .labelled_by(l.id);
             if ui.button("Export CSV").clicked() {
-                let csv = quiz::scores_csv(&app.student, q.seed, &q.questions, &q.responses);
+                let csv =
+                    quiz::scores_csv(&app.teaching.student, q.seed, &q.questions, &q.responses);
                 app.notice = match std::fs::write(q.csv_path.trim(), csv) {
                     Ok(()) => format!("wrote {}", q.csv_path.trim()),
                     Err(e) => format!("cannot write {}: {e}", q.csv_path.trim()),

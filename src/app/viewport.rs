@@ -475,7 +475,9 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         let delta = response.drag_delta();
         let pos = response.interact_pointer_pos();
         match app.view_state.drag {
-            Drag::Orbit if !app.gate.locks("camera") => orbit(&mut app.scene.camera, delta),
+            Drag::Orbit if !app.teaching.gate.locks("camera") => {
+                orbit(&mut app.scene.camera, delta)
+            }
             Drag::Probe if !waiting => {
                 if let Some(p) = pos {
                     app.select(Some(to_uv(p)));
@@ -495,7 +497,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     }
     if response.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 && !app.gate.locks("camera") {
+        if scroll != 0.0 && !app.teaching.gate.locks("camera") {
             zoom(&mut app.scene.camera, scroll);
         }
     }

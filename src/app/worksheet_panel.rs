@@ -151,6 +151,7 @@ impl SheetState {
 /// time), or gives the viewport its scene back when there is no sheet.
 fn stage(app: &mut LightLab) {
     let Some((seed, scene, s)) = app
+        .teaching
         .sheet
         .run
         .as_ref()
@@ -158,13 +159,13 @@ fn stage(app: &mut LightLab) {
     else {
         return;
     };
-    if app.sheet.staged == Some(seed) {
+    if app.teaching.sheet.staged == Some(seed) {
         return;
     }
-    if app.sheet.saved_scene.is_none() {
-        app.sheet.saved_scene = Some(app.scene.clone());
+    if app.teaching.sheet.saved_scene.is_none() {
+        app.teaching.sheet.saved_scene = Some(app.scene.clone());
     }
-    app.sheet.staged = Some(seed);
+    app.teaching.sheet.staged = Some(seed);
     app.home_camera = scene.camera;
     app.scene = scene;
     // The sheet's scene is not an edit of the last one: undo starts again.
@@ -176,8 +177,8 @@ fn stage(app: &mut LightLab) {
 /// Gives the viewport back the scene it had before the sheet (leaving
 /// Worksheet mode).
 pub fn unstage(app: &mut LightLab) {
-    app.sheet.staged = None;
-    if let Some(saved) = app.sheet.saved_scene.take() {
+    app.teaching.sheet.staged = None;
+    if let Some(saved) = app.teaching.sheet.saved_scene.take() {
         app.home_camera = saved.camera;
         app.scene = saved;
         app.history.reset();
@@ -188,7 +189,7 @@ pub fn unstage(app: &mut LightLab) {
 /// The worksheet panel.
 pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     stage(app);
-    let st = &mut app.sheet;
+    let st = &mut app.teaching.sheet;
     ui.horizontal_wrapped(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut st.seed).range(0..=u64::MAX))
