@@ -58,7 +58,7 @@ fn moving_the_ks_slider_changes_the_material_and_the_pixels() {
         .set_value_accesskit(0.0);
     h.run();
     let app = h.state();
-    assert_eq!(app.scene.materials[0].ks, 0.0);
+    assert_eq!(app.doc.scene.materials[0].ks, 0.0);
     let frame = app.frame().expect("a frame");
     assert_ne!(frame.rgba, before, "the image must change when ks changes");
     assert!(frame.stats.terms.specular < spec_before);
@@ -77,7 +77,7 @@ fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
     assert_eq!(p.kind, Some("sphere"));
     // The same numbers as `lightlab probe` for that pixel of the frame.
     let f = app.frame().expect("frame");
-    let direct = lightlab::probe::probe(&app.scene, f.width, f.height, p.pixel[0], p.pixel[1]);
+    let direct = lightlab::probe::probe(&app.doc.scene, f.width, f.height, p.pixel[0], p.pixel[1]);
     assert_eq!(p, direct);
     assert_eq!(p.display, f.pixel(p.pixel[0], p.pixel[1]));
     let shown = format!("display = round(255 * clamp(I, 0, 1)) = {:?}", p.display);
@@ -92,12 +92,12 @@ fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
 #[test]
 fn adding_and_removing_a_light() {
     let mut h = harness();
-    let n = h.state().scene.lights.len();
+    let n = h.state().doc.scene.lights.len();
     h.get_by_label("+ point").click();
     h.run();
-    assert_eq!(h.state().scene.lights.len(), n + 1);
+    assert_eq!(h.state().doc.scene.lights.len(), n + 1);
     assert!(matches!(
-        h.state().scene.lights[n].kind,
+        h.state().doc.scene.lights[n].kind,
         lightlab::scene::LightKind::Point { .. }
     ));
     // The new light is at the bottom of the (scrolling) controls panel.
@@ -106,7 +106,7 @@ fn adding_and_removing_a_light() {
     h.run();
     h.get_by_label(&remove).click();
     h.run();
-    assert_eq!(h.state().scene.lights.len(), n);
+    assert_eq!(h.state().doc.scene.lights.len(), n);
 }
 
 #[test]
@@ -115,7 +115,7 @@ fn toggling_the_specular_term_removes_all_specular_work() {
     h.get_by_label("specular").click();
     h.run();
     let app = h.state();
-    assert!(!app.scene.render.terms.specular);
+    assert!(!app.doc.scene.render.terms.specular);
     assert_eq!(app.stats().expect("stats").terms.specular, 0);
 }
 
@@ -125,7 +125,7 @@ fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
     let path = std::env::temp_dir().join(format!("lightlab-broken-{}.toml", std::process::id()));
     let text = lightlab::cli::DEFAULT_SCENE.replace("ka = 0.1", "ka = 1.4");
     std::fs::write(&path, &text).expect("write temp file");
-    let before = h.state().scene.clone();
+    let before = h.state().doc.scene.clone();
     h.state_mut().path_input = path.display().to_string();
     h.run();
     h.get_by_label("File").click();
@@ -133,8 +133,8 @@ fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
     h.get_by_label("Open").click();
     h.run();
     let app = h.state();
-    assert_eq!(app.scene, before, "the old scene is kept");
-    let err = app.error.clone().expect("an error is shown");
+    assert_eq!(app.doc.scene, before, "the old scene is kept");
+    let err = app.doc.error.clone().expect("an error is shown");
     let line = text_line(&path, "ka = 1.4");
     assert!(
         err.contains(&format!(":{line}:6: error: ka = 1.4 is out of range")),
@@ -147,17 +147,17 @@ fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
 #[test]
 fn undo_restores_a_value_and_redo_reapplies_it() {
     let mut h = harness();
-    let ks = h.state().scene.materials[0].ks;
+    let ks = h.state().doc.scene.materials[0].ks;
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "ks")
         .set_value_accesskit(0.9);
     h.run();
-    assert_eq!(h.state().scene.materials[0].ks, 0.9);
+    assert_eq!(h.state().doc.scene.materials[0].ks, 0.9);
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(h.state().scene.materials[0].ks, ks);
+    assert_eq!(h.state().doc.scene.materials[0].ks, ks);
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.run();
-    assert_eq!(h.state().scene.materials[0].ks, 0.9);
+    assert_eq!(h.state().doc.scene.materials[0].ks, 0.9);
 }
 
 #[test]
@@ -224,7 +224,7 @@ fn a_student_completes_a_lesson_task_in_the_ui() {
     h.key_press(Key::Num3);
     h.run();
     assert!(
-        h.state().scene.render.terms.specular,
+        h.state().doc.scene.render.terms.specular,
         "3 is ignored while waiting"
     );
     // Something that is not a number is not committed.
@@ -312,7 +312,7 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     h.get_by_label("Open file").click();
     h.run();
     assert!(h.state().file_dialog.is_none());
-    assert_eq!(h.state().scene.materials[0].ks, 0.55);
+    assert_eq!(h.state().doc.scene.materials[0].ks, 0.55);
     // Save through the dialog, then the file loads again.
     h.get_by_label("File").click();
     h.run();
@@ -322,11 +322,11 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     h.run();
     h.get_by_label("Save file").click();
     h.run();
-    let saved = h.state().scene_path.clone().expect("saved path");
+    let saved = h.state().doc.scene_path.clone().expect("saved path");
     let back = lightlab::io::load_scene(&saved)
         .expect("saved file loads")
         .scene;
-    assert_eq!(back, h.state().scene);
+    assert_eq!(back, h.state().doc.scene);
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -338,7 +338,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     // Seed 1 cycles the kinds; the sixth question is a predict question.
     h.get_by_label("Start quiz").click();
     h.run();
-    let before = h.state().scene.clone();
+    let before = h.state().doc.scene.clone();
     let i = h
         .state()
         .teaching
@@ -350,7 +350,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     h.state_mut().teaching.quiz.index = i;
     h.run();
     assert!(
-        !h.state().scene.render.terms.specular,
+        !h.state().doc.scene.render.terms.specular,
         "the highlight is hidden"
     );
     let lightlab::lesson::quiz::Answer::Point { point, .. } =
@@ -381,7 +381,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     // Click the right point: the 3-D peak, wherever this viewport shows it.
     let r = h.state().viewport_rect;
     let (fw, fh) = h.state().probe_size();
-    let (x, y) = lightlab::probe::pixel_of(&h.state().scene, fw, fh, glam::Vec3::from(point))
+    let (x, y) = lightlab::probe::pixel_of(&h.state().doc.scene, fw, fh, glam::Vec3::from(point))
         .expect("the peak is in view");
     click_at(
         &mut h,
@@ -392,7 +392,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     );
     h.get_by_label("Submit").click();
     h.run();
-    assert!(h.state().scene.render.terms.specular, "revealed");
+    assert!(h.state().doc.scene.render.terms.specular, "revealed");
     h.run();
     {
         let app = h.state();
@@ -408,7 +408,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
     h.run();
     h.state_mut().teaching.quiz.index = h.state().teaching.quiz.questions.len();
     h.run();
-    assert_eq!(h.state().scene, before);
+    assert_eq!(h.state().doc.scene, before);
 }
 
 #[test]
@@ -444,7 +444,7 @@ fn the_surfaces_panel_switches_shading_and_retessellates() {
         .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
     h.run();
     assert_eq!(
-        h.state().scene.render.shading,
+        h.state().doc.scene.render.shading,
         lightlab::scene::ShadingMode::Gouraud
     );
     let gouraud = h.state().frame().expect("a frame").rgba.clone();
@@ -452,7 +452,7 @@ fn the_surfaces_panel_switches_shading_and_retessellates() {
     h.get_by_label("phong").click();
     h.run();
     assert_eq!(
-        h.state().scene.render.shading,
+        h.state().doc.scene.render.shading,
         lightlab::scene::ShadingMode::Phong
     );
     let phong = h.state().frame().expect("a frame").rgba.clone();
@@ -461,14 +461,14 @@ fn the_surfaces_panel_switches_shading_and_retessellates() {
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "mesh ball slices")
         .set_value_accesskit(48.0);
     h.run();
-    let lightlab::scene::Shape::Mesh(m) = &h.state().scene.objects[0].shape else {
+    let lightlab::scene::Shape::Mesh(m) = &h.state().doc.scene.objects[0].shape else {
         panic!("still a mesh");
     };
     assert_eq!(m.triangles.len(), 48 * 2 * (6 - 1));
     // The reversed-winding mistake.
     h.get_by_label("flipped N (reversed winding)").click();
     h.run();
-    assert!(h.state().scene.render.normals.flip);
+    assert!(h.state().doc.scene.render.normals.flip);
 }
 
 /// The dark bars around a letterboxed image, and the gaps of the compare
@@ -607,7 +607,7 @@ fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
     let r = h.state().viewport_rect;
     // The sky, far from the sphere, the probe point and the bulb.
     let start = Pos2::new(r.left() + r.width() * 0.1, r.top() + r.height() * 0.06);
-    let camera = h.state().scene.camera;
+    let camera = h.state().doc.scene.camera;
     h.event(Event::PointerMoved(start));
     h.event(Event::PointerButton {
         pos: start,
@@ -622,7 +622,11 @@ fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
         h.event(Event::PointerMoved(end));
         h.run();
     }
-    assert_ne!(h.state().scene.camera, camera, "the drag orbits the camera");
+    assert_ne!(
+        h.state().doc.scene.camera,
+        camera,
+        "the drag orbits the camera"
+    );
     let during = h.state().frame().expect("a frame").stats.clone();
     assert!(
         during.passes.iter().any(|p| p.name == "primary" && p.ran),
@@ -670,7 +674,7 @@ fn after_an_orbit_a_slider_reruns_only_the_shade_pass() {
 fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
     use lightlab::lesson::worksheet::Value;
     let mut h = harness();
-    let before = h.state().scene.camera;
+    let before = h.state().doc.scene.camera;
     h.get_by_label("Worksheet").click();
     h.run();
     h.get_by_label("New sheet").click();
@@ -686,7 +690,7 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
         .sheet
         .clone();
     assert_eq!(
-        h.state().scene.camera.eye,
+        h.state().doc.scene.camera.eye,
         sheet.scene.camera.eye,
         "the viewport shows the sheet's scene from Q"
     );
@@ -748,5 +752,5 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
     // Leaving the worksheet gives the viewport its scene back.
     h.get_by_label("Explore").click();
     h.run();
-    assert_eq!(h.state().scene.camera, before);
+    assert_eq!(h.state().doc.scene.camera, before);
 }

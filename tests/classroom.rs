@@ -60,7 +60,7 @@ fn every_shortcut_does_what_the_help_overlay_says() {
     h.key_press(Key::Escape);
     h.run();
     assert!(!h.state().look.help);
-    let terms = |h: &Harness<'static, LightLab>| h.state().scene.render.terms;
+    let terms = |h: &Harness<'static, LightLab>| h.state().doc.scene.render.terms;
     for (key, which) in [(Key::Num1, 0), (Key::Num2, 1), (Key::Num3, 2)] {
         let before = terms(&h);
         h.key_press(key);
@@ -69,20 +69,20 @@ fn every_shortcut_does_what_the_help_overlay_says() {
         let pick = |t: lightlab::scene::Terms| [t.ambient, t.diffuse, t.specular][which];
         assert_ne!(pick(before), pick(after), "{key:?} toggles term {which}");
     }
-    let model = h.state().scene.render.model;
+    let model = h.state().doc.scene.render.model;
     h.key_press(Key::B);
     h.run();
-    assert_ne!(h.state().scene.render.model, model);
-    let shadows = h.state().scene.effects.shadows;
+    assert_ne!(h.state().doc.scene.render.model, model);
+    let shadows = h.state().doc.scene.effects.shadows;
     h.key_press(Key::S);
     h.run();
-    assert_ne!(h.state().scene.effects.shadows, shadows);
+    assert_ne!(h.state().doc.scene.effects.shadows, shadows);
     // R resets an orbited camera.
-    h.state_mut().scene.camera.eye.x = 3.0;
+    h.state_mut().doc.scene.camera.eye.x = 3.0;
     h.run();
     h.key_press(Key::R);
     h.run();
-    assert_eq!(h.state().scene.camera, h.state().home_camera);
+    assert_eq!(h.state().doc.scene.camera, h.state().doc.home_camera);
     // C opens the compare view.
     h.key_press(Key::C);
     h.run();
@@ -143,16 +143,16 @@ fn the_compare_view_renders_b_and_the_difference() {
     h.run();
     assert!(h.state().edit_b);
     // Edit B's n: A keeps its own.
-    let n_a = h.state().scene.materials[0].n;
+    let n_a = h.state().doc.scene.materials[0].n;
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "n")
         .set_value_accesskit(200.0);
     h.run();
     h.run();
     let app = h.state();
     let c = app.compare.as_ref().expect("compare open");
-    assert_eq!(app.scene.materials[0].n, n_a, "A unchanged");
+    assert_eq!(app.doc.scene.materials[0].n, n_a, "A unchanged");
     assert_eq!(c.scene.materials[0].n, 200.0, "B edited");
-    assert_eq!(c.scene.camera, app.scene.camera, "linked cameras");
+    assert_eq!(c.scene.camera, app.doc.scene.camera, "linked cameras");
     assert!(c.frame.is_some() && c.textures.is_some());
     assert!(c.max_difference > 0, "n = 32 vs 200 must differ");
     // The scene keys act on the side being edited: 3 turns B's specular
@@ -160,7 +160,7 @@ fn the_compare_view_renders_b_and_the_difference() {
     h.key_press(Key::Num3);
     h.run();
     let app = h.state();
-    assert!(app.scene.render.terms.specular, "A unchanged");
+    assert!(app.doc.scene.render.terms.specular, "A unchanged");
     let c = app.compare.as_ref().expect("compare open");
     assert!(!c.scene.render.terms.specular, "B's specular term is off");
 }
@@ -168,13 +168,13 @@ fn the_compare_view_renders_b_and_the_difference() {
 #[test]
 fn png_export_then_import_restores_the_same_scene() {
     let mut h = harness();
-    h.state_mut().scene.materials[0].ks = 0.77;
+    h.state_mut().doc.scene.materials[0].ks = 0.77;
     h.state_mut()
         .select(Some(lightlab::app::Selection::at(0.45, 0.35)));
     h.run();
     let path = temp_path("export", "png");
     h.state_mut().export_png(&path);
-    let exported = h.state().scene.clone();
+    let exported = h.state().doc.scene.clone();
     let img = image::open(&path).expect("a valid PNG");
     let f = h.state().frame().expect("frame").clone();
     assert_eq!((img.width(), img.height()), (f.width, f.height));
@@ -193,14 +193,15 @@ fn png_export_then_import_restores_the_same_scene() {
     // Open it in a fresh app: the scene comes back.
     let mut other = LightLab::new_synchronous(LightLab::default_scene());
     other.open_path(&path);
-    assert!(other.error.is_none(), "{:?}", other.error);
-    assert_eq!(other.scene, exported);
+    assert!(other.doc.error.is_none(), "{:?}", other.doc.error);
+    assert_eq!(other.doc.scene, exported);
     // A PNG without a scene is refused with a clear message.
     let plain = temp_path("plain", "png");
     lightlab::io::write_png(&plain, 4, 4, &[0u8; 64]).expect("write");
     other.open_path(&plain);
     assert!(
         other
+            .doc
             .error
             .as_deref()
             .unwrap_or("")

@@ -198,7 +198,7 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         let lesson = app.teaching.player.lesson().expect("open");
         let step = &lesson.steps[3];
         assert_eq!(
-            step.probe_in(&app.scene, (fw, fh)).as_ref(),
+            step.probe_in(&app.doc.scene, (fw, fh)).as_ref(),
             app.probe.as_ref()
         );
     }
@@ -221,7 +221,7 @@ fn an_orbit_keeps_s_on_the_same_surface_point() {
         .and_then(|s| s.anchor)
         .expect("anchored");
     assert_eq!(anchor, s0);
-    lightlab::app::viewport::orbit(&mut h.state_mut().scene.camera, Vec2::new(40.0, 10.0));
+    lightlab::app::viewport::orbit(&mut h.state_mut().doc.scene.camera, Vec2::new(40.0, 10.0));
     h.run();
     let s1 = h
         .state()
@@ -240,7 +240,7 @@ fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
     let mut h = harness_at(Vec2::new(1280.0, 800.0));
     let r = h.state().viewport_rect;
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
-    let original = h.state().scene.clone();
+    let original = h.state().doc.scene.clone();
     let terms =
         |h: &Harness<'static, LightLab>| h.state().probe.as_ref().expect("probe").terms.clone();
     assert_eq!(terms(&h), ["ambient", "diffuse", "specular"]);
@@ -270,18 +270,18 @@ fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
     assert_eq!(terms(&h), ["ambient", "diffuse"], "then key 2");
     undo(&mut h);
     assert_eq!(terms(&h), ["ambient", "diffuse", "specular"], "then key 3");
-    assert_eq!(h.state().scene, original);
+    assert_eq!(h.state().doc.scene, original);
     // The Undo and Redo buttons agree with the keys.
     h.key_press(Key::Num1);
     h.run();
     h.get_by_label("Undo").click();
     h.run();
     h.run();
-    assert_eq!(h.state().scene, original);
+    assert_eq!(h.state().doc.scene, original);
     h.get_by_label("Redo").click();
     h.run();
     h.run();
-    assert!(!h.state().scene.render.terms.ambient);
+    assert!(!h.state().doc.scene.render.terms.ambient);
     // The picture follows too: the frame on screen is of this scene.
     assert!(
         !h.state()
@@ -520,20 +520,20 @@ fn an_orbit_dominated_by_a_fixed_cost_still_climbs_to_what_the_budget_allows() {
 fn a_new_point_light_is_in_view_and_its_bulb_can_be_grabbed() {
     // Tall enough that the Lights panel's buttons are in view.
     let mut h = harness_at(Vec2::new(1280.0, 1600.0));
-    let n = h.state().scene.lights.len();
+    let n = h.state().doc.scene.lights.len();
     h.get_by_label("+ point").click();
     h.run();
     let app = h.state();
-    assert_eq!(app.scene.lights.len(), n + 1);
-    let lightlab::scene::LightKind::Point { position, .. } = app.scene.lights[n].kind else {
+    assert_eq!(app.doc.scene.lights.len(), n + 1);
+    let lightlab::scene::LightKind::Point { position, .. } = app.doc.scene.lights[n].kind else {
         panic!("a point light");
     };
     let (w, hh) = app.probe_size();
     assert!(
-        lightlab::probe::pixel_of(&app.scene, w, hh, position).is_some(),
+        lightlab::probe::pixel_of(&app.doc.scene, w, hh, position).is_some(),
         "the new bulb is in the picture"
     );
-    let marks = overlay::light_marks(&app.scene, w, hh, 1.0);
+    let marks = overlay::light_marks(&app.doc.scene, w, hh, 1.0);
     assert!(marks.iter().any(|m| m.index == n && !m.off_screen));
 }
 
@@ -552,11 +552,11 @@ fn the_material_panel_follows_the_clicked_object() {
         .as_ref()
         .and_then(|p| p.material.clone())
         .expect("a hit");
-    assert_eq!(app.scene.materials[app.material].name, name);
+    assert_eq!(app.doc.scene.materials[app.material].name, name);
     assert_eq!(name, "floor");
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
     let app = h.state();
-    assert_eq!(app.scene.materials[app.material].name, "red");
+    assert_eq!(app.doc.scene.materials[app.material].name, "red");
 }
 
 #[test]
@@ -612,7 +612,7 @@ fn png_export_at_a_chosen_size_scales_the_picture_and_keeps_s() {
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
     h.state_mut().export_size = lightlab::app::ExportSize::FullHd;
     h.state_mut().export_png(&path);
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(h.state().doc.error.is_none(), "{:?}", h.state().doc.error);
     let img = image::open(&path).expect("a PNG").to_rgba8();
     assert_eq!((img.width(), img.height()), (1920, 1080));
     let text = lightlab::io::png_scene::read(&path)
@@ -627,7 +627,7 @@ fn compare_lists_what_b_changes() {
     let mut h = harness_at(Vec2::new(1280.0, 800.0));
     h.key_press(Key::C);
     h.run();
-    let a = h.state().scene.clone();
+    let a = h.state().doc.scene.clone();
     let c = h.state_mut().compare.as_mut().expect("open");
     c.scene.materials[0].ks = 0.8;
     let lines = c.differences(&a, 12);

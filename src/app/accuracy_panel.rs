@@ -135,7 +135,7 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
         return;
     }
     let mut open = true;
-    let scene = app.scene.clone();
+    let scene = app.doc.scene.clone();
     let synchronous = app.synchronous;
     egui::Window::new("Accuracy vs time")
         .open(&mut open)

@@ -263,7 +263,7 @@ impl LightLab {
             };
         }
         if (pressed(Key::R) || pressed(Key::Home)) && !self.teaching.gate.locks("camera") {
-            self.scene.camera = self.home_camera;
+            self.doc.scene.camera = self.doc.home_camera;
         }
         if pressed(Key::C) {
             self.compare_toggle_requested = true;
@@ -275,7 +275,7 @@ impl LightLab {
         self.compare = match self.compare.take() {
             Some(_) => None,
             None => Some(super::compare::Compare::new(
-                self.scene.clone(),
+                self.doc.scene.clone(),
                 self.new_worker(),
             )),
         };

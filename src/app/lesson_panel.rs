@@ -102,9 +102,9 @@ impl LightLab {
         let Some(step) = lesson.steps.get(p.step) else {
             return;
         };
-        self.scene = step.scene.clone();
-        self.history.reset();
-        self.home_camera = step.scene.camera;
+        self.doc.scene = step.scene.clone();
+        self.doc.history.reset();
+        self.doc.home_camera = step.scene.camera;
         self.material = 0;
         self.teaching.gate = step.controls.clone();
         self.teaching.player.verdict = None;
@@ -204,7 +204,7 @@ impl LightLab {
         // graded ones.
         self.select_step_point(&step);
         let size = self.probe_size();
-        let verdict = match step.check_in(&self.scene, size) {
+        let verdict = match step.check_in(&self.doc.scene, size) {
             Ok(v) => v,
             Err(e) => Verdict {
                 done: false,
@@ -237,7 +237,7 @@ impl LightLab {
         if let Some(step) = lesson.steps.get(p.step)
             && let Ok(s) = step.solved()
         {
-            self.scene = s;
+            self.doc.scene = s;
             // The last check's "Not yet" no longer describes the scene.
             self.teaching.player.verdict = None;
         }

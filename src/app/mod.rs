@@ -181,6 +181,24 @@ impl Selection {
     }
 }
 
+/// The document part of the app: the scene being edited, the file it came
+/// from, the camera it was loaded with, what loading it said, and its undo
+/// history.
+pub struct Document {
+    /// The scene being edited.
+    pub scene: Scene,
+    /// The file it came from.
+    pub scene_path: Option<PathBuf>,
+    /// The camera as loaded (for "reset view").
+    pub home_camera: Camera,
+    /// The last error (a bad file), shown until dismissed.
+    pub error: Option<String>,
+    /// Warnings about the loaded scene.
+    pub warnings: Vec<String>,
+    /// The undo history of the scene.
+    history: history::History,
+}
+
 /// The teaching part of the app: what the lesson step shows and locks,
 /// the lesson player, the progress per student, the quiz and the
 /// worksheet.
@@ -223,12 +241,8 @@ struct RenderView {
 
 /// The whole app state.
 pub struct LightLab {
-    /// The scene being edited.
-    pub scene: Scene,
-    /// The file it came from.
-    pub scene_path: Option<PathBuf>,
-    /// The camera as loaded (for "reset view").
-    pub home_camera: Camera,
+    /// The scene being edited, where it came from, and its undo history.
+    pub doc: Document,
     /// Index of the material shown in the material panel.
     pub material: usize,
     /// The clicked point, if any.
@@ -238,10 +252,6 @@ pub struct LightLab {
     /// Which light the plane-of-incidence diagram shows (index into the
     /// probe's lights).
     pub diagram_light: usize,
-    /// The last error (a bad file), shown until dismissed.
-    pub error: Option<String>,
-    /// Warnings about the loaded scene.
-    pub warnings: Vec<String>,
     /// The file path box.
     pub path_input: String,
     /// A short message in the status bar ("saved scene.toml").
@@ -249,8 +259,6 @@ pub struct LightLab {
     notice_seen: (String, std::time::Instant),
     /// The picture: the render worker, the latest frame and its texture.
     render: RenderView,
-    /// The undo history of the scene.
-    history: history::History,
     commands: Vec<Command>,
     pointer_down: bool,
     /// Size in pixels the viewport wants.
@@ -332,11 +340,11 @@ impl LightLab {
     }
 
     /// The scene the controls and the scene keys change: B's with the
-    /// compare view open and "edit B" chosen, A's (`self.scene`) otherwise.
+    /// compare view open and "edit B" chosen, A's (`self.doc.scene`) otherwise.
     pub fn edited_scene(&mut self) -> &mut Scene {
         match (&mut self.compare, self.edit_b) {
             (Some(c), true) => &mut c.scene,
-            _ => &mut self.scene,
+            _ => &mut self.doc.scene,
         }
     }
 
@@ -348,7 +356,7 @@ impl LightLab {
         let hidden = self.answer_pending();
         let scene = match (&mut self.compare, b) {
             (Some(c), true) => &mut c.scene,
-            _ => &mut self.scene,
+            _ => &mut self.doc.scene,
         };
         let mut e = panels::Edit {
             scene,
@@ -390,15 +398,18 @@ impl LightLab {
 
     fn with_worker(scene: Scene, worker: worker::Worker) -> Self {
         Self {
-            home_camera: scene.camera,
-            scene,
-            scene_path: None,
+            doc: Document {
+                home_camera: scene.camera,
+                scene,
+                scene_path: None,
+                error: None,
+                warnings: Vec::new(),
+                history: history::History::default(),
+            },
             material: 0,
             selection: None,
             probe: None,
             diagram_light: 0,
-            error: None,
-            warnings: Vec::new(),
             path_input: String::new(),
             notice: String::new(),
             notice_seen: (String::new(), std::time::Instant::now()),
@@ -414,7 +425,6 @@ impl LightLab {
                 overlay_dirty: true,
                 overlay_hidden: false,
             },
-            history: history::History::default(),
             commands: Vec::new(),
             pointer_down: false,
             viewport_px: (640, 480),
@@ -469,16 +479,16 @@ impl LightLab {
 
     /// Replaces the scene (keeps undo history: loading is undoable).
     pub fn set_scene(&mut self, scene: Scene, path: Option<PathBuf>, warnings: Vec<String>) {
-        self.history.record(self.scene.clone());
-        self.home_camera = scene.camera;
-        self.scene = scene;
+        self.doc.history.record(self.doc.scene.clone());
+        self.doc.home_camera = scene.camera;
+        self.doc.scene = scene;
         self.view_state.forget();
-        self.scene_path = path;
+        self.doc.scene_path = path;
         self.material = 0;
         self.selection = None;
         self.probe = None;
-        self.warnings = warnings;
-        self.error = None;
+        self.doc.warnings = warnings;
+        self.doc.error = None;
     }
 
     /// Loads a scene file. A bad file shows its file:line:col message and
@@ -488,12 +498,12 @@ impl LightLab {
             match io::png_scene::read(path) {
                 Ok(Some(text)) => self.open_text(&text, &path.display().to_string()),
                 Ok(None) => {
-                    self.error = Some(format!(
+                    self.doc.error = Some(format!(
                         "{}: this PNG carries no scene (only images exported by Light Lab do)",
                         path.display()
                     ));
                 }
-                Err(e) => self.error = Some(e),
+                Err(e) => self.doc.error = Some(e),
             }
             return;
         }
@@ -501,7 +511,7 @@ impl LightLab {
             match io::read::read_text(path, io::read::MAX_SCENE_BYTES, "scene or lesson file") {
                 Ok(t) => t,
                 Err(e) => {
-                    self.error = Some(io::LoadError::from(e).to_string());
+                    self.doc.error = Some(io::LoadError::from(e).to_string());
                     return;
                 }
             };
@@ -511,7 +521,7 @@ impl LightLab {
                     self.notice = format!("opened lesson {}", path.display());
                     self.add_lesson(l);
                 }
-                Err(e) => self.error = Some(e.to_string()),
+                Err(e) => self.doc.error = Some(e.to_string()),
             }
             return;
         }
@@ -521,7 +531,7 @@ impl LightLab {
                 self.set_scene(l.scene, Some(path.to_path_buf()), w);
                 self.notice = format!("opened {}", path.display());
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => self.doc.error = Some(e.to_string()),
         }
     }
 
@@ -533,18 +543,18 @@ impl LightLab {
                 self.set_scene(l.scene, None, w);
                 self.notice = format!("opened {name}");
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => self.doc.error = Some(e.to_string()),
         }
     }
 
     /// Saves the scene as TOML.
     pub fn save_to(&mut self, path: &Path) {
-        match std::fs::write(path, io::scene_to_toml(&self.scene)) {
+        match std::fs::write(path, io::scene_to_toml(&self.doc.scene)) {
             Ok(()) => {
-                self.scene_path = Some(path.to_path_buf());
+                self.doc.scene_path = Some(path.to_path_buf());
                 self.notice = format!("saved {}", path.display());
             }
-            Err(e) => self.error = Some(format!("{}: cannot save: {e}", path.display())),
+            Err(e) => self.doc.error = Some(format!("{}: cannot save: {e}", path.display())),
         }
     }
 
@@ -555,26 +565,26 @@ impl LightLab {
     /// its 3-D point and the overlay scaled to the image.
     pub fn export_png(&mut self, path: &Path) {
         let Some(frame) = &self.render.frame else {
-            self.error = Some("nothing rendered yet".into());
+            self.doc.error = Some("nothing rendered yet".into());
             return;
         };
         let size = self.export_size.pixels((frame.width, frame.height));
-        let toml = io::scene_to_toml(&self.scene);
+        let toml = io::scene_to_toml(&self.doc.scene);
         let result = if size == (frame.width, frame.height) {
             let rgba = self.composed_rgba(frame);
             io::png_scene::write(path, frame.width, frame.height, &rgba, &toml)
         } else {
             let (w, h) = size;
             let mut renderer = crate::render::Renderer::new(0);
-            let big = crate::render::quality::render_frame(&mut renderer, &self.scene, w, h);
+            let big = crate::render::quality::render_frame(&mut renderer, &self.doc.scene, w, h);
             let mut rgba = big.rgba.clone();
             if self.normal_field {
                 let spacing = (h / 16).max(12);
-                crate::overlay::draw_normal_field(&mut rgba, w, h, &self.scene, spacing);
+                crate::overlay::draw_normal_field(&mut rgba, w, h, &self.doc.scene, spacing);
             }
             if let Some(sel) = self.selection {
                 let p = crate::lesson::probe_seen(
-                    &self.scene,
+                    &self.doc.scene,
                     (w, h),
                     sel.anchor.map(glam::Vec3::from),
                     [sel.u, sel.v],
@@ -583,7 +593,7 @@ impl LightLab {
                     &mut rgba,
                     w,
                     h,
-                    &self.scene,
+                    &self.doc.scene,
                     &p,
                     &self.overlay_options(),
                 );
@@ -594,7 +604,7 @@ impl LightLab {
             Ok(()) => {
                 self.notice = format!("exported {} ({}x{})", path.display(), size.0, size.1);
             }
-            Err(e) => self.error = Some(e),
+            Err(e) => self.doc.error = Some(e),
         }
     }
 
@@ -603,7 +613,7 @@ impl LightLab {
     pub fn export_with_computation(&mut self, path: &Path, ctx: &egui::Context) {
         let area = self.viewport_rect.union(self.computation_rect);
         let ppp = ctx.pixels_per_point();
-        let toml = io::scene_to_toml(&self.scene);
+        let toml = io::scene_to_toml(&self.doc.scene);
         let path = path.to_path_buf();
         let shared = self.export_result.clone();
         self.export_with_panel = Some(path.clone());
@@ -751,11 +761,13 @@ impl LightLab {
             && s.anchor.is_none()
         {
             s.anchor = p.point;
-            if let Some(m) = p
-                .material
-                .as_ref()
-                .and_then(|name| self.scene.materials.iter().position(|m| &m.name == name))
-            {
+            if let Some(m) = p.material.as_ref().and_then(|name| {
+                self.doc
+                    .scene
+                    .materials
+                    .iter()
+                    .position(|m| &m.name == name)
+            }) {
                 self.material = m;
             }
         }
@@ -781,9 +793,9 @@ impl LightLab {
             let anchor = s.anchor.map(glam::Vec3::from);
             anchor
                 .filter(|_| exact)
-                .and_then(|a| crate::probe::probe_through(&self.scene, w, h, a))
+                .and_then(|a| crate::probe::probe_through(&self.doc.scene, w, h, a))
                 .unwrap_or_else(|| {
-                    crate::lesson::probe_seen(&self.scene, (w, h), anchor, [s.u, s.v])
+                    crate::lesson::probe_seen(&self.doc.scene, (w, h), anchor, [s.u, s.v])
                 })
         });
         // (u, v) follow where S is seen now.
@@ -798,19 +810,19 @@ impl LightLab {
     /// the viewport then renders at the resolution its budget allows.
     #[must_use]
     pub fn editing(&self) -> bool {
-        self.history.dragging() && self.pointer_down
+        self.doc.history.dragging() && self.pointer_down
     }
 
     /// Undo the last edit.
     pub fn undo(&mut self) {
-        if self.history.undo(&mut self.scene) {
+        if self.doc.history.undo(&mut self.doc.scene) {
             self.after_history_step();
         }
     }
 
     /// Redo the last undone edit.
     pub fn redo(&mut self) {
-        if self.history.redo(&mut self.scene) {
+        if self.doc.history.redo(&mut self.doc.scene) {
             self.after_history_step();
         }
     }
@@ -820,7 +832,7 @@ impl LightLab {
     fn after_history_step(&mut self) {
         self.material = self
             .material
-            .min(self.scene.materials.len().saturating_sub(1));
+            .min(self.doc.scene.materials.len().saturating_sub(1));
         self.update_probe();
     }
 
@@ -828,8 +840,8 @@ impl LightLab {
     #[must_use]
     pub fn persisted(&self) -> Persisted {
         Persisted {
-            scene_toml: Some(io::scene_to_toml(&self.scene)),
-            scene_path: self.scene_path.clone(),
+            scene_toml: Some(io::scene_to_toml(&self.doc.scene)),
+            scene_path: self.doc.scene_path.clone(),
             path_input: self.path_input.clone(),
             student: self.teaching.student.clone(),
             progress: self.teaching.progress.clone(),
@@ -864,8 +876,9 @@ impl LightLab {
     /// step when the pointer is released.
     fn settle_edit(&mut self, before: Scene, discrete: bool, pointer_down: bool) {
         if self
+            .doc
             .history
-            .settle(before, &self.scene, discrete, pointer_down)
+            .settle(before, &self.doc.scene, discrete, pointer_down)
         {
             self.update_probe();
         }
@@ -888,14 +901,14 @@ impl LightLab {
         self.pointer_down = pointer_down;
         // With the compare view, the scene keys act on the side being
         // edited (`edited_scene`).
-        let before_keys = self.scene.clone();
+        let before_keys = self.doc.scene.clone();
         self.classroom_keys(&ctx);
         self.settle_edit(before_keys, true, pointer_down);
         if std::mem::take(&mut self.compare_toggle_requested) {
             self.toggle_compare();
         }
         self.dropped_files(&ctx);
-        let before = self.scene.clone();
+        let before = self.doc.scene.clone();
 
         // The panels draw no fill of their own: the window is cleared to
         // the panel colour (`clear_color`). Under a software GL (a machine
@@ -968,7 +981,7 @@ impl LightLab {
         if let Some(c) = &mut self.compare {
             c.update(
                 &ctx,
-                &self.scene,
+                &self.doc.scene,
                 self.render.frame.as_ref(),
                 self.render.received,
                 self.viewport_px,
@@ -988,7 +1001,7 @@ impl LightLab {
             let path = self.export_with_panel.take().unwrap_or_default();
             match r {
                 Ok(()) => self.notice = format!("exported {}", path.display()),
-                Err(e) => self.error = Some(e),
+                Err(e) => self.doc.error = Some(e),
             }
         }
         if self.export_with_panel.is_some() {
@@ -1019,7 +1032,7 @@ impl LightLab {
                         *s = ScreenshotState::Requested;
                     }
                     let shared = self.screenshot_state.clone();
-                    let toml = io::scene_to_toml(&self.scene);
+                    let toml = io::scene_to_toml(&self.doc.scene);
                     let ctx2 = ctx.clone();
                     ctx.request_screenshot(move |img| {
                         let rgba: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
@@ -1059,10 +1072,10 @@ impl LightLab {
             self.view_state.drag,
             viewport::Drag::Orbit | viewport::Drag::Light(_)
         );
-        let wanted = (self.scene.clone(), w, h, self.lens, keep);
+        let wanted = (self.doc.scene.clone(), w, h, self.lens, keep);
         if self.render.requested.as_ref() != Some(&wanted) {
             self.render.worker.set_keep_cache(keep);
-            self.render.worker.submit(&self.scene, w, h, self.lens);
+            self.render.worker.submit(&self.doc.scene, w, h, self.lens);
             self.render.requested = Some(wanted);
         }
     }
@@ -1187,9 +1200,9 @@ impl LightLab {
                 match f.bytes() {
                     Ok(bytes) => match std::str::from_utf8(&bytes) {
                         Ok(text) => self.open_text(text, &name),
-                        Err(_) => self.error = Some(format!("{name}: not a text file")),
+                        Err(_) => self.doc.error = Some(format!("{name}: not a text file")),
                     },
-                    Err(e) => self.error = Some(format!("{name}: cannot read: {e}")),
+                    Err(e) => self.doc.error = Some(format!("{name}: cannot read: {e}")),
                 }
             }
         }
@@ -1267,14 +1280,14 @@ impl LightLab {
             }
             ui.separator();
             if ui
-                .add_enabled(self.history.can_undo(), egui::Button::new("Undo"))
+                .add_enabled(self.doc.history.can_undo(), egui::Button::new("Undo"))
                 .on_hover_text("Ctrl+Z")
                 .clicked()
             {
                 self.command(Command::Undo);
             }
             if ui
-                .add_enabled(self.history.can_redo(), egui::Button::new("Redo"))
+                .add_enabled(self.doc.history.can_redo(), egui::Button::new("Redo"))
                 .on_hover_text("Ctrl+Shift+Z")
                 .clicked()
             {
@@ -1288,24 +1301,24 @@ impl LightLab {
                 self.look.help = !self.look.help;
             }
         });
-        if let Some(e) = self.error.clone() {
+        if let Some(e) = self.doc.error.clone() {
             ui.horizontal(|ui| {
                 ui.colored_label(egui::Color32::from_rgb(230, 90, 70), "Error:");
                 ui.monospace(&e);
                 if ui.button("Dismiss").clicked() {
-                    self.error = None;
+                    self.doc.error = None;
                 }
             });
             ui.label("The current scene is kept.");
         }
-        for w in &self.warnings {
+        for w in &self.doc.warnings {
             ui.colored_label(egui::Color32::from_rgb(230, 180, 60), w);
         }
     }
 
     /// The File menu: dialogs, and a typed path for Open, Save and Export.
     fn file_menu(&mut self, ui: &mut egui::Ui) {
-        let current = self.scene_path.clone();
+        let current = self.doc.scene_path.clone();
         for (label, purpose) in [
             ("Open…", files::Purpose::Open),
             ("Save…", files::Purpose::Save),
@@ -1625,7 +1638,7 @@ pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
             }
             app.screenshot = req.screenshot.clone();
             app.pending_probe = req.probe;
-            app.scene_path = scene_path.clone();
+            app.doc.scene_path = scene_path.clone();
             app.path_input = scene_path
                 .map(|p| p.display().to_string())
                 .or_else(|| saved.map(|s| s.path_input))

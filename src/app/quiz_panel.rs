@@ -162,13 +162,13 @@ fn stage_predict(app: &mut LightLab) {
             if app.teaching.quiz.staged != Some(app.teaching.quiz.index) {
                 app.teaching.quiz.staged = Some(app.teaching.quiz.index);
                 if app.teaching.quiz.saved_scene.is_none() {
-                    app.teaching.quiz.saved_scene = Some(app.scene.clone());
+                    app.teaching.quiz.saved_scene = Some(app.doc.scene.clone());
                 }
                 if let Some(p) = question.pictures.first() {
                     let mut s = p.scene.clone();
                     s.render.terms.specular = false;
-                    app.home_camera = s.camera;
-                    app.scene = s;
+                    app.doc.home_camera = s.camera;
+                    app.doc.scene = s;
                 }
                 app.select(None);
             }
@@ -181,8 +181,8 @@ fn stage_predict(app: &mut LightLab) {
         _ => {
             app.teaching.quiz.staged = None;
             if let Some(saved) = app.teaching.quiz.saved_scene.take() {
-                app.home_camera = saved.camera;
-                app.scene = saved;
+                app.doc.home_camera = saved.camera;
+                app.doc.scene = saved;
                 app.select(None);
             }
         }
@@ -195,7 +195,7 @@ fn reveal_predict(app: &mut LightLab) {
         return;
     };
     if let quiz::Answer::Point { u, v, point, .. } = question.answer {
-        app.scene.render.terms.specular = true;
+        app.doc.scene.render.terms.specular = true;
         app.select(Some(super::Selection::at_point(u, v, point)));
     }
 }

@@ -256,7 +256,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if !app.look.presenter {
         ui.horizontal(|ui| {
             if ui.button("Reset view").clicked() {
-                app.scene.camera = app.home_camera;
+                app.doc.scene.camera = app.doc.home_camera;
             }
             // Cut with "…" where the viewport is narrow (the whole hint shows
             // on hover), rather than running under the computation panel.
@@ -329,7 +329,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     let moving = matches!(app.view_state.drag, Drag::Orbit | Drag::Light(_));
     let editing = app.editing();
     if (moving || editing) && !app.view_state.steering {
-        app.view_state.edits_recast = crate::render::Plan::for_scene(&app.scene).secondary;
+        app.view_state.edits_recast = crate::render::Plan::for_scene(&app.doc.scene).secondary;
     }
     app.viewport_px = app
         .view_state
@@ -382,7 +382,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             Pos2::new(parts[1].max.x, parts[2].max.y),
         );
         let mut lines = vec!["B differs from A in:".to_string()];
-        let diff = c.differences(&app.scene, 12);
+        let diff = c.differences(&app.doc.scene, 12);
         if diff.is_empty() {
             lines.push("  nothing yet: choose \"B (right)\" and edit".into());
         } else {
@@ -402,7 +402,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
             Color32::WHITE,
         );
     }
-    let view = View::new(&app.scene.camera, full.0, full.1);
+    let view = View::new(&app.doc.scene.camera, full.0, full.1);
     let to_screen = |p: Vec3| -> Option<Pos2> {
         view.project(p)
             .map(|s| rect.min + Vec2::new(s.x / ppp, s.y / ppp))
@@ -451,7 +451,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // the lights stay where they are (the camera may still turn).
     let waiting = app.input_locked();
     if response.double_clicked() {
-        app.scene.camera = app.home_camera;
+        app.doc.scene.camera = app.doc.home_camera;
     } else if response.clicked()
         && !waiting
         && let Some(p) = response.interact_pointer_pos()
@@ -476,7 +476,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
         let pos = response.interact_pointer_pos();
         match app.view_state.drag {
             Drag::Orbit if !app.teaching.gate.locks("camera") => {
-                orbit(&mut app.scene.camera, delta)
+                orbit(&mut app.doc.scene.camera, delta)
             }
             Drag::Probe if !waiting => {
                 if let Some(p) = pos {
@@ -498,7 +498,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if response.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 && !app.teaching.gate.locks("camera") {
-            zoom(&mut app.scene.camera, scroll);
+            zoom(&mut app.doc.scene.camera, scroll);
         }
     }
 }
@@ -518,7 +518,7 @@ fn pick_drag(
     } else {
         1.0
     };
-    for m in crate::overlay::light_marks(&app.scene, full.0, full.1, ppp) {
+    for m in crate::overlay::light_marks(&app.doc.scene, full.0, full.1, ppp) {
         let c = rect.min + Vec2::new(m.center.x / ppp, m.center.y / ppp);
         if c.distance(start) < 14.0 {
             return Drag::Light(m.index);
@@ -567,7 +567,7 @@ pub fn zoom(cam: &mut crate::scene::Camera, scroll: f32) {
 }
 
 fn move_light(app: &mut LightLab, i: usize, view: &View, sx: f32, sy: f32) {
-    let Some(light) = app.scene.lights.get_mut(i) else {
+    let Some(light) = app.doc.scene.lights.get_mut(i) else {
         return;
     };
     match &mut light.kind {
@@ -578,7 +578,7 @@ fn move_light(app: &mut LightLab, i: usize, view: &View, sx: f32, sy: f32) {
             let depth = if depth > 0.0 {
                 depth
             } else {
-                (app.scene.camera.target - view.eye).dot(view.forward)
+                (app.doc.scene.camera.target - view.eye).dot(view.forward)
             };
             let dir = view.direction_at(sx, sy);
             let p = view.eye + dir * (depth / dir.dot(view.forward));
@@ -696,7 +696,7 @@ fn draw_light_glyphs(
     let dark = Stroke::new(3.0, Color32::BLACK);
     let font = egui::FontId::proportional(14.0);
     let to_pt = |p: glam::Vec2| rect.min + Vec2::new(p.x / ppp, p.y / ppp);
-    for m in crate::overlay::light_marks(&app.scene, full.0, full.1, ppp) {
+    for m in crate::overlay::light_marks(&app.doc.scene, full.0, full.1, ppp) {
         let c = to_pt(m.center);
         if m.sun {
             for k in 0..8 {

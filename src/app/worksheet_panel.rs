@@ -163,13 +163,13 @@ fn stage(app: &mut LightLab) {
         return;
     }
     if app.teaching.sheet.saved_scene.is_none() {
-        app.teaching.sheet.saved_scene = Some(app.scene.clone());
+        app.teaching.sheet.saved_scene = Some(app.doc.scene.clone());
     }
     app.teaching.sheet.staged = Some(seed);
-    app.home_camera = scene.camera;
-    app.scene = scene;
+    app.doc.home_camera = scene.camera;
+    app.doc.scene = scene;
     // The sheet's scene is not an edit of the last one: undo starts again.
-    app.history.reset();
+    app.doc.history.reset();
     // The camera looks from Q at S: S is the picture's centre.
     app.select(Some(Selection::at_point(0.5, 0.5, s.to_array())));
 }
@@ -179,9 +179,9 @@ fn stage(app: &mut LightLab) {
 pub fn unstage(app: &mut LightLab) {
     app.teaching.sheet.staged = None;
     if let Some(saved) = app.teaching.sheet.saved_scene.take() {
-        app.home_camera = saved.camera;
-        app.scene = saved;
-        app.history.reset();
+        app.doc.home_camera = saved.camera;
+        app.doc.scene = saved;
+        app.doc.history.reset();
         app.select(None);
     }
 }
