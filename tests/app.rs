@@ -72,7 +72,7 @@ fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
     let pos = sphere_pos(&h);
     click_at(&mut h, pos);
     let app = h.state();
-    let p = app.probe.clone().expect("a probe after clicking");
+    let p = app.inspect.probe.clone().expect("a probe after clicking");
     assert!(p.hit);
     assert_eq!(p.kind, Some("sphere"));
     // The same numbers as `lightlab probe` for that pixel of the frame.
@@ -86,7 +86,7 @@ fn clicking_the_sphere_selects_s_and_shows_the_probe_numbers() {
     // Clicking the background clears the selection.
     let r = h.state().viewport_rect;
     click_at(&mut h, Pos2::new(r.min.x + 5.0, r.min.y + 5.0));
-    assert!(h.state().probe.is_none());
+    assert!(h.state().inspect.probe.is_none());
 }
 
 #[test]
@@ -370,7 +370,7 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
         let app = h.state();
         let f = app.frame().expect("a frame");
         assert!(
-            app.probe.as_ref().is_some_and(|p| p.hit),
+            app.inspect.probe.as_ref().is_some_and(|p| p.hit),
             "a point on the ball"
         );
         assert!(

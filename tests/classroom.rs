@@ -91,10 +91,10 @@ fn every_shortcut_does_what_the_help_overlay_says() {
     h.state_mut()
         .select(Some(lightlab::app::Selection::at(0.45, 0.35)));
     h.run();
-    let d = h.state().diagram_light;
+    let d = h.state().inspect.diagram_light;
     h.key_press(Key::L);
     h.run();
-    assert_ne!(h.state().diagram_light, d);
+    assert_ne!(h.state().inspect.diagram_light, d);
 }
 
 #[test]
@@ -180,7 +180,7 @@ fn png_export_then_import_restores_the_same_scene() {
     assert_eq!((img.width(), img.height()), (f.width, f.height));
     // Same pixels as `lightlab render --probe` at this size (overlay included).
     let mut expected = f.rgba.clone();
-    let p = h.state().probe.clone().expect("probe");
+    let p = h.state().inspect.probe.clone().expect("probe");
     lightlab::overlay::draw_probe(
         &mut expected,
         f.width,

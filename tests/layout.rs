@@ -133,7 +133,7 @@ fn a_click_does_not_move_the_picture() {
     let before = h.state().viewport_rect;
     let c = before.center();
     crate::app::click_at(&mut h, c);
-    assert!(h.state().probe.is_some());
+    assert!(h.state().inspect.probe.is_some());
     assert_eq!(
         h.state().viewport_rect,
         before,
@@ -178,7 +178,7 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         h.run();
         h.run();
         let (fw, fh) = h.state().probe_size();
-        let shown = h.state().probe.clone().expect("the step selects S");
+        let shown = h.state().inspect.probe.clone().expect("the step selects S");
         assert_eq!(shown.size, [fw, fh], "the panel probes the frame on screen");
         let want = lightlab::lesson::path::probe_value(&shown, "probe.color")
             .expect("probe.color")
@@ -199,7 +199,7 @@ fn a_task_is_graded_at_the_value_the_panel_shows_at_every_viewport_shape() {
         let step = &lesson.steps[3];
         assert_eq!(
             step.probe_in(&app.doc.scene, (fw, fh)).as_ref(),
-            app.probe.as_ref()
+            app.inspect.probe.as_ref()
         );
     }
 }
@@ -211,12 +211,14 @@ fn an_orbit_keeps_s_on_the_same_surface_point() {
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
     let s0 = h
         .state()
+        .inspect
         .probe
         .as_ref()
         .and_then(|p| p.point)
         .expect("on the ball");
     let anchor = h
         .state()
+        .inspect
         .selection
         .and_then(|s| s.anchor)
         .expect("anchored");
@@ -225,6 +227,7 @@ fn an_orbit_keeps_s_on_the_same_surface_point() {
     h.run();
     let s1 = h
         .state()
+        .inspect
         .probe
         .as_ref()
         .and_then(|p| p.point)
@@ -241,8 +244,15 @@ fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
     let r = h.state().viewport_rect;
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
     let original = h.state().doc.scene.clone();
-    let terms =
-        |h: &Harness<'static, LightLab>| h.state().probe.as_ref().expect("probe").terms.clone();
+    let terms = |h: &Harness<'static, LightLab>| {
+        h.state()
+            .inspect
+            .probe
+            .as_ref()
+            .expect("probe")
+            .terms
+            .clone()
+    };
     assert_eq!(terms(&h), ["ambient", "diffuse", "specular"]);
     let undo = |h: &mut Harness<'static, LightLab>| {
         h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
@@ -257,12 +267,12 @@ fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
     h.key_press(Key::B);
     h.run();
     assert_eq!(
-        h.state().probe.as_ref().map(|p| p.model),
+        h.state().inspect.probe.as_ref().map(|p| p.model),
         Some(lightlab::scene::Model::Blinn)
     );
     undo(&mut h);
     assert_eq!(
-        h.state().probe.as_ref().map(|p| p.model),
+        h.state().inspect.probe.as_ref().map(|p| p.model),
         Some(lightlab::scene::Model::Phong)
     );
     assert_eq!(terms(&h), ["ambient"], "one Ctrl+Z undoes only B");
@@ -285,6 +295,7 @@ fn each_key_toggle_updates_the_panel_and_is_one_undo_step() {
     // The picture follows too: the frame on screen is of this scene.
     assert!(
         !h.state()
+            .inspect
             .probe
             .as_ref()
             .expect("probe")
@@ -548,15 +559,16 @@ fn the_material_panel_follows_the_clicked_object() {
     );
     let app = h.state();
     let name = app
+        .inspect
         .probe
         .as_ref()
         .and_then(|p| p.material.clone())
         .expect("a hit");
-    assert_eq!(app.doc.scene.materials[app.material].name, name);
+    assert_eq!(app.doc.scene.materials[app.inspect.material].name, name);
     assert_eq!(name, "floor");
     crate::app::click_at(&mut h, r.center() + Vec2::new(0.0, -r.height() * 0.1));
     let app = h.state();
-    assert_eq!(app.doc.scene.materials[app.material].name, "red");
+    assert_eq!(app.doc.scene.materials[app.inspect.material].name, "red");
 }
 
 #[test]
@@ -595,7 +607,7 @@ fn open_probe_selects_exactly_the_pixel_given() {
         .build_ui_state(|ui, app: &mut LightLab| app.ui(ui), app);
     h.run();
     h.run();
-    let p = h.state().probe.clone().expect("selected");
+    let p = h.state().inspect.probe.clone().expect("selected");
     assert_eq!(p.pixel, [280, 230]);
     assert_eq!(
         p.size[0],

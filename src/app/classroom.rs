@@ -255,11 +255,11 @@ impl LightLab {
             scene.effects.shadows = !scene.effects.shadows;
         }
         if pressed(Key::L) {
-            let n = self.probe.as_ref().map_or(0, |p| p.lights.len());
-            self.diagram_light = if n == 0 {
+            let n = self.inspect.probe.as_ref().map_or(0, |p| p.lights.len());
+            self.inspect.diagram_light = if n == 0 {
                 0
             } else {
-                (self.diagram_light + 1) % n
+                (self.inspect.diagram_light + 1) % n
             };
         }
         if (pressed(Key::R) || pressed(Key::Home)) && !self.teaching.gate.locks("camera") {

@@ -67,7 +67,7 @@ fn header(app: &mut LightLab, ui: &mut Ui) -> Option<Probe> {
         ui.label("The numbers at S appear once your answer is submitted.");
         return None;
     }
-    let Some(p) = app.probe.clone() else {
+    let Some(p) = app.inspect.probe.clone() else {
         ui.label("Click a point on a surface to see how its normal and its colour are computed.");
         return None;
     };
@@ -109,10 +109,10 @@ pub fn vector_view(app: &mut LightLab, ui: &mut Ui, p: &Probe, k: usize) {
     let rect = resp.rect;
     if resp.dragged() {
         let d = resp.drag_delta();
-        app.vector_view.0 += d.x * 0.01;
-        app.vector_view.1 = (app.vector_view.1 + d.y * 0.01).clamp(-1.4, 1.4);
+        app.inspect.vector_view.0 += d.x * 0.01;
+        app.inspect.vector_view.1 = (app.inspect.vector_view.1 + d.y * 0.01).clamp(-1.4, 1.4);
     }
-    let (yaw, pitch) = app.vector_view;
+    let (yaw, pitch) = app.inspect.vector_view;
     painter.rect_filled(rect, 4.0, Color32::from_gray(24));
     // A frame at S: N up, t along L's tangential part, b = N x t.
     let lv = Vec3::from(l.l);
@@ -188,11 +188,15 @@ fn incidence(app: &mut LightLab, ui: &mut Ui, p: &Probe) {
     if p.lights.len() > 1 {
         ui.horizontal_wrapped(|ui| {
             for (k, l) in p.lights.iter().enumerate() {
-                ui.radio_value(&mut app.diagram_light, k, format!("light {}", l.index));
+                ui.radio_value(
+                    &mut app.inspect.diagram_light,
+                    k,
+                    format!("light {}", l.index),
+                );
             }
         });
     }
-    let k = app.diagram_light.min(p.lights.len() - 1);
+    let k = app.inspect.diagram_light.min(p.lights.len() - 1);
     diagram(ui, p, k);
     ui.label("The vectors at S in 3-D");
     vector_view(app, ui, p, k);
@@ -430,7 +434,7 @@ pub fn presenter_ui(app: &mut LightLab, ui: &mut Ui) {
         ui.label(big("The numbers at S appear once the answer is in.".into()));
         return;
     }
-    let Some(p) = app.probe.clone() else {
+    let Some(p) = app.inspect.probe.clone() else {
         ui.label(big("Click a surface point S.".into()));
         return;
     };

@@ -105,7 +105,7 @@ impl LightLab {
         self.doc.scene = step.scene.clone();
         self.doc.history.reset();
         self.doc.home_camera = step.scene.camera;
-        self.material = 0;
+        self.inspect.material = 0;
         self.teaching.gate = step.controls.clone();
         self.teaching.player.verdict = None;
         self.teaching.player.guess.clear();

@@ -199,6 +199,22 @@ pub struct Document {
     history: history::History,
 }
 
+/// The inspector part of the app: the selected point S, the numbers at S
+/// (the probe), and which material, light and viewpoint the panels show.
+pub struct Inspector {
+    /// Index of the material shown in the material panel.
+    pub material: usize,
+    /// The clicked point, if any.
+    pub selection: Option<Selection>,
+    /// The probe at the selection, for the latest frame size.
+    pub probe: Option<Probe>,
+    /// Which light the plane-of-incidence diagram shows (index into the
+    /// probe's lights).
+    pub diagram_light: usize,
+    /// The 3-D vector view's viewpoint: (yaw, pitch) in radians.
+    pub vector_view: (f32, f32),
+}
+
 /// The teaching part of the app: what the lesson step shows and locks,
 /// the lesson player, the progress per student, the quiz and the
 /// worksheet.
@@ -243,15 +259,8 @@ struct RenderView {
 pub struct LightLab {
     /// The scene being edited, where it came from, and its undo history.
     pub doc: Document,
-    /// Index of the material shown in the material panel.
-    pub material: usize,
-    /// The clicked point, if any.
-    pub selection: Option<Selection>,
-    /// The probe at the selection, for the latest frame size.
-    pub probe: Option<Probe>,
-    /// Which light the plane-of-incidence diagram shows (index into the
-    /// probe's lights).
-    pub diagram_light: usize,
+    /// The point S being inspected and what is shown of it.
+    pub inspect: Inspector,
     /// The file path box.
     pub path_input: String,
     /// A short message in the status bar ("saved scene.toml").
@@ -277,8 +286,6 @@ pub struct LightLab {
     pub normal_field: bool,
     /// The size "Export PNG" writes.
     pub export_size: ExportSize,
-    /// The 3-D vector view's viewpoint: (yaw, pitch) in radians.
-    pub vector_view: (f32, f32),
     /// How the window looks: theme, text size, presenter mode, panels.
     pub look: classroom::Look,
     /// The A/B compare view, when open.
@@ -360,15 +367,15 @@ impl LightLab {
         };
         let mut e = panels::Edit {
             scene,
-            material: self.material,
+            material: self.inspect.material,
             lens: self.lens,
-            diagram_light: self.diagram_light,
+            diagram_light: self.inspect.diagram_light,
             normal_field: self.normal_field,
             notice: None,
             gate: &self.teaching.gate,
             mode: self.mode,
             stats: self.render.frame.as_ref().map(|f| &f.stats),
-            probe: self.probe.as_ref(),
+            probe: self.inspect.probe.as_ref(),
             hidden,
         };
         panels::controls(&mut e, ui);
@@ -379,9 +386,9 @@ impl LightLab {
             e.normal_field,
             e.notice,
         );
-        self.material = material;
+        self.inspect.material = material;
         self.lens = lens;
-        self.diagram_light = diagram_light;
+        self.inspect.diagram_light = diagram_light;
         self.normal_field = normal_field;
         if let Some(n) = notice {
             self.notice = n;
@@ -406,10 +413,13 @@ impl LightLab {
                 warnings: Vec::new(),
                 history: history::History::default(),
             },
-            material: 0,
-            selection: None,
-            probe: None,
-            diagram_light: 0,
+            inspect: Inspector {
+                material: 0,
+                selection: None,
+                probe: None,
+                diagram_light: 0,
+                vector_view: (0.6, 0.35),
+            },
             path_input: String::new(),
             notice: String::new(),
             notice_seen: (String::new(), std::time::Instant::now()),
@@ -447,7 +457,6 @@ impl LightLab {
             lens: None,
             normal_field: false,
             export_size: ExportSize::Viewport,
-            vector_view: (0.6, 0.35),
             look: classroom::Look::default(),
             compare: None,
             accuracy: accuracy_panel::AccuracyPanel::default(),
@@ -484,9 +493,9 @@ impl LightLab {
         self.doc.scene = scene;
         self.view_state.forget();
         self.doc.scene_path = path;
-        self.material = 0;
-        self.selection = None;
-        self.probe = None;
+        self.inspect.material = 0;
+        self.inspect.selection = None;
+        self.inspect.probe = None;
         self.doc.warnings = warnings;
         self.doc.error = None;
     }
@@ -582,7 +591,7 @@ impl LightLab {
                 let spacing = (h / 16).max(12);
                 crate::overlay::draw_normal_field(&mut rgba, w, h, &self.doc.scene, spacing);
             }
-            if let Some(sel) = self.selection {
+            if let Some(sel) = self.inspect.selection {
                 let p = crate::lesson::probe_seen(
                     &self.doc.scene,
                     (w, h),
@@ -685,7 +694,7 @@ impl LightLab {
         // While a predict question waits for its answer, the arrows (R
         // above all) would give it away: the viewport marks the click alone.
         let hidden = self.answer_pending();
-        if let (false, Some(p), Some(s)) = (hidden, &self.probe, &self.render.frame_scene) {
+        if let (false, Some(p), Some(s)) = (hidden, &self.inspect.probe, &self.render.frame_scene) {
             // The labels keep clear of the light glyphs the viewport draws
             // over the picture.
             let scale = if self.viewport_rect.width() > 0.0 {
@@ -755,9 +764,9 @@ impl LightLab {
     /// (None clears the selection). A selection without a 3-D point takes
     /// the one it hits, and the material panel follows the object clicked.
     pub fn select(&mut self, sel: Option<Selection>) {
-        self.selection = sel;
+        self.inspect.selection = sel;
         self.update_probe();
-        if let (Some(s), Some(p)) = (&mut self.selection, &self.probe)
+        if let (Some(s), Some(p)) = (&mut self.inspect.selection, &self.inspect.probe)
             && s.anchor.is_none()
         {
             s.anchor = p.point;
@@ -768,7 +777,7 @@ impl LightLab {
                     .iter()
                     .position(|m| &m.name == name)
             }) {
-                self.material = m;
+                self.inspect.material = m;
             }
         }
     }
@@ -789,7 +798,7 @@ impl LightLab {
         // A worksheet's S is a given point, not a clicked pixel: its
         // numbers are those at S exactly, as the sheet's keys are.
         let exact = self.mode == Mode::Worksheet && self.teaching.sheet.run.is_some();
-        self.probe = self.selection.map(|s| {
+        self.inspect.probe = self.inspect.selection.map(|s| {
             let anchor = s.anchor.map(glam::Vec3::from);
             anchor
                 .filter(|_| exact)
@@ -799,7 +808,7 @@ impl LightLab {
                 })
         });
         // (u, v) follow where S is seen now.
-        if let (Some(s), Some(p)) = (&mut self.selection, &self.probe) {
+        if let (Some(s), Some(p)) = (&mut self.inspect.selection, &self.inspect.probe) {
             s.u = (p.pixel[0] as f32 + 0.5) / w as f32;
             s.v = (p.pixel[1] as f32 + 0.5) / h as f32;
         }
@@ -830,7 +839,8 @@ impl LightLab {
     /// After an undo or redo: the material shown still exists, and the
     /// numbers at S are those of the scene now.
     fn after_history_step(&mut self) {
-        self.material = self
+        self.inspect.material = self
+            .inspect
             .material
             .min(self.doc.scene.materials.len().saturating_sub(1));
         self.update_probe();

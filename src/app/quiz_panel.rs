@@ -173,7 +173,7 @@ fn stage_predict(app: &mut LightLab) {
                 app.select(None);
             }
             if !app.teaching.quiz.submitted {
-                app.teaching.quiz.point = app.selection.map(|s| (s.u, s.v));
+                app.teaching.quiz.point = app.inspect.selection.map(|s| (s.u, s.v));
                 app.teaching.quiz.point_size =
                     app.frame().map_or(app.viewport_px, |f| (f.width, f.height));
             }

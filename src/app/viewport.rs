@@ -409,7 +409,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     };
     draw_light_glyphs(app, &painter, rect, full, ppp);
     if app.answer_pending()
-        && let Some(sel) = app.selection
+        && let Some(sel) = app.inspect.selection
     {
         // The student's click (or the step's S), without the vectors that
         // would answer the question.
@@ -458,7 +458,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     {
         let sel = to_uv(p);
         app.select(Some(sel));
-        if app.probe.as_ref().is_some_and(|p| !p.hit) {
+        if app.inspect.probe.as_ref().is_some_and(|p| !p.hit) {
             app.notice = "no surface here".into();
             app.select(None);
         } else {
@@ -525,6 +525,7 @@ fn pick_drag(
         }
     }
     let near_s = app
+        .inspect
         .probe
         .as_ref()
         .and_then(|p| p.point)
