@@ -27,6 +27,12 @@
 //! Around them: `layout` decides where the panels go, `markdown` draws
 //! lesson texts, and [`worker`] renders off the UI thread.
 //!
+//! [`LightLab`] is made of parts: the [`Document`] (scene, file, undo
+//! history), the [`Inspector`] (S and the numbers there), [`Teaching`]
+//! (lessons, quiz, worksheet), the picture's render view and the window's
+//! [`classroom::Look`]. The control panels take a [`panels::Edit`] of the
+//! scene they change (A's or B's of the compare view), not the whole app.
+//!
 //! State that survives a restart ([`Persisted`]) is kept apart from runtime
 //! caches (textures, the render worker). Rendering happens on a worker
 //! thread ([`worker`]); a frame is requested only when the scene, the size
