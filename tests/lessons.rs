@@ -721,7 +721,6 @@ fn typed_answers_are_read_as_a_student_means_them() {
 
 #[test]
 fn the_terminal_quiz_asks_again_names_its_pictures_and_writes_who_and_which_seed() {
-    use std::io::Write;
     let csv = crate::util::temp_path("quiz-scores", "csv");
     let pics = crate::util::temp_path("quiz-pictures", "dir");
     let qs = quiz::generate(3, 2, &[Kind::SpotTheBug]);
@@ -729,35 +728,28 @@ fn the_terminal_quiz_asks_again_names_its_pictures_and_writes_who_and_which_seed
         panic!("a choice");
     };
     let letter = char::from(b'a' + right as u8);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
-        .args([
-            "quiz",
-            "--seed",
-            "3",
-            "--count",
-            "2",
-            "--kinds",
-            "spot-the-bug",
-            "--student",
-            "Ada Lovelace",
-        ])
-        .arg("--csv")
-        .arg(&csv)
-        .arg("--pictures")
-        .arg(&pics)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("runs");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(format!("zzz\n{letter}\nq\n").as_bytes())
-        .expect("write");
-    let out = child.wait_with_output().expect("finishes");
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}");
+    let args: Vec<&std::ffi::OsStr> = [
+        "quiz",
+        "--seed",
+        "3",
+        "--count",
+        "2",
+        "--kinds",
+        "spot-the-bug",
+        "--student",
+        "Ada Lovelace",
+        "--csv",
+    ]
+    .iter()
+    .map(std::ffi::OsStr::new)
+    .chain([
+        csv.as_os_str(),
+        std::ffi::OsStr::new("--pictures"),
+        pics.as_os_str(),
+    ])
+    .collect();
+    let (status, text) = crate::util::run_typed(&args, &format!("zzz\n{letter}\nq\n"));
+    assert!(status.success(), "{text}");
     assert!(
         text.contains("Try again"),
         "an unreadable entry is asked again:\n{text}"

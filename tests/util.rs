@@ -145,3 +145,27 @@ pub fn within_one_code(a: [u8; 3], b: [u8; 3], what: &str) {
         "{what}: {a:?} and {b:?} differ by more than one code"
     );
 }
+
+/// Runs the `lightlab` binary with `args`, types `input` on its standard
+/// input, and returns its exit status and standard output (a terminal
+/// session: the quiz, the worksheet).
+pub fn run_typed(args: &[&std::ffi::OsStr], input: &str) -> (std::process::ExitStatus, String) {
+    use std::io::Write;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input.as_bytes())
+        .expect("write");
+    let out = child.wait_with_output().expect("finishes");
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}

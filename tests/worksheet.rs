@@ -230,7 +230,6 @@ fn a_run_goes_on_from_the_correct_value_after_a_wrong_step() {
 
 #[test]
 fn the_terminal_worksheet_names_the_mistake_asks_again_and_goes_on() {
-    use std::io::Write;
     let sheet = worksheet::generate(3);
     let l = sheet.steps[0].answer;
     let Value::Vector(lv) = l else {
@@ -238,21 +237,13 @@ fn the_terminal_worksheet_names_the_mistake_asks_again_and_goes_on() {
     };
     let wrong = format!("{} {} {}", -lv[0], -lv[1], -lv[2]);
     let right = format!("({:.4}; {:.4}; {:.4})", lv[0], lv[1], lv[2]).replace('.', ",");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lightlab"))
-        .args(["worksheet", "--seed", "3"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("runs");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(format!("{wrong}\n{right}\n0.5 0.5\nshow\nquit\n").as_bytes())
-        .expect("write");
-    let out = child.wait_with_output().expect("finishes");
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}");
+    let args: Vec<&std::ffi::OsStr> = ["worksheet", "--seed", "3"]
+        .iter()
+        .map(std::ffi::OsStr::new)
+        .collect();
+    let (status, text) =
+        crate::util::run_typed(&args, &format!("{wrong}\n{right}\n0.5 0.5\nshow\nquit\n"));
+    assert!(status.success(), "{text}");
     for want in [
         "S = (",
         "Step 1 of 12: L, the unit vector from S towards the light",
