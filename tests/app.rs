@@ -303,7 +303,12 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     h.run();
     h.get_by_label("Open…").click();
     h.run();
-    h.state_mut().file_dialog.as_mut().expect("dialog open").dir = dir.clone();
+    h.state_mut()
+        .windows
+        .file_dialog
+        .as_mut()
+        .expect("dialog open")
+        .dir = dir.clone();
     h.run();
     h.get_by_label("[folder] sub").click();
     h.run();
@@ -311,14 +316,19 @@ fn the_file_dialog_opens_a_scene_from_a_folder() {
     h.run();
     h.get_by_label("Open file").click();
     h.run();
-    assert!(h.state().file_dialog.is_none());
+    assert!(h.state().windows.file_dialog.is_none());
     assert_eq!(h.state().doc.scene.materials[0].ks, 0.55);
     // Save through the dialog, then the file loads again.
     h.get_by_label("File").click();
     h.run();
     h.get_by_label("Save…").click();
     h.run();
-    h.state_mut().file_dialog.as_mut().expect("dialog").name = "saved.toml".into();
+    h.state_mut()
+        .windows
+        .file_dialog
+        .as_mut()
+        .expect("dialog")
+        .name = "saved.toml".into();
     h.run();
     h.get_by_label("Save file").click();
     h.run();

@@ -86,7 +86,7 @@ fn every_shortcut_does_what_the_help_overlay_says() {
     // C opens the compare view.
     h.key_press(Key::C);
     h.run();
-    assert!(h.state().compare.is_some());
+    assert!(h.state().windows.compare.is_some());
     // L cycles the light of the diagram (with a probe selected).
     h.state_mut()
         .select(Some(lightlab::app::Selection::at(0.45, 0.35)));
@@ -141,7 +141,7 @@ fn the_compare_view_renders_b_and_the_difference() {
     h.run();
     h.get_by_label("B (right)").click();
     h.run();
-    assert!(h.state().edit_b);
+    assert!(h.state().windows.edit_b);
     // Edit B's n: A keeps its own.
     let n_a = h.state().doc.scene.materials[0].n;
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "n")
@@ -149,7 +149,7 @@ fn the_compare_view_renders_b_and_the_difference() {
     h.run();
     h.run();
     let app = h.state();
-    let c = app.compare.as_ref().expect("compare open");
+    let c = app.windows.compare.as_ref().expect("compare open");
     assert_eq!(app.doc.scene.materials[0].n, n_a, "A unchanged");
     assert_eq!(c.scene.materials[0].n, 200.0, "B edited");
     assert_eq!(c.scene.camera, app.doc.scene.camera, "linked cameras");
@@ -161,7 +161,7 @@ fn the_compare_view_renders_b_and_the_difference() {
     h.run();
     let app = h.state();
     assert!(app.doc.scene.render.terms.specular, "A unchanged");
-    let c = app.compare.as_ref().expect("compare open");
+    let c = app.windows.compare.as_ref().expect("compare open");
     assert!(!c.scene.render.terms.specular, "B's specular term is off");
 }
 
@@ -343,11 +343,17 @@ fn the_accuracy_window_measures_a_knob_and_shows_the_lesson_line() {
     h.run();
     h.get_by_label("Accuracy vs time").click();
     h.run();
-    assert!(h.state().accuracy.open);
-    h.state_mut().accuracy.size = (32, 24);
+    assert!(h.state().windows.accuracy.open);
+    h.state_mut().windows.accuracy.size = (32, 24);
     h.get_by_label("Measure").click();
     h.run();
-    let rep = h.state().accuracy.report().expect("measured").clone();
+    let rep = h
+        .state()
+        .windows
+        .accuracy
+        .report()
+        .expect("measured")
+        .clone();
     assert_eq!(rep.rows.len(), 4, "1, 4, 16, 64 spp");
     assert!(rep.rows[3].error.rmse < rep.rows[0].error.rmse);
     // The lesson line of the chosen setting is shown.

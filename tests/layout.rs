@@ -640,7 +640,7 @@ fn compare_lists_what_b_changes() {
     h.key_press(Key::C);
     h.run();
     let a = h.state().doc.scene.clone();
-    let c = h.state_mut().compare.as_mut().expect("open");
+    let c = h.state_mut().windows.compare.as_mut().expect("open");
     c.scene.materials[0].ks = 0.8;
     let lines = c.differences(&a, 12);
     assert!(lines.iter().any(|l| l.contains("ks = 0.8")), "{lines:?}");

@@ -131,7 +131,7 @@ impl AccuracyPanel {
 
 /// The window.
 pub fn window(app: &mut LightLab, ctx: &egui::Context) {
-    if !app.accuracy.open {
+    if !app.windows.accuracy.open {
         return;
     }
     let mut open = true;
@@ -140,8 +140,10 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
     egui::Window::new("Accuracy vs time")
         .open(&mut open)
         .default_width(560.0)
-        .show(ctx, |ui| panel(&mut app.accuracy, ui, &scene, synchronous));
-    app.accuracy.open = open;
+        .show(ctx, |ui| {
+            panel(&mut app.windows.accuracy, ui, &scene, synchronous)
+        });
+    app.windows.accuracy.open = open;
 }
 
 fn panel(p: &mut AccuracyPanel, ui: &mut Ui, scene: &Scene, synchronous: bool) {

@@ -266,20 +266,20 @@ impl LightLab {
             self.doc.scene.camera = self.doc.home_camera;
         }
         if pressed(Key::C) {
-            self.compare_toggle_requested = true;
+            self.windows.compare_toggle_requested = true;
         }
     }
 
     /// Opens the A/B compare view (B starts as a copy of A) or closes it.
     pub fn toggle_compare(&mut self) {
-        self.compare = match self.compare.take() {
+        self.windows.compare = match self.windows.compare.take() {
             Some(_) => None,
             None => Some(super::compare::Compare::new(
                 self.doc.scene.clone(),
                 self.new_worker(),
             )),
         };
-        self.edit_b = false;
+        self.windows.edit_b = false;
     }
 }
 
@@ -329,15 +329,15 @@ pub fn look_controls(app: &mut LightLab, ui: &mut Ui) {
             .step_by(0.05),
     );
     if ui
-        .selectable_label(app.compare.is_some(), "Compare A/B (C)")
+        .selectable_label(app.windows.compare.is_some(), "Compare A/B (C)")
         .clicked()
     {
         app.command(super::Command::ToggleCompare);
     }
     if ui
-        .selectable_label(app.accuracy.open, "Accuracy vs time")
+        .selectable_label(app.windows.accuracy.open, "Accuracy vs time")
         .clicked()
     {
-        app.accuracy.open = !app.accuracy.open;
+        app.windows.accuracy.open = !app.windows.accuracy.open;
     }
 }

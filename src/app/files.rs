@@ -89,7 +89,7 @@ impl FileDialog {
 
 /// Shows the dialog if one is open; acts on the chosen file.
 pub fn window(app: &mut LightLab, ctx: &egui::Context) {
-    let Some(dialog) = &mut app.file_dialog else {
+    let Some(dialog) = &mut app.windows.file_dialog else {
         return;
     };
     let title = match dialog.purpose {
@@ -156,7 +156,7 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
         });
     let purpose = dialog.purpose;
     if let Some(path) = chosen {
-        app.file_dialog = None;
+        app.windows.file_dialog = None;
         app.path_input = path.display().to_string();
         match purpose {
             Purpose::Open => app.open_path(&path),
@@ -172,7 +172,7 @@ pub fn window(app: &mut LightLab, ctx: &egui::Context) {
             Purpose::ExportWithComputation => app.export_with_computation(&png_path(path), ctx),
         }
     } else if !open {
-        app.file_dialog = None;
+        app.windows.file_dialog = None;
     }
 }
 

@@ -29,7 +29,8 @@
 //!
 //! [`LightLab`] is made of parts: the [`Document`] (scene, file, undo
 //! history), the [`Inspector`] (S and the numbers there), [`Teaching`]
-//! (lessons, quiz, worksheet), the picture's render view and the window's
+//! (lessons, quiz, worksheet), the picture's render view, the [`Windows`]
+//! (compare A/B, file dialog, accuracy) and the window's
 //! [`classroom::Look`]. The control panels take a [`panels::Edit`] of the
 //! scene they change (A's or B's of the compare view), not the whole app.
 //!
@@ -221,6 +222,21 @@ pub struct Inspector {
     pub vector_view: (f32, f32),
 }
 
+/// The windows part of the app: the A/B compare view (and which side the
+/// controls edit), the file dialog and the "Accuracy vs time" window.
+pub struct Windows {
+    /// The A/B compare view, when open.
+    pub compare: Option<compare::Compare>,
+    /// The file dialog, when open.
+    pub file_dialog: Option<files::FileDialog>,
+    /// The "Accuracy vs time" window.
+    pub accuracy: accuracy_panel::AccuracyPanel,
+    /// The panels edit B instead of A.
+    pub edit_b: bool,
+    /// C was pressed: open or close the compare view after the keys.
+    compare_toggle_requested: bool,
+}
+
 /// The teaching part of the app: what the lesson step shows and locks,
 /// the lesson player, the progress per student, the quiz and the
 /// worksheet.
@@ -294,8 +310,9 @@ pub struct LightLab {
     pub export_size: ExportSize,
     /// How the window looks: theme, text size, presenter mode, panels.
     pub look: classroom::Look,
-    /// The A/B compare view, when open.
-    pub compare: Option<compare::Compare>,
+    /// The windows beside the picture: compare A/B, the file dialog, the
+    /// accuracy window.
+    pub windows: Windows,
     /// Print every received frame to stderr (`LIGHTLAB_FRAME_LOG=1`), to
     /// measure the frame rate while dragging.
     frame_log: bool,
@@ -305,13 +322,6 @@ pub struct LightLab {
     /// A pending "export with the computation panel": the file it goes to.
     export_with_panel: Option<PathBuf>,
     export_result: std::sync::Arc<std::sync::Mutex<Option<Result<(), String>>>>,
-    /// The file dialog, when open.
-    pub file_dialog: Option<files::FileDialog>,
-    /// The "Accuracy vs time" window.
-    pub accuracy: accuracy_panel::AccuracyPanel,
-    /// The panels edit B instead of A.
-    pub edit_b: bool,
-    compare_toggle_requested: bool,
     synchronous: bool,
     ctx: Option<egui::Context>,
     /// Take one screenshot of the window after the first frame and close
@@ -355,7 +365,7 @@ impl LightLab {
     /// The scene the controls and the scene keys change: B's with the
     /// compare view open and "edit B" chosen, A's (`self.doc.scene`) otherwise.
     pub fn edited_scene(&mut self) -> &mut Scene {
-        match (&mut self.compare, self.edit_b) {
+        match (&mut self.windows.compare, self.windows.edit_b) {
             (Some(c), true) => &mut c.scene,
             _ => &mut self.doc.scene,
         }
@@ -367,7 +377,7 @@ impl LightLab {
     /// notice).
     fn edit_controls(&mut self, ui: &mut egui::Ui, b: bool) {
         let hidden = self.answer_pending();
-        let scene = match (&mut self.compare, b) {
+        let scene = match (&mut self.windows.compare, b) {
             (Some(c), true) => &mut c.scene,
             _ => &mut self.doc.scene,
         };
@@ -464,16 +474,18 @@ impl LightLab {
             normal_field: false,
             export_size: ExportSize::Viewport,
             look: classroom::Look::default(),
-            compare: None,
-            accuracy: accuracy_panel::AccuracyPanel::default(),
-            file_dialog: None,
+            windows: Windows {
+                compare: None,
+                edit_b: false,
+                compare_toggle_requested: false,
+                file_dialog: None,
+                accuracy: accuracy_panel::AccuracyPanel::default(),
+            },
             computation_rect: egui::Rect::NOTHING,
             export_with_panel: None,
             export_result: std::sync::Arc::default(),
             frame_log: std::env::var_os("LIGHTLAB_FRAME_LOG").is_some(),
             started: std::time::Instant::now(),
-            edit_b: false,
-            compare_toggle_requested: false,
             synchronous: false,
             ctx: None,
             screenshot: None,
@@ -920,7 +932,7 @@ impl LightLab {
         let before_keys = self.doc.scene.clone();
         self.classroom_keys(&ctx);
         self.settle_edit(before_keys, true, pointer_down);
-        if std::mem::take(&mut self.compare_toggle_requested) {
+        if std::mem::take(&mut self.windows.compare_toggle_requested) {
             self.toggle_compare();
         }
         self.dropped_files(&ctx);
@@ -994,7 +1006,7 @@ impl LightLab {
         self.settle_edit(before, false, pointer_down);
         self.request_frame();
         self.receive_frame(&ctx);
-        if let Some(c) = &mut self.compare {
+        if let Some(c) = &mut self.windows.compare {
             c.update(
                 &ctx,
                 &self.doc.scene,
@@ -1345,7 +1357,8 @@ impl LightLab {
             ),
         ] {
             if ui.button(label).clicked() {
-                self.file_dialog = Some(files::FileDialog::new(purpose, current.as_deref()));
+                self.windows.file_dialog =
+                    Some(files::FileDialog::new(purpose, current.as_deref()));
                 ui.close();
             }
         }
@@ -1400,13 +1413,13 @@ impl LightLab {
     /// The left panel: the controls, the lesson or the quiz.
     fn left_panel(&mut self, ui: &mut egui::Ui) {
         match self.mode {
-            Mode::Explore if self.compare.is_some() => {
+            Mode::Explore if self.windows.compare.is_some() => {
                 ui.horizontal(|ui| {
                     ui.label("Compare: edit");
-                    ui.selectable_value(&mut self.edit_b, false, "A (left)");
-                    ui.selectable_value(&mut self.edit_b, true, "B (right)");
+                    ui.selectable_value(&mut self.windows.edit_b, false, "A (left)");
+                    ui.selectable_value(&mut self.windows.edit_b, true, "B (right)");
                 });
-                let b = self.edit_b;
+                let b = self.windows.edit_b;
                 self.edit_controls(ui, b);
             }
             Mode::Explore => self.edit_controls(ui, false),

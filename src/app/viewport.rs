@@ -273,7 +273,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     // With the compare view: A and B side by side, |A - B| under A, and
     // the difference's numbers under B.
     let half = Vec2::new(whole.width() / 2.0 - 2.0, whole.height() / 2.0 - 2.0);
-    let cells: Vec<Rect> = if app.compare.is_some() {
+    let cells: Vec<Rect> = if app.windows.compare.is_some() {
         [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
             .iter()
             .map(|&(i, j)| {
@@ -344,7 +344,12 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if app.render.texture.is_some() {
         shown.push(rect);
     }
-    if app.compare.as_ref().is_some_and(|c| c.textures.is_some()) {
+    if app
+        .windows
+        .compare
+        .as_ref()
+        .is_some_and(|c| c.textures.is_some())
+    {
         shown.extend(parts.iter().skip(1).copied());
     }
     for bar in uncovered(whole, &shown) {
@@ -354,7 +359,7 @@ pub fn ui(app: &mut LightLab, ui: &mut Ui) {
     if let Some(tex) = &app.render.texture {
         painter.image(tex.id(), rect, uv, Color32::WHITE);
     }
-    if let Some(c) = &app.compare {
+    if let Some(c) = &app.windows.compare {
         if let Some((tb, td)) = &c.textures {
             painter.image(tb.id(), parts[1], uv, Color32::WHITE);
             painter.image(td.id(), parts[2], uv, Color32::WHITE);
