@@ -6,16 +6,24 @@
 //!
 //! The shipped build stays generic (no `-C target-cpu`): the AVX code
 //! lives in `#[target_feature]` functions, which may only be called once
-//! the CPU is known to have those features. This module needs `unsafe`
-//! for those calls, each preceded by the run-time feature check that makes
-//! it sound, and for one view of a frame's bytes as `u32` words
-//! (`pixels_mut`). (The crate denies `unsafe` everywhere else but in the
-//! hand-written kernels, `avx512.rs` and `avx2.rs` with the `packets.rs`
-//! they include, and `pages.rs`.)
+//! the CPU is known to have those features. Each level is a token type
+//! (`avx512::Avx512`, `avx2::Avx2`, made by `vector::simd_level!`) whose
+//! constructor checks the CPU, and whose methods are the level's entry
+//! points: holding a token is the proof, so this module calls them without
+//! `unsafe`. It needs `unsafe` once, for a view of a frame's bytes as `u32`
+//! words (`pixels_mut`). (The crate denies `unsafe` everywhere else but in
+//! the lane operations of `avx512.rs` and `avx2.rs`, the macro of
+//! `vector.rs` that calls them, one load of `packets.rs`, and `pages.rs`.)
 
 #![allow(unsafe_code)]
 
+#[cfg(target_arch = "x86_64")]
+use super::avx2::Avx2;
+#[cfg(target_arch = "x86_64")]
+use super::avx512::Avx512;
 use super::kernel;
+#[cfg(target_arch = "x86_64")]
+use super::packets::takes;
 use super::{Ctx, RowCounts, RowScratch, SimdLevel};
 use glam::Vec3;
 
@@ -25,22 +33,9 @@ pub fn available(level: SimdLevel) -> bool {
     match level {
         SimdLevel::Baseline => true,
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-                && std::arch::is_x86_feature_detected!("bmi1")
-                && std::arch::is_x86_feature_detected!("bmi2")
-                && std::arch::is_x86_feature_detected!("popcnt")
-                && std::arch::is_x86_feature_detected!("lzcnt")
-        }
+        SimdLevel::Avx2 => Avx2::new().is_some(),
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
-            std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512bw")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-                && std::arch::is_x86_feature_detected!("avx512vl")
-                && available(SimdLevel::Avx2)
-        }
+        SimdLevel::Avx512 => Avx512::new().is_some(),
         #[cfg(not(target_arch = "x86_64"))]
         _ => false,
     }
@@ -147,26 +142,21 @@ pub fn geometry_row(
 ) -> RowCounts {
     #[cfg(target_arch = "x86_64")]
     {
-        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
-            if super::avx512::takes(fs) {
-                // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe {
-                    super::avx512::geometry_row(fs, y, recast, obj, t, fb, rgba, scratch)
-                };
+        if level == SimdLevel::Avx512
+            && let Some(l) = Avx512::new()
+        {
+            if takes::<Avx512>(fs) {
+                return l.geometry_row(fs, y, recast, obj, t, fb, rgba, scratch);
             }
-            // SAFETY: the CPU has every feature `x86::geometry_avx512`
-            // enables; `available` checked them just above.
-            return unsafe { x86::geometry_avx512(fs, y, recast, obj, t, fb, rgba) };
+            return l.generic_geometry_row(fs, y, recast, obj, t, fb, rgba);
         }
-        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
-            if super::avx2::takes(fs) {
-                // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe {
-                    super::avx2::geometry_row(fs, y, recast, obj, t, fb, rgba, scratch)
-                };
+        if level != SimdLevel::Baseline
+            && let Some(l) = Avx2::new()
+        {
+            if takes::<Avx2>(fs) {
+                return l.geometry_row(fs, y, recast, obj, t, fb, rgba, scratch);
             }
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { x86::geometry_avx2(fs, y, recast, obj, t, fb, rgba) };
+            return l.generic_geometry_row(fs, y, recast, obj, t, fb, rgba);
         }
     }
     let _ = (level, scratch);
@@ -189,22 +179,22 @@ pub fn shade_row(
 ) -> RowCounts {
     #[cfg(target_arch = "x86_64")]
     {
-        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
-            if secondary.is_none() && lin.is_none() && super::avx512::takes(fs) {
-                // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx512::shade_row(fs, obj, fb, rgba, powers) };
+        let plain = secondary.is_none() && lin.is_none();
+        if level == SimdLevel::Avx512
+            && let Some(l) = Avx512::new()
+        {
+            if plain && takes::<Avx512>(fs) {
+                return l.shade_row(fs, obj, fb, rgba, powers);
             }
-            // SAFETY: the CPU has every feature `x86::shade_avx512` enables;
-            // `available` checked them just above.
-            return unsafe { x86::shade_avx512(fs, obj, fb, secondary, rgba, lin) };
+            return l.generic_shade_row(fs, obj, fb, secondary, rgba, lin);
         }
-        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) {
-            if secondary.is_none() && lin.is_none() && super::avx2::takes(fs) {
-                // SAFETY: as below; `takes` holds, checked just above.
-                return unsafe { super::avx2::shade_row(fs, obj, fb, rgba, powers) };
+        if level != SimdLevel::Baseline
+            && let Some(l) = Avx2::new()
+        {
+            if plain && takes::<Avx2>(fs) {
+                return l.shade_row(fs, obj, fb, rgba, powers);
             }
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { x86::shade_avx2(fs, obj, fb, secondary, rgba, lin) };
+            return l.generic_shade_row(fs, obj, fb, secondary, rgba, lin);
         }
     }
     let _ = (level, powers);
@@ -229,78 +219,18 @@ pub fn colour_row(
         if !fs.lanes.finite {
             return false;
         }
-        if level == SimdLevel::Avx512 && available(SimdLevel::Avx512) {
-            if super::avx512::takes(fs) {
-                // SAFETY: the CPU has the features, checked just above, and
-                // `takes` holds; the coefficients are finite.
-                return unsafe { super::avx512::colour_row(fs, obj, fb, powers, rgba) };
-            }
-            return false;
+        if level == SimdLevel::Avx512
+            && let Some(l) = Avx512::new()
+        {
+            return takes::<Avx512>(fs) && l.colour_row(fs, obj, fb, powers, rgba);
         }
-        if level != SimdLevel::Baseline && available(SimdLevel::Avx2) && super::avx2::takes(fs) {
-            // SAFETY: as above.
-            return unsafe { super::avx2::colour_row(fs, obj, fb, powers, rgba) };
+        if level != SimdLevel::Baseline
+            && let Some(l) = Avx2::new()
+            && takes::<Avx2>(fs)
+        {
+            return l.colour_row(fs, obj, fb, powers, rgba);
         }
     }
     let _ = (level, fs, obj, fb, powers, rgba);
     false
-}
-
-#[cfg(target_arch = "x86_64")]
-mod x86 {
-    use super::super::kernel;
-    use super::{Ctx, RowCounts};
-    use glam::Vec3;
-
-    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-    #[allow(clippy::too_many_arguments)]
-    pub fn geometry_avx512(
-        fs: &Ctx<'_>,
-        y: usize,
-        recast: bool,
-        obj: &mut [u16],
-        t: &mut [f32],
-        fb: &mut [f32],
-        rgba: Option<&mut [u32]>,
-    ) -> RowCounts {
-        kernel::geometry_row::<16, true>(fs, y, recast, obj, t, fb, rgba)
-    }
-
-    #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-    #[allow(clippy::too_many_arguments)]
-    pub fn geometry_avx2(
-        fs: &Ctx<'_>,
-        y: usize,
-        recast: bool,
-        obj: &mut [u16],
-        t: &mut [f32],
-        fb: &mut [f32],
-        rgba: Option<&mut [u32]>,
-    ) -> RowCounts {
-        kernel::geometry_row::<16, true>(fs, y, recast, obj, t, fb, rgba)
-    }
-
-    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-    pub fn shade_avx512(
-        fs: &Ctx<'_>,
-        obj: &[u16],
-        fb: &[f32],
-        secondary: Option<&[Vec3]>,
-        rgba: &mut [u32],
-        lin: Option<&mut [Vec3]>,
-    ) -> RowCounts {
-        kernel::shade_row::<16, true>(fs, obj, fb, secondary, rgba, lin)
-    }
-
-    #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt,lzcnt")]
-    pub fn shade_avx2(
-        fs: &Ctx<'_>,
-        obj: &[u16],
-        fb: &[f32],
-        secondary: Option<&[Vec3]>,
-        rgba: &mut [u32],
-        lin: Option<&mut [Vec3]>,
-    ) -> RowCounts {
-        kernel::shade_row::<16, true>(fs, obj, fb, secondary, rgba, lin)
-    }
 }

@@ -1,12 +1,14 @@
 //! The packet kernels: one image row at a time, `W` pixels per packet.
 //!
-//! Generic over the packet width `W` and over `FMA`; `dispatch` compiles
-//! each kernel once per CPU level, all with 16 lanes (AVX-512: one register
-//! a value, with FMA; AVX2: two, with FMA; baseline: four, without; with 8
-//! lanes AVX2 was slower: the work per packet weighs more) and picks one at
-//! run time. Every
-//! function here is `#[inline(always)]`, so the whole row loop is compiled
-//! with the features of the dispatching function.
+//! Generic over the packet width `W` and over `FMA`; each kernel is
+//! compiled once per CPU level, all with 16 lanes (AVX-512: one register a
+//! value, with FMA; AVX2: two, with FMA; baseline: four, without; with 8
+//! lanes AVX2 was slower: the work per packet weighs more): for AVX-512 and
+//! AVX2 by the level's `generic_geometry_row` and `generic_shade_row`
+//! (made by `vector::simd_level!`), for the baseline by `dispatch`, which
+//! picks one at run time. Every function here is `#[inline(always)]`, so
+//! the whole row loop is compiled with the features of the function that
+//! calls it.
 //!
 //! A packet is branch-free per lane: each object is intersected by every
 //! lane and the closest hit kept with masked selects. The only branches are

@@ -37,8 +37,9 @@
 //!   one packet loop, so the factors are read back from L1, not from memory.
 //! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
 //!   baseline kernels; the shipped binary stays generic.
-//! * **Hand-written kernels for AVX-512 and AVX2** (`avx512.rs`,
-//!   `avx2.rs`, their packets written once in `packets.rs`) for the
+//! * **Hand-written kernels for AVX-512 and AVX2**, their packets written
+//!   once in `packets.rs`, generic over a lane trait (`vector.rs`) that
+//!   `avx512.rs` and `avx2.rs` implement with their instructions, for the
 //!   commonest frames (spheres and planes, up to 8 lights, no shadows):
 //!   within one display code of the generic kernels, and faster than them
 //!   (`lightlab bench speed --generic-kernels` measures the difference; see
@@ -59,8 +60,12 @@ mod kernel;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 pub mod math;
+#[cfg(target_arch = "x86_64")]
+mod packets;
 mod pages;
 pub mod simd;
+#[cfg(target_arch = "x86_64")]
+mod vector;
 
 pub use dispatch::last_level_cache_bytes;
 pub use kernel::MISS16;
@@ -853,8 +858,8 @@ pub(crate) fn hand_written(level: SimdLevel, fs: &Ctx<'_>) -> bool {
     {
         level.available()
             && match level {
-                SimdLevel::Avx512 => avx512::takes(fs),
-                SimdLevel::Avx2 => avx2::takes(fs),
+                SimdLevel::Avx512 => packets::takes::<avx512::Avx512>(fs),
+                SimdLevel::Avx2 => packets::takes::<avx2::Avx2>(fs),
                 SimdLevel::Baseline => false,
             }
     }

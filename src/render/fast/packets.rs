@@ -1,49 +1,64 @@
-// The packets of the hand-written kernels, written once for every
-// instruction set that has one: `avx512.rs` and `avx2.rs` each define the
-// lane types (`V`: floats, `I`: integers, `K`: a mask), the lane count `W`
-// and the few operations below (`add`, `fma`, `select`, `rsqrt`, ...) with
-// their processor's instructions, and then `include!` this file. Every
-// function here is `#[inline(always)]`: it becomes part of the module's
-// `geometry_row` and `shade_row`, which are compiled with the CPU's
-// features (the compiler inlined all of them there before they were
-// shared, too).
-//
-// The module documentation of `avx512.rs` explains what the kernels do
-// differently from the generic ones and why.
-//
-// (`cargo fmt` formats modules, not included files: this one is formatted
-// with `rustfmt --edition 2024 src/render/fast/packets.rs`.)
+//! The packets of the hand-written kernels, written once for every
+//! instruction set that has one, generic over its lane operations
+//! ([`Lanes`]): `avx512.rs` and `avx2.rs` each implement them with their
+//! processor's instructions (`V`: floats, `I`: integers, `K`: a mask, in
+//! packets of [`W`] lanes), and their row functions run the functions
+//! here. Every function here is `#[inline(always)]` and takes the level's
+//! token `l`: it becomes part of that level's `geometry_row`,
+//! `shade_row` or `colour_row`, which are compiled with the CPU's
+//! features (see [`super::vector`]). One block needs `unsafe`: a colour
+//! re-shade's loads, whose bounds are checked once per row
+//! ([`colour_packet`]).
+//!
+//! The module documentation of `avx512.rs` explains what the kernels do
+//! differently from the generic ones and why.
 
-/// Whether these kernels take the frame: at most `MAX_OBJECTS` objects
-/// (spheres and planes: the fast path takes nothing else; one table lookup
-/// covers them) and 8 lights, none casting shadows.
+#![allow(unsafe_code)]
+// Lane loops index several arrays by light at once.
+#![allow(clippy::needless_range_loop)]
+
+use super::kernel::{self, MISS16, Tally};
+use super::lanes::{LaneTables, MAX_LIGHTS, TABLE};
+use super::math::{LS_ZERO, Power};
+use super::vector::{Lanes, W};
+use super::{Ctx, LightGeo, RowCounts, ShapeC};
+
+const MISS: i32 = MISS16 as i32;
+
+/// Whether the kernels of level `L` take the frame: at most
+/// [`Lanes::MAX_OBJECTS`] objects (spheres and planes: the fast path takes
+/// nothing else; one table lookup covers them) and 8 lights, none casting
+/// shadows.
 #[must_use]
-pub fn takes(fs: &Ctx<'_>) -> bool {
+pub(crate) fn takes<L: Lanes>(fs: &Ctx<'_>) -> bool {
     !fs.generic_only
-        && fs.objects.len() <= MAX_OBJECTS
+        && fs.objects.len() <= L::MAX_OBJECTS
         && fs.lights.len() <= MAX_LIGHTS
         && fs.lights.iter().all(|l| !l.shadows)
 }
 
 /// Whether a lane of `m` is set.
 #[inline(always)]
-fn any(m: K) -> bool {
-    !none(m)
+fn any<L: Lanes>(l: L, m: L::K) -> bool {
+    !l.none(m)
 }
 
-/// The sRGB encoding of a colour: the module's `srgb3`, which is compiled
-/// out of line with the row functions' CPU features.
+/// The sRGB encoding of a colour, channel by channel ([`srgb_encode`]):
+/// the body of [`Lanes::srgb3`], which each level compiles out of line
+/// with its CPU features.
 #[inline(always)]
-fn srgb(c: &V3) -> V3 {
-    // SAFETY: as for the module's lane operations: this function is
-    // inlined only into the row functions, which enable those features.
-    unsafe { srgb3(c) }
+pub(crate) fn srgb3<L: Lanes>(l: L, c: &[L::V; 3]) -> [L::V; 3] {
+    [
+        srgb_encode(l, c[0]),
+        srgb_encode(l, c[1]),
+        srgb_encode(l, c[2]),
+    ]
 }
 
 /// `a` capped at `c`, NaN kept, as `math::cap`.
 #[inline(always)]
-fn cap(a: V, c: f32) -> V {
-    min(splat(c), a)
+fn cap<L: Lanes>(l: L, a: L::V, c: f32) -> L::V {
+    l.min(l.splat(c), a)
 }
 
 /// `1 / sqrt(a)` for a normal, positive, finite `a`: the processor's
@@ -53,10 +68,10 @@ fn cap(a: V, c: f32) -> V {
 /// one unit of the CPU that neither pipelines nor shares: 10-20 cycles a
 /// vector each).
 #[inline(always)]
-fn rsqrt(a: V) -> V {
-    let y = rsqrt_estimate(a);
-    let e = fnma(mul(a, y), y, splat(3.0));
-    mul(mul(splat(0.5), y), e)
+fn rsqrt<L: Lanes>(l: L, a: L::V) -> L::V {
+    let y = l.rsqrt_estimate(a);
+    let e = l.fnma(l.mul(a, y), y, l.splat(3.0));
+    l.mul(l.mul(l.splat(0.5), y), e)
 }
 
 /// `a / b` for a normal `b` with `a / b` finite (callers make sure): the
@@ -64,29 +79,29 @@ fn rsqrt(a: V) -> V {
 /// with its remainder (`q + (a - b q) / b`); the result is then the rounded
 /// quotient or its neighbour.
 #[inline(always)]
-fn quotient(a: V, b: V) -> V {
-    let y = rcp_estimate(b);
-    let y = fma(y, fnma(b, y, splat(1.0)), y);
-    let q = mul(a, y);
-    fma(fnma(b, q, a), y, q)
+fn quotient<L: Lanes>(l: L, a: L::V, b: L::V) -> L::V {
+    let y = l.rcp_estimate(b);
+    let y = l.fma(y, l.fnma(b, y, l.splat(1.0)), y);
+    let q = l.mul(a, y);
+    l.fma(l.fnma(b, q, a), y, q)
 }
 
 /// Stores `v` to `s` without reading its line first when `s` starts on a
-/// multiple of `STREAM_BYTES` (a streaming store): the factor planes are
-/// written far more than the caches hold, and a plain store would first
-/// fetch each line from memory only to overwrite all of it. Any other
-/// `s`: a plain store. [`geometry_lanes`] ends with a
-/// [`fence`], so the row's lines are in memory before another thread is
-/// told that the row is done.
+/// multiple of [`Lanes::STREAM_BYTES`] (a streaming store): the factor
+/// planes are written far more than the caches hold, and a plain store
+/// would first fetch each line from memory only to overwrite all of it.
+/// Any other `s`: a plain store. [`geometry_lanes`] ends with a fence
+/// ([`Lanes::fence`]), so the row's lines are in memory before another
+/// thread is told that the row is done.
 #[inline(always)]
-fn store_line(v: V, s: &mut [f32; W]) {
-    if s.as_ptr().align_offset(STREAM_BYTES) == 0 {
+fn store_line<L: Lanes>(l: L, v: L::V, s: &mut [f32; W]) {
+    if s.as_ptr().align_offset(L::STREAM_BYTES) == 0 {
         // The line is not read or written again before a `fence`:
         // `geometry_lanes` fences before it hands a packet to the generic
         // kernel, and at its end.
-        stream(v, s);
+        l.stream(v, s);
     } else {
-        store(v, s);
+        l.store(v, s);
     }
 }
 
@@ -96,27 +111,21 @@ fn store_line(v: V, s: &mut [f32; W]) {
 /// cache for the next frame (streamed, every line goes to memory, and the
 /// next frame has to fetch it back).
 #[inline(always)]
-fn store_hit_line(fs: &Ctx<'_>, v: V, s: &mut [f32; W]) {
+fn store_hit_line<L: Lanes>(l: L, fs: &Ctx<'_>, v: L::V, s: &mut [f32; W]) {
     if fs.stream_hits {
-        store_line(v, s);
+        store_line(l, v, s);
     } else {
-        store(v, s);
+        l.store(v, s);
     }
 }
 
-/// Orders the streaming stores before every later store.
-#[inline(always)]
-fn fence() {
-    // SAFETY: SSE, which every x86-64 CPU has.
-    unsafe { std::arch::x86_64::_mm_sfence() }
-}
-
-/// A 3-vector of lanes.
+/// A 3-vector of lanes, with the level's token (which takes no room).
 #[derive(Clone, Copy)]
-struct V3 {
-    x: V,
-    y: V,
-    z: V,
+struct V3<L: Lanes> {
+    l: L,
+    x: L::V,
+    y: L::V,
+    z: L::V,
 }
 
 /// The first `W` elements of `s[x0..]`, if there are `W`.
@@ -131,59 +140,71 @@ fn chunk_mut<T>(s: &mut [T], x0: usize) -> Option<&mut [T; W]> {
     s.get_mut(x0..x0 + W)?.try_into().ok()
 }
 
-impl V3 {
+impl<L: Lanes> V3<L> {
     #[inline(always)]
-    fn splat(v: [f32; 3]) -> Self {
+    fn splat(l: L, v: [f32; 3]) -> Self {
         Self {
-            x: splat(v[0]),
-            y: splat(v[1]),
-            z: splat(v[2]),
+            l,
+            x: l.splat(v[0]),
+            y: l.splat(v[1]),
+            z: l.splat(v[2]),
         }
     }
     /// `z bz + (y by + x bx)`, fused as `V3::dot`.
     #[inline(always)]
-    fn dot(self, b: Self) -> V {
-        fma(self.z, b.z, fma(self.y, b.y, mul(self.x, b.x)))
+    fn dot(self, b: Self) -> L::V {
+        let l = self.l;
+        l.fma(self.z, b.z, l.fma(self.y, b.y, l.mul(self.x, b.x)))
     }
     /// `a * s + self`, fused.
     #[inline(always)]
-    fn add_scaled(self, a: Self, s: V) -> Self {
+    fn add_scaled(self, a: Self, s: L::V) -> Self {
+        let l = self.l;
         Self {
-            x: fma(a.x, s, self.x),
-            y: fma(a.y, s, self.y),
-            z: fma(a.z, s, self.z),
+            l,
+            x: l.fma(a.x, s, self.x),
+            y: l.fma(a.y, s, self.y),
+            z: l.fma(a.z, s, self.z),
         }
     }
     #[inline(always)]
-    fn scale(self, s: V) -> Self {
+    fn scale(self, s: L::V) -> Self {
+        let l = self.l;
         Self {
-            x: mul(self.x, s),
-            y: mul(self.y, s),
-            z: mul(self.z, s),
+            l,
+            x: l.mul(self.x, s),
+            y: l.mul(self.y, s),
+            z: l.mul(self.z, s),
         }
     }
     #[inline(always)]
     fn sub(self, b: Self) -> Self {
+        let l = self.l;
         Self {
-            x: sub(self.x, b.x),
-            y: sub(self.y, b.y),
-            z: sub(self.z, b.z),
+            l,
+            x: l.sub(self.x, b.x),
+            y: l.sub(self.y, b.y),
+            z: l.sub(self.z, b.z),
         }
     }
     #[inline(always)]
     fn neg(self) -> Self {
+        let l = self.l;
         Self {
-            x: neg(self.x),
-            y: neg(self.y),
-            z: neg(self.z),
+            l,
+            x: l.neg(self.x),
+            y: l.neg(self.y),
+            z: l.neg(self.z),
         }
     }
     #[inline(always)]
-    fn select(m: K, a: Self, b: Self) -> Self {
+    fn select(m: L::K, a: Self, b: Self) -> Self {
+        let l = a.l;
         Self {
-            x: select(m, a.x, b.x),
-            y: select(m, a.y, b.y),
-            z: select(m, a.z, b.z),
+            l,
+            x: l.select(m, a.x, b.x),
+            y: l.select(m, a.y, b.y),
+            z: l.select(m, a.z, b.z),
         }
     }
 }
@@ -196,59 +217,67 @@ const ROUND_MAGIC_BITS: i32 = 0x4b40_0000;
 
 /// `math::log2`.
 #[inline(always)]
-fn log2(x: V) -> V {
-    let b = bits(x);
-    let e = sra::<23>(isub(b, isplat(SQRT_HALF_BITS)));
-    let m = float(isub(b, shl::<23>(e)));
-    let t = sub(m, splat(1.0));
-    fma(t, log2_poly(t), itof(e))
+fn log2<L: Lanes>(l: L, x: L::V) -> L::V {
+    let b = l.bits(x);
+    let e = l.sra23(l.isub(b, l.isplat(SQRT_HALF_BITS)));
+    let m = l.float(l.isub(b, l.shl23(e)));
+    let t = l.sub(m, l.splat(1.0));
+    l.fma(t, log2_poly(l, t), l.itof(e))
 }
 
 /// `math::log2_poly` (Estrin's scheme), the same operations.
 #[inline(always)]
-fn log2_poly(t: V) -> V {
+fn log2_poly<L: Lanes>(l: L, t: L::V) -> L::V {
     let c = super::math::LOG2_P;
-    let t2 = mul(t, t);
-    let t4 = mul(t2, t2);
-    let p01 = fma(splat(c[1]), t, splat(c[0]));
-    let p23 = fma(splat(c[3]), t, splat(c[2]));
-    let p45 = fma(splat(c[5]), t, splat(c[4]));
-    let p67 = fma(splat(c[7]), t, splat(c[6]));
-    let p03 = fma(p23, t2, p01);
-    let p47 = fma(p67, t2, p45);
-    fma(p47, t4, p03)
+    let t2 = l.mul(t, t);
+    let t4 = l.mul(t2, t2);
+    let p01 = l.fma(l.splat(c[1]), t, l.splat(c[0]));
+    let p23 = l.fma(l.splat(c[3]), t, l.splat(c[2]));
+    let p45 = l.fma(l.splat(c[5]), t, l.splat(c[4]));
+    let p67 = l.fma(l.splat(c[7]), t, l.splat(c[6]));
+    let p03 = l.fma(p23, t2, p01);
+    let p47 = l.fma(p67, t2, p45);
+    l.fma(p47, t4, p03)
 }
 
 /// `math::exp2_poly` (Estrin's scheme), the same operations.
 #[inline(always)]
-fn exp2_poly(f: V) -> V {
+fn exp2_poly<L: Lanes>(l: L, f: L::V) -> L::V {
     let c = super::math::EXP2_Q;
-    let f2 = mul(f, f);
-    let q01 = fma(splat(c[1]), f, splat(c[0]));
-    let q23 = fma(splat(c[3]), f, splat(c[2]));
-    let q24 = fma(splat(c[4]), f2, q23);
-    fma(q24, f2, q01)
+    let f2 = l.mul(f, f);
+    let q01 = l.fma(l.splat(c[1]), f, l.splat(c[0]));
+    let q23 = l.fma(l.splat(c[3]), f, l.splat(c[2]));
+    let q24 = l.fma(l.splat(c[4]), f2, q23);
+    l.fma(q24, f2, q01)
 }
 
 /// `math::exp2`.
 #[inline(always)]
-fn exp2(y: V) -> V {
-    let yc = select(ge(y, splat(-126.0)), min(y, splat(0.0)), splat(-127.0));
-    let r = add(yc, splat(ROUND_MAGIC));
-    let k = sub(r, splat(ROUND_MAGIC));
-    let f = sub(yc, k);
-    let p = fma(f, exp2_poly(f), splat(1.0));
-    let ki = isub(bits(r), isplat(ROUND_MAGIC_BITS));
-    let e = imax(iadd(ki, isplat(127)), isplat(0));
-    mul(p, float(shl::<23>(e)))
+fn exp2<L: Lanes>(l: L, y: L::V) -> L::V {
+    let yc = l.select(
+        l.ge(y, l.splat(-126.0)),
+        l.min(y, l.splat(0.0)),
+        l.splat(-127.0),
+    );
+    let r = l.add(yc, l.splat(ROUND_MAGIC));
+    let k = l.sub(r, l.splat(ROUND_MAGIC));
+    let f = l.sub(yc, k);
+    let p = l.fma(f, exp2_poly(l, f), l.splat(1.0));
+    let ki = l.isub(l.bits(r), l.isplat(ROUND_MAGIC_BITS));
+    let e = l.imax(l.iadd(ki, l.isplat(127)), l.isplat(0));
+    l.mul(p, l.float(l.shl23(e)))
 }
 
 /// `math::spec_log`.
 #[inline(always)]
-fn spec_log(s: V) -> V {
-    let zero = select(ge(s, splat(f32::MIN_POSITIVE)), splat(0.0), splat(LS_ZERO));
-    add(
-        log2(min(max(s, splat(f32::MIN_POSITIVE)), splat(1.0))),
+fn spec_log<L: Lanes>(l: L, s: L::V) -> L::V {
+    let zero = l.select(
+        l.ge(s, l.splat(f32::MIN_POSITIVE)),
+        l.splat(0.0),
+        l.splat(LS_ZERO),
+    );
+    l.add(
+        log2(l, l.min(l.max(s, l.splat(f32::MIN_POSITIVE)), l.splat(1.0))),
         zero,
     )
 }
@@ -256,85 +285,91 @@ fn spec_log(s: V) -> V {
 /// `base^n` per lane: the operations of `math::Power::apply`, in its
 /// order (each lane the generic kernel's number, bit for bit).
 #[inline(always)]
-fn power(p: Power, base: V) -> V {
+fn power<L: Lanes>(l: L, p: Power, base: L::V) -> L::V {
     match p {
         Power::Squares { n, min_base } => {
-            let m = splat(min_base);
-            let c = super::math::squares(max(base, m), n, mul);
-            select(ge(base, m), c, splat(0.0))
+            let m = l.splat(min_base);
+            let c = super::math::squares(l.max(base, m), n, |a, b| l.mul(a, b));
+            l.select(l.ge(base, m), c, l.splat(0.0))
         }
-        Power::Exp { n } => exp2(mul(spec_log(base), splat(n))),
+        Power::Exp { n } => exp2(l, l.mul(spec_log(l, base), l.splat(n))),
     }
 }
 
 /// `math::srgb_encode`: the blend there is exact, so a select gives the
 /// same value.
 #[inline(always)]
-fn srgb_encode(v: V) -> V {
-    let v = min(max(v, splat(0.0)), splat(1.0));
-    let lin = mul(splat(12.92), v);
-    let g = exp2(mul(log2(max(v, splat(0.003))), splat(1.0 / 2.4)));
-    let gam = fma(splat(1.055), g, splat(-0.055));
-    let lin_side = le(v, splat(0.003_130_8));
-    let a = select(lin_side, splat(1.0), splat(0.0));
-    let b = select(lin_side, splat(0.0), splat(1.0));
-    fma(lin, a, mul(gam, b))
+fn srgb_encode<L: Lanes>(l: L, v: L::V) -> L::V {
+    let v = l.min(l.max(v, l.splat(0.0)), l.splat(1.0));
+    let lin = l.mul(l.splat(12.92), v);
+    let g = exp2(
+        l,
+        l.mul(log2(l, l.max(v, l.splat(0.003))), l.splat(1.0 / 2.4)),
+    );
+    let gam = l.fma(l.splat(1.055), g, l.splat(-0.055));
+    let lin_side = l.le(v, l.splat(0.003_130_8));
+    let a = l.select(lin_side, l.splat(1.0), l.splat(0.0));
+    let b = l.select(lin_side, l.splat(0.0), l.splat(1.0));
+    l.fma(lin, a, l.mul(gam, b))
 }
 
 /// One display byte per lane from an encoded value `e` in `[0, 1]`:
 /// `trunc(e * 255 + 0.5)` (the conversion truncates, as the generic
 /// kernel's bit trick does).
 #[inline(always)]
-fn byte(e: V) -> I {
-    ftoi(add(mul(e, splat(255.0)), splat(0.5)))
+fn byte<L: Lanes>(l: L, e: L::V) -> L::I {
+    l.ftoi(l.add(l.mul(e, l.splat(255.0)), l.splat(0.5)))
 }
 
 /// The RGBA words of a packet (background where `!hit`).
 #[inline(always)]
-fn rgba_words(fs: &Ctx<'_>, c: V3, hit: K) -> I {
+fn rgba_words<L: Lanes>(l: L, fs: &Ctx<'_>, c: V3<L>, hit: L::K) -> L::I {
     let e = if fs.srgb {
         // (A copy made here: with the address of `c` itself taken, the
         // compiler stored every packet's colour for this rare branch, nine
         // instructions a packet.)
-        let copy = c;
-        srgb(&copy)
+        let [x, y, z] = l.srgb3(&[c.x, c.y, c.z]);
+        V3 { l, x, y, z }
     } else {
         // Capped at 1 only (NaN kept: `min(1, NaN)` is NaN): below 0 (and
         // NaN, whose conversion is `i32::MIN`), `byte` is 0 or negative,
         // which the packing saturates to 0, the byte of the clamped value.
-        let one = splat(1.0);
+        let one = l.splat(1.0);
         V3 {
-            x: min(one, c.x),
-            y: min(one, c.y),
-            z: min(one, c.z),
+            l,
+            x: l.min(one, c.x),
+            y: l.min(one, c.y),
+            z: l.min(one, c.z),
         }
     };
-    let px = pack_rgba(byte(e.x), byte(e.y), byte(e.z));
-    iselect(hit, px, isplat(fs.background_rgba as i32))
+    let px = l.pack_rgba(byte(l, e.x), byte(l, e.y), byte(l, e.z));
+    l.iselect(hit, px, l.isplat(fs.background_rgba as i32))
 }
 
 /// The materials of a row, one table per coefficient (an entry per lane),
 /// indexed by object id, in vector registers (loaded from the frame's
 /// [`LaneTables`], which also give the numbers themselves).
-struct Tables<'a> {
-    amb: [V; 3],
-    kd: [[V; 3]; MAX_LIGHTS],
-    ks: [[V; 3]; MAX_LIGHTS],
+struct Tables<'a, L: Lanes> {
+    l: L,
+    amb: [L::V; 3],
+    kd: [[L::V; 3]; MAX_LIGHTS],
+    ks: [[L::V; 3]; MAX_LIGHTS],
     nums: &'a LaneTables,
 }
 
-impl<'a> Tables<'a> {
+impl<'a, L: Lanes> Tables<'a, L> {
     #[inline(always)]
-    fn new(fs: &'a Ctx<'_>) -> Self {
+    fn new(l: L, fs: &'a Ctx<'_>) -> Self {
         let t = &fs.lanes;
-        let mut kd = [[splat(0.0); 3]; MAX_LIGHTS];
+        let mut kd = [[l.splat(0.0); 3]; MAX_LIGHTS];
         let mut ks = kd;
         for li in 0..MAX_LIGHTS {
-            kd[li] = load3(&t.kd[li]);
-            ks[li] = load3(&t.ks[li]);
+            kd[li] = load3(l, &t.kd[li]);
+            ks[li] = load3(l, &t.ks[li]);
         }
         Self {
-            amb: load3(&t.amb),
+            l,
+            amb: load3(l, &t.amb),
             kd,
             ks,
             nums: t,
@@ -345,28 +380,34 @@ impl<'a> Tables<'a> {
 /// The entries of each of three tables that one lookup covers (8 with
 /// AVX2, 16 with AVX-512).
 #[inline(always)]
-fn load3(c: &[[f32; TABLE]; 3]) -> [V; 3] {
-    [load_table(&c[0]), load_table(&c[1]), load_table(&c[2])]
+fn load3<L: Lanes>(l: L, c: &[[f32; TABLE]; 3]) -> [L::V; 3] {
+    [
+        l.load_table(&c[0]),
+        l.load_table(&c[1]),
+        l.load_table(&c[2]),
+    ]
 }
 
 /// Lane `i` of each component is entry `ids[i]` of its table (the kernel
 /// takes no frame with more objects than a lookup covers).
 #[inline(always)]
-fn lookup3(table: &[V; 3], ids: I) -> V3 {
+fn lookup3<L: Lanes>(l: L, table: &[L::V; 3], ids: L::I) -> V3<L> {
     V3 {
-        x: lookup(table[0], ids),
-        y: lookup(table[1], ids),
-        z: lookup(table[2], ids),
+        l,
+        x: l.lookup(table[0], ids),
+        y: l.lookup(table[1], ids),
+        z: l.lookup(table[2], ids),
     }
 }
 
 /// Every lane of each component is entry `k` of its table.
 #[inline(always)]
-fn splat3(numbers: &[[f32; TABLE]; 3], k: usize) -> V3 {
+fn splat3<L: Lanes>(l: L, numbers: &[[f32; TABLE]; 3], k: usize) -> V3<L> {
     V3 {
-        x: splat(numbers[0][k]),
-        y: splat(numbers[1][k]),
-        z: splat(numbers[2][k]),
+        l,
+        x: l.splat(numbers[0][k]),
+        y: l.splat(numbers[1][k]),
+        z: l.splat(numbers[2][k]),
     }
 }
 
@@ -387,23 +428,23 @@ struct Counts {
 
 /// One light's factors for a packet, as the cache keeps them.
 #[derive(Clone, Copy)]
-struct Factors {
-    dw: V,
+struct Factors<L: Lanes> {
+    dw: L::V,
     /// The specular base in `[0, 1]` (0 without a highlight).
-    base: V,
-    wt: V,
+    base: L::V,
+    wt: L::V,
 }
 
 /// The object of every hit lane, if one object is: that of the first hit
 /// lane, if it is every hit lane's. A packet of one object (most) then
 /// broadcasts its coefficients instead of looking them up.
 #[inline(always)]
-fn single_object(fs: &Ctx<'_>, ids: I, hit: K) -> Option<usize> {
+fn single_object<L: Lanes>(l: L, fs: &Ctx<'_>, ids: L::I, hit: L::K) -> Option<usize> {
     let mut single = None;
     for k in 0..fs.objects.len().min(W) {
-        let mk = ieq(ids, isplat(k as i32)) & hit;
-        if any(mk) {
-            if same(mk, hit) {
+        let mk = l.ieq(ids, l.isplat(k as i32)) & hit;
+        if any(l, mk) {
+            if l.same(mk, hit) {
                 single = Some(k);
             }
             break;
@@ -415,55 +456,62 @@ fn single_object(fs: &Ctx<'_>, ids: I, hit: K) -> Option<usize> {
 /// A coefficient per lane: broadcast for a packet of one object (`single`,
 /// see [`single_object`]), else looked up by each lane's object.
 #[inline(always)]
-fn coef(single: Option<usize>, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids: I) -> V3 {
+fn coef<L: Lanes>(
+    l: L,
+    single: Option<usize>,
+    table: &[L::V; 3],
+    numbers: &[[f32; TABLE]; 3],
+    ids: L::I,
+) -> V3<L> {
     match single {
-        Some(k) => splat3(numbers, k),
-        None => lookup3(table, ids),
+        Some(k) => splat3(l, numbers, k),
+        None => lookup3(l, table, ids),
     }
 }
 
 /// The colour of a packet, summed light by light.
-struct Shade {
-    acc: V3,
+struct Shade<L: Lanes> {
+    acc: V3<L>,
     /// The lanes whose object has a specular term.
-    shiny: K,
+    shiny: L::K,
     /// The object of every hit lane, when the packet shows one.
     single: Option<usize>,
 }
 
-impl Shade {
+impl<L: Lanes> Shade<L> {
     /// `only`: the one object that the packet's rays can reach, if there
     /// is one (see [`packet`]): then every hit lane shows it.
     #[inline(always)]
-    fn new(fs: &Ctx<'_>, tb: &Tables, ids: I, hit: K, only: Option<usize>) -> Self {
+    fn new(fs: &Ctx<'_>, tb: &Tables<L>, ids: L::I, hit: L::K, only: Option<usize>) -> Self {
+        let l = tb.l;
         // Else the object of the first hit lane, if it is every hit lane's.
         // (Written out here in earlier builds, where calling
         // `single_object` cost 0.7 % of a full frame's instructions; now
         // the same count, and 0.5 % fewer in a re-shade.)
         let single = match only {
             Some(k) => Some(k),
-            None => single_object(fs, ids, hit),
+            None => single_object(l, fs, ids, hit),
         };
         if let Some(k) = single {
             return Self {
-                acc: splat3(&tb.nums.amb, k),
+                acc: splat3(l, &tb.nums.amb, k),
                 shiny: if tb.nums.shiny & (1 << k) != 0 {
                     hit
                 } else {
-                    no_lanes()
+                    l.no_lanes()
                 },
                 single,
             };
         }
-        let mut shiny = no_lanes();
+        let mut shiny = l.no_lanes();
         let mut rest = tb.nums.shiny;
         while rest != 0 {
             let k = rest.trailing_zeros();
-            shiny |= ieq(ids, isplat(k as i32));
+            shiny |= l.ieq(ids, l.isplat(k as i32));
             rest &= rest - 1;
         }
         Self {
-            acc: lookup3(&tb.amb, ids),
+            acc: lookup3(l, &tb.amb, ids),
             shiny: shiny & hit,
             single,
         }
@@ -471,8 +519,8 @@ impl Shade {
 
     /// A coefficient per lane ([`coef`]).
     #[inline(always)]
-    fn coef(&self, table: &[V; 3], numbers: &[[f32; TABLE]; 3], ids: I) -> V3 {
-        coef(self.single, table, numbers, ids)
+    fn coef(&self, table: &[L::V; 3], numbers: &[[f32; TABLE]; 3], ids: L::I) -> V3<L> {
+        coef(self.acc.l, self.single, table, numbers, ids)
     }
 
     /// Adds light `li`'s terms, in the order of the generic kernel's
@@ -484,28 +532,30 @@ impl Shade {
     fn add(
         &mut self,
         fs: &Ctx<'_>,
-        tb: &Tables,
+        tb: &Tables<L>,
         li: usize,
         lt: &super::LightC,
-        f: Factors,
-        ids: I,
-        hit: K,
+        f: Factors<L>,
+        ids: L::I,
+        hit: L::K,
         counts: &mut Counts,
-    ) -> Option<V> {
+    ) -> Option<L::V> {
+        let l = tb.l;
         if lt.plane_dw.is_some() && fs.diffuse {
             self.diffuse(tb, li, f.dw, (ids, hit), tb.nums.kd_finite[li], counts);
         }
         let mut power = None;
-        if lt.plane_base.is_some() && any(self.shiny) {
+        if lt.plane_base.is_some() && any(l, self.shiny) {
             let wt = lt.plane_w.is_some().then_some(f.wt);
             let finite = tb.nums.ks_finite[li];
             power = self.specular(tb, li, (f.base, wt), ids, finite, counts);
         }
         if !tb.nums.bounded {
             self.acc = V3 {
-                x: cap(self.acc.x, f32::MAX),
-                y: cap(self.acc.y, f32::MAX),
-                z: cap(self.acc.z, f32::MAX),
+                l,
+                x: cap(l, self.acc.x, f32::MAX),
+                y: cap(l, self.acc.y, f32::MAX),
+                z: cap(l, self.acc.z, f32::MAX),
             };
         }
         power
@@ -519,24 +569,25 @@ impl Shade {
     #[inline(always)]
     fn diffuse(
         &mut self,
-        tb: &Tables,
+        tb: &Tables<L>,
         li: usize,
-        dw: V,
-        (ids, hit): (I, K),
+        dw: L::V,
+        (ids, hit): (L::I, L::K),
         finite: bool,
         counts: &mut Counts,
     ) {
+        let l = tb.l;
         // The lanes the term lights. (A factor is never negative or NaN:
         // `light_factors` makes it `min(N.L, 1)` times a positive weight
         // where `N.L > 0`, and 0 elsewhere; so "not 0" is "above 0", and
         // the one mask serves the test and the count.)
-        let lit = hit & gt(dw, splat(0.0));
-        if finite && none(lit) {
+        let lit = hit & l.gt(dw, l.splat(0.0));
+        if finite && l.none(lit) {
             return;
         }
         let kd = self.coef(&tb.kd[li], &tb.nums.kd[li], ids);
         self.acc = self.acc.add_scaled(kd, dw);
-        counts.diffuse += pop(lit);
+        counts.diffuse += l.pop(lit);
     }
 
     /// Adds light `li`'s specular term and counts it: `base` is the
@@ -547,48 +598,50 @@ impl Shade {
     #[inline(always)]
     fn specular(
         &mut self,
-        tb: &Tables,
+        tb: &Tables<L>,
         li: usize,
-        (base, wt): (V, Option<V>),
-        ids: I,
+        (base, wt): (L::V, Option<L::V>),
+        ids: L::I,
         finite: bool,
         counts: &mut Counts,
-    ) -> Option<V> {
+    ) -> Option<L::V> {
+        let l = tb.l;
         // (A denormal base's power is 0, as the generic kernel counts it.)
-        let mut lit = ge(base, splat(f32::MIN_POSITIVE));
-        if finite && none(self.shiny & lit) {
+        let mut lit = l.ge(base, l.splat(f32::MIN_POSITIVE));
+        if finite && l.none(self.shiny & lit) {
             return None;
         }
         let ks = self.coef(&tb.ks[li], &tb.nums.ks[li], ids);
         let w = match wt {
             Some(w) => {
-                lit &= gt(w, splat(0.0));
+                lit &= l.gt(w, l.splat(0.0));
                 w
             }
-            None => splat(1.0),
+            None => l.splat(1.0),
         };
-        let sp = mul(self.power(tb, base, ids), w);
+        let sp = l.mul(self.power(tb, base, ids), w);
         self.acc = self.acc.add_scaled(ks, sp);
-        counts.specular += pop(self.shiny & lit);
+        counts.specular += l.pop(self.shiny & lit);
         Some(sp)
     }
 
     /// `base^n` in the shiny lanes, each with its object's exponent (0 in
     /// the others, whose coefficient is 0).
     #[inline(always)]
-    fn power(&self, tb: &Tables, base: V, ids: I) -> V {
+    fn power(&self, tb: &Tables<L>, base: L::V, ids: L::I) -> L::V {
+        let l = tb.l;
         if let Some(&p) = self.single.and_then(|k| tb.nums.pow.get(k)) {
-            return power(p, base);
+            return power(l, p, base);
         }
         // Several objects (a silhouette): each shiny one's lanes.
-        let mut out = splat(0.0);
+        let mut out = l.splat(0.0);
         let mut rest = tb.nums.shiny;
         while rest != 0 {
             let k = rest.trailing_zeros() as usize;
             rest &= rest - 1;
-            let mk = ieq(ids, isplat(k as i32)) & self.shiny;
-            if let (true, Some(&p)) = (any(mk), tb.nums.pow.get(k)) {
-                out = select(mk, power(p, base), out);
+            let mk = l.ieq(ids, l.isplat(k as i32)) & self.shiny;
+            if let (true, Some(&p)) = (any(l, mk), tb.nums.pow.get(k)) {
+                out = l.select(mk, power(l, p, base), out);
             }
         }
         out
@@ -596,15 +649,16 @@ impl Shade {
 
     /// The packet's RGBA words; non-finite lanes counted.
     #[inline(always)]
-    fn finish(self, fs: &Ctx<'_>, tb: &Tables, hit: K, counts: &mut Counts) -> I {
+    fn finish(self, fs: &Ctx<'_>, tb: &Tables<L>, hit: L::K, counts: &mut Counts) -> L::I {
+        let l = tb.l;
         // (The lanes without a hit get the background in `rgba_words`.)
         let c = self.acc;
         if !tb.nums.finite {
-            let m = splat(f32::MAX);
-            let fin = le(c.x, m) & le(c.y, m) & le(c.z, m);
-            counts.non_finite += pop(hit & !fin);
+            let m = l.splat(f32::MAX);
+            let fin = l.le(c.x, m) & l.le(c.y, m) & l.le(c.z, m);
+            counts.non_finite += l.pop(hit & !fin);
         }
-        rgba_words(fs, c, hit)
+        rgba_words(l, fs, c, hit)
     }
 }
 
@@ -619,12 +673,12 @@ impl Shade {
 /// row base took 1.4 % off a 1080p frame's instructions (callgrind), with
 /// the same image.
 #[inline(always)]
-fn ray_dirs(fs: &Ctx<'_>, base: [f32; 3], px: &[f32; W]) -> V3 {
+fn ray_dirs<L: Lanes>(l: L, fs: &Ctx<'_>, base: [f32; 3], px: &[f32; W]) -> V3<L> {
     let c = &fs.cam;
-    let px = load(px);
-    let d = V3::splat(base).add_scaled(V3::splat(c.right), px);
-    let len2 = add(add(mul(d.x, d.x), mul(d.y, d.y)), mul(d.z, d.z));
-    d.scale(rsqrt(len2))
+    let px = l.load(px);
+    let d = V3::splat(l, base).add_scaled(V3::splat(l, c.right), px);
+    let len2 = l.add(l.add(l.mul(d.x, d.x), l.mul(d.y, d.y)), l.mul(d.z, d.z));
+    d.scale(rsqrt(l, len2))
 }
 
 /// `forward + py up`, the unnormalized direction of row `py`'s ray at the
@@ -639,12 +693,12 @@ fn row_base(fs: &Ctx<'_>, py: f32) -> [f32; 3] {
 /// object `k`): object ids (MISS for none), `t` (0 for none), or `None`
 /// when a lane is unsure (the generic kernel decides).
 #[inline(always)]
-fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
-    let zero = splat(0.0);
-    let one = splat(1.0);
-    let mut tbest = splat(f32::INFINITY);
-    let mut obj = isplat(MISS);
-    let mut unsure = no_lanes();
+fn primary<L: Lanes>(l: L, fs: &Ctx<'_>, d: V3<L>, meets: u32) -> Option<(L::I, L::V)> {
+    let zero = l.splat(0.0);
+    let one = l.splat(1.0);
+    let mut tbest = l.splat(f32::INFINITY);
+    let mut obj = l.isplat(MISS);
+    let mut unsure = l.no_lanes();
     // The objects whose row interval the packet meets (see `Reach`): no
     // ray of the packet reaches the others.
     let mut rest = meets;
@@ -657,7 +711,7 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
         let Some(o) = fs.objects.get(k) else {
             break;
         };
-        let kk = isplat(k as i32);
+        let kk = l.isplat(k as i32);
         match o.shape {
             ShapeC::Sphere {
                 f,
@@ -669,55 +723,57 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
             } => {
                 // Every ray outside the sphere's cone: it cannot be hit
                 // (and no ray is near its silhouette).
-                let axis = V3::splat([cone[0], cone[1], cone[2]]);
-                if all(lt(axis.dot(d), splat(cone[3]))) {
+                let axis = V3::splat(l, [cone[0], cone[1], cone[2]]);
+                if l.all(l.lt(axis.dot(d), l.splat(cone[3]))) {
                     continue;
                 }
-                let f = V3::splat(f);
+                let f = V3::splat(l, f);
                 let b = f.dot(d);
-                let l = f.add_scaled(d, neg(b));
-                let disc = sub(splat(r2), l.dot(l));
-                unsure |= lt(abs(disc), splat(eps));
-                let m = ge(disc, zero);
-                if none(m) {
+                let lv = f.add_scaled(d, l.neg(b));
+                let disc = l.sub(l.splat(r2), lv.dot(lv));
+                unsure |= l.lt(l.abs(disc), l.splat(eps));
+                let m = l.ge(disc, zero);
+                if l.none(m) {
                     continue;
                 }
-                let sq = sqrt(max(disc, zero));
-                let q = sub(neg(b), copysign(sq, b));
-                let qnz = ne(q, zero);
-                let t0 = quotient(splat(cc), select(qnz, q, one));
-                let tn = min(t0, q);
-                let tf = max(t0, q);
-                let t = select(gt(tn, zero), tn, tf);
-                let cand = m & qnz & gt(t, zero);
+                let sq = l.sqrt(l.max(disc, zero));
+                let q = l.sub(l.neg(b), l.copysign(sq, b));
+                let qnz = l.ne(q, zero);
+                let t0 = quotient(l, l.splat(cc), l.select(qnz, q, one));
+                let tn = l.min(t0, q);
+                let tf = l.max(t0, q);
+                let t = l.select(l.gt(tn, zero), tn, tf);
+                let cand = m & qnz & l.gt(t, zero);
                 if !first {
-                    unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                    unsure |=
+                        cand & l.le(l.abs(l.sub(t, tbest)), l.mul(t, l.splat(1.0 / 65_536.0)));
                 }
-                let hit = cand & lt(t, tbest);
-                tbest = select(hit, t, tbest);
-                obj = iselect(hit, kk, obj);
+                let hit = cand & l.lt(t, tbest);
+                tbest = l.select(hit, t, tbest);
+                obj = l.iselect(hit, kk, obj);
             }
             ShapeC::Plane { n, num, .. } => {
-                let den = V3::splat(n).dot(d);
-                let dnz = ne(den, zero);
+                let den = V3::splat(l, n).dot(d);
+                let dnz = l.ne(den, zero);
                 // The exact division: a grazing ray's `den` can be tiny (below
                 // 3e-39), where the estimate of `1 / den` would overflow.
-                let t = div(splat(num), select(dnz, den, one));
-                let cand = dnz & gt(t, zero);
+                let t = l.div(l.splat(num), l.select(dnz, den, one));
+                let cand = dnz & l.gt(t, zero);
                 if !first {
-                    unsure |= cand & le(abs(sub(t, tbest)), mul(t, splat(1.0 / 65_536.0)));
+                    unsure |=
+                        cand & l.le(l.abs(l.sub(t, tbest)), l.mul(t, l.splat(1.0 / 65_536.0)));
                 }
-                let hit = cand & lt(t, tbest);
-                tbest = select(hit, t, tbest);
-                obj = iselect(hit, kk, obj);
+                let hit = cand & l.lt(t, tbest);
+                tbest = l.select(hit, t, tbest);
+                obj = l.iselect(hit, kk, obj);
             }
         }
     }
-    if any(unsure) {
+    if any(l, unsure) {
         return None;
     }
-    let miss = ieq(obj, isplat(MISS));
-    Some((obj, select(miss, zero, tbest)))
+    let miss = l.ieq(obj, l.isplat(MISS));
+    Some((obj, l.select(miss, zero, tbest)))
 }
 
 /// S, N (facing the viewer), the ray `d` (V is `-d`) and |N.V| of the hit
@@ -729,29 +785,29 @@ fn primary(fs: &Ctx<'_>, d: V3, meets: u32) -> Option<(I, V)> {
 /// Kept as V, its six registers were negated (and stored: there are not
 /// registers enough to keep it) for every packet: 0.4 % more of a 1080p
 /// frame's instructions (callgrind).
-struct Surface {
-    s: V3,
-    n: V3,
-    d: V3,
-    nv: V,
+struct Surface<L: Lanes> {
+    s: V3<L>,
+    n: V3<L>,
+    d: V3<L>,
+    nv: L::V,
 }
 
 /// S and N of object `o` for the rays `d` at `t` (`s0 = eye + t d`), as
 /// the generic kernel's `surface`: S put back on the sphere along its
 /// normal, or projected onto the plane.
 #[inline(always)]
-fn object_surface(o: &super::ObjC, d: V3, t: V, s0: V3) -> (V3, V3) {
+fn object_surface<L: Lanes>(l: L, o: &super::ObjC, d: V3<L>, t: L::V, s0: V3<L>) -> (V3<L>, V3<L>) {
     match o.shape {
         ShapeC::Sphere { c, f, r, .. } => {
-            let radial = V3::splat(f).add_scaled(d, t);
-            let rr = max(radial.dot(radial), splat(f32::MIN_POSITIVE));
-            let nk = radial.scale(rsqrt(rr));
-            (V3::splat(c).add_scaled(nk, splat(r)), nk)
+            let radial = V3::splat(l, f).add_scaled(d, t);
+            let rr = l.max(radial.dot(radial), l.splat(f32::MIN_POSITIVE));
+            let nk = radial.scale(rsqrt(l, rr));
+            (V3::splat(l, c).add_scaled(nk, l.splat(r)), nk)
         }
         ShapeC::Plane { n: pn, d: pd, .. } => {
-            let pn = V3::splat(pn);
-            let res = add(pn.dot(s0), splat(pd));
-            (s0.add_scaled(pn, neg(res)), pn)
+            let pn = V3::splat(l, pn);
+            let res = l.add(pn.dot(s0), l.splat(pd));
+            (s0.add_scaled(pn, l.neg(res)), pn)
         }
     }
 }
@@ -759,19 +815,27 @@ fn object_surface(o: &super::ObjC, d: V3, t: V, s0: V3) -> (V3, V3) {
 /// `single`: the object of every hit lane, if one is (see
 /// [`single_object`]): its surface alone, without a select per object.
 #[inline(always)]
-fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> Surface {
-    let s0 = V3::splat(fs.cam.eye).add_scaled(d, t);
+fn surface<L: Lanes>(
+    l: L,
+    fs: &Ctx<'_>,
+    d: V3<L>,
+    t: L::V,
+    ids: L::I,
+    hit: L::K,
+    single: Option<usize>,
+) -> Surface<L> {
+    let s0 = V3::splat(l, fs.cam.eye).add_scaled(d, t);
     let (s, n) = match single.and_then(|k| fs.objects.get(k)) {
-        Some(o) => object_surface(o, d, t, s0),
+        Some(o) => object_surface(l, o, d, t, s0),
         None => {
             let mut s = s0;
-            let mut n = V3::splat([0.0; 3]);
+            let mut n = V3::splat(l, [0.0; 3]);
             for (k, o) in fs.objects.iter().enumerate() {
-                let mk = ieq(ids, isplat(k as i32)) & hit;
-                if none(mk) {
+                let mk = l.ieq(ids, l.isplat(k as i32)) & hit;
+                if l.none(mk) {
                     continue;
                 }
-                let (sk, nk) = object_surface(o, d, t, s0);
+                let (sk, nk) = object_surface(l, o, d, t, s0);
                 s = V3::select(mk, sk, s);
                 n = V3::select(mk, nk, n);
             }
@@ -780,10 +844,10 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
     };
     // N.V = -(N.d), exactly: flipped where N.d > 0, |N.V| = |N.d|.
     let nd = n.dot(d);
-    let flip = gt(nd, splat(0.0));
+    let flip = l.gt(nd, l.splat(0.0));
     // Every lane seen from the side its normal points to (most packets):
     // nothing to flip.
-    let n = if none(flip) {
+    let n = if l.none(flip) {
         n
     } else {
         V3::select(flip, n.neg(), n)
@@ -792,7 +856,7 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
         s,
         n,
         d,
-        nv: abs(nd),
+        nv: l.abs(nd),
     }
 }
 
@@ -800,65 +864,76 @@ fn surface(fs: &Ctx<'_>, d: V3, t: V, ids: I, hit: K, single: Option<usize>) -> 
 /// a lane's point light is extremely near or far (the generic kernel's
 /// careful path).
 #[inline(always)]
-fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Option<Factors> {
-    let zero = splat(0.0);
-    let one = splat(1.0);
-    let (l, dist) = match lt.geo {
-        LightGeo::Directional { l } => (V3::splat(l), splat(f32::INFINITY)),
+fn light_factors<L: Lanes>(
+    l: L,
+    fs: &Ctx<'_>,
+    lt: &super::LightC,
+    sf: &Surface<L>,
+    hit: L::K,
+) -> Option<Factors<L>> {
+    let zero = l.splat(0.0);
+    let one = l.splat(1.0);
+    // (`ld`: the unit vector L; `l` is the level's token.)
+    let (ld, dist) = match lt.geo {
+        LightGeo::Directional { l: dir } => (V3::splat(l, dir), l.splat(f32::INFINITY)),
         LightGeo::Point { p } => {
-            let to = V3::splat(p).sub(sf.s);
+            let to = V3::splat(l, p).sub(sf.s);
             let d2 = to.dot(to);
-            let ok = ge(d2, splat(1e-30)) & le(d2, splat(1e30));
-            if any(hit & !ok) {
+            let ok = l.ge(d2, l.splat(1e-30)) & l.le(d2, l.splat(1e30));
+            if any(l, hit & !ok) {
                 return None;
             }
             // (A lane outside `ok` has no hit: whatever its `inv`, the
             // masks by `hit` below give its factors 0, as the generic
             // kernel's.)
-            let inv = rsqrt(d2);
-            (to.scale(inv), mul(d2, inv))
+            let inv = rsqrt(l, d2);
+            (to.scale(inv), l.mul(d2, inv))
         }
     };
-    let nl = sf.n.dot(l);
-    let lit = gt(nl, zero) & hit;
+    let nl = sf.n.dot(ld);
+    let lit = l.gt(nl, zero) & hit;
     let wt = match lt.att {
         Some([kc, kl, kq]) => {
-            let den = fma(mul(splat(kq), dist), dist, fma(splat(kl), dist, splat(kc)));
-            let fin = le(den, splat(f32::MAX));
-            select(fin, div(one, max(den, splat(1e-6))), zero)
+            let den = l.fma(
+                l.mul(l.splat(kq), dist),
+                dist,
+                l.fma(l.splat(kl), dist, l.splat(kc)),
+            );
+            let fin = l.le(den, l.splat(f32::MAX));
+            l.select(fin, l.div(one, l.max(den, l.splat(1e-6))), zero)
         }
         None => one,
     };
-    let dw = select(lit, mul(min(nl, one), wt), zero);
+    let dw = l.select(lit, l.mul(l.min(nl, one), wt), zero);
     let mut f = Factors {
         dw,
-        base: splat(0.0),
+        base: l.splat(0.0),
         wt: one,
     };
     if lt.plane_base.is_some() {
         let base = if fs.blinn {
             // L + V.
-            let h = l.sub(sf.d);
+            let h = ld.sub(sf.d);
             let h2 = h.dot(h);
-            let ok = gt(h2, splat(1e-30));
-            let nh = mul(sf.n.dot(h), rsqrt(select(ok, h2, one)));
-            select(ok, nh, zero)
+            let ok = l.gt(h2, l.splat(1e-30));
+            let nh = l.mul(sf.n.dot(h), rsqrt(l, l.select(ok, h2, one)));
+            l.select(ok, nh, zero)
         } else {
             // R.V = 2 (N.L) (N.V) - L.V, with -L.V = L.d.
-            fma(add(nl, nl), sf.nv, l.dot(sf.d))
+            l.fma(l.add(nl, nl), sf.nv, ld.dot(sf.d))
         };
-        let s = min(max(base, zero), one);
+        let s = l.min(l.max(base, zero), one);
         // The generic kernel's `lit & (s > 0) & (wt > 0)`, the same lanes'
         // `s`: a lane with `s = 0` gives 0 either way (`s` is never NaN:
         // `max` gives 0 for it), and without attenuation `wt` is 1.
         let valid = if lt.att.is_some() {
-            lit & gt(wt, zero)
+            lit & l.gt(wt, zero)
         } else {
             lit
         };
-        f.base = select(valid, s, zero);
+        f.base = l.select(valid, s, zero);
         if lt.plane_w.is_some() {
-            f.wt = select(lit, wt, zero);
+            f.wt = l.select(lit, wt, zero);
         }
     }
     Some(f)
@@ -866,10 +941,10 @@ fn light_factors(fs: &Ctx<'_>, lt: &super::LightC, sf: &Surface, hit: K) -> Opti
 
 /// Stores light factors into their planes of the row.
 #[inline(always)]
-fn store_factors(f: Factors, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
+fn store_factors<L: Lanes>(l: L, f: Factors<L>, planes: &mut [Option<&mut [f32]>; 3], x0: usize) {
     for (plane, v) in planes.iter_mut().zip([f.dw, f.base, f.wt]) {
         if let Some(c) = plane.as_deref_mut().and_then(|s| chunk_mut(s, x0)) {
-            store_line(v, c);
+            store_line(l, v, c);
         }
     }
 }
@@ -913,11 +988,13 @@ impl<'a> LightRowsMut<'a> {
 }
 
 /// The primary, lighting and (with `rgba`) shade passes of row `y`, as
-/// [`kernel::geometry_row`] computes them: the body of this module's
-/// `geometry_row`, which is compiled with the CPU features.
+/// [`kernel::geometry_row`] computes them: the body of each level's
+/// `geometry_row` (made by `vector::simd_level!`), which is compiled with
+/// the CPU features.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn geometry_lanes(
+pub(crate) fn geometry_lanes<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
     y: usize,
     recast: bool,
@@ -928,7 +1005,7 @@ fn geometry_lanes(
     dirs: &mut Chunk,
 ) -> RowCounts {
     let w = fs.cam.w;
-    let tb = Tables::new(fs);
+    let tb = Tables::new(l, fs);
     let mut counts = Counts::default();
     let mut generic = Tally::<W>::default();
     let c = &fs.cam;
@@ -957,6 +1034,7 @@ fn geometry_lanes(
         while x0 < c1 {
             let p = (x0 - c0) / W;
             match rays_and_hits(
+                l,
                 fs,
                 // (`p < CHUNK / W`, the words' count, by the loop's bound.)
                 (base, x0, meets.as_ref().map(|m| m[p])),
@@ -980,7 +1058,7 @@ fn geometry_lanes(
                 let p = rest.trailing_zeros() as usize;
                 rest &= rest - 1;
                 match chunk_mut(px, c0 + p * W) {
-                    Some(c) => store_words(isplat(fs.background_rgba as i32), c),
+                    Some(c) => l.store_words(l.isplat(fs.background_rgba as i32), c),
                     None => sky &= !(1 << p),
                 }
             }
@@ -994,7 +1072,7 @@ fn geometry_lanes(
             let x0 = c0 + p * W;
             // (`p < CHUNK / W`, as above.)
             let only = meets.as_ref().and_then(|m| one_object(m[p]));
-            let at = (x0, load_dirs(dirs, x0 - c0), only);
+            let at = (x0, load_dirs(l, dirs, x0 - c0), only);
             if !packet(
                 fs,
                 &tb,
@@ -1016,7 +1094,7 @@ fn geometry_lanes(
             // The generic kernel reads and rewrites these packets' lines,
             // which may have been streamed (it streams nothing itself):
             // one fence before them.
-            fence();
+            l.fence();
         }
         while back != 0 {
             let x0 = c0 + back.trailing_zeros() as usize * W;
@@ -1037,7 +1115,7 @@ fn geometry_lanes(
     }
     // The streaming stores are weakly ordered: the fence puts them before
     // whatever tells another thread (the shade pass) that the row is done.
-    fence();
+    l.fence();
     merge(fs, counts, generic)
 }
 
@@ -1052,20 +1130,20 @@ fn one_object(meets: u32) -> Option<usize> {
         .then_some(meets.trailing_zeros() as usize)
 }
 
-/// Pixels per chunk of [`geometry_row`]'s stages (its ray directions stay
+/// Pixels per chunk of [`geometry_lanes`]'s stages (its ray directions stay
 /// in the first-level cache).
 const CHUNK: usize = super::RAY_CHUNK;
 // A chunk's packets are the bits of a `u32` (and a chunk has at least one).
 const _: () = assert!(CHUNK / W <= 32 && CHUNK >= W);
 
-/// A chunk's rays between the stages of [`geometry_row`]: their
+/// A chunk's rays between the stages of [`geometry_lanes`]: their
 /// directions (x, y, z) and distances `t`, in the first-level cache (the
 /// thread's [`RowScratch`]: what stage 2 uses of it, stage 1 wrote for
 /// the same chunk; a packet without a hit loads the directions that an
 /// earlier row left and uses none of them).
 type Chunk = [[f32; CHUNK]; 4];
 
-/// What stage 1 of [`geometry_row`] leaves for a packet.
+/// What stage 1 of [`geometry_lanes`] leaves for a packet.
 enum Rays {
     /// The generic kernel does the packet (an unsure lane, the row's end).
     Back,
@@ -1077,14 +1155,15 @@ enum Rays {
     Sky,
 }
 
-/// Stage 1 of [`geometry_row`] for packet `x0`: the camera rays (kept in
+/// Stage 1 of [`geometry_lanes`] for packet `x0`: the camera rays (kept in
 /// `dirs` at `at`) and, with `meets` (a new frame's hits: the objects that
 /// the packet's rays may reach, from the row's [`super::Reach`]), the
 /// closest hits, stored in the row. A packet that shows no object (all
 /// background: outside every object's reach, or, in a frame from cached
 /// hits, all misses) computes no rays: [`Rays::Sky`].
 #[inline(always)]
-fn rays_and_hits(
+fn rays_and_hits<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
     (base, x0, meets): ([f32; 3], usize, Option<u32>),
     obj_row: &mut [u16],
@@ -1101,8 +1180,8 @@ fn rays_and_hits(
         // Background: the hits' row, no rays.
         return match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
             (Some(o), Some(tr)) => {
-                store_ids(isplat(MISS), o);
-                store_hit_line(fs, splat(0.0), tr);
+                l.store_ids(l.isplat(MISS), o);
+                store_hit_line(l, fs, l.splat(0.0), tr);
                 Rays::Sky
             }
             _ => Rays::Back,
@@ -1110,12 +1189,12 @@ fn rays_and_hits(
     }
     if !recast
         && let Some(o) = chunk(obj_row, x0)
-        && none(ine(load_ids(o), isplat(MISS)))
+        && l.none(l.ine(l.load_ids(o), l.isplat(MISS)))
     {
         // Cached misses.
         return Rays::Sky;
     }
-    let d = ray_dirs(fs, base, px);
+    let d = ray_dirs(l, fs, base, px);
     let [dx, dy, dz, dt] = dirs;
     let (Some(x), Some(y), Some(z), Some(tc)) = (
         chunk_mut(dx, at),
@@ -1125,23 +1204,23 @@ fn rays_and_hits(
     ) else {
         return Rays::Back;
     };
-    store(d.x, x);
-    store(d.y, y);
-    store(d.z, z);
+    l.store(d.x, x);
+    l.store(d.y, y);
+    l.store(d.z, z);
     if !recast {
         // The distances of the cached hits, for the second stage.
         return match (chunk(obj_row, x0), chunk(t_row, x0)) {
             (Some(_), Some(tr)) => {
-                store(load(tr), tc);
+                l.store(l.load(tr), tc);
                 Rays::Hits
             }
             _ => Rays::Back,
         };
     }
-    let Some(hits) = primary(fs, d, meets) else {
+    let Some(hits) = primary(l, fs, d, meets) else {
         return Rays::Back;
     };
-    if store_hits(fs, hits, tc, (obj_row, t_row), x0) {
+    if store_hits(l, fs, hits, tc, (obj_row, t_row), x0) {
         Rays::Hits
     } else {
         Rays::Back
@@ -1153,27 +1232,31 @@ fn rays_and_hits(
 /// whose copy of `t` is for later frames (a light move; see
 /// [`store_hit_line`]). False when the row has no such packet.
 #[inline(always)]
-fn store_hits(
+fn store_hits<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
-    (ids, t): (I, V),
+    (ids, t): (L::I, L::V),
     tc: &mut [f32; W],
     (obj_row, t_row): (&mut [u16], &mut [f32]),
     x0: usize,
 ) -> bool {
     match (chunk_mut(obj_row, x0), chunk_mut(t_row, x0)) {
         (Some(o), Some(tr)) => {
-            store_ids(ids, o);
-            store(t, tc);
-            store_hit_line(fs, t, tr);
+            l.store_ids(ids, o);
+            l.store(t, tc);
+            store_hit_line(l, fs, t, tr);
             true
         }
         _ => false,
     }
 }
 
+/// A packet's ray directions and hit distances, from stage 1 for stage 2.
+type PacketRays<L> = (V3<L>, <L as Lanes>::V);
+
 /// The ray directions and distances of the packet at `at` of a chunk.
 #[inline(always)]
-fn load_dirs(dirs: &Chunk, at: usize) -> Option<(V3, V)> {
+fn load_dirs<L: Lanes>(l: L, dirs: &Chunk, at: usize) -> Option<PacketRays<L>> {
     match (
         chunk(&dirs[0], at),
         chunk(&dirs[1], at),
@@ -1182,49 +1265,50 @@ fn load_dirs(dirs: &Chunk, at: usize) -> Option<(V3, V)> {
     ) {
         (Some(x), Some(y), Some(z), Some(t)) => Some((
             V3 {
-                x: load(x),
-                y: load(y),
-                z: load(z),
+                l,
+                x: l.load(x),
+                y: l.load(y),
+                z: l.load(z),
             },
-            load(t),
+            l.load(t),
         )),
         _ => None,
     }
 }
 
-/// Stage 2 of [`geometry_row`] for packet `x0` with ray directions `d`
+/// Stage 2 of [`geometry_lanes`] for packet `x0` with ray directions `d`
 /// (and `only`, the one object its rays can reach, if stage 1 knows it:
 /// [`one_object`]): surface, lights and (with `rgba`) shading; false (the
 /// generic kernel then does the packet) when a lane needs the careful path.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn packet(
+fn packet<L: Lanes>(
     fs: &Ctx<'_>,
-    tb: &Tables,
-    (x0, dt, only): (usize, Option<(V3, V)>, Option<usize>),
+    tb: &Tables<L>,
+    (x0, dt, only): (usize, Option<PacketRays<L>>, Option<usize>),
     obj_row: &[u16],
     rows: &mut LightRowsMut,
     rgba: Option<&mut [u32]>,
     counts: &mut Counts,
 ) -> bool {
+    let l = tb.l;
     let (Some((d, t)), Some(o)) = (dt, chunk(obj_row, x0)) else {
         return false;
     };
-    let ids = load_ids(o);
-    let hit = ine(ids, isplat(MISS));
+    let ids = l.load_ids(o);
+    let hit = l.ine(ids, l.isplat(MISS));
     let mut local = Counts::default();
-    let mut words = isplat(fs.background_rgba as i32);
-    if any(hit) {
+    let mut words = l.isplat(fs.background_rgba as i32);
+    if any(l, hit) {
         let mut sh = Shade::new(fs, tb, ids, hit, only);
-        let sf = surface(fs, d, t, ids, hit, sh.single);
+        let sf = surface(l, fs, d, t, ids, hit, sh.single);
         for (li, (lt, planes)) in fs.lights.iter().zip(&mut rows.planes).enumerate() {
             // A lane that needs the careful path hands the packet back;
             // the factors stored so far are then stored again, the same.
-            let Some(f) = light_factors(fs, lt, &sf, hit) else {
+            let Some(f) = light_factors(l, fs, lt, &sf, hit) else {
                 return false;
             };
             if rows.kept {
-                store_factors(f, planes, x0);
+                store_factors(l, f, planes, x0);
             }
             if rgba.is_some() {
                 let _ = sh.add(fs, tb, li, lt, f, ids, hit, &mut local);
@@ -1235,14 +1319,14 @@ fn packet(
         }
     }
     if let Some(rgba) = rgba
-        && (any(hit) || !fs.keep_background)
+        && (any(l, hit) || !fs.keep_background)
     {
         match chunk_mut(rgba, x0) {
-            Some(c) => store_words(words, c),
+            Some(c) => l.store_words(words, c),
             None => return false,
         }
     }
-    counts.hits += pop32(hit);
+    counts.hits += l.pop32(hit);
     counts.diffuse += local.diffuse;
     counts.specular += local.specular;
     counts.non_finite += local.non_finite;
@@ -1251,12 +1335,13 @@ fn packet(
 
 /// The shade pass of row `y` from the cached ids and factors, as
 /// [`kernel::shade_row`] computes it (without reflection, refraction or a
-/// linear copy: those rows go to the generic kernel): the body of this
-/// module's `shade_row`. With `powers` (the row's planes of specular
+/// linear copy: those rows go to the generic kernel): the body of each
+/// level's `shade_row`. With `powers` (the row's planes of specular
 /// powers, one per light: see [`colour_lanes`]), each light's power is
 /// stored there too, 0 where its term adds nothing.
 #[inline(always)]
-fn shade_lanes(
+pub(crate) fn shade_lanes<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
     obj_row: &[u16],
     fb: &[f32],
@@ -1264,7 +1349,7 @@ fn shade_lanes(
     powers: Option<&mut [f32]>,
 ) -> RowCounts {
     let w = fs.cam.w;
-    let tb = Tables::new(fs);
+    let tb = Tables::new(l, fs);
     let mut counts = Counts::default();
     let mut generic = Tally::<W>::default();
     let rows = LightRows::new(fs, fb);
@@ -1274,7 +1359,7 @@ fn shade_lanes(
         let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
             (Some(o), Some(px)) => {
                 let at = (&rows, x0);
-                shade_packet(fs, &tb, load_ids(o), at, px, &mut out, &mut counts);
+                shade_packet(fs, &tb, l.load_ids(o), at, px, &mut out, &mut counts);
                 true
             }
             _ => false,
@@ -1289,7 +1374,7 @@ fn shade_lanes(
     if out.any {
         // The powers may have been streamed: ordered before the row is
         // reported done.
-        fence();
+        l.fence();
     }
     let mut c = merge(fs, counts, generic);
     c.evals = 0;
@@ -1319,63 +1404,64 @@ impl<'a> PowerRows<'a> {
 
     /// Stores light `li`'s powers of packet `x0` (0 for `None`).
     #[inline(always)]
-    fn store(&mut self, li: usize, x0: usize, power: Option<V>) {
+    fn store<L: Lanes>(&mut self, l: L, li: usize, x0: usize, power: Option<L::V>) {
         if let Some(c) = self
             .rows
             .get_mut(li)
             .and_then(|r| r.as_deref_mut())
             .and_then(|r| chunk_mut(r, x0))
         {
-            store_line(power.unwrap_or(splat(0.0)), c);
+            store_line(l, power.unwrap_or(l.splat(0.0)), c);
         }
     }
 }
 
-/// One packet of [`shade_row`].
+/// One packet of [`shade_lanes`].
 #[inline(always)]
-fn shade_packet(
+fn shade_packet<L: Lanes>(
     fs: &Ctx<'_>,
-    tb: &Tables,
-    ids: I,
+    tb: &Tables<L>,
+    ids: L::I,
     (rows, x0): (&LightRows, usize),
     px: &mut [u32; W],
     powers: &mut PowerRows,
     counts: &mut Counts,
 ) {
-    let hit = ine(ids, isplat(MISS));
+    let l = tb.l;
+    let hit = l.ine(ids, l.isplat(MISS));
     // A partial re-shade: only packets showing an edited object.
-    if fs.dirty != 0 && !shows_dirty(fs, ids, hit) {
+    if fs.dirty != 0 && !shows_dirty(l, fs, ids, hit) {
         return;
     }
-    counts.hits += pop32(hit);
-    if none(hit) {
+    counts.hits += l.pop32(hit);
+    if l.none(hit) {
         if !fs.keep_background {
-            store_words(isplat(fs.background_rgba as i32), px);
+            l.store_words(l.isplat(fs.background_rgba as i32), px);
         }
         return;
     }
     let mut sh = Shade::new(fs, tb, ids, hit, None);
     for (li, (lt, planes)) in fs.lights.iter().zip(&rows.0).enumerate() {
         let f = Factors {
-            dw: load_plane(planes[0], x0, 0.0),
-            base: load_plane(planes[1], x0, 0.0),
-            wt: load_plane(planes[2], x0, 1.0),
+            dw: load_plane(l, planes[0], x0, 0.0),
+            base: load_plane(l, planes[1], x0, 0.0),
+            wt: load_plane(l, planes[2], x0, 1.0),
         };
         let power = sh.add(fs, tb, li, lt, f, ids, hit, counts);
         if powers.any {
-            powers.store(li, x0, power);
+            powers.store(l, li, x0, power);
         }
     }
-    store_words(sh.finish(fs, tb, hit, counts), px);
+    l.store_words(sh.finish(fs, tb, hit, counts), px);
 }
 
 /// Whether a packet shows an object of a partial re-shade (`fs.dirty`).
 #[inline(always)]
-fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
+fn shows_dirty<L: Lanes>(l: L, fs: &Ctx<'_>, ids: L::I, hit: L::K) -> bool {
     let mut d = fs.dirty;
     while d != 0 {
         let k = d.trailing_zeros();
-        if any(ieq(ids, isplat(k as i32)) & hit) {
+        if any(l, l.ieq(ids, l.isplat(k as i32)) & hit) {
             return true;
         }
         d &= d - 1;
@@ -1398,7 +1484,8 @@ fn shows_dirty(fs: &Ctx<'_>, ids: I, hit: K) -> bool {
 /// False, with nothing done, if a term has no plane in the row buffers
 /// (they do not fit the frame).
 #[inline(always)]
-fn colour_lanes(
+pub(crate) fn colour_lanes<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
     obj_row: &[u16],
     fb: &[f32],
@@ -1406,7 +1493,7 @@ fn colour_lanes(
     rgba: &mut [u32],
 ) -> bool {
     let w = fs.cam.w;
-    let tb = Tables::new(fs);
+    let tb = Tables::new(l, fs);
     let rows = LightRows::new(fs, fb);
     // The row's terms in the re-shade's order (per light: diffuse, then
     // specular), each a coefficient table and its plane of `w` factors.
@@ -1435,7 +1522,7 @@ fn colour_lanes(
     let mut x0 = 0;
     while x0 < w {
         let done = match (chunk(obj_row, x0), chunk_mut(rgba, x0)) {
-            (Some(o), Some(px)) => colour_packet(fs, &tb, load_ids(o), (&terms, x0), px),
+            (Some(o), Some(px)) => colour_packet(l, fs, &tb, l.load_ids(o), (&terms, x0), px),
             _ => false,
         };
         if !done {
@@ -1448,48 +1535,49 @@ fn colour_lanes(
 
 /// A coefficient table (in registers and as numbers) and its row of
 /// factors (`w` of them).
-type ColourTerm<'a> = (&'a [V; 3], &'a [[f32; TABLE]; 3], &'a [f32]);
+type ColourTerm<'a, L> = (&'a [<L as Lanes>::V; 3], &'a [[f32; TABLE]; 3], &'a [f32]);
 
 /// The terms of a colour re-shade's row, in their order; every plane has
 /// exactly `w` factors.
-struct ColourTerms<'a> {
+struct ColourTerms<'a, L: Lanes> {
     w: usize,
-    terms: [Option<ColourTerm<'a>>; 2 * MAX_LIGHTS],
+    terms: [Option<ColourTerm<'a, L>>; 2 * MAX_LIGHTS],
 }
 
 /// One packet of [`colour_lanes`]; false (nothing done) if the row has not
 /// the packet's `W` pixels.
 #[inline(always)]
-fn colour_packet(
+fn colour_packet<L: Lanes>(
+    l: L,
     fs: &Ctx<'_>,
-    tb: &Tables,
-    ids: I,
-    (terms, x0): (&ColourTerms, usize),
+    tb: &Tables<L>,
+    ids: L::I,
+    (terms, x0): (&ColourTerms<L>, usize),
     px: &mut [u32; W],
 ) -> bool {
     if x0 > terms.w || W > terms.w - x0 {
         return false;
     }
-    let hit = ine(ids, isplat(MISS));
-    if none(hit) {
+    let hit = l.ine(ids, l.isplat(MISS));
+    if l.none(hit) {
         if !fs.keep_background {
-            store_words(isplat(fs.background_rgba as i32), px);
+            l.store_words(l.isplat(fs.background_rgba as i32), px);
         }
         return true;
     }
     // (Only the ambient term and the coefficients of `Shade::new`: no
     // exponent, no specular lanes.)
-    let single = single_object(fs, ids, hit);
-    let mut acc = coef(single, &tb.amb, &tb.nums.amb, ids);
+    let single = single_object(l, fs, ids, hit);
+    let mut acc = coef(l, single, &tb.amb, &tb.nums.amb, ids);
     for &(table, numbers, plane) in terms.terms.iter().map_while(Option::as_ref) {
-        let c = coef(single, table, numbers, ids);
+        let c = coef(l, single, table, numbers, ids);
         debug_assert!(x0 + W <= plane.len());
         // SAFETY: `plane` has `w` factors (`ColourTerms`) and
         // `x0 + W <= w` (above): the `W` floats from `x0` are in it.
-        let f = load(unsafe { &*plane.as_ptr().add(x0).cast::<[f32; W]>() });
+        let f = l.load(unsafe { &*plane.as_ptr().add(x0).cast::<[f32; W]>() });
         acc = acc.add_scaled(c, f);
     }
-    store_words(rgba_words(fs, acc, hit), px);
+    l.store_words(rgba_words(l, fs, acc, hit), px);
     true
 }
 
@@ -1514,10 +1602,10 @@ impl<'a> LightRows<'a> {
 
 /// A plane's lanes of packet `x0` (`none` in every lane without a plane).
 #[inline(always)]
-fn load_plane(plane: Option<&[f32]>, x0: usize, none: f32) -> V {
+fn load_plane<L: Lanes>(l: L, plane: Option<&[f32]>, x0: usize, none: f32) -> L::V {
     match plane.and_then(|s| chunk(s, x0)) {
-        Some(c) => load(c),
-        None => splat(none),
+        Some(c) => l.load(c),
+        None => l.splat(none),
     }
 }
 

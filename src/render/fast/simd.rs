@@ -2,10 +2,10 @@
 //!
 //! Every operation is a loop over the lanes with straight-line code, so
 //! that, once inlined into a function compiled for AVX-512 or AVX2 (see
-//! `dispatch`), LLVM turns each loop into one or two vector instructions and
-//! each `if` into a masked select. Nothing here branches per lane. The
-//! types are deliberately small: lanes of `f32` ([`F`]), of `u32` ([`U`]),
-//! masks ([`M`]) and 3-vectors of lanes ([`V3`]).
+//! `vector::simd_level!`), LLVM turns each loop into one or two vector
+//! instructions and each `if` into a masked select. Nothing here branches
+//! per lane. The types are deliberately small: lanes of `f32` ([`F`]), of
+//! `u32` ([`U`]), masks ([`M`]) and 3-vectors of lanes ([`V3`]).
 
 // Lane loops index several arrays at once, on purpose.
 #![allow(clippy::needless_range_loop)]
