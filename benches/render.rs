@@ -36,7 +36,10 @@ const SIZES: [(u32, u32); 3] = [(640, 480), (1280, 720), (1920, 1080)];
 const PATHS: [RenderPath; 2] = [RenderPath::Fast, RenderPath::Scalar];
 
 fn default_scene() -> Scene {
-    match lightlab::io::parse_scene(lightlab::cli::DEFAULT_SCENE, "assets/scenes/default.toml") {
+    match lightlab::io::parse_scene(
+        lightlab::io::presets::DEFAULT_SCENE,
+        "assets/scenes/default.toml",
+    ) {
         Ok(l) => l.scene,
         Err(e) => panic!("{e}"),
     }

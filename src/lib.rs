@@ -25,9 +25,11 @@
 //! [`color`], [`render`], [`probe`], and `lesson` and `accuracy`) knows
 //! nothing of files, egui or screens. Adapters around it read files and
 //! write pictures ([`io`]), draw the vector overlay and plots ([`overlay`],
-//! `plot`), run the command line (`cli`, which also writes quiz exports)
-//! and run the user interface (`app`, behind the `gui` feature, which also
-//! saves scenes). `docs/architecture.md` describes the layers.
+//! `plot`) and run the user interface (`app`, behind the `gui` feature,
+//! which also saves scenes; [`launch`] holds what it is asked to open).
+//! The command line (`src/cli/`, which also writes quiz exports and holds
+//! the benchmark harness) belongs to the binary, not the library: the
+//! library does not use clap. `docs/architecture.md` describes the layers.
 //!
 //! Where is the Phong sum computed? Its scalar truth is
 //! [`pixel::shading::contribution`] (with `shading::ambient` and
@@ -50,10 +52,10 @@
 
 pub mod accuracy;
 pub mod camera;
-pub mod cli;
 pub mod color;
 pub mod geometry;
 pub mod io;
+pub mod launch;
 pub mod lesson;
 pub mod overlay;
 pub mod pixel;

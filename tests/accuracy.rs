@@ -258,7 +258,7 @@ fn bench_accuracy_cli_prints_the_table_and_json() {
 
 #[test]
 fn the_quality_table_is_read_checked_saved_and_rendered() {
-    let base = lightlab::cli::DEFAULT_SCENE;
+    let base = lightlab::io::presets::DEFAULT_SCENE;
     let text = format!("{base}\n[quality]\nsamples = 16\narithmetic = \"f32\"\n");
     let scene = lightlab::io::parse_scene(&text, "q.toml")
         .expect("valid")

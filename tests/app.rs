@@ -123,7 +123,7 @@ fn toggling_the_specular_term_removes_all_specular_work() {
 fn a_broken_scene_shows_its_error_and_keeps_the_old_scene() {
     let mut h = harness();
     let path = std::env::temp_dir().join(format!("lightlab-broken-{}.toml", std::process::id()));
-    let text = lightlab::cli::DEFAULT_SCENE.replace("ka = 0.1", "ka = 1.4");
+    let text = lightlab::io::presets::DEFAULT_SCENE.replace("ka = 0.1", "ka = 1.4");
     std::fs::write(&path, &text).expect("write temp file");
     let before = h.state().scene.clone();
     h.state_mut().path_input = path.display().to_string();
@@ -289,7 +289,7 @@ fn a_student_answers_a_quiz_question_in_the_ui() {
 fn the_file_dialog_opens_a_scene_from_a_folder() {
     let dir = std::env::temp_dir().join(format!("lightlab-dialog-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("sub")).expect("mkdir");
-    let text = lightlab::cli::DEFAULT_SCENE.replace("ks = 0.3", "ks = 0.55");
+    let text = lightlab::io::presets::DEFAULT_SCENE.replace("ks = 0.3", "ks = 0.55");
     std::fs::write(dir.join("sub/picked.toml"), text).expect("write");
     let mut h = harness();
     h.get_by_label("File").click();

@@ -249,6 +249,18 @@ fn bad_input_fails_cleanly() {
     assert_clean_failure(&o, "cannot write PNG");
 }
 
+/// `--presenter` is an option of the app (`lightlab --presenter`, `lightlab
+/// open FILE --presenter`, parsed in the binary's unit tests, as they open a
+/// window), not of the commands that open none.
+#[test]
+fn presenter_is_refused_by_the_headless_commands() {
+    let out = TempFile(temp_path("presenter", "png"));
+    let out_s = out.0.to_str().expect("utf-8 path");
+    let o = lightlab(&["render", DEFAULT, "-o", out_s, "--presenter"]);
+    assert_clean_failure(&o, "--presenter");
+    assert!(!out.0.exists(), "nothing is written on failure");
+}
+
 /// `bench speed --json` prints the contract's keys (`size`, `threads`,
 /// `full_frame_ms` and `reshade_ms` with median, min and max) and the ones it
 /// adds, each a summary of positive milliseconds.

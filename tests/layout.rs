@@ -700,28 +700,6 @@ fn accuracy_samples_are_all_computed_by_one_path() {
 }
 
 #[test]
-fn presenter_mode_can_be_asked_for_on_the_command_line() {
-    use clap::Parser;
-    use lightlab::cli::{Cli, Command};
-    let top = Cli::try_parse_from(["lightlab", "--presenter"]).expect("parses");
-    assert!(top.presenter && top.command.is_none());
-    let open =
-        Cli::try_parse_from(["lightlab", "open", "scene.toml", "--presenter"]).expect("parses");
-    assert!(matches!(
-        open.command,
-        Some(Command::Open {
-            presenter: true,
-            ..
-        })
-    ));
-    // Not an option of the commands that open no window.
-    assert!(
-        Cli::try_parse_from(["lightlab", "render", "s.toml", "-o", "o.png", "--presenter"])
-            .is_err()
-    );
-}
-
-#[test]
 fn lesson_italics_are_shown_as_italics_not_as_stars() {
     let mut h = harness_at(Vec2::new(1280.0, 1000.0));
     let lessons = h.state().player.lessons.clone();

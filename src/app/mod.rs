@@ -1486,7 +1486,7 @@ impl eframe::App for EframeApp {
 
 /// Opens the app window with the requested file (or the last scene, or
 /// the default scene).
-pub fn run(req: crate::cli::OpenRequest) -> ExitCode {
+pub fn run(req: crate::launch::OpenRequest) -> ExitCode {
     let path = req.file.clone();
     // A PNG exported by Light Lab carries its scene.
     let png_scene = match &path {

@@ -4,7 +4,7 @@
 //! inside an exported PNG) is read here, through the size and file-kind
 //! checks of `read`, and PNG pictures are written here. The pure core
 //! never touches the file system. Two other adapters do, for what they
-//! own: the command line (`cli`) walks the folders given to `check` and
+//! own: the command line (the binary's `src/cli/`) walks the folders given to `check` and
 //! writes quiz exports, CSV scores and quiz pictures; the app (`app`)
 //! saves scenes, writes a quiz's CSV scores and lists folders in its file
 //! dialog (and eframe stores the persisted state). This module turns text

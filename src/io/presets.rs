@@ -1,13 +1,13 @@
 //! The built-in scenes and lessons, compiled into the binary, so the app
 //! and the lessons work without the repository next to them.
 
+/// The built-in default scene (also `assets/scenes/default.toml`): what the
+/// app opens first and what `lightlab bench` measures without a scene.
+pub const DEFAULT_SCENE: &str = include_str!("../../assets/scenes/default.toml");
+
 /// The built-in scenes: (name, file stem in `assets/scenes/`, TOML text).
 pub const SCENES: &[(&str, &str, &str)] = &[
-    (
-        "default",
-        "default",
-        include_str!("../../assets/scenes/default.toml"),
-    ),
+    ("default", "default", DEFAULT_SCENE),
     (
         "ambient only",
         "ambient-only",
