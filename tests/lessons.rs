@@ -708,7 +708,7 @@ fn typed_answers_are_read_as_a_student_means_them() {
     // What cannot be read is refused with a hint, not graded.
     for bad in ["", "x", "pa", "sun", "12"] {
         let e = quiz::parse_response(&q, bad).expect_err(bad);
-        assert!(!e.is_empty());
+        assert!(!e.to_string().is_empty());
     }
     let n = quiz::generate(5, 1, &[Kind::Numeric]).remove(0);
     assert_eq!(

@@ -930,7 +930,10 @@ fn load_warnings_for_surfaces_that_cannot_be_seen() {
 fn obj_files_with_non_finite_vertices_are_rejected() {
     let e =
         lightlab::io::obj::parse_obj("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").expect_err("nan");
-    assert!(e.contains("vertex 1 (v line 2) is not finite"), "{e}");
+    assert!(
+        e.to_string().contains("vertex 1 (v line 2) is not finite"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -232,17 +232,48 @@ pub(crate) fn quiz_terminal(t: &TerminalQuiz<'_>) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// Why a question's pictures could not be written: the folder, a
+/// picture's encoding, or a file. Its `Display` is the message.
+#[derive(Debug)]
+enum PictureError {
+    /// The folder could not be made.
+    Folder(PathBuf, std::io::Error),
+    /// A picture could not be encoded.
+    Encode(io::quiz::EncodeError),
+    /// A picture's file could not be written.
+    File(PathBuf, std::io::Error),
+}
+
+impl std::fmt::Display for PictureError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Folder(path, e) | Self::File(path, e) => write!(f, "{}: {e}", path.display()),
+            Self::Encode(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for PictureError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Folder(_, e) | Self::File(_, e) => Some(e),
+            Self::Encode(e) => Some(e),
+        }
+    }
+}
+
 /// Writes a question's pictures as `question-N-A.png`, ... into `dir`;
 /// returns each picture's letter and file.
-fn write_pictures(dir: &Path, q: &quiz::Question) -> Result<Vec<(char, PathBuf)>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+fn write_pictures(dir: &Path, q: &quiz::Question) -> Result<Vec<(char, PathBuf)>, PictureError> {
+    std::fs::create_dir_all(dir).map_err(|e| PictureError::Folder(dir.to_path_buf(), e))?;
     let (w, h) = io::quiz::PICTURE_SIZE;
     let mut out = Vec::new();
     for (i, p) in q.pictures.iter().enumerate() {
         let letter = char::from(b'A' + i as u8);
         let file = dir.join(format!("question-{}-{letter}.png", q.number));
-        let png = io::quiz::png_bytes(w, h, &io::quiz::picture_rgba(p))?;
-        std::fs::write(&file, png).map_err(|e| format!("{}: {e}", file.display()))?;
+        let png =
+            io::quiz::png_bytes(w, h, &io::quiz::picture_rgba(p)).map_err(PictureError::Encode)?;
+        std::fs::write(&file, png).map_err(|e| PictureError::File(file.clone(), e))?;
         out.push((letter, file));
     }
     Ok(out)

@@ -198,24 +198,54 @@ pub trait SceneSource {
     ///
     /// # Errors
     /// When there is no such scene or it does not load.
-    fn scene(&self, name: &str) -> Result<Scene, String>;
+    fn scene(&self, name: &str) -> Result<Scene, SceneSourceError>;
+}
+
+/// Why a lesson's step cannot have the scene it names. Its `Display` is the
+/// message, which the lesson's diagnostic puts after the step.
+#[derive(Debug)]
+pub enum SceneSourceError {
+    /// Not one of the built-in scenes (and no folder to look in).
+    NoBuiltIn(String),
+    /// The scene file does not load: its diagnostics.
+    Load(LoadError),
+}
+
+impl std::fmt::Display for SceneSourceError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NoBuiltIn(name) => {
+                let names: Vec<&str> = presets::SCENES.iter().map(|s| s.1).collect();
+                write!(
+                    f,
+                    "no built-in scene \"{name}\" (built-in: {})",
+                    names.join(", ")
+                )
+            }
+            Self::Load(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SceneSourceError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::NoBuiltIn(_) => None,
+            Self::Load(e) => Some(e),
+        }
+    }
 }
 
 /// Built-in scenes only.
 pub struct BuiltIn;
 
 impl SceneSource for BuiltIn {
-    fn scene(&self, name: &str) -> Result<Scene, String> {
-        let text = presets::scene_text(name).ok_or_else(|| {
-            let names: Vec<&str> = presets::SCENES.iter().map(|s| s.1).collect();
-            format!(
-                "no built-in scene \"{name}\" (built-in: {})",
-                names.join(", ")
-            )
-        })?;
+    fn scene(&self, name: &str) -> Result<Scene, SceneSourceError> {
+        let text = presets::scene_text(name)
+            .ok_or_else(|| SceneSourceError::NoBuiltIn(name.to_string()))?;
         super::parse_scene(text, name)
             .map(|l| l.scene)
-            .map_err(|e| e.to_string())
+            .map_err(SceneSourceError::Load)
     }
 }
 
@@ -223,14 +253,14 @@ impl SceneSource for BuiltIn {
 pub struct Folder<'a>(pub &'a Path);
 
 impl SceneSource for Folder<'_> {
-    fn scene(&self, name: &str) -> Result<Scene, String> {
+    fn scene(&self, name: &str) -> Result<Scene, SceneSourceError> {
         if presets::scene_text(name).is_some() {
             return BuiltIn.scene(name);
         }
         let p = self.0.join(name);
         super::load_scene(&p)
             .map(|l| l.scene)
-            .map_err(|e| e.to_string())
+            .map_err(SceneSourceError::Load)
     }
 }
 
@@ -305,7 +335,7 @@ fn convert_step(
         (None, None) => match scenes.scene("default") {
             Ok(sc) => sc,
             Err(e) => {
-                cx.err(s.span(), e, "give the first step a scene");
+                cx.err(s.span(), e.to_string(), "give the first step a scene");
                 return None;
             }
         },
@@ -425,7 +455,7 @@ fn convert_condition(
     if let Err(e) = crate::lesson::holds(&cond, &step.scene, &step.scene, probe.as_ref()) {
         cx.err(
             r.quantity.span(),
-            e,
+            e.to_string(),
             "see the list of names in lessons/README.md",
         );
         return None;
@@ -523,7 +553,7 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
     }
     for u in &r.unchanged {
         if let Err(e) = path::same(&step.scene, &step.scene, u.get_ref()) {
-            cx.err(u.span(), e, "unchanged takes camera, lights, lights[I], materials, materials.NAME or a value name");
+            cx.err(u.span(), e.to_string(), "unchanged takes camera, lights, lights[I], materials, materials.NAME or a value name");
         }
     }
     let mut solution = Vec::new();
@@ -564,14 +594,21 @@ fn convert_task(i: usize, t: &Spanned<RawTask>, step: &Step, cx: &mut Ctx<'_>) -
     // and the step must not already be solved before the student acts.
     let mut with = step.clone();
     with.task = Some(task.clone());
-    match with.solved().and_then(|s| {
-        let problems = s.problems();
-        if problems.is_empty() {
-            with.check(&s)
-        } else {
-            Err(problems.join("; "))
+    // The solved scene's verdict, or why there is none: the solution does
+    // not apply, the scene it makes is not valid, or the task cannot be
+    // checked in it (each a message for the lesson's author).
+    let outcome = match with.solved() {
+        Err(e) => Err(e.to_string()),
+        Ok(s) => {
+            let problems = s.problems();
+            if problems.is_empty() {
+                with.check(&s).map_err(|e| e.to_string())
+            } else {
+                Err(problems.join("; "))
+            }
         }
-    }) {
+    };
+    match outcome {
         Ok(v) if v.done => {}
         Ok(v) => cx.err(
             r.solution.span(),

@@ -24,9 +24,11 @@ pub mod scene;
 pub mod worksheet;
 
 pub use diagnostic::{Diagnostic, LoadError, Severity};
-pub use scene::{Loaded, parse_scene, parse_scene_with, read_next_to, scene_to_toml};
+pub use scene::{
+    Loaded, NamedFileError, parse_scene, parse_scene_with, read_next_to, scene_to_toml,
+};
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Reads and validates a scene file (read safely, see [`read::read_text`]:
 /// at most [`read::MAX_SCENE_BYTES`], regular files only).
@@ -38,19 +40,91 @@ pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
     parse_scene(&text, &path.display().to_string())
 }
 
+/// Why a PNG picture could not be written. Its `Display` is the message the
+/// user sees; it starts with the path.
+#[derive(Debug)]
+pub enum WriteError {
+    /// The path is a directory: a picture needs a file name.
+    IsDirectory(PathBuf),
+    /// The folder the file would go in does not exist.
+    NoFolder {
+        /// The file asked for.
+        path: PathBuf,
+        /// Its folder, which is missing.
+        folder: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file could not be created, encoded or written (no permission, no
+    /// space left, a device that refuses writes...).
+    Failed {
+        /// The file asked for.
+        path: PathBuf,
+        /// What the system or the PNG encoder said.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+impl WriteError {
+    /// A failure writing `path`, from any error the system or an encoder
+    /// gives.
+    pub(crate) fn failed(
+        path: &Path,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> Self {
+        Self::Failed {
+            path: path.to_path_buf(),
+            source: source.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for WriteError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::IsDirectory(path) => write!(
+                f,
+                "{}: is a directory: give a file name ending in .png (e.g. {})",
+                path.display(),
+                path.join("picture.png").display()
+            ),
+            Self::NoFolder {
+                path,
+                folder,
+                source,
+            } => write!(
+                f,
+                "{}: cannot write PNG: {source}\n  hint: the folder {} does not exist; \
+                 create it first",
+                path.display(),
+                folder.display()
+            ),
+            Self::Failed { path, source } => {
+                write!(f, "{}: cannot write PNG: {source}", path.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for WriteError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::IsDirectory(_) => None,
+            Self::NoFolder { source, .. } => Some(source),
+            Self::Failed { source, .. } => Some(source.as_ref()),
+        }
+    }
+}
+
 /// Checks that a picture can be written at `path` before any work is done
 /// for it: a directory (or a device other than a file) cannot be written
 /// as a PNG picture.
 ///
 /// # Errors
-/// What is wrong with the path, and what to give instead.
-pub fn check_output(path: &Path) -> Result<(), String> {
+/// [`WriteError::IsDirectory`], whose message says what to give instead.
+pub fn check_output(path: &Path) -> Result<(), WriteError> {
     if path.is_dir() {
-        return Err(format!(
-            "{}: is a directory: give a file name ending in .png (e.g. {})",
-            path.display(),
-            path.join("picture.png").display()
-        ));
+        return Err(WriteError::IsDirectory(path.to_path_buf()));
     }
     Ok(())
 }
@@ -64,24 +138,23 @@ pub fn check_output(path: &Path) -> Result<(), String> {
 /// # Errors
 /// When the file cannot be written: a directory, a missing folder, no
 /// permission, no space left.
-pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), String> {
+pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), WriteError> {
     use image::ImageEncoder;
     use std::io::Write;
     check_output(path)?;
-    let fail = |e: &dyn std::fmt::Display| format!("{}: cannot write PNG: {e}", path.display());
     let file = std::fs::File::create(path).map_err(|e| match path.parent() {
         Some(dir) if e.kind() == std::io::ErrorKind::NotFound && !dir.as_os_str().is_empty() => {
-            format!(
-                "{}\n  hint: the folder {} does not exist; create it first",
-                fail(&e),
-                dir.display()
-            )
+            WriteError::NoFolder {
+                path: path.to_path_buf(),
+                folder: dir.to_path_buf(),
+                source: e,
+            }
         }
-        _ => fail(&e),
+        _ => WriteError::failed(path, e),
     })?;
     let mut out = std::io::BufWriter::new(file);
     image::codecs::png::PngEncoder::new(&mut out)
         .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| fail(&e))?;
-    out.flush().map_err(|e| fail(&e))
+        .map_err(|e| WriteError::failed(path, e))?;
+    out.flush().map_err(|e| WriteError::failed(path, e))
 }

@@ -15,6 +15,46 @@
 
 use glam::Vec3;
 
+/// Why an OBJ text gives no mesh ([`parse_obj`]). Its `Display` is the
+/// message, which the scene loader puts after the OBJ file's name.
+#[derive(Debug)]
+pub enum ObjError {
+    /// `tobj` could not read the text (a malformed line, a bad index...).
+    Unreadable(tobj::LoadError),
+    /// A vertex with a coordinate that is NaN or infinite.
+    NotFinite {
+        /// The vertex's index, from 0 (its `v` line is `index + 1`).
+        index: usize,
+        /// Its coordinates as read.
+        position: [f32; 3],
+    },
+    /// No `f` line: nothing to shade.
+    NoFaces,
+}
+
+impl std::fmt::Display for ObjError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Unreadable(e) => write!(f, "not a readable OBJ file ({e})"),
+            Self::NotFinite { index, position } => write!(
+                f,
+                "vertex {index} (v line {}) is not finite: {position:?}",
+                index + 1
+            ),
+            Self::NoFaces => f.write_str("the file has no faces (f lines)"),
+        }
+    }
+}
+
+impl std::error::Error for ObjError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Unreadable(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// `text` without a byte order mark and with every `l` line blanked (kept
 /// as an empty line, so the line count stays the same).
 fn faces_only(text: &str) -> String {
@@ -37,7 +77,7 @@ fn faces_only(text: &str) -> String {
 /// # Errors
 /// A line `tobj` cannot read, or a file without any face (`f` line with at
 /// least three vertices).
-pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
+pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), ObjError> {
     // Every field is given today; `..Default::default()` keeps this
     // compiling when a `tobj` feature adds one.
     #[allow(clippy::needless_update)]
@@ -55,7 +95,7 @@ pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
     let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| format!("not a readable OBJ file ({e})"))?;
+    .map_err(ObjError::Unreadable)?;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     for m in &models {
@@ -63,12 +103,10 @@ pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
         for p in m.mesh.positions.chunks_exact(3) {
             let v = Vec3::new(p[0], p[1], p[2]);
             if !v.is_finite() {
-                return Err(format!(
-                    "vertex {} (v line {}) is not finite: {:?}",
-                    vertices.len(),
-                    vertices.len() + 1,
-                    p
-                ));
+                return Err(ObjError::NotFinite {
+                    index: vertices.len(),
+                    position: [p[0], p[1], p[2]],
+                });
             }
             vertices.push(v);
         }
@@ -77,7 +115,7 @@ pub fn parse_obj(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
         }
     }
     if triangles.is_empty() {
-        return Err("the file has no faces (f lines)".into());
+        return Err(ObjError::NoFaces);
     }
     Ok((vertices, triangles))
 }

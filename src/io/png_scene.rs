@@ -9,6 +9,7 @@
 //! chunks, checks the scene chunk's checksum and unpacks it with a bound,
 //! so a damaged or hostile PNG is refused with a message that says why.
 
+use super::WriteError;
 use super::read::{
     BOM, MAX_EMBEDDED_SCENE_BYTES, MAX_PNG_BYTES, MIB, PNG_SIGNATURE, human_size, read_bytes,
 };
@@ -21,7 +22,9 @@ pub const KEYWORD: &str = "lightlab-scene";
 /// Writes RGBA8 pixels as PNG with `scene_toml` embedded.
 ///
 /// # Errors
-/// When the file cannot be written.
+/// When the file cannot be written: the message of a [`WriteError`],
+/// handed on as a `String` because the app (`src/app/`, being reworked)
+/// keeps it as one.
 pub fn write(
     path: &Path,
     width: u32,
@@ -29,16 +32,29 @@ pub fn write(
     rgba: &[u8],
     scene_toml: &str,
 ) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("{}: cannot write PNG: {e}", path.display());
-    let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
+    encode(path, width, height, rgba, scene_toml).map_err(|e| e.to_string())
+}
+
+/// [`write`] with its typed error: [`WriteError::Failed`] when the file
+/// cannot be created or written, or the encoder refuses the pixels or the
+/// text.
+fn encode(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    scene_toml: &str,
+) -> Result<(), WriteError> {
+    let fail = |e: png::EncodingError| WriteError::failed(path, e);
+    let file = std::fs::File::create(path).map_err(|e| WriteError::failed(path, e))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     enc.add_itxt_chunk(KEYWORD.to_string(), scene_toml.to_string())
-        .map_err(|e| fail(&e))?;
-    let mut w = enc.write_header().map_err(|e| fail(&e))?;
-    w.write_image_data(rgba).map_err(|e| fail(&e))?;
-    w.finish().map_err(|e| fail(&e))
+        .map_err(fail)?;
+    let mut w = enc.write_header().map_err(fail)?;
+    w.write_image_data(rgba).map_err(fail)?;
+    w.finish().map_err(fail)
 }
 
 /// The scene text embedded in a PNG file, if there is one.
@@ -49,7 +65,9 @@ pub fn write(
 ///
 /// # Errors
 /// When the file cannot be read, is not a PNG, is damaged before its scene,
-/// or its scene is damaged or too large; each message starts with the path.
+/// or its scene is damaged or too large (a [`ChunkError`]); each message
+/// starts with the path. It is a `String` because the app (`src/app/`,
+/// being reworked) keeps it as one.
 pub fn read(path: &Path) -> Result<Option<String>, String> {
     let bytes = read_bytes(path, MAX_PNG_BYTES, "PNG file").map_err(|e| {
         let hint = e.hint();
@@ -81,20 +99,13 @@ pub fn read(path: &Path) -> Result<Option<String>, String> {
 /// Not a PNG; a chunk running past the end of the bytes, or no `IEND`
 /// (a truncated file) before the scene; a damaged scene chunk; a scene over
 /// the bound.
-pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, String> {
+pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, ChunkError> {
     let Some(mut rest) = bytes.strip_prefix(&PNG_SIGNATURE) else {
-        return Err(
-            "not a PNG file (it does not start with the PNG signature)\n  \
-             hint: only PNG pictures exported by Light Lab carry a scene"
-                .into(),
-        );
+        return Err(ChunkError::NotPng);
     };
     loop {
         let Some((header, after)) = rest.split_first_chunk::<8>() else {
-            return Err(
-                "damaged PNG: the file ends before its last chunk (IEND); it was probably cut short"
-                    .into(),
-            );
+            return Err(ChunkError::NoEnd);
         };
         let [l0, l1, l2, l3, t0, t1, t2, t3] = *header;
         let kind = [t0, t1, t2, t3];
@@ -106,14 +117,10 @@ pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, String> {
             .filter(|&n| len <= 0x7fff_ffff && n.saturating_add(4) <= after.len())
             .map(|n| after.split_at(n))
         else {
-            return Err(format!(
-                "damaged PNG: chunk {name} runs past the end of the file; it was probably cut short"
-            ));
+            return Err(ChunkError::PastTheEnd(name));
         };
         let Some((crc, after)) = after.split_first_chunk::<4>() else {
-            return Err(format!(
-                "damaged PNG: chunk {name} runs past the end of the file; it was probably cut short"
-            ));
+            return Err(ChunkError::PastTheEnd(name));
         };
         rest = after;
         match &kind {
@@ -130,7 +137,7 @@ pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, String> {
                 h.update(&kind);
                 h.update(data);
                 if h.finalize() != u32::from_be_bytes(*crc) {
-                    return Err(DAMAGED_CRC.into());
+                    return Err(ChunkError::Checksum);
                 }
                 return itxt_text(after_keyword).map(Some);
             }
@@ -139,9 +146,110 @@ pub fn scene_in(bytes: &[u8]) -> Result<Option<String>, String> {
     }
 }
 
-/// The message for a scene chunk whose CRC does not match.
-const DAMAGED_CRC: &str = "the embedded scene is damaged (its checksum does not match); \
-     the file was changed after Light Lab wrote it; export the picture again";
+/// Why the scene embedded in a PNG's bytes cannot be read ([`scene_in`]).
+/// Its `Display` is the message the user sees (after the file's path).
+#[derive(Debug)]
+pub enum ChunkError {
+    /// The bytes do not start with the PNG signature.
+    NotPng,
+    /// The file ends before its `IEND` chunk: it was cut short.
+    NoEnd,
+    /// This chunk (its type, see `chunk_name`) runs past the end of the
+    /// file.
+    PastTheEnd(String),
+    /// The scene chunk's CRC does not match its bytes.
+    Checksum,
+    /// The scene chunk is too short to hold its header fields.
+    TooShort,
+    /// The scene is larger than [`MAX_EMBEDDED_SCENE_BYTES`].
+    TooLarge(SceneSize),
+    /// The compressed scene cannot be inflated.
+    Inflate(std::io::Error),
+    /// A compression method other than 0 (zlib).
+    UnknownMethod(u8),
+    /// A compression flag other than 0 (plain) or 1 (compressed).
+    UnknownFlag(u8),
+    /// The scene is not UTF-8 text; this byte is the first invalid one.
+    NotUtf8 {
+        /// The offset of the first byte that is not valid UTF-8.
+        byte: usize,
+    },
+}
+
+/// How large an embedded scene over the bound is, for its message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneSize {
+    /// Stored uncompressed: its size in bytes.
+    Stored(u64),
+    /// Compressed: more than the bound once inflated (inflating stops
+    /// there).
+    InflatesPastTheBound,
+}
+
+impl std::fmt::Display for ChunkError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let limit_mib = MAX_EMBEDDED_SCENE_BYTES / MIB;
+        match self {
+            Self::NotPng => f.write_str(
+                "not a PNG file (it does not start with the PNG signature)\n  \
+                 hint: only PNG pictures exported by Light Lab carry a scene",
+            ),
+            Self::NoEnd => f.write_str(
+                "damaged PNG: the file ends before its last chunk (IEND); it was probably cut short",
+            ),
+            Self::PastTheEnd(name) => write!(
+                f,
+                "damaged PNG: chunk {name} runs past the end of the file; it was probably cut short"
+            ),
+            Self::Checksum => f.write_str(
+                "the embedded scene is damaged (its checksum does not match); \
+                 the file was changed after Light Lab wrote it; export the picture again",
+            ),
+            Self::TooShort => {
+                f.write_str("the embedded scene is damaged (its text chunk is too short)")
+            }
+            Self::TooLarge(size) => {
+                let size = match size {
+                    SceneSize::Stored(bytes) => human_size(*bytes),
+                    SceneSize::InflatesPastTheBound => {
+                        format!("more than {limit_mib} MiB when unpacked")
+                    }
+                };
+                write!(
+                    f,
+                    "the embedded scene is {size}; Light Lab reads embedded scenes up to \
+                     {limit_mib} MiB (docs/limits.md)"
+                )
+            }
+            Self::Inflate(e) => write!(
+                f,
+                "the embedded scene is damaged (its compressed text cannot be unpacked: {e})"
+            ),
+            Self::UnknownMethod(m) => write!(
+                f,
+                "the embedded scene is damaged (unknown compression method {m})"
+            ),
+            Self::UnknownFlag(flag) => write!(
+                f,
+                "the embedded scene is damaged (unknown compression flag {flag})"
+            ),
+            Self::NotUtf8 { byte } => write!(
+                f,
+                "the embedded scene is damaged (it is not UTF-8 text: byte {byte} is not \
+                 valid UTF-8)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ChunkError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Inflate(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 /// A chunk type for a message: its four letters, or hex when they are not
 /// ASCII letters (a damaged file).
@@ -158,29 +266,21 @@ fn chunk_name(kind: [u8; 4]) -> String {
 /// ```text
 /// compression flag (0 or 1) | method (0: zlib) | language\0 | translated keyword\0 | text
 /// ```
-fn itxt_text(data: &[u8]) -> Result<String, String> {
-    let damaged = |why: &str| format!("the embedded scene is damaged ({why})");
+fn itxt_text(data: &[u8]) -> Result<String, ChunkError> {
     let [flag, method, rest @ ..] = data else {
-        return Err(damaged("its text chunk is too short"));
+        return Err(ChunkError::TooShort);
     };
     let mut fields = rest.splitn(3, |&b| b == 0);
     let (Some(_language), Some(_translated), Some(text)) =
         (fields.next(), fields.next(), fields.next())
     else {
-        return Err(damaged("its text chunk is too short"));
+        return Err(ChunkError::TooShort);
     };
     let limit = MAX_EMBEDDED_SCENE_BYTES;
-    let too_large = |size: &str| {
-        format!(
-            "the embedded scene is {size}; Light Lab reads embedded scenes up to {} MiB \
-             (docs/limits.md)",
-            limit / MIB
-        )
-    };
     let bytes = match (flag, method) {
         (0, _) => {
             if text.len() as u64 > limit {
-                return Err(too_large(&human_size(text.len() as u64)));
+                return Err(ChunkError::TooLarge(SceneSize::Stored(text.len() as u64)));
             }
             text.to_vec()
         }
@@ -191,23 +291,17 @@ fn itxt_text(data: &[u8]) -> Result<String, String> {
             flate2::read::ZlibDecoder::new(text)
                 .take(limit + 1)
                 .read_to_end(&mut out)
-                .map_err(|e| damaged(&format!("its compressed text cannot be unpacked: {e}")))?;
+                .map_err(ChunkError::Inflate)?;
             if out.len() as u64 > limit {
-                return Err(too_large(&format!(
-                    "more than {} MiB when unpacked",
-                    limit / MIB
-                )));
+                return Err(ChunkError::TooLarge(SceneSize::InflatesPastTheBound));
             }
             out
         }
-        (1, m) => return Err(damaged(&format!("unknown compression method {m}"))),
-        (f, _) => return Err(damaged(&format!("unknown compression flag {f}"))),
+        (1, m) => return Err(ChunkError::UnknownMethod(*m)),
+        (f, _) => return Err(ChunkError::UnknownFlag(*f)),
     };
-    let mut text = String::from_utf8(bytes).map_err(|e| {
-        damaged(&format!(
-            "it is not UTF-8 text: byte {} is not valid UTF-8",
-            e.utf8_error().valid_up_to()
-        ))
+    let mut text = String::from_utf8(bytes).map_err(|e| ChunkError::NotUtf8 {
+        byte: e.utf8_error().valid_up_to(),
     })?;
     if text.starts_with(BOM) {
         text.drain(..BOM.len());

@@ -13,6 +13,55 @@ use crate::lesson::misconception;
 use crate::lesson::quiz::{Answer, Question};
 use crate::render;
 
+/// A picture could not be encoded as PNG. Its `Display` is the message.
+#[derive(Debug)]
+pub struct EncodeError(pub image::ImageError);
+
+impl std::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cannot encode PNG: {}", self.0)
+    }
+}
+
+impl std::error::Error for EncodeError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.0)
+    }
+}
+
+/// Why a quiz export failed: a picture, or the JSON writer.
+#[derive(Debug)]
+pub enum ExportError {
+    /// A question's picture could not be encoded.
+    Picture(EncodeError),
+    /// The JSON could not be written.
+    Json(serde_json::Error),
+}
+
+impl From<EncodeError> for ExportError {
+    fn from(e: EncodeError) -> Self {
+        Self::Picture(e)
+    }
+}
+
+impl std::fmt::Display for ExportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Picture(e) => e.fmt(f),
+            Self::Json(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for ExportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Picture(e) => Some(e),
+            Self::Json(e) => Some(e),
+        }
+    }
+}
+
 /// Picture size in exports.
 pub const PICTURE_SIZE: (u32, u32) = (320, 240);
 
@@ -30,7 +79,7 @@ pub fn picture_rgba(p: &crate::lesson::quiz::Picture) -> Vec<u8> {
 ///
 /// # Errors
 /// When encoding fails.
-pub fn png_bytes(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>, String> {
+pub fn png_bytes(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>, EncodeError> {
     let mut out = std::io::Cursor::new(Vec::new());
     image::write_buffer_with_format(
         &mut out,
@@ -40,7 +89,7 @@ pub fn png_bytes(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>, String
         image::ExtendedColorType::Rgba8,
         image::ImageFormat::Png,
     )
-    .map_err(|e| format!("cannot encode PNG: {e}"))?;
+    .map_err(EncodeError)?;
     Ok(out.into_inner())
 }
 
@@ -67,7 +116,7 @@ pub fn base64(data: &[u8]) -> String {
     s
 }
 
-fn pictures_png(q: &Question) -> Result<Vec<Vec<u8>>, String> {
+fn pictures_png(q: &Question) -> Result<Vec<Vec<u8>>, EncodeError> {
     let (w, h) = PICTURE_SIZE;
     q.pictures
         .iter()
@@ -100,7 +149,7 @@ fn html_body(q: &Question, img: &dyn Fn(usize) -> String) -> String {
 ///
 /// # Errors
 /// When a picture cannot be encoded.
-pub fn moodle_xml(questions: &[Question]) -> Result<String, String> {
+pub fn moodle_xml(questions: &[Question]) -> Result<String, ExportError> {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<quiz>\n");
     for q in questions {
         let qtype = match q.answer {
@@ -177,7 +226,7 @@ pub(crate) fn gift_escape(s: &str) -> String {
 ///
 /// # Errors
 /// When a picture cannot be encoded.
-pub fn gift(questions: &[Question]) -> Result<String, String> {
+pub fn gift(questions: &[Question]) -> Result<String, ExportError> {
     let mut s = String::new();
     for q in questions {
         if matches!(q.answer, Answer::Point { .. }) {
@@ -234,7 +283,7 @@ pub fn gift(questions: &[Question]) -> Result<String, String> {
 ///
 /// # Errors
 /// When serialization fails.
-pub fn json(questions: &[Question], seed: u64) -> Result<String, String> {
+pub fn json(questions: &[Question], seed: u64) -> Result<String, ExportError> {
     let items: Vec<serde_json::Value> = questions
         .iter()
         .map(|q| {
@@ -262,5 +311,5 @@ pub fn json(questions: &[Question], seed: u64) -> Result<String, String> {
         })
         .collect();
     serde_json::to_string_pretty(&serde_json::json!({ "seed": seed, "questions": items }))
-        .map_err(|e| e.to_string())
+        .map_err(ExportError::Json)
 }

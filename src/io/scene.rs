@@ -287,9 +287,32 @@ pub struct Loaded {
     pub warnings: Vec<Diagnostic>,
 }
 
+/// A file a scene names (a mesh's `obj`) could not be read. Its `Display`
+/// is the message of the scene's diagnostic at the name:
+/// `cannot read "PATH": REASON`.
+#[derive(Debug)]
+pub struct NamedFileError(pub super::read::ReadError);
+
+impl std::fmt::Display for NamedFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "cannot read \"{}\": {}",
+            self.0.path.display(),
+            self.0.reason()
+        )
+    }
+}
+
+impl std::error::Error for NamedFileError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.0)
+    }
+}
+
 /// Reads a file a scene names (a mesh's `obj`): its text and the full path
 /// it was read from, or why it could not be read.
-pub type FileReader<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
+pub type FileReader<'a> = &'a dyn Fn(&str) -> Result<(String, String), NamedFileError>;
 
 /// Collects diagnostics while converting raw values.
 struct Checker<'a> {
@@ -501,14 +524,14 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Loaded, LoadError> {
 ///
 /// # Errors
 /// Why the file cannot be read.
-pub fn read_next_to(scene: &str, name: &str) -> Result<(String, String), String> {
+pub fn read_next_to(scene: &str, name: &str) -> Result<(String, String), NamedFileError> {
     let dir = std::path::Path::new(scene)
         .parent()
         .map(std::path::Path::to_path_buf)
         .unwrap_or_default();
     let p = dir.join(name);
     let text = super::read::read_text(&p, super::read::MAX_OBJ_BYTES, "OBJ file")
-        .map_err(|e| format!("cannot read \"{}\": {}", p.display(), e.reason()))?;
+        .map_err(NamedFileError)?;
     let full = std::fs::canonicalize(&p).unwrap_or_else(|_| p.clone());
     Ok((text, full.display().to_string()))
 }
@@ -1233,7 +1256,7 @@ fn convert_mesh(m: &Spanned<RawMesh>, ck: &mut Checker<'_>) -> Option<Mesh> {
                     ck.error(
                         obj.span(),
                         Problem::new(
-                            why,
+                            why.to_string(),
                             "the OBJ file is looked for next to the scene file; check its name",
                         ),
                     );

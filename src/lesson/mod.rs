@@ -258,12 +258,62 @@ pub struct Verdict {
     pub report: Vec<String>,
 }
 
-fn value_of(q: &str, scene: &Scene, probe: Option<&Probe>) -> Result<Value, String> {
+/// Why a task cannot be checked, or a prediction compared: a name that
+/// denotes nothing, or a quantity the step cannot give. The lesson checker
+/// (`io::lesson`) refuses lessons with such tasks, so a student meets
+/// these only in a lesson that was not checked. `Display` is the message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TaskError {
+    /// A name that denotes no value.
+    Path(path::PathError),
+    /// A condition on a probe quantity in a step without a probe point.
+    ConditionNeedsProbe(String),
+    /// A prediction of a probe quantity in a step without a probe point.
+    PredictionNeedsProbe(String),
+    /// `changed` on a probe quantity (it compares scene values).
+    ChangedOfProbe,
+    /// A prediction of a quantity that is not a number.
+    NotANumber(String),
+    /// A prediction asked of a step that asks for none.
+    NoPrediction,
+}
+
+impl From<path::PathError> for TaskError {
+    fn from(e: path::PathError) -> Self {
+        Self::Path(e)
+    }
+}
+
+impl std::fmt::Display for TaskError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Path(e) => e.fmt(f),
+            Self::ConditionNeedsProbe(q) => write!(f, "'{q}' needs a probe point in this step"),
+            Self::PredictionNeedsProbe(q) => write!(f, "{q} needs a probe point in this step"),
+            Self::ChangedOfProbe => {
+                f.write_str("'changed' applies to scene values, not probe quantities")
+            }
+            Self::NotANumber(q) => write!(f, "{q} is not a number"),
+            Self::NoPrediction => f.write_str("this step asks for no prediction"),
+        }
+    }
+}
+
+impl std::error::Error for TaskError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Path(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+fn value_of(q: &str, scene: &Scene, probe: Option<&Probe>) -> Result<Value, TaskError> {
     if q.starts_with("probe.") || q == "probe" {
-        let p = probe.ok_or_else(|| format!("'{q}' needs a probe point in this step"))?;
-        path::probe_value(p, q)
+        let p = probe.ok_or_else(|| TaskError::ConditionNeedsProbe(q.to_string()))?;
+        Ok(path::probe_value(p, q)?)
     } else {
-        path::get(scene, q)
+        Ok(path::get(scene, q)?)
     }
 }
 
@@ -276,7 +326,7 @@ pub fn holds(
     start: &Scene,
     now: &Scene,
     probe: Option<&Probe>,
-) -> Result<(bool, String), String> {
+) -> Result<(bool, String), TaskError> {
     let v = value_of(&c.quantity, now, probe)?;
     let ok = match &c.check {
         Check::Equals(want) => match (want.as_f64(), v.as_f64()) {
@@ -287,7 +337,7 @@ pub fn holds(
         Check::Above(x) => v.as_f64().is_some_and(|b| b > *x),
         Check::Changed => {
             if c.quantity.starts_with("probe.") {
-                return Err("'changed' applies to scene values, not probe quantities".into());
+                return Err(TaskError::ChangedOfProbe);
             }
             path::get(start, &c.quantity)? != v
         }
@@ -339,31 +389,34 @@ impl Step {
     /// # Errors
     /// When the quantity is not a number of the probe (the lesson checker
     /// rejects such lessons).
-    pub fn predicted_value(&self, size: (u32, u32)) -> Result<Option<f64>, String> {
+    pub fn predicted_value(&self, size: (u32, u32)) -> Result<Option<f64>, TaskError> {
         let Some(pr) = self.task.as_ref().and_then(|t| t.predict.as_ref()) else {
             return Ok(None);
         };
         let probe = self
             .probe_in(&self.scene, size)
-            .ok_or_else(|| format!("{} needs a probe point in this step", pr.quantity))?;
+            .ok_or_else(|| TaskError::PredictionNeedsProbe(pr.quantity.clone()))?;
         path::probe_value(&probe, &pr.quantity)?
             .as_f64()
             .map(Some)
-            .ok_or_else(|| format!("{} is not a number", pr.quantity))
+            .ok_or_else(|| TaskError::NotANumber(pr.quantity.clone()))
     }
 
     /// Compares a committed `guess` with [`Step::predicted_value`].
     ///
     /// # Errors
-    /// As [`Step::predicted_value`], and when the step predicts nothing.
+    /// As [`Step::predicted_value`], and when the step predicts nothing:
+    /// the [`TaskError`]'s message, as a `String` because the app
+    /// (`src/app/`, being reworked) keeps it as one.
     pub fn check_prediction(
         &self,
         guess: f64,
         size: (u32, u32),
     ) -> Result<PredictionCheck, String> {
         let value = self
-            .predicted_value(size)?
-            .ok_or_else(|| "this step asks for no prediction".to_string())?;
+            .predicted_value(size)
+            .and_then(|v| v.ok_or(TaskError::NoPrediction))
+            .map_err(|e| e.to_string())?;
         Ok(PredictionCheck {
             guess,
             value,
@@ -377,16 +430,22 @@ impl Step {
     /// # Errors
     /// When a condition names something the scene does not have (the lesson
     /// checker rejects such lessons before they are shown).
-    pub fn check(&self, now: &Scene) -> Result<Verdict, String> {
-        self.check_in(now, TASK_PROBE_SIZE)
+    pub fn check(&self, now: &Scene) -> Result<Verdict, TaskError> {
+        self.verdict(now, TASK_PROBE_SIZE)
     }
 
     /// Checks the task with its probe quantities taken where the viewport
     /// of `size` shows S ([`Step::probe_in`]): the values the student sees.
     ///
     /// # Errors
-    /// As [`Step::check`].
+    /// As [`Step::check`]: the [`TaskError`]'s message, as a `String`
+    /// because the app (`src/app/`, being reworked) keeps it as one.
     pub fn check_in(&self, now: &Scene, size: (u32, u32)) -> Result<Verdict, String> {
+        self.verdict(now, size).map_err(|e| e.to_string())
+    }
+
+    /// [`Step::check_in`] with the typed error.
+    fn verdict(&self, now: &Scene, size: (u32, u32)) -> Result<Verdict, TaskError> {
         let Some(task) = &self.task else {
             return Ok(Verdict {
                 done: true,
@@ -430,7 +489,7 @@ impl Step {
     ///
     /// # Errors
     /// When a solution assignment is invalid.
-    pub fn solved(&self) -> Result<Scene, String> {
+    pub fn solved(&self) -> Result<Scene, path::PathError> {
         let mut s = self.scene.clone();
         if let Some(t) = &self.task {
             for (p, v) in &t.solution {

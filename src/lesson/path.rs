@@ -43,19 +43,166 @@ impl std::fmt::Display for Value {
     }
 }
 
+/// A name that does not denote a value: the name, and what is wrong with
+/// it. Its `Display` is the message a lesson author (or the lesson checker)
+/// sees, which says what the name may be instead.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathError {
+    /// The name as written.
+    pub path: String,
+    /// What is wrong with it.
+    pub problem: PathProblem,
+}
+
+/// What is wrong with a name ([`PathError`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PathProblem {
+    /// Two dots in a row, or a dot at an end.
+    EmptyPart,
+    /// This segment has a `[` without a whole-number index and `]`.
+    NeedsIndex(String),
+    /// A vector component other than x, y, z (or r, g, b).
+    NotAVectorPart,
+    /// A term other than ambient, diffuse, specular.
+    NotATerm,
+    /// No material of this name; the scene's materials follow.
+    NoMaterial {
+        /// The name asked for.
+        name: String,
+        /// The materials the scene has.
+        known: Vec<String>,
+    },
+    /// Not a field of a material.
+    NotAMaterialField,
+    /// `lights` without `[INDEX]`.
+    NoLightIndex,
+    /// A light index past the scene's lights (there are `count`).
+    NoSuchLight(usize),
+    /// Not a field of a light (of this kind).
+    NotALightField,
+    /// Not a name of the scene's values at all.
+    NotASceneValue,
+    /// A word value outside its words (`render.model` is phong or blinn).
+    NotOneOf(&'static [&'static str]),
+    /// The value has the wrong kind for this name.
+    CannotSet(Value),
+    /// A probe vector asked of a pixel that shows no surface.
+    NoSurface,
+    /// `probe.lights` without `[INDEX]`; what followed it.
+    NoProbeLightIndex(String),
+    /// The probe lists no light of this index (ambient lights, and lights
+    /// that are off, have no row).
+    NotAProbeLight(usize),
+    /// A channel with l or r, or a component with diffuse or specular.
+    ChannelOrComponent,
+    /// Not a field of a probe light.
+    NotAProbeLightField,
+    /// Not a name of the probe's quantities at all.
+    NotAProbeQuantity,
+    /// A component other than x, y, z.
+    NotAnAxis,
+    /// A channel other than r, g, b.
+    NotAChannel,
+    /// `same` on a material neither scene has.
+    NoMaterialToCompare(String),
+}
+
+impl PathError {
+    fn new(path: &str, problem: PathProblem) -> Self {
+        Self {
+            path: path.to_string(),
+            problem,
+        }
+    }
+}
+
+/// `"a", "b" or "c"`.
+fn one_of(words: &[&str]) -> String {
+    let quoted: Vec<String> = words.iter().map(|w| format!("\"{w}\"")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+impl std::fmt::Display for PathError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use PathProblem as P;
+        let path = &self.path;
+        match &self.problem {
+            P::EmptyPart => write!(f, "'{path}' has an empty part"),
+            P::NeedsIndex(seg) => write!(f, "'{seg}' in '{path}' needs an index like lights[2]"),
+            P::NotAVectorPart => write!(f, "'{path}': use .x, .y, .z (or .r, .g, .b)"),
+            P::NotATerm => write!(f, "'{path}': terms are ambient, diffuse, specular"),
+            P::NoMaterial { name, known } => write!(
+                f,
+                "'{path}': no material '{name}' (materials: {})",
+                known.join(", ")
+            ),
+            P::NotAMaterialField => write!(
+                f,
+                "'{path}': a material has ka, kd, ks, n, kr, kt, ior, color.r/g/b, specular.r/g/b"
+            ),
+            P::NoLightIndex => write!(f, "'{path}': write lights[INDEX]"),
+            P::NoSuchLight(count) => write!(
+                f,
+                "'{path}': there are {count} lights (0 to {})",
+                count.saturating_sub(1)
+            ),
+            P::NotALightField => write!(
+                f,
+                "'{path}': a light has intensity, enabled, color.r/g/b, and position.x/y/z (point) or direction.x/y/z (directional)"
+            ),
+            P::NotASceneValue => write!(
+                f,
+                "'{path}' is not a scene value; names start with camera, render, effects, quality, materials.NAME or lights[I]"
+            ),
+            P::NotOneOf(words) => write!(f, "'{path}' is {}", one_of(words)),
+            P::CannotSet(v) => write!(f, "'{path}' cannot be set to {v}"),
+            P::NoSurface => write!(f, "'{path}': the pixel shows no surface"),
+            P::NoProbeLightIndex(rest) => write!(f, "'{path}': write probe.lights[INDEX].{rest}"),
+            P::NotAProbeLight(i) => write!(
+                f,
+                "'{path}': light {i} is not a directional or point light of this scene"
+            ),
+            P::ChannelOrComponent => write!(
+                f,
+                "'{path}': a channel (.r, .g, .b) goes with diffuse or specular, \
+                 a component (.x, .y, .z) with l or r"
+            ),
+            P::NotAProbeLightField => write!(
+                f,
+                "'{path}': a probe light has n_dot_l, r_dot_v, cos_theta, cos_phi, diffuse, specular, shadowed"
+            ),
+            P::NotAProbeQuantity => write!(
+                f,
+                "'{path}' is not a probe quantity; use probe.hit, ambient, diffuse, specular, color, display or probe.lights[I].n_dot_l ..."
+            ),
+            P::NotAnAxis => write!(f, "'{path}': the component is x, y or z"),
+            P::NotAChannel => write!(f, "'{path}': the channel is r, g or b"),
+            P::NoMaterialToCompare(name) => write!(f, "'{path}': no material '{name}'"),
+        }
+    }
+}
+
+impl std::error::Error for PathError {}
+
 /// A parsed name: segments, each with an optional `[index]`.
-fn segments(path: &str) -> Result<Vec<(String, Option<usize>)>, String> {
+fn segments(path: &str) -> Result<Vec<(String, Option<usize>)>, PathError> {
     let mut out = Vec::new();
     for seg in path.split('.') {
         if seg.is_empty() {
-            return Err(format!("'{path}' has an empty part"));
+            return Err(PathError::new(path, PathProblem::EmptyPart));
         }
         match seg.split_once('[') {
             Some((name, rest)) => {
                 let idx = rest
                     .strip_suffix(']')
                     .and_then(|i| i.parse::<usize>().ok())
-                    .ok_or_else(|| format!("'{seg}' in '{path}' needs an index like lights[2]"))?;
+                    .ok_or_else(|| {
+                        PathError::new(path, PathProblem::NeedsIndex(seg.to_string()))
+                    })?;
                 out.push((name.to_string(), Some(idx)));
             }
             None => out.push((seg.to_string(), None)),
@@ -75,15 +222,16 @@ enum Slot<'a> {
     Shading(&'a mut crate::scene::ShadingMode),
 }
 
-fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
+fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, PathError> {
+    let err = |problem| PathError::new(path, problem);
     let segs = segments(path)?;
     let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
-    let vec_slot = |v: &'a mut Vec3, c: &str| -> Result<Slot<'a>, String> {
+    let vec_slot = |v: &'a mut Vec3, c: &str| -> Result<Slot<'a>, PathError> {
         Ok(Slot::F32(match c {
             "x" | "r" => &mut v.x,
             "y" | "g" => &mut v.y,
             "z" | "b" => &mut v.z,
-            _ => return Err(format!("'{path}': use .x, .y, .z (or .r, .g, .b)")),
+            _ => return Err(err(PathProblem::NotAVectorPart)),
         }))
     };
     match names.as_slice() {
@@ -99,7 +247,7 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
             "ambient" => &mut scene.render.terms.ambient,
             "diffuse" => &mut scene.render.terms.diffuse,
             "specular" => &mut scene.render.terms.specular,
-            _ => return Err(format!("'{path}': terms are ambient, diffuse, specular")),
+            _ => return Err(err(PathProblem::NotATerm)),
         })),
         ["effects", "shadows"] => Ok(Slot::Bool(&mut scene.effects.shadows)),
         ["effects", "fresnel"] => Ok(Slot::Bool(&mut scene.effects.fresnel)),
@@ -113,10 +261,10 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
                 .iter_mut()
                 .find(|m| m.name == *name)
                 .ok_or_else(|| {
-                    format!(
-                        "'{path}': no material '{name}' (materials: {})",
-                        known.join(", ")
-                    )
+                    err(PathProblem::NoMaterial {
+                        name: (*name).to_string(),
+                        known,
+                    })
                 })?;
             match rest {
                 ["ka"] => Ok(Slot::F32(&mut m.ka)),
@@ -128,36 +276,26 @@ fn slot<'a>(scene: &'a mut Scene, path: &str) -> Result<Slot<'a>, String> {
                 ["ior"] => Ok(Slot::F32(&mut m.ior)),
                 ["color", c] => vec_slot(&mut m.color, c),
                 ["specular", c] => vec_slot(&mut m.specular, c),
-                _ => Err(format!(
-                    "'{path}': a material has ka, kd, ks, n, kr, kt, ior, color.r/g/b, specular.r/g/b"
-                )),
+                _ => Err(err(PathProblem::NotAMaterialField)),
             }
         }
         ["lights", rest @ ..] => {
-            let i = segs[0]
-                .1
-                .ok_or_else(|| format!("'{path}': write lights[INDEX]"))?;
+            let i = segs[0].1.ok_or_else(|| err(PathProblem::NoLightIndex))?;
             let count = scene.lights.len();
-            let l = scene.lights.get_mut(i).ok_or_else(|| {
-                format!(
-                    "'{path}': there are {count} lights (0 to {})",
-                    count.saturating_sub(1)
-                )
-            })?;
+            let l = scene
+                .lights
+                .get_mut(i)
+                .ok_or_else(|| err(PathProblem::NoSuchLight(count)))?;
             match (rest, &mut l.kind) {
                 (["intensity"], _) => Ok(Slot::F32(&mut l.intensity)),
                 (["enabled"], _) => Ok(Slot::Bool(&mut l.enabled)),
                 (["color", c], _) => vec_slot(&mut l.color, c),
                 (["position", c], LightKind::Point { position, .. }) => vec_slot(position, c),
                 (["direction", c], LightKind::Directional { direction }) => vec_slot(direction, c),
-                _ => Err(format!(
-                    "'{path}': a light has intensity, enabled, color.r/g/b, and position.x/y/z (point) or direction.x/y/z (directional)"
-                )),
+                _ => Err(err(PathProblem::NotALightField)),
             }
         }
-        _ => Err(format!(
-            "'{path}' is not a scene value; names start with camera, render, effects, quality, materials.NAME or lights[I]"
-        )),
+        _ => Err(err(PathProblem::NotASceneValue)),
     }
 }
 
@@ -179,7 +317,7 @@ pub fn words(path: &str) -> Option<&'static [&'static str]> {
 ///
 /// # Errors
 /// When the name does not denote a value of this scene.
-pub fn get(scene: &Scene, path: &str) -> Result<Value, String> {
+pub fn get(scene: &Scene, path: &str) -> Result<Value, PathError> {
     let mut copy = scene.clone();
     Ok(match slot(&mut copy, path)? {
         Slot::F32(v) => Value::Num(f64::from(*v)),
@@ -205,7 +343,8 @@ pub fn get(scene: &Scene, path: &str) -> Result<Value, String> {
 ///
 /// # Errors
 /// When the name is unknown or the value has the wrong kind.
-pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
+pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), PathError> {
+    let err = |problem| PathError::new(path, problem);
     match (slot(scene, path)?, value) {
         (Slot::F32(v), Value::Num(x)) => *v = *x as f32,
         (Slot::U32(v), Value::Num(x)) if *x >= 0.0 && x.fract() == 0.0 => *v = *x as u32,
@@ -214,30 +353,30 @@ pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
             *m = match t.as_str() {
                 "phong" => Model::Phong,
                 "blinn" => Model::Blinn,
-                _ => return Err(format!("'{path}' is \"phong\" or \"blinn\"")),
+                _ => return Err(err(PathProblem::NotOneOf(&["phong", "blinn"]))),
             }
         }
         (Slot::Transfer(m), Value::Text(t)) => {
             *m = match t.as_str() {
                 "linear" => Transfer::Linear,
                 "srgb" => Transfer::Srgb,
-                _ => return Err(format!("'{path}' is \"linear\" or \"srgb\"")),
+                _ => return Err(err(PathProblem::NotOneOf(&["linear", "srgb"]))),
             }
         }
         (Slot::Arithmetic(a), Value::Text(t)) => {
             *a = match t.as_str() {
                 "f32" => crate::scene::Arithmetic::F32,
                 "f64" => crate::scene::Arithmetic::F64,
-                _ => return Err(format!("'{path}' is \"f32\" or \"f64\"")),
+                _ => return Err(err(PathProblem::NotOneOf(&["f32", "f64"]))),
             }
         }
         (Slot::Shading(m), Value::Text(t)) => {
             *m = crate::scene::ShadingMode::ALL
                 .into_iter()
                 .find(|s| s.name() == t)
-                .ok_or_else(|| format!("'{path}' is \"flat\", \"gouraud\" or \"phong\""))?;
+                .ok_or_else(|| err(PathProblem::NotOneOf(&["flat", "gouraud", "phong"])))?;
         }
-        (_, v) => return Err(format!("'{path}' cannot be set to {v}")),
+        (_, v) => return Err(err(PathProblem::CannotSet(v.clone()))),
     }
     Ok(())
 }
@@ -251,7 +390,8 @@ pub fn set(scene: &mut Scene, path: &str, value: &Value) -> Result<(), String> {
 /// # Errors
 /// When the name is not a probe quantity, or names a light the probe does
 /// not list.
-pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
+pub fn probe_value(p: &Probe, path: &str) -> Result<Value, PathError> {
+    let err = |problem| PathError::new(path, problem);
     let segs = segments(path)?;
     let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
     let max3 = |a: [f32; 3]| f64::from(a[0].max(a[1]).max(a[2]));
@@ -276,10 +416,7 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
             let v = match &p.normal_derivation {
                 Some(NormalDerivation::Parametric { normal, .. })
                 | Some(NormalDerivation::Implicit { normal, .. }) => normal[i],
-                _ => f64::from(
-                    p.normal
-                        .ok_or_else(|| format!("'{path}': the pixel shows no surface"))?[i],
-                ),
+                _ => f64::from(p.normal.ok_or_else(|| err(PathProblem::NoSurface))?[i]),
             };
             Ok(Value::Num(v))
         }
@@ -289,35 +426,36 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
                 "view" => p.view,
                 _ => p.point,
             };
-            let v = v.ok_or_else(|| format!("'{path}': the pixel shows no surface"))?;
+            let v = v.ok_or_else(|| err(PathProblem::NoSurface))?;
             Ok(Value::Num(f64::from(v[axis(ax, path)?])))
         }
         ["probe", "lights", field, ch] => {
             let i = segs[1]
                 .1
-                .ok_or_else(|| format!("'{path}': write probe.lights[INDEX].{field}.{ch}"))?;
-            let l = p.lights.iter().find(|l| l.index == i).ok_or_else(|| {
-                format!("'{path}': light {i} is not a directional or point light of this scene")
-            })?;
+                .ok_or_else(|| err(PathProblem::NoProbeLightIndex(format!("{field}.{ch}"))))?;
+            let l = p
+                .lights
+                .iter()
+                .find(|l| l.index == i)
+                .ok_or_else(|| err(PathProblem::NotAProbeLight(i)))?;
             match *field {
                 "diffuse" => Ok(Value::Num(f64::from(l.diffuse[channel(ch, path)?]))),
                 "specular" => Ok(Value::Num(f64::from(l.specular[channel(ch, path)?]))),
                 // The unit vectors of the lecture's section 4, by component.
                 "l" => Ok(Value::Num(f64::from(l.l[axis(ch, path)?]))),
                 "r" => Ok(Value::Num(f64::from(l.r[axis(ch, path)?]))),
-                _ => Err(format!(
-                    "'{path}': a channel (.r, .g, .b) goes with diffuse or specular, \
-                     a component (.x, .y, .z) with l or r"
-                )),
+                _ => Err(err(PathProblem::ChannelOrComponent)),
             }
         }
         ["probe", "lights", field] => {
             let i = segs[1]
                 .1
-                .ok_or_else(|| format!("'{path}': write probe.lights[INDEX].{field}"))?;
-            let l = p.lights.iter().find(|l| l.index == i).ok_or_else(|| {
-                format!("'{path}': light {i} is not a directional or point light of this scene")
-            })?;
+                .ok_or_else(|| err(PathProblem::NoProbeLightIndex((*field).to_string())))?;
+            let l = p
+                .lights
+                .iter()
+                .find(|l| l.index == i)
+                .ok_or_else(|| err(PathProblem::NotAProbeLight(i)))?;
             Ok(match *field {
                 "n_dot_l" => Value::Num(f64::from(l.n_dot_l)),
                 "r_dot_v" => Value::Num(f64::from(l.r_dot_v)),
@@ -326,16 +464,10 @@ pub fn probe_value(p: &Probe, path: &str) -> Result<Value, String> {
                 "diffuse" => Value::Num(max3(l.diffuse)),
                 "specular" => Value::Num(max3(l.specular)),
                 "shadowed" => Value::Bool(l.shadowed),
-                _ => {
-                    return Err(format!(
-                        "'{path}': a probe light has n_dot_l, r_dot_v, cos_theta, cos_phi, diffuse, specular, shadowed"
-                    ));
-                }
+                _ => return Err(err(PathProblem::NotAProbeLightField)),
             })
         }
-        _ => Err(format!(
-            "'{path}' is not a probe quantity; use probe.hit, ambient, diffuse, specular, color, display or probe.lights[I].n_dot_l ..."
-        )),
+        _ => Err(err(PathProblem::NotAProbeQuantity)),
     }
 }
 
@@ -350,22 +482,22 @@ fn channel_name(c: &str) -> &'static str {
 }
 
 /// The component index of `.x`, `.y`, `.z`.
-fn axis(ax: &str, path: &str) -> Result<usize, String> {
+fn axis(ax: &str, path: &str) -> Result<usize, PathError> {
     match ax {
         "x" => Ok(0),
         "y" => Ok(1),
         "z" => Ok(2),
-        _ => Err(format!("'{path}': the component is x, y or z")),
+        _ => Err(PathError::new(path, PathProblem::NotAnAxis)),
     }
 }
 
 /// The channel index of `.r`, `.g`, `.b`.
-fn channel(ch: &str, path: &str) -> Result<usize, String> {
+fn channel(ch: &str, path: &str) -> Result<usize, PathError> {
     match ch {
         "r" => Ok(0),
         "g" => Ok(1),
         "b" => Ok(2),
-        _ => Err(format!("'{path}': the channel is r, g or b")),
+        _ => Err(PathError::new(path, PathProblem::NotAChannel)),
     }
 }
 
@@ -460,7 +592,7 @@ pub fn describe(path: &str) -> String {
 ///
 /// # Errors
 /// When `prefix` names nothing.
-pub fn same(a: &Scene, b: &Scene, prefix: &str) -> Result<bool, String> {
+pub fn same(a: &Scene, b: &Scene, prefix: &str) -> Result<bool, PathError> {
     let segs = segments(prefix)?;
     let names: Vec<&str> = segs.iter().map(|(n, _)| n.as_str()).collect();
     match names.as_slice() {
@@ -477,7 +609,10 @@ pub fn same(a: &Scene, b: &Scene, prefix: &str) -> Result<bool, String> {
             let find = |s: &Scene| s.materials.iter().find(|m| m.name == *name).cloned();
             match (find(a), find(b)) {
                 (Some(x), Some(y)) => Ok(x == y),
-                _ => Err(format!("'{prefix}': no material '{name}'")),
+                _ => Err(PathError::new(
+                    prefix,
+                    PathProblem::NoMaterialToCompare((*name).to_string()),
+                )),
             }
         }
         _ => Ok(get(a, prefix)? == get(b, prefix)?),

@@ -1430,6 +1430,43 @@ pub fn generate(seed: u64, count: usize, kinds: &[Kind]) -> Vec<Question> {
         .collect()
 }
 
+/// Why a typed answer cannot be read ([`parse_response`]). Its `Display`
+/// is what the student is told before being asked again.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ResponseError {
+    /// Nothing was typed.
+    Empty,
+    /// A numeric question's answer that is not a finite number.
+    NotANumber(String),
+    /// Neither a choice's letter nor a word only one choice starts with.
+    NotAChoice {
+        /// What was typed (trimmed).
+        text: String,
+        /// The letters of the choices, in order (`"abcd"`).
+        letters: String,
+    },
+}
+
+impl std::fmt::Display for ResponseError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Empty => f.write_str("type an answer"),
+            Self::NotANumber(t) => write!(f, "'{t}' is not a number; type e.g. 0.4321"),
+            Self::NotAChoice { text, letters } => write!(
+                f,
+                "'{text}' is not one of the choices; type a letter ({}) or the choice's word",
+                letters
+                    .chars()
+                    .map(String::from)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ResponseError {}
+
 /// Reads a typed answer to `q`: for a choice, its letter alone ("b") or
 /// its words ("point", "Point light", "direc": a word that starts one
 /// choice only); for a number, a decimal with a point or a comma.
@@ -1437,10 +1474,10 @@ pub fn generate(seed: u64, count: usize, kinds: &[Kind]) -> Vec<Question> {
 /// # Errors
 /// What was not understood, and what to type instead (the terminal quiz
 /// asks again: an entry it cannot read costs no point).
-pub fn parse_response(q: &Question, line: &str) -> Result<Response, String> {
+pub fn parse_response(q: &Question, line: &str) -> Result<Response, ResponseError> {
     let t = line.trim();
     if t.is_empty() {
-        return Err("type an answer".into());
+        return Err(ResponseError::Empty);
     }
     if q.choices.is_empty() {
         return t
@@ -1449,7 +1486,7 @@ pub fn parse_response(q: &Question, line: &str) -> Result<Response, String> {
             .ok()
             .filter(|x| x.is_finite())
             .map(Response::Number)
-            .ok_or_else(|| format!("'{t}' is not a number; type e.g. 0.4321"));
+            .ok_or_else(|| ResponseError::NotANumber(t.to_string()));
     }
     let letters: String = (0..q.choices.len())
         .map(|i| char::from(b'a' + i as u8))
@@ -1476,14 +1513,10 @@ pub fn parse_response(q: &Question, line: &str) -> Result<Response, String> {
         .collect();
     match starts.as_slice() {
         [i] => Ok(Response::Choice(*i)),
-        _ => Err(format!(
-            "'{t}' is not one of the choices; type a letter ({}) or the choice's word",
-            letters
-                .chars()
-                .map(String::from)
-                .collect::<Vec<_>>()
-                .join(", ")
-        )),
+        _ => Err(ResponseError::NotAChoice {
+            text: t.to_string(),
+            letters,
+        }),
     }
 }
 

@@ -632,7 +632,7 @@ proptest! {
                 let _ = parse_scene(&text, "fuzz.png");
             }
             Ok(None) => {}
-            Err(e) => prop_assert!(!e.is_empty()),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
         let _ = lightlab::io::png_scene::scene_in(&noise);
     }

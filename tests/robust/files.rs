@@ -572,7 +572,7 @@ fn an_obj_with_a_byte_order_mark_loads() {
 fn an_obj_of_only_lines_and_points_has_no_faces() {
     let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\nl 1 2\np 1 2 3\np 1\n";
     let e = lightlab::io::obj::parse_obj(text).expect_err("no faces");
-    assert_eq!(e, "the file has no faces (f lines)");
+    assert_eq!(e.to_string(), "the file has no faces (f lines)");
     // A face among them is kept, alone.
     let (_, t) = lightlab::io::obj::parse_obj(&format!("{text}f 1 2 3\n")).expect("one face");
     assert_eq!(t, vec![[0, 1, 2]]);
