@@ -449,3 +449,55 @@ fn finer_tessellation_costs_time_and_buys_accuracy() {
     assert!(err("exact gradient") < 1e-3, "{}", err("exact gradient"));
     assert!(err("central h = 2e-1") > 10.0 * err("central h = 1e-5").max(1e-6));
 }
+
+/// One entry point: `render::render` (which the quiz pictures use) is the
+/// frame `quality::render_frame` makes (what the app and `lightlab render`
+/// show) for every `[quality]` knob, so the three agree. The pass engine
+/// alone (`Renderer::render`) stays at one f32 sample: with `samples = 4`
+/// its frame is not the scene's.
+#[test]
+fn the_one_call_render_honours_every_quality_knob() {
+    use lightlab::render::{self, Renderer, quality::render_frame};
+    use lightlab::scene::{Arithmetic, Transfer};
+    let base = crate::util::preset("default");
+    type Set = fn(&mut lightlab::scene::Scene);
+    let knobs: [(&str, Set); 4] = [
+        ("samples", |s| s.render.quality.samples = 4),
+        ("arithmetic", |s| {
+            s.render.quality.arithmetic = Arithmetic::F64
+        }),
+        ("fast_power", |s| s.render.quality.fast_power = true),
+        ("srgb_table", |s| {
+            s.render.transfer = Transfer::Srgb;
+            s.render.quality.srgb_table = true;
+        }),
+    ];
+    let (w, h) = (64, 48);
+    for (name, set) in knobs {
+        let mut scene = base.clone();
+        set(&mut scene);
+        let one_call = render::render(&scene, w, h).rgba;
+        let app = render_frame(&mut Renderer::new(0), &scene, w, h).rgba;
+        assert!(
+            one_call == app,
+            "{name}: render::render differs from render_frame"
+        );
+        let picture = lightlab::io::quiz::picture_rgba(&lightlab::lesson::quiz::Picture {
+            scene: scene.clone(),
+            bug: None,
+        });
+        let (pw, ph) = lightlab::io::quiz::PICTURE_SIZE;
+        let expected = render_frame(&mut Renderer::new(0), &scene, pw, ph).rgba;
+        assert!(
+            picture == expected,
+            "{name}: the quiz picture differs from render_frame"
+        );
+    }
+    let mut four = base.clone();
+    four.render.quality.samples = 4;
+    let engine = Renderer::new(0).render(&four, w, h).rgba.clone();
+    assert!(
+        engine != render::render(&four, w, h).rgba,
+        "four samples per pixel change the default scene's silhouette"
+    );
+}

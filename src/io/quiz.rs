@@ -65,7 +65,11 @@ impl std::error::Error for ExportError {
 /// Picture size in exports.
 pub const PICTURE_SIZE: (u32, u32) = (320, 240);
 
-/// The pixels of a question's picture (RGBA8 at [`PICTURE_SIZE`]).
+/// The pixels of a question's picture (RGBA8 at [`PICTURE_SIZE`]): the
+/// scene as [`render::render`] draws it, `[quality]` and all (the picture a
+/// student would see in the app), or with the deliberate mistake of
+/// `lesson::misconception`, whose renderer takes one sample at each pixel
+/// centre on purpose (it shows one formula changed, nothing else).
 #[must_use]
 pub fn picture_rgba(p: &crate::lesson::quiz::Picture) -> Vec<u8> {
     let (w, h) = PICTURE_SIZE;

@@ -477,6 +477,11 @@ impl Renderer {
 
     /// Renders `scene` at `width` x `height`, rerunning only the passes whose
     /// inputs changed since the last call.
+    ///
+    /// This is the pass engine: one f32 sample per pixel on this renderer's
+    /// path, whatever the scene's `[quality]` says. For the frame the scene
+    /// asks for, call [`quality::render_frame`] with this renderer (or
+    /// [`render`] for a one-off frame).
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> &Frame {
         let width = width.max(1);
         let height = height.max(1);
@@ -1029,12 +1034,25 @@ fn lighting_why(plan: &Plan, recast: bool) -> &'static str {
     }
 }
 
-/// Renders one frame from scratch with a fresh renderer (one thread per core).
+/// The picture of `scene`: one frame from scratch, honouring everything
+/// the scene asks for, its `[quality]` table included (`samples`,
+/// `arithmetic`, `fast_power`, `srgb_table`). This is the entry point for
+/// a picture rendered once (a quiz's pictures, a test's frame).
+///
+/// It is [`quality::render_frame`] with a fresh renderer (one thread per
+/// core). Code that renders frame after frame (the app's worker, `lightlab
+/// render`) keeps a [`Renderer`] and calls `quality::render_frame` (or
+/// `render_frame_into`) itself, so the passes' caches carry over; the
+/// frames are the same.
+///
+/// [`Renderer::render`] is the engine underneath, not an entry point: the
+/// cached passes at one f32 sample per pixel, on the path the renderer is
+/// set to. It does not look at `samples` or `arithmetic`, and on the fast
+/// path not at `fast_power` or `srgb_table`; `quality::render_frame`
+/// honours them by picking the path or the supersampling or f64 renderer.
 #[must_use]
 pub fn render(scene: &Scene, width: u32, height: u32) -> Frame {
-    let mut r = Renderer::new(0);
-    r.render(scene, width, height);
-    r.frame
+    quality::render_frame(&mut Renderer::new(0), scene, width, height)
 }
 
 /// Casts one ray per pixel; returns the number of hit pixels.

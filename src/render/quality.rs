@@ -11,7 +11,11 @@ use crate::color;
 use crate::scene::{Arithmetic, Scene};
 use std::time::Instant;
 
-/// Renders `scene` honouring its `[quality]` table.
+/// Renders `scene` honouring its `[quality]` table, with `renderer` (whose
+/// caches carry over to the next frame at one sample per pixel). Every
+/// picture Light Lab shows or writes comes from here: the app's viewport
+/// and exports, `lightlab render`, and through [`super::render`] the quiz
+/// pictures.
 pub fn render_frame(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32) -> Frame {
     let mut frame = Frame::default();
     render_frame_into(renderer, scene, width, height, &mut frame);
