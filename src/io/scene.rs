@@ -585,8 +585,34 @@ pub fn parse_scene_with(
     }
 }
 
+/// The second stage of loading: every value of the raw tables checked
+/// against `scene::rules` and turned into scene data, one table after
+/// another (so the messages come in the file's usual order). Problems go
+/// into `ck`; the scene returned is used only when there are none.
 fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
-    // Camera.
+    let camera = convert_camera(raw, ck);
+    let mut render = convert_render(raw, ck);
+    let effects = convert_effects(raw, ck);
+    convert_quality(raw, &mut render.quality, ck);
+    let materials = convert_materials(raw, ck);
+    let lights = convert_lights(raw, ck);
+    let objects = convert_objects(raw, &materials, camera.eye, ck);
+    let scene = Scene {
+        camera,
+        render,
+        effects,
+        materials,
+        lights,
+        objects: objects.into(),
+    };
+    warn_lights_inside(&scene, raw, ck);
+    scene
+}
+
+/// `[camera]`: the eye Q, the target, up and the field of view, with the
+/// check that they make a view (eye and target apart, up not along the
+/// line of sight).
+fn convert_camera(raw: &RawScene, ck: &mut Checker<'_>) -> Camera {
     let cam = raw.camera.get_ref();
     let eye = ck.vec3("eye", &cam.eye);
     let target = ck.vec3("target", &cam.target);
@@ -613,14 +639,18 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         };
         ck.check(span, rules::camera(eye_raw, target_raw, up_raw));
     }
-    let camera = Camera {
+    Camera {
         eye,
         target,
         up,
         fov_y,
-    };
+    }
+}
 
-    // [render]
+/// `[render]` and `[normals]`: the model, the transfer, the terms, the
+/// shading frequency and the normals' method (`[quality]` is read by
+/// [`convert_quality`], after `[effects]`, in the order of the messages).
+fn convert_render(raw: &RawScene, ck: &mut Checker<'_>) -> RenderSettings {
     let mut render = RenderSettings::default();
     if let Some(r) = &raw.render {
         if let Some(b) = &r.background {
@@ -722,8 +752,11 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         n.normalize = nm.normalize.unwrap_or(true);
         n.flip = nm.flip.unwrap_or(false);
     }
+    render
+}
 
-    // [effects]
+/// `[effects]`: shadows, Fresnel and the depth of mirror and glass rays.
+fn convert_effects(raw: &RawScene, ck: &mut Checker<'_>) -> Effects {
     let mut effects = Effects::default();
     if let Some(e) = &raw.effects {
         effects.shadows = e.shadows.unwrap_or(false);
@@ -743,8 +776,12 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             }
         }
     }
+    effects
+}
 
-    // [quality]
+/// `[quality]`: samples per pixel, arithmetic, the specular power and the
+/// sRGB encoding, into `quality`.
+fn convert_quality(raw: &RawScene, quality: &mut Quality, ck: &mut Checker<'_>) {
     if let Some(q) = &raw.quality {
         if let Some(n) = &q.samples {
             let v = *n.get_ref();
@@ -753,7 +790,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
                 .filter(|v| Quality::SAMPLES.contains(v))
             {
                 Some(v) => {
-                    render.quality.samples = v;
+                    quality.samples = v;
                     if v >= 64 {
                         ck.warn(
                             n.span(),
@@ -776,8 +813,8 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         }
         if let Some(a) = &q.arithmetic {
             match a.get_ref().as_str() {
-                "f32" => render.quality.arithmetic = Arithmetic::F32,
-                "f64" => render.quality.arithmetic = Arithmetic::F64,
+                "f32" => quality.arithmetic = Arithmetic::F32,
+                "f64" => quality.arithmetic = Arithmetic::F64,
                 other => ck.error(
                     a.span(),
                     Problem::new(
@@ -792,8 +829,8 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
     if let Some(q) = &raw.quality {
         if let Some(p) = &q.power {
             match p.get_ref().as_str() {
-                "exact" => render.quality.fast_power = false,
-                "fast" => render.quality.fast_power = true,
+                "exact" => quality.fast_power = false,
+                "fast" => quality.fast_power = true,
                 other => ck.error(
                     p.span(),
                     Problem::new(
@@ -805,8 +842,8 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
         }
         if let Some(t) = &q.srgb {
             match t.get_ref().as_str() {
-                "exact" => render.quality.srgb_table = false,
-                "table" => render.quality.srgb_table = true,
+                "exact" => quality.srgb_table = false,
+                "table" => quality.srgb_table = true,
                 other => ck.error(
                     t.span(),
                     Problem::new(
@@ -817,8 +854,11 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             }
         }
     }
+}
 
-    // [materials.*]
+/// `[materials.NAME]`: each material's colours and coefficients, with
+/// warnings for values that render but are not physical.
+fn convert_materials(raw: &RawScene, ck: &mut Checker<'_>) -> Vec<Material> {
     let mut materials = Vec::new();
     for (name, m) in &raw.materials {
         let r = m.get_ref();
@@ -884,8 +924,12 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             ior,
         });
     }
+    materials
+}
 
-    // [[lights]]
+/// `[[lights]]`: each entry's one kind (ambient, directional or point),
+/// up to [`MAX_LIGHTS`].
+fn convert_lights(raw: &RawScene, ck: &mut Checker<'_>) -> Vec<Light> {
     let mut lights = Vec::new();
     for (i, entry) in raw.lights.iter().enumerate() {
         if i == MAX_LIGHTS {
@@ -930,8 +974,18 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             lights.push(light);
         }
     }
+    lights
+}
 
-    // [[objects]]
+/// `[[objects]]`: each entry's shape and the index of its material among
+/// `materials`, up to [`MAX_OBJECTS`]; `eye` is the camera's, for the
+/// warnings about shapes too small to see.
+fn convert_objects(
+    raw: &RawScene,
+    materials: &[Material],
+    eye: Vec3,
+    ck: &mut Checker<'_>,
+) -> Vec<Object> {
     let mut objects = Vec::new();
     for (i, entry) in raw.objects.iter().enumerate() {
         if i == MAX_OBJECTS {
@@ -951,7 +1005,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             break;
         }
         let e = entry.get_ref();
-        let Some((shape, material, name)) = convert_shape(entry, ck, camera.eye) else {
+        let Some((shape, material, name)) = convert_shape(entry, ck, eye) else {
             continue;
         };
         let material_index = match materials.iter().position(|m| &m.name == material.get_ref()) {
@@ -981,17 +1035,7 @@ fn convert(raw: &RawScene, ck: &mut Checker<'_>) -> Scene {
             material: material_index,
         });
     }
-
-    let scene = Scene {
-        camera,
-        render,
-        effects,
-        materials,
-        lights,
-        objects: objects.into(),
-    };
-    warn_lights_inside(&scene, raw, ck);
-    scene
+    objects
 }
 
 /// The object kinds, as keys of an `[[objects]]` entry.
