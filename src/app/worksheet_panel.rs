@@ -8,7 +8,7 @@
 //! shows Light Lab's own numbers beside the student's.
 
 use super::{LightLab, Selection};
-use crate::lesson::worksheet::{self, Outcome, Run, Value};
+use crate::lesson::worksheet::{self, EntryError, Outcome, Run, Value};
 use egui::{Color32, RichText, Ui};
 
 /// The green of a right answer and the orange of a wrong one (the
@@ -77,9 +77,9 @@ impl SheetState {
     ///
     /// # Errors
     /// The student-facing reason when it is not a value.
-    pub fn entry(&self) -> Result<Value, String> {
+    pub fn entry(&self) -> Result<Value, EntryError> {
         let Some(step) = self.run.as_ref().and_then(Run::current) else {
-            return Err("the sheet is finished".into());
+            return Err(EntryError::Finished);
         };
         if step.id.is_vector() {
             // Three fields: a comma in one of them is a decimal comma.
@@ -90,7 +90,7 @@ impl SheetState {
                 .collect::<Vec<_>>()
                 .join("; ");
             if self.xyz.iter().any(|c| c.trim().is_empty()) {
-                return Err("type all three components".into());
+                return Err(EntryError::MissingComponent);
             }
             worksheet::parse_value(true, &text)
         } else {

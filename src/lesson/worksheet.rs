@@ -354,27 +354,60 @@ impl Step {
     }
 }
 
+/// Why a typed entry is not a value, in words for the student.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum EntryError {
+    /// Nothing was typed.
+    Empty,
+    /// A vector step with a component left empty (the app's three fields).
+    MissingComponent,
+    /// The sheet has no step left.
+    Finished,
+    /// This part is not a number.
+    NotANumber(String),
+    /// A vector with this many components instead of three.
+    Components(usize),
+}
+
+impl std::fmt::Display for EntryError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EntryError::Empty => write!(f, "type a value first"),
+            EntryError::MissingComponent => write!(f, "type all three components"),
+            EntryError::Finished => write!(f, "the sheet is finished"),
+            EntryError::NotANumber(s) => write!(f, "'{s}' is not a number"),
+            EntryError::Components(n) => write!(
+                f,
+                "a vector has three components, like (0.6, 0, 0.8); this has {n}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for EntryError {}
+
 /// Reads a typed value: a number, or for a vector three numbers separated
 /// by semicolons, commas or spaces, with or without parentheses. A comma
 /// is a decimal point when the components are separated by semicolons or
 /// spaces ("0,5; 0,5; 0,7071"), and in a single number.
 ///
 /// # Errors
-/// A message for the student when the text is not a number (or three).
-pub fn parse_value(vector: bool, text: &str) -> Result<Value, String> {
+/// [`EntryError`] (a sentence for the student) when the text is not a
+/// number, or not three.
+pub fn parse_value(vector: bool, text: &str) -> Result<Value, EntryError> {
     let t = text
         .trim()
         .trim_start_matches(['(', '['])
         .trim_end_matches([')', ']'])
         .trim();
     if t.is_empty() {
-        return Err("type a value first".into());
+        return Err(EntryError::Empty);
     }
-    let number = |s: &str| -> Result<f64, String> {
+    let number = |s: &str| -> Result<f64, EntryError> {
         let s = s.trim().replace(',', ".").replace('−', "-");
         match s.parse::<f64>() {
             Ok(x) if x.is_finite() => Ok(x),
-            _ => Err(format!("'{s}' is not a number")),
+            _ => Err(EntryError::NotANumber(s)),
         }
     };
     if !vector {
@@ -389,10 +422,7 @@ pub fn parse_value(vector: bool, text: &str) -> Result<Value, String> {
     };
     let parts: Vec<&str> = parts.into_iter().filter(|p| !p.trim().is_empty()).collect();
     if parts.len() != 3 {
-        return Err(format!(
-            "a vector has three components, like (0.6, 0, 0.8); this has {}",
-            parts.len()
-        ));
+        return Err(EntryError::Components(parts.len()));
     }
     Ok(Value::Vector([
         number(parts[0])?,
