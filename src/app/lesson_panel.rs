@@ -185,7 +185,7 @@ impl LightLab {
                 // The vectors at S may be drawn over the picture now.
                 self.render.overlay_dirty = true;
             }
-            Err(e) => self.teaching.player.guess_error = Some(e),
+            Err(e) => self.teaching.player.guess_error = Some(e.to_string()),
         }
     }
 
@@ -208,7 +208,7 @@ impl LightLab {
             Ok(v) => v,
             Err(e) => Verdict {
                 done: false,
-                report: vec![e],
+                report: vec![e.to_string()],
             },
         };
         p.record(&verdict);

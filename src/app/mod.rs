@@ -321,7 +321,7 @@ pub struct LightLab {
     pub computation_rect: egui::Rect,
     /// A pending "export with the computation panel": the file it goes to.
     export_with_panel: Option<PathBuf>,
-    export_result: std::sync::Arc<std::sync::Mutex<Option<Result<(), String>>>>,
+    export_result: std::sync::Arc<std::sync::Mutex<Option<Result<(), io::WriteError>>>>,
     synchronous: bool,
     ctx: Option<egui::Context>,
     /// Take one screenshot of the window after the first frame and close
@@ -341,8 +341,8 @@ enum ScreenshotState {
     Waiting,
     /// Asked; the pixels have not arrived.
     Requested,
-    /// Written (or failed with a message).
-    Done(Result<(), String>),
+    /// Written; with the message to print when writing failed.
+    Done(Option<String>),
 }
 
 impl LightLab {
@@ -530,7 +530,7 @@ impl LightLab {
                         path.display()
                     ));
                 }
-                Err(e) => self.doc.error = Some(e),
+                Err(e) => self.doc.error = Some(e.to_string()),
             }
             return;
         }
@@ -631,7 +631,7 @@ impl LightLab {
             Ok(()) => {
                 self.notice = format!("exported {} ({}x{})", path.display(), size.0, size.1);
             }
-            Err(e) => self.doc.error = Some(e),
+            Err(e) => self.doc.error = Some(e.to_string()),
         }
     }
 
@@ -1029,7 +1029,7 @@ impl LightLab {
             let path = self.export_with_panel.take().unwrap_or_default();
             match r {
                 Ok(()) => self.notice = format!("exported {}", path.display()),
-                Err(e) => self.doc.error = Some(e),
+                Err(e) => self.doc.error = Some(e.to_string()),
             }
         }
         if self.export_with_panel.is_some() {
@@ -1072,7 +1072,7 @@ impl LightLab {
                             &toml,
                         );
                         if let Ok(mut s) = shared.lock() {
-                            *s = ScreenshotState::Done(r);
+                            *s = ScreenshotState::Done(r.err().map(|e| e.to_string()));
                         }
                         ctx2.request_repaint();
                     });
@@ -1080,8 +1080,8 @@ impl LightLab {
                 ctx.request_repaint();
             }
             ScreenshotState::Requested => ctx.request_repaint(),
-            ScreenshotState::Done(r) => {
-                if let Err(e) = r {
+            ScreenshotState::Done(failed) => {
+                if let Some(e) = failed {
                     eprintln!("lightlab: {e}");
                 }
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);

@@ -22,23 +22,9 @@ pub const KEYWORD: &str = "lightlab-scene";
 /// Writes RGBA8 pixels as PNG with `scene_toml` embedded.
 ///
 /// # Errors
-/// When the file cannot be written: the message of a [`WriteError`],
-/// handed on as a `String` because the app (`src/app/`, being reworked)
-/// keeps it as one.
+/// [`WriteError::Failed`] when the file cannot be created or written, or
+/// the encoder refuses the pixels or the text.
 pub fn write(
-    path: &Path,
-    width: u32,
-    height: u32,
-    rgba: &[u8],
-    scene_toml: &str,
-) -> Result<(), String> {
-    encode(path, width, height, rgba, scene_toml).map_err(|e| e.to_string())
-}
-
-/// [`write`] with its typed error: [`WriteError::Failed`] when the file
-/// cannot be created or written, or the encoder refuses the pixels or the
-/// text.
-fn encode(
     path: &Path,
     width: u32,
     height: u32,
@@ -64,16 +50,41 @@ fn encode(
 /// (see [`scene_in`]); the picture itself is never decoded.
 ///
 /// # Errors
-/// When the file cannot be read, is not a PNG, is damaged before its scene,
-/// or its scene is damaged or too large (a [`ChunkError`]); each message
-/// starts with the path. It is a `String` because the app (`src/app/`,
-/// being reworked) keeps it as one.
-pub fn read(path: &Path) -> Result<Option<String>, String> {
-    let bytes = read_bytes(path, MAX_PNG_BYTES, "PNG file").map_err(|e| {
-        let hint = e.hint();
-        format!("{e}\n  hint: {hint}")
-    })?;
-    scene_in(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+/// A [`ReadSceneError`]: the file cannot be read, or it is not a PNG, is
+/// damaged before its scene, or its scene is damaged or too large (a
+/// [`ChunkError`]). Each message starts with the path.
+pub fn read(path: &Path) -> Result<Option<String>, ReadSceneError> {
+    let bytes = read_bytes(path, MAX_PNG_BYTES, "PNG file").map_err(ReadSceneError::Read)?;
+    scene_in(&bytes).map_err(|e| ReadSceneError::Chunk(path.to_path_buf(), e))
+}
+
+/// Why the scene of a PNG file could not be read.
+#[derive(Debug)]
+pub enum ReadSceneError {
+    /// The file itself could not be read (with the hint of what to give
+    /// instead).
+    Read(super::read::ReadError),
+    /// The file at this path is not a PNG, or its chunks or its scene are
+    /// damaged.
+    Chunk(std::path::PathBuf, ChunkError),
+}
+
+impl std::fmt::Display for ReadSceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadSceneError::Read(e) => write!(f, "{e}\n  hint: {}", e.hint()),
+            ReadSceneError::Chunk(path, e) => write!(f, "{}: {e}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for ReadSceneError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ReadSceneError::Read(e) => Some(e),
+            ReadSceneError::Chunk(_, e) => Some(e),
+        }
+    }
 }
 
 /// The scene text embedded in the bytes of a PNG file, if there is one.

@@ -405,18 +405,16 @@ impl Step {
     /// Compares a committed `guess` with [`Step::predicted_value`].
     ///
     /// # Errors
-    /// As [`Step::predicted_value`], and when the step predicts nothing:
-    /// the [`TaskError`]'s message, as a `String` because the app
-    /// (`src/app/`, being reworked) keeps it as one.
+    /// As [`Step::predicted_value`], and [`TaskError::NoPrediction`] when
+    /// the step predicts nothing.
     pub fn check_prediction(
         &self,
         guess: f64,
         size: (u32, u32),
-    ) -> Result<PredictionCheck, String> {
+    ) -> Result<PredictionCheck, TaskError> {
         let value = self
             .predicted_value(size)
-            .and_then(|v| v.ok_or(TaskError::NoPrediction))
-            .map_err(|e| e.to_string())?;
+            .and_then(|v| v.ok_or(TaskError::NoPrediction))?;
         Ok(PredictionCheck {
             guess,
             value,
@@ -438,10 +436,9 @@ impl Step {
     /// of `size` shows S ([`Step::probe_in`]): the values the student sees.
     ///
     /// # Errors
-    /// As [`Step::check`]: the [`TaskError`]'s message, as a `String`
-    /// because the app (`src/app/`, being reworked) keeps it as one.
-    pub fn check_in(&self, now: &Scene, size: (u32, u32)) -> Result<Verdict, String> {
-        self.verdict(now, size).map_err(|e| e.to_string())
+    /// As [`Step::check`].
+    pub fn check_in(&self, now: &Scene, size: (u32, u32)) -> Result<Verdict, TaskError> {
+        self.verdict(now, size)
     }
 
     /// [`Step::check_in`] with the typed error.

@@ -429,7 +429,7 @@ fn a_png_with_a_bad_scene_checksum_is_damaged() {
     let at = c.len() - 40;
     c[at] ^= 0x01;
     let f = write_temp("bad-crc", "png", &png_with(&[c], b"IDAT"));
-    let e = png_scene::read(&f.0).expect_err("damaged");
+    let e = png_scene::read(&f.0).expect_err("damaged").to_string();
     assert!(
         e.contains("the embedded scene is damaged (its checksum does not match)"),
         "{e}"
@@ -441,7 +441,7 @@ fn a_png_with_a_bad_scene_checksum_is_damaged() {
 fn a_png_with_a_scene_that_is_not_utf8_is_damaged() {
     let c = chunk(b"iTXt", &scene_itxt(b"[camera]\n\xff\xfe", false));
     let f = write_temp("not-utf8", "png", &png_with(&[c], b"IEND"));
-    let e = png_scene::read(&f.0).expect_err("damaged");
+    let e = png_scene::read(&f.0).expect_err("damaged").to_string();
     assert!(
         e.contains("the embedded scene is damaged (it is not UTF-8 text"),
         "{e}"
@@ -457,7 +457,7 @@ fn a_cut_off_png_is_damaged() {
     );
     // Cut in the middle of the scene chunk (after IDAT).
     let f = write_temp("cut", "png", &png[..png.len() - 100]);
-    let e = png_scene::read(&f.0).expect_err("cut short");
+    let e = png_scene::read(&f.0).expect_err("cut short").to_string();
     assert!(
         e.contains("damaged PNG: chunk iTXt runs past the end of the file"),
         "{e}"
@@ -466,11 +466,11 @@ fn a_cut_off_png_is_damaged() {
     // found before the cut is still returned: its checksum proves it whole.)
     let plain = png_with(&[], b"IEND");
     let f = write_temp("cut", "png", &plain[..plain.len() - 12]);
-    let e = png_scene::read(&f.0).expect_err("no IEND");
+    let e = png_scene::read(&f.0).expect_err("no IEND").to_string();
     assert!(e.contains("damaged PNG"), "{e}");
     // Not a PNG at all.
     let f = write_temp("not-png", "png", b"[camera]\n");
-    let e = png_scene::read(&f.0).expect_err("not a PNG");
+    let e = png_scene::read(&f.0).expect_err("not a PNG").to_string();
     assert!(e.contains("not a PNG file"), "{e}");
 }
 
@@ -483,7 +483,9 @@ fn a_png_whose_scene_inflates_past_the_bound_is_refused_fast() {
     assert!(spaces.len() as u64 > MAX_EMBEDDED_SCENE_BYTES);
     let f = write_temp("bomb", "png", &png_with(&[chunk(b"iTXt", &data)], b"IDAT"));
     let start = Instant::now();
-    let e = png_scene::read(&f.0).expect_err("over the bound");
+    let e = png_scene::read(&f.0)
+        .expect_err("over the bound")
+        .to_string();
     assert!(
         start.elapsed() < Duration::from_secs(10),
         "{:?}",
