@@ -4,7 +4,7 @@
 //!
 //! * [`log2`]: `x = 2^e m` with `m` in `[sqrt(1/2), sqrt(2))`, then a
 //!   degree-7 polynomial in `t = m - 1` (`log2(1 + t) = t P(t)`, evaluated
-//!   by Estrin's scheme: [`log2_poly`]), so the result is exactly 0 for
+//!   by Estrin's scheme: `log2_poly`), so the result is exactly 0 for
 //!   `x = 1` and keeps its relative accuracy near 1, where the specular
 //!   power needs it.
 //! * [`exp2`]: `y = k + f` with `k` an integer (rounded with the `1.5 * 2^23`

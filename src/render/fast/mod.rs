@@ -35,7 +35,7 @@
 //! * **Fused passes.** When nothing has to happen between them (no
 //!   reflection or refraction), the primary, lighting and shade passes run in
 //!   one packet loop, so the factors are read back from L1, not from memory.
-//! * **Run-time dispatch** ([`dispatch`]) picks AVX-512, AVX2 + FMA or the
+//! * **Run-time dispatch** (`dispatch`) picks AVX-512, AVX2 + FMA or the
 //!   baseline kernels; the shipped binary stays generic.
 //! * **Hand-written kernels for AVX-512 and AVX2**, their packets written
 //!   once in `packets.rs`, generic over a lane trait (`vector.rs`) that
@@ -979,7 +979,7 @@ impl FastBuffers {
     /// and distances only when `recast`: otherwise they hold the frame's;
     /// the factor planes only when the pass will `store` them: otherwise
     /// they are left as they are and no longer count as kept). What the
-    /// passes recompute is not kept: see [`fit`].
+    /// passes recompute is not kept: see `fit`.
     pub fn fit(&mut self, n: usize, planes: usize, recast: bool, store: bool) {
         if recast {
             fit(&mut self.obj, n, MISS16);
