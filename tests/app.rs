@@ -363,6 +363,13 @@ fn a_predict_question_hides_the_highlight_and_reveals_it_after_the_click() {
         !h.state().doc.scene.render.terms.specular,
         "the highlight is hidden"
     );
+    // The question's scene is lent, not an edit: Undo cannot swap the
+    // student's own scene in under the question.
+    h.run();
+    assert!(
+        h.get_by_label("Undo").accesskit_node().is_disabled(),
+        "nothing to undo"
+    );
     let lightlab::lesson::quiz::Answer::Point { point, .. } =
         h.state().teaching.quiz.questions[i].answer
     else {
@@ -705,6 +712,10 @@ fn a_student_works_a_worksheet_in_the_ui_with_one_wrong_step() {
         "the viewport shows the sheet's scene from Q"
     );
     h.get_by_label_contains("Step 1 of 12: L, the unit vector from S towards the light");
+    assert!(
+        h.get_by_label("Undo").accesskit_node().is_disabled(),
+        "the sheet's scene is not an undo step"
+    );
     h.get_by_label_contains(&sheet.given[0]);
     // The numbers at S would give the answers away: hidden until the end.
     h.get_by_label_contains("The numbers at S appear once");

@@ -206,6 +206,41 @@ pub struct Document {
     history: history::History,
 }
 
+impl Document {
+    /// Shows `scene` (a quiz question's, a worksheet's) in place of the
+    /// document's own scene, which is kept in `saved` the first time, for
+    /// [`Document::give_back`]. The lent scene is not an edit: undo starts
+    /// again, so that Undo cannot swap the student's scene in under a
+    /// question.
+    pub fn lend(&mut self, scene: Scene, saved: &mut Option<Scene>) {
+        let own = std::mem::replace(&mut self.scene, scene);
+        saved.get_or_insert(own);
+        self.home_camera = self.scene.camera;
+        self.history.reset();
+    }
+
+    /// Restores the scene [`Document::lend`] kept in `saved`; false when
+    /// nothing was lent.
+    pub fn give_back(&mut self, saved: &mut Option<Scene>) -> bool {
+        let Some(own) = saved.take() else {
+            return false;
+        };
+        self.home_camera = own.camera;
+        self.scene = own;
+        self.history.reset();
+        true
+    }
+}
+
+/// The scene the controls and the scene keys change: B's with the compare
+/// view open and `b`, A's otherwise.
+fn side<'a>(a: &'a mut Scene, compare: &'a mut Option<compare::Compare>, b: bool) -> &'a mut Scene {
+    match (compare, b) {
+        (Some(c), true) => &mut c.scene,
+        _ => a,
+    }
+}
+
 /// The inspector part of the app: the selected point S, the numbers at S
 /// (the probe), and which material, light and viewpoint the panels show.
 pub struct Inspector {
@@ -365,10 +400,11 @@ impl LightLab {
     /// The scene the controls and the scene keys change: B's with the
     /// compare view open and "edit B" chosen, A's (`self.doc.scene`) otherwise.
     pub fn edited_scene(&mut self) -> &mut Scene {
-        match (&mut self.windows.compare, self.windows.edit_b) {
-            (Some(c), true) => &mut c.scene,
-            _ => &mut self.doc.scene,
-        }
+        side(
+            &mut self.doc.scene,
+            &mut self.windows.compare,
+            self.windows.edit_b,
+        )
     }
 
     /// Draws the control panels for the edited scene (A's, or B's when
@@ -377,12 +413,8 @@ impl LightLab {
     /// notice).
     fn edit_controls(&mut self, ui: &mut egui::Ui, b: bool) {
         let hidden = self.answer_pending();
-        let scene = match (&mut self.windows.compare, b) {
-            (Some(c), true) => &mut c.scene,
-            _ => &mut self.doc.scene,
-        };
         let mut e = panels::Edit {
-            scene,
+            scene: side(&mut self.doc.scene, &mut self.windows.compare, b),
             material: self.inspect.material,
             lens: self.lens,
             diagram_light: self.inspect.diagram_light,
@@ -395,18 +427,11 @@ impl LightLab {
             hidden,
         };
         panels::controls(&mut e, ui);
-        let (material, lens, diagram_light, normal_field, notice) = (
-            e.material,
-            e.lens,
-            e.diagram_light,
-            e.normal_field,
-            e.notice,
-        );
-        self.inspect.material = material;
-        self.lens = lens;
-        self.inspect.diagram_light = diagram_light;
-        self.normal_field = normal_field;
-        if let Some(n) = notice {
+        self.inspect.material = e.material;
+        self.lens = e.lens;
+        self.inspect.diagram_light = e.diagram_light;
+        self.normal_field = e.normal_field;
+        if let Some(n) = e.notice {
             self.notice = n;
         }
     }

@@ -161,14 +161,10 @@ fn stage_predict(app: &mut LightLab) {
         Some(question) if question.kind == quiz::Kind::Predict => {
             if app.teaching.quiz.staged != Some(app.teaching.quiz.index) {
                 app.teaching.quiz.staged = Some(app.teaching.quiz.index);
-                if app.teaching.quiz.saved_scene.is_none() {
-                    app.teaching.quiz.saved_scene = Some(app.doc.scene.clone());
-                }
                 if let Some(p) = question.pictures.first() {
                     let mut s = p.scene.clone();
                     s.render.terms.specular = false;
-                    app.doc.home_camera = s.camera;
-                    app.doc.scene = s;
+                    app.doc.lend(s, &mut app.teaching.quiz.saved_scene);
                 }
                 app.select(None);
             }
@@ -180,9 +176,7 @@ fn stage_predict(app: &mut LightLab) {
         }
         _ => {
             app.teaching.quiz.staged = None;
-            if let Some(saved) = app.teaching.quiz.saved_scene.take() {
-                app.doc.home_camera = saved.camera;
-                app.doc.scene = saved;
+            if app.doc.give_back(&mut app.teaching.quiz.saved_scene) {
                 app.select(None);
             }
         }

@@ -162,14 +162,8 @@ fn stage(app: &mut LightLab) {
     if app.teaching.sheet.staged == Some(seed) {
         return;
     }
-    if app.teaching.sheet.saved_scene.is_none() {
-        app.teaching.sheet.saved_scene = Some(app.doc.scene.clone());
-    }
     app.teaching.sheet.staged = Some(seed);
-    app.doc.home_camera = scene.camera;
-    app.doc.scene = scene;
-    // The sheet's scene is not an edit of the last one: undo starts again.
-    app.doc.history.reset();
+    app.doc.lend(scene, &mut app.teaching.sheet.saved_scene);
     // The camera looks from Q at S: S is the picture's centre.
     app.select(Some(Selection::at_point(0.5, 0.5, s.to_array())));
 }
@@ -178,10 +172,7 @@ fn stage(app: &mut LightLab) {
 /// Worksheet mode).
 pub fn unstage(app: &mut LightLab) {
     app.teaching.sheet.staged = None;
-    if let Some(saved) = app.teaching.sheet.saved_scene.take() {
-        app.doc.home_camera = saved.camera;
-        app.doc.scene = saved;
-        app.doc.history.reset();
+    if app.doc.give_back(&mut app.teaching.sheet.saved_scene) {
         app.select(None);
     }
 }
