@@ -182,8 +182,8 @@ impl LightLab {
             Ok(c) => {
                 self.teaching.player.prediction = Some(c);
                 self.teaching.player.guess_error = None;
-                // The vectors at S may be drawn over the picture now.
-                self.render.overlay_dirty = true;
+                // (The vectors at S are drawn again as soon as no answer
+                // is pending: see `receive_frame`.)
             }
             Err(e) => self.teaching.player.guess_error = Some(e.to_string()),
         }
